@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.18)
+project(armctl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ARMCTL_NATIVE "Compile for this machine's CPU (-march=native); off by default" OFF)
+if(SKBUILD)
+  set(_armctl_in_wheel ON)
+  set(_armctl_default_tests OFF)
+else()
+  set(_armctl_in_wheel OFF)
+  set(_armctl_default_tests ON)
+endif()
+option(ARMCTL_BUILD_PYTHON "Build the armctl_core Python module" ${_armctl_in_wheel})
+option(ARMCTL_BUILD_TESTS "Build the C++ tests (CTest)" ${_armctl_default_tests})
+option(ARMCTL_BUILD_BENCH "Build the C++ benchmark" ${_armctl_default_tests})
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# The header-only core: usable from C++ without Python.
+add_library(armctl INTERFACE)
+add_library(armctl::armctl ALIAS armctl)
+target_include_directories(armctl INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(armctl INTERFACE Eigen3::Eigen)
+target_compile_features(armctl INTERFACE cxx_std_17)
+
+set(ARMCTL_OPT_FLAGS "")
+if(ARMCTL_NATIVE)
+  set(ARMCTL_OPT_FLAGS -march=native)
+endif()
+
+if(ARMCTL_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(armctl_core python/src/armctl_core.cpp python/src/bind_backstepping.cpp
+    python/src/bind_fv.cpp)
+  target_link_libraries(armctl_core PRIVATE armctl::armctl)
+  target_compile_options(armctl_core PRIVATE ${ARMCTL_OPT_FLAGS})
+  target_compile_definitions(armctl_core PRIVATE ARMCTL_VERSION="${PROJECT_VERSION}")
+  install(TARGETS armctl_core LIBRARY DESTINATION .)
+endif()
+
+if(ARMCTL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(cpp/tests)
+endif()
+
+if(ARMCTL_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+if(NOT SKBUILD)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY cpp/include/armctl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS armctl EXPORT armctlTargets)
+  install(EXPORT armctlTargets NAMESPACE armctl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armctl)
+  configure_package_config_file(cmake/armctlConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/armctlConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armctl)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/armctlConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/armctlConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/armctlConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armctl)
+endif()

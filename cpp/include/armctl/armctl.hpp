@@ -1,0 +1,12 @@
+// armctl/armctl.hpp — everything in one include.
+#pragma once
+
+#include "armctl/backstepping_controller.hpp"
+#include "armctl/disturbance.hpp"
+#include "armctl/fv_controller.hpp"
+#include "armctl/model.hpp"
+#include "armctl/rbf_network.hpp"
+#include "armctl/reference.hpp"
+#include "armctl/simulator.hpp"
+#include "armctl/types.hpp"
+#include "armctl/zero_controller.hpp"

@@ -1,0 +1,208 @@
+// armctl/backstepping_controller.hpp — the NN-based backstepping controller of sec. 3.1.
+//
+// With k1 = (1 + 2 r1)/2 and k2 = (1 + 2 r2)/2:
+//   z1 = q − x_d,  α = ẋ_d − k1 z1                                                   (7)
+//   z2 = q̇ − α,    α̇ = ẍ_d − k1 (q̇ − ẋ_d)
+//   τ  = −k2 z2 + C̄ α + Ḡ − Ŵᵀ S(Z) − 2κ(θ̂ + ½) z2,   Z = [q, q̇, α, α̇]              (9)
+//   Ŵ̇ = S z2ᵀ − σ1 Ŵ,   θ̂̇ = 2κ z2ᵀz2 − σ2 θ̂                                          (9)
+//
+// Departures from the print: (9) writes Ŵ̇ = z2ᵀS − σ1Ŵ, which has the wrong shape for Ŵ
+// (N×2, one column per joint); S z2ᵀ is what cancels z2ᵀW̃ᵀS in V̇2 (NOTES §1). The paper's
+// robust gain `l1` clashes with the link length l1 and is called `kappa` here.
+//
+// Params (constant) are kept apart from State (the adaptive estimates Ŵ, θ̂). `step` computes τ
+// with the current estimates, then advances the adaptive laws by one forward-Euler step of dt.
+// It allocates nothing and throws nothing; on bad input it returns a status, sets τ to zero
+// and leaves the state exactly as it was.
+#pragma once
+
+#include "armctl/model.hpp"
+#include "armctl/rbf_network.hpp"
+#include "armctl/reference.hpp"
+
+namespace armctl {
+
+/// Constant parameters of the backstepping controller (sec. 4.1 defaults).
+template <int N>
+struct BacksteppingParams {
+  using Network = RbfNetwork<N, 8>;
+  using Weights = Eigen::Matrix<double, N, 2>;
+  double r1 = 10.0;      ///< gain of the virtual control (7), > 0
+  double r2 = 10.0;      ///< gain of the z2 feedback (9), > 0
+  double kappa = 0.3;    ///< robust gain, the paper's `l1` of (9), > 0
+  double sigma1 = 0.002; ///< σ-modification of Ŵ, ≥ 0
+  double sigma2 = 0.1;   ///< σ-modification of θ̂, ≥ 0
+  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model C̄, Ḡ (60 %, sec. 4)
+  Network network{};                                      ///< RBF network on Z (8 inputs)
+  Weights W_hat0 = Weights::Zero();                       ///< Ŵ(0) (N×2), sec. 4.1: 0
+  double theta_hat0 = 0.0;                                ///< θ̂(0), sec. 4.1: 0
+};
+
+/// Mutable state: the adaptive estimates.
+template <int N>
+struct BacksteppingState {
+  Eigen::Matrix<double, N, 2> W_hat = Eigen::Matrix<double, N, 2>::Zero();  ///< Ŵ (N×2)
+  double theta_hat = 0.0;                                                   ///< θ̂
+};
+
+/// What one step computed (the quantities the paper plots).
+struct BacksteppingOutput {
+  Vec2 tau = Vec2::Zero();        ///< control torque (N m)
+  Vec2 z1 = Vec2::Zero();         ///< position error q − x_d
+  Vec2 z2 = Vec2::Zero();         ///< velocity error q̇ − α
+  Vec2 alpha = Vec2::Zero();      ///< virtual control α (7)
+  Vec2 alpha_dot = Vec2::Zero();  ///< α̇
+  Vec2 nn_output = Vec2::Zero();  ///< Ŵᵀ S, the estimate of μ
+  double theta_hat = 0.0;         ///< θ̂ after the update
+  double W_norm = 0.0;            ///< ‖Ŵ‖ (Frobenius) after the update
+  static constexpr int kInternals = 12;
+};
+
+/// Name of the first invalid field of the parameters, or nullptr.
+template <int N>
+inline const char* invalid_field(const BacksteppingParams<N>& p) noexcept {
+  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!pos(p.r1)) return "r1";
+  if (!pos(p.r2)) return "r2";
+  if (!pos(p.kappa)) return "kappa";
+  if (!nonneg(p.sigma1)) return "sigma1";
+  if (!nonneg(p.sigma2)) return "sigma2";
+  if (invalid_field(p.nominal)) return "nominal";
+  if (!all_finite(p.W_hat0)) return "W_hat0";
+  if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
+  return nullptr;
+}
+
+/// The initial state (Ŵ(0), θ̂(0)) of the parameters.
+template <int N>
+inline BacksteppingState<N> initial_state(const BacksteppingParams<N>& p) noexcept {
+  BacksteppingState<N> s;
+  s.W_hat = p.W_hat0;
+  s.theta_hat = p.theta_hat0;
+  return s;
+}
+
+/// One control step. Arguments: t (s), q, q̇ (2, rad, rad/s), the reference sample, the
+/// control period dt (s, > 0); `out` receives τ and the internals. Returns Status::ok, or a
+/// failure status with out.tau = 0 and `state` unchanged.
+template <int N>
+inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, double t,
+                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+                   BacksteppingOutput& out) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0)) {
+    out.tau.setZero();
+    return Status::invalid_dt;
+  }
+  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
+    out.tau.setZero();
+    return Status::non_finite_input;
+  }
+  const double k1 = 0.5 + p.r1, k2 = 0.5 + p.r2;
+  const Vec2 z1 = q - ref.xd;
+  const Vec2 alpha = ref.xd_dot - k1 * z1;
+  const Vec2 alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
+  const Vec2 z2 = qd - alpha;
+  Eigen::Matrix<double, 8, 1> Z;
+  Z << q, qd, alpha, alpha_dot;
+  const typename BacksteppingParams<N>::Network::Output S = p.network.evaluate(Z);
+  const Vec2 nn = state.W_hat.transpose() * S;
+  const ArmTrig tr = arm_trig(q);
+  const Vec2 tau = -k2 * z2 + coriolis(p.nominal, tr, qd) * alpha + gravity(p.nominal, tr) - nn -
+                   2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
+  // Forward-Euler step of the adaptive laws (9), committed only when everything is finite.
+  const Eigen::Matrix<double, N, 2> W_new =
+      state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
+  const double theta_new =
+      state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
+  if (!(all_finite(tau) && all_finite(W_new) && std::isfinite(theta_new))) {
+    out.tau.setZero();
+    return Status::non_finite_output;
+  }
+  state.W_hat = W_new;
+  state.theta_hat = theta_new;
+  out.tau = tau;
+  out.z1 = z1;
+  out.z2 = z2;
+  out.alpha = alpha;
+  out.alpha_dot = alpha_dot;
+  out.nn_output = nn;
+  out.theta_hat = theta_new;
+  out.W_norm = W_new.norm();
+  return Status::ok;
+}
+
+/// The true lumped uncertainty μ = −ΔC α − ΔG − M α̇ (5) that the network estimates, computed
+/// with the true arm `arm` and the nominal model of `p` at (q, q̇, reference).
+template <int N>
+inline Vec2 lumped_uncertainty(const BacksteppingParams<N>& p, const ArmParams& arm,
+                               const Vec2& q, const Vec2& qd,
+                               const ReferenceSample& ref) noexcept {
+  const double k1 = 0.5 + p.r1;
+  const Vec2 alpha = ref.xd_dot - k1 * (q - ref.xd);
+  const Vec2 alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
+  const ArmTrig tr = arm_trig(q);
+  const Mat2 dC = coriolis(arm, tr, qd) - coriolis(p.nominal, tr, qd);
+  const Vec2 dG = gravity(arm, tr) - gravity(p.nominal, tr);
+  return -dC * alpha - dG - inertia(arm, tr) * alpha_dot;
+}
+
+/// The backstepping controller: constant parameters, adaptive state and the last output.
+template <int N>
+class BacksteppingController {
+ public:
+  using Params = BacksteppingParams<N>;
+  using State = BacksteppingState<N>;
+  using Output = BacksteppingOutput;
+  static constexpr int kNodes = N;
+  static constexpr int kAdaptiveParameters = 2 * N + 1;
+
+  explicit BacksteppingController(const Params& params = Params{}) noexcept
+      : params_(params), state_(initial_state(params)) {}
+
+  /// One control step (see armctl::step); τ is written to `tau`.
+  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+              Vec2& tau) noexcept {
+    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
+    tau = out_.tau;
+    return s;
+  }
+  /// True lumped uncertainty μ (5) at (q, q̇, reference) for the true arm.
+  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& qd,
+                          const ReferenceSample& ref) const noexcept {
+    return armctl::lumped_uncertainty(params_, arm, q, qd, ref);
+  }
+  /// Writes the internals of the last step (layout: internal_names()) into `row`.
+  void write_internals(double* row) const noexcept {
+    const Output& o = out_;
+    const double v[Output::kInternals] = {o.z1(0), o.z1(1), o.z2(0), o.z2(1),
+                                          o.alpha(0), o.alpha(1), o.alpha_dot(0), o.alpha_dot(1),
+                                          o.nn_output(0), o.nn_output(1), o.theta_hat, o.W_norm};
+    for (int i = 0; i < Output::kInternals; ++i) row[i] = v[i];
+  }
+  /// Names and widths of the internals, in row order.
+  static constexpr int kInternalGroups = 7;
+  static const char* internal_name(int i) noexcept {
+    static const char* const names[kInternalGroups] = {"z1", "z2", "alpha", "alpha_dot",
+                                                       "nn_output", "theta_hat", "W_norm"};
+    return names[i];
+  }
+  static int internal_width(int i) noexcept { return i < 5 ? 2 : 1; }
+
+  /// Back to the initial estimates of the parameters.
+  void reset() noexcept {
+    state_ = initial_state(params_);
+    out_ = Output{};
+  }
+  const Params& params() const noexcept { return params_; }
+  const State& state() const noexcept { return state_; }
+  State& mutable_state() noexcept { return state_; }
+  const Output& output() const noexcept { return out_; }
+
+ private:
+  Params params_;
+  State state_;
+  Output out_{};
+};
+
+}  // namespace armctl

@@ -1,0 +1,43 @@
+// armctl/disturbance.hpp — the multiple disturbance of sec. 4: f = f_s + f_d.
+//
+//   f_s = F ω,  ω̇ = 𝓜 ω   (exosystem; 𝓜 is called Mexo here)
+//   f_d = [A1 sin(w t), A2 cos(w t)]
+//
+// ω(0) is not given by the paper; ω(0) = [1, 1] (NOTES §2) is the default and a parameter.
+#pragma once
+
+#include "armctl/types.hpp"
+
+namespace armctl {
+
+/// Parameters of the disturbance (sec. 4 defaults).
+struct DisturbanceParams {
+  Mat2 F = (Mat2() << 10.0, 20.0, 5.0, 6.0).finished();     ///< exosystem output matrix F
+  Mat2 Mexo = (Mat2() << -0.5, 0.0, 0.0, -0.1).finished();  ///< exosystem matrix 𝓜
+  Vec2 omega0 = Vec2(1.0, 1.0);                             ///< exosystem state ω(0)
+  Vec2 fd_amplitude = Vec2(0.1, 0.1);                       ///< amplitudes of f_d (N m)
+  double fd_frequency = 1.0;                                ///< frequency of f_d (rad/s)
+};
+
+/// Name of the first non-finite field, or nullptr.
+inline const char* invalid_field(const DisturbanceParams& d) noexcept {
+  if (!all_finite(d.F)) return "F";
+  if (!all_finite(d.Mexo)) return "Mexo";
+  if (!all_finite(d.omega0)) return "omega0";
+  if (!all_finite(d.fd_amplitude)) return "fd_amplitude";
+  if (!std::isfinite(d.fd_frequency)) return "fd_frequency";
+  return nullptr;
+}
+
+/// Disturbance torque f(t, ω) = F ω + f_d(t) (2).
+inline Vec2 disturbance(const DisturbanceParams& d, double t, const Vec2& omega) noexcept {
+  const double wt = d.fd_frequency * t;
+  return d.F * omega + Vec2(d.fd_amplitude(0) * std::sin(wt), d.fd_amplitude(1) * std::cos(wt));
+}
+
+/// Exosystem rate ω̇ = 𝓜 ω (2).
+inline Vec2 exo_rate(const DisturbanceParams& d, const Vec2& omega) noexcept {
+  return d.Mexo * omega;
+}
+
+}  // namespace armctl

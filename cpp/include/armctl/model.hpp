@@ -1,0 +1,128 @@
+// armctl/model.hpp — the 2-link planar rigid arm of sec. 2.1 (eq. 1) with Table 1's parameters.
+//
+//   M(q) q̈ + C(q, q̇) q̇ + G(q) = τ − f                                         (1)
+//
+// Angles are measured from the horizontal (G ∝ cos q1). The centre-of-mass distances are not
+// given by the paper; following the textbook the parameter set comes from (Ge, Lee & Harris
+// 1998) lc_i = l_i / 2, and I_i are the inertias about each link's centre of mass.
+//
+// Departure from the print: the paper's G1 reads (m1 lc2 + m2 l1) g cos q1 + ...; the
+// Lagrangian of the arm gives (m1 lc1 + m2 l1) g cos q1 + m2 lc2 g cos(q1+q2), used here.
+#pragma once
+
+#include "armctl/types.hpp"
+
+namespace armctl {
+
+/// Physical parameters of the arm (constant, like Pinocchio's Model). Units: kg, m, kg m², m/s².
+struct ArmParams {
+  double m1 = 2.0;        ///< mass of link 1 (Table 1)
+  double m2 = 0.85;       ///< mass of link 2 (Table 1)
+  double l1 = 0.35;       ///< length of link 1 (Table 1)
+  double l2 = 0.31;       ///< length of link 2 (Table 1; enters only through lc2)
+  double lc1 = 0.35 / 2;  ///< joint 1 to centre of mass of link 1 (l1/2, NOTES §2)
+  double lc2 = 0.31 / 2;  ///< joint 2 to centre of mass of link 2 (l2/2, NOTES §2)
+  double I1 = 61.25e-3;   ///< inertia of link 1 about its centre of mass (Table 1)
+  double I2 = 20.42e-3;   ///< inertia of link 2 about its centre of mass (Table 1)
+  double g = 9.8;         ///< gravitational acceleration (Table 1)
+};
+
+/// Name of the first non-physical field of `p` (masses, lengths, inertias, g must be finite
+/// and positive; lc_i may be zero), or nullptr when all are valid. Never allocates.
+inline const char* invalid_field(const ArmParams& p) noexcept {
+  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!pos(p.m1)) return "m1";
+  if (!pos(p.m2)) return "m2";
+  if (!pos(p.l1)) return "l1";
+  if (!pos(p.l2)) return "l2";
+  if (!nonneg(p.lc1)) return "lc1";
+  if (!nonneg(p.lc2)) return "lc2";
+  if (!pos(p.I1)) return "I1";
+  if (!pos(p.I2)) return "I2";
+  if (!pos(p.g)) return "g";
+  return nullptr;
+}
+
+/// The model the controllers may use (sec. 4, "only 60 % of C, G, M known"): the arm with
+/// m1, m2, I1, I2 scaled by `fraction`. M, C and G are linear in these four, so this is
+/// exactly M̄ = fraction·M, C̄ = fraction·C, Ḡ = fraction·G.
+inline ArmParams nominal(const ArmParams& p, double fraction) noexcept {
+  ArmParams n = p;
+  n.m1 *= fraction;
+  n.m2 *= fraction;
+  n.I1 *= fraction;
+  n.I2 *= fraction;
+  return n;
+}
+
+/// The trigonometric functions of q that M, C and G share: computed once per step.
+struct ArmTrig {
+  double c1, c12, s2, c2;
+};
+
+/// cos q1, cos(q1+q2), sin q2, cos q2 for the joint angles q (2).
+inline ArmTrig arm_trig(const Vec2& q) noexcept {
+  return ArmTrig{std::cos(q(0)), std::cos(q(0) + q(1)), std::sin(q(1)), std::cos(q(1))};
+}
+
+/// Inertia matrix M(q) (sec. 2.1) from precomputed trig terms.
+inline Mat2 inertia(const ArmParams& p, const ArmTrig& tr) noexcept {
+  const double a = p.m2 * p.l1 * p.lc2;
+  const double m22 = p.m2 * p.lc2 * p.lc2 + p.I2;
+  const double m12 = m22 + a * tr.c2;
+  const double m11 = p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2) + p.I1 + p.I2 +
+                     2.0 * a * tr.c2;
+  Mat2 M;
+  M << m11, m12, m12, m22;
+  return M;
+}
+
+/// Centripetal and Coriolis matrix C(q, q̇) (sec. 2.1); with it Ṁ − 2C is skew (Lemma 2).
+inline Mat2 coriolis(const ArmParams& p, const ArmTrig& tr, const Vec2& qd) noexcept {
+  const double h = p.m2 * p.l1 * p.lc2 * tr.s2;
+  Mat2 C;
+  C << -h * qd(1), -h * (qd(0) + qd(1)), h * qd(0), 0.0;
+  return C;
+}
+
+/// Gravity vector G(q) (sec. 2.1, G1 corrected: m1 lc1, not m1 lc2).
+inline Vec2 gravity(const ArmParams& p, const ArmTrig& tr) noexcept {
+  const double g2 = p.m2 * p.lc2 * p.g * tr.c12;
+  return Vec2((p.m1 * p.lc1 + p.m2 * p.l1) * p.g * tr.c1 + g2, g2);
+}
+
+/// M(q) for the joint angles q (2): 2×2, symmetric positive definite.
+inline Mat2 inertia(const ArmParams& p, const Vec2& q) noexcept { return inertia(p, arm_trig(q)); }
+/// C(q, q̇) for joint angles q (2) and velocities q̇ (2): 2×2.
+inline Mat2 coriolis(const ArmParams& p, const Vec2& q, const Vec2& qd) noexcept {
+  return coriolis(p, arm_trig(q), qd);
+}
+/// G(q) for joint angles q (2): 2.
+inline Vec2 gravity(const ArmParams& p, const Vec2& q) noexcept { return gravity(p, arm_trig(q)); }
+
+/// Potential energy P(q), with G = ∂P/∂q.
+inline double potential_energy(const ArmParams& p, const Vec2& q) noexcept {
+  return (p.m1 * p.lc1 + p.m2 * p.l1) * p.g * std::sin(q(0)) +
+         p.m2 * p.lc2 * p.g * std::sin(q(0) + q(1));
+}
+
+/// Kinetic energy ½ q̇ᵀ M(q) q̇.
+inline double kinetic_energy(const ArmParams& p, const Vec2& q, const Vec2& qd) noexcept {
+  return 0.5 * qd.dot(inertia(p, q) * qd);
+}
+
+/// Solves the 2×2 SPD system M x = b in closed form (M symmetric by construction).
+inline Vec2 solve2(const Mat2& M, const Vec2& b) noexcept {
+  const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+  return Vec2((M(1, 1) * b(0) - M(0, 1) * b(1)) / det, (M(0, 0) * b(1) - M(1, 0) * b(0)) / det);
+}
+
+/// Forward dynamics (1): q̈ = M⁻¹(τ − f − C q̇ − G). Arguments: q, q̇ (2), τ (2), f (2).
+inline Vec2 forward_dynamics(const ArmParams& p, const Vec2& q, const Vec2& qd, const Vec2& tau,
+                             const Vec2& f) noexcept {
+  const ArmTrig tr = arm_trig(q);
+  return solve2(inertia(p, tr), tau - f - coriolis(p, tr, qd) * qd - gravity(p, tr));
+}
+
+}  // namespace armctl

@@ -1,0 +1,77 @@
+// armctl/rbf_network.hpp — the Gaussian radial-basis-function network of sec. 2.2.
+//
+//   S_j(x) = exp(−‖x − c_j‖² / (2 b_j²)),  j = 1..N
+//
+// Departure from the print: the paper writes exp(−‖x − ι_j‖ / λ_j), which is not the Gaussian
+// its text names; the usual Gaussian above is used (NOTES §1).
+//
+// The node count N and input size In are compile-time constants: the network lives in fixed
+// storage and evaluation allocates nothing. Centres are an In×N matrix (column j is c_j);
+// by default every coordinate of centre j is −1.5 + 3 j/(N−1) (the textbook spread over
+// [−1.5, 1.5]) and every width is 2 (NOTES §2).
+#pragma once
+
+#include "armctl/types.hpp"
+
+namespace armctl {
+
+template <int N, int In>
+class RbfNetwork {
+  static_assert(N >= 1 && In >= 1, "RbfNetwork needs at least one node and one input");
+
+ public:
+  static constexpr int kNodes = N;
+  static constexpr int kInputs = In;
+  using Input = Eigen::Matrix<double, In, 1>;
+  using Output = Eigen::Matrix<double, N, 1>;
+  using Centres = Eigen::Matrix<double, In, N>;
+  using Widths = Eigen::Matrix<double, N, 1>;
+
+  /// The default network: centres spread over [−1.5, 1.5], widths `width`.
+  explicit RbfNetwork(double width = 2.0) noexcept {
+    Centres c;
+    for (int j = 0; j < N; ++j) {
+      const double v = (N == 1) ? 0.0 : -1.5 + 3.0 * double(j) / double(N - 1);
+      c.col(j).setConstant(v);
+    }
+    centres_ = c;
+    set_widths(Widths::Constant(width));
+  }
+
+  /// Centres c_j (In×N, column j is c_j).
+  const Centres& centres() const noexcept { return centres_; }
+  /// Widths b_j (N).
+  const Widths& widths() const noexcept { return widths_; }
+
+  /// Sets the centres; returns false (and changes nothing) when any entry is non-finite.
+  template <typename Derived>
+  bool set_centres(const Eigen::MatrixBase<Derived>& c) noexcept {
+    if (!all_finite(c)) return false;
+    centres_ = c;
+    return true;
+  }
+  /// Sets the widths; returns false (and changes nothing) unless all are finite and > 0.
+  template <typename Derived>
+  bool set_widths(const Eigen::MatrixBase<Derived>& b) noexcept {
+    for (int j = 0; j < N; ++j) {
+      if (!(std::isfinite(b(j)) && b(j) > 0.0)) return false;
+    }
+    widths_ = b;
+    neg_inv_2b2_ = (-0.5 / widths_.array().square()).matrix();
+    return true;
+  }
+
+  /// S(x) (N) for the input x (In). One vectorisable pass over the nodes.
+  template <typename Derived>
+  Output evaluate(const Eigen::MatrixBase<Derived>& x) const noexcept {
+    Output d2 = (centres_.colwise() - x).colwise().squaredNorm().transpose();
+    return (d2.array() * neg_inv_2b2_.array()).exp().matrix();
+  }
+
+ private:
+  Centres centres_;
+  Widths widths_;
+  Widths neg_inv_2b2_;  // −1/(2 b_j²), cached by set_widths
+};
+
+}  // namespace armctl

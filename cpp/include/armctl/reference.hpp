@@ -1,0 +1,61 @@
+// armctl/reference.hpp — desired trajectories. The paper's is x_d = [sin t, cos t] (sec. 4).
+//
+// Controllers take a ReferenceSample (x_d, ẋ_d, ẍ_d), so any trajectory source can feed them.
+#pragma once
+
+#include "armctl/types.hpp"
+
+namespace armctl {
+
+/// One sample of a desired trajectory: position, velocity and acceleration (each 2).
+struct ReferenceSample {
+  Vec2 xd = Vec2::Zero();
+  Vec2 xd_dot = Vec2::Zero();
+  Vec2 xd_ddot = Vec2::Zero();
+};
+
+/// x_d,i(t) = amplitude_i sin(frequency_i t + phase_i) + offset_i. The defaults give the
+/// paper's x_d = [sin t, cos t] (phase π/2 on joint 2).
+struct SinusoidReference {
+  Vec2 amplitude = Vec2(1.0, 1.0);
+  Vec2 frequency = Vec2(1.0, 1.0);
+  Vec2 phase = Vec2(0.0, 1.5707963267948966);
+  Vec2 offset = Vec2(0.0, 0.0);
+
+  /// The sample at time t (s); closed-form derivatives.
+  ReferenceSample sample(double t) const noexcept {
+    ReferenceSample r;
+    for (int i = 0; i < 2; ++i) {
+      const double arg = frequency(i) * t + phase(i);
+      const double s = std::sin(arg), c = std::cos(arg);
+      r.xd(i) = amplitude(i) * s + offset(i);
+      r.xd_dot(i) = amplitude(i) * frequency(i) * c;
+      r.xd_ddot(i) = -amplitude(i) * frequency(i) * frequency(i) * s;
+    }
+    return r;
+  }
+};
+
+/// Name of the first non-finite field, or nullptr.
+inline const char* invalid_field(const SinusoidReference& r) noexcept {
+  if (!all_finite(r.amplitude)) return "amplitude";
+  if (!all_finite(r.frequency)) return "frequency";
+  if (!all_finite(r.phase)) return "phase";
+  if (!all_finite(r.offset)) return "offset";
+  return nullptr;
+}
+
+/// Name of the first non-finite field of a sample, or nullptr.
+inline const char* invalid_field(const ReferenceSample& r) noexcept {
+  if (!all_finite(r.xd)) return "xd";
+  if (!all_finite(r.xd_dot)) return "xd_dot";
+  if (!all_finite(r.xd_ddot)) return "xd_ddot";
+  return nullptr;
+}
+
+/// True when every entry of the sample is finite.
+inline bool all_finite(const ReferenceSample& r) noexcept {
+  return all_finite(r.xd) && all_finite(r.xd_dot) && all_finite(r.xd_ddot);
+}
+
+}  // namespace armctl

@@ -1,0 +1,198 @@
+// armctl/simulator.hpp — the closed loop of sec. 4: a sampled controller on the continuous plant.
+//
+// The controller runs once per control period dt with τ held in between (zero-order hold); the
+// plant state x = (q, q̇, ω) advances by `substeps` classical RK4 steps per period:
+//   q̇ = q̇,  q̈ = M⁻¹(τ − f(t, ω) − C q̇ − G),  ω̇ = 𝓜 ω
+// Samples k = 0..n at t_k = k dt, n = round(duration / dt): at each, the state is recorded, the
+// controller computes τ_k (and advances its adaptive laws), and τ_k, f(t_k, ω_k), the true lumped
+// uncertainty and the controller's internals are recorded. Output storage is provided by the
+// caller (SimOutputView) or allocated once before the loop (simulate()); the loop allocates
+// nothing. A non-finite plant state stops the run with Status::diverged and the step index.
+#pragma once
+
+#include <cstdint>
+
+#include "armctl/disturbance.hpp"
+#include "armctl/model.hpp"
+#include "armctl/reference.hpp"
+
+namespace armctl {
+
+/// Settings of one closed-loop run (sec. 4.1 initial state).
+struct SimSettings {
+  double dt = 1e-3;           ///< control period (s), > 0
+  int substeps = 4;           ///< RK4 steps per control period, ≥ 1
+  double duration = 20.0;     ///< simulated time (s), ≥ dt
+  Vec2 q0 = Vec2(0.3, 0.7);   ///< q(0) (rad)
+  Vec2 qd0 = Vec2(0.0, 0.0);  ///< q̇(0) (rad/s)
+};
+
+/// Name of the first invalid settings field, or nullptr.
+inline const char* invalid_field(const SimSettings& s) noexcept {
+  if (!(std::isfinite(s.dt) && s.dt > 0.0)) return "dt";
+  if (s.substeps < 1) return "substeps";
+  if (!(std::isfinite(s.duration) && s.duration >= s.dt)) return "duration";
+  if (s.duration / s.dt > 1e9) return "duration";
+  if (!all_finite(s.q0)) return "q0";
+  if (!all_finite(s.qd0)) return "qd0";
+  return nullptr;
+}
+
+/// Number of control periods n (samples are k = 0..n).
+inline std::int64_t n_periods(const SimSettings& s) noexcept {
+  return static_cast<std::int64_t>(std::llround(s.duration / s.dt));
+}
+
+using RowMat2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Caller-owned output storage: rows k = 0..n (n + 1 rows), row-major, as NumPy lays out
+/// (n + 1, 2) arrays. `internals` has one column per internal coefficient of the controller.
+struct SimOutputView {
+  using Map2 = Eigen::Map<RowMat2>;
+  using MapX = Eigen::Map<RowMatX>;
+  using MapV = Eigen::Map<Eigen::VectorXd>;
+  MapV t{nullptr, 0};
+  Map2 q{nullptr, 0, 2}, qd{nullptr, 0, 2}, omega{nullptr, 0, 2};
+  Map2 xd{nullptr, 0, 2}, xd_dot{nullptr, 0, 2}, xd_ddot{nullptr, 0, 2};
+  Map2 tau{nullptr, 0, 2}, f{nullptr, 0, 2}, mu{nullptr, 0, 2};
+  MapX internals{nullptr, 0, 0};
+};
+
+/// How a run ended.
+struct SimStatus {
+  Status status = Status::ok;
+  std::int64_t failed_step = -1;  ///< the sample index where the run stopped, −1 when ok
+  std::int64_t rows = 0;          ///< rows of the output that hold data
+};
+
+namespace detail {
+struct PlantState {
+  Vec2 q, qd, omega;
+};
+inline PlantState plant_rate(const ArmParams& arm, const DisturbanceParams& dist, double t,
+                             const PlantState& x, const Vec2& tau) noexcept {
+  return PlantState{x.qd, forward_dynamics(arm, x.q, x.qd, tau, disturbance(dist, t, x.omega)),
+                    exo_rate(dist, x.omega)};
+}
+inline PlantState axpy(const PlantState& x, double h, const PlantState& k) noexcept {
+  return PlantState{x.q + h * k.q, x.qd + h * k.qd, x.omega + h * k.omega};
+}
+}  // namespace detail
+
+/// One classical RK4 step of length h of the plant with τ held; (q, q̇, ω) updated in place.
+inline void rk4_step(const ArmParams& arm, const DisturbanceParams& dist, double t, double h,
+                     const Vec2& tau, Vec2& q, Vec2& qd, Vec2& omega) noexcept {
+  using detail::axpy;
+  using detail::plant_rate;
+  const detail::PlantState x{q, qd, omega};
+  const detail::PlantState k1 = plant_rate(arm, dist, t, x, tau);
+  const detail::PlantState k2 = plant_rate(arm, dist, t + 0.5 * h, axpy(x, 0.5 * h, k1), tau);
+  const detail::PlantState k3 = plant_rate(arm, dist, t + 0.5 * h, axpy(x, 0.5 * h, k2), tau);
+  const detail::PlantState k4 = plant_rate(arm, dist, t + h, axpy(x, h, k3), tau);
+  const double w = h / 6.0;
+  q = x.q + w * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q);
+  qd = x.qd + w * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
+  omega = x.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega);
+}
+
+/// Runs the closed loop into caller-owned storage `out` (n + 1 rows, see SimOutputView; the
+/// internals map must have Controller::Output::kInternals columns, or 0 columns to skip them).
+/// The controller is used as it is (call reset() first for a fresh run). Never allocates.
+template <class Controller, class Reference>
+inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& dist,
+                               const Reference& reference, Controller& ctrl,
+                               const SimSettings& set, SimOutputView& out) noexcept {
+  SimStatus st;
+  if (invalid_field(set) || invalid_field(arm) || invalid_field(dist)) {
+    st.status = Status::invalid_parameter;
+    return st;
+  }
+  const std::int64_t n = n_periods(set);
+  const bool sized = out.t.size() >= n + 1 && out.q.rows() >= n + 1 && out.qd.rows() >= n + 1 &&
+                     out.omega.rows() >= n + 1 && out.xd.rows() >= n + 1 &&
+                     out.xd_dot.rows() >= n + 1 && out.xd_ddot.rows() >= n + 1 &&
+                     out.tau.rows() >= n + 1 && out.f.rows() >= n + 1 && out.mu.rows() >= n + 1 &&
+                     (out.internals.cols() == 0 ||
+                      (out.internals.rows() >= n + 1 &&
+                       out.internals.cols() == Controller::Output::kInternals));
+  if (!sized) {
+    st.status = Status::invalid_parameter;
+    return st;
+  }
+  const bool internals = out.internals.cols() > 0;
+  Vec2 q = set.q0, qd = set.qd0, omega = dist.omega0, tau;
+  const double h = set.dt / set.substeps;
+  for (std::int64_t k = 0; k <= n; ++k) {
+    const double t = double(k) * set.dt;
+    if (!(all_finite(q) && all_finite(qd) && all_finite(omega))) {
+      st.status = Status::diverged;
+      st.failed_step = k;
+      return st;
+    }
+    const ReferenceSample ref = reference.sample(t);
+    const Status s = ctrl.step(t, q, qd, ref, set.dt, tau);
+    if (s != Status::ok) {
+      st.status = s;
+      st.failed_step = k;
+      return st;
+    }
+    out.t(k) = t;
+    out.q.row(k) = q.transpose();
+    out.qd.row(k) = qd.transpose();
+    out.omega.row(k) = omega.transpose();
+    out.xd.row(k) = ref.xd.transpose();
+    out.xd_dot.row(k) = ref.xd_dot.transpose();
+    out.xd_ddot.row(k) = ref.xd_ddot.transpose();
+    out.tau.row(k) = tau.transpose();
+    out.f.row(k) = disturbance(dist, t, omega).transpose();
+    out.mu.row(k) = ctrl.lumped_uncertainty(arm, t, q, qd, ref).transpose();
+    if (internals) ctrl.write_internals(out.internals.row(k).data());
+    st.rows = k + 1;
+    if (k == n) break;
+    for (int i = 0; i < set.substeps; ++i) {
+      rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);
+    }
+  }
+  return st;
+}
+
+/// Owned results of a run: the same arrays as SimOutputView, allocated once before the loop.
+struct SimResult {
+  SimStatus status;
+  Eigen::VectorXd t;
+  RowMat2 q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu;
+  RowMatX internals;
+};
+
+/// Runs the closed loop with owned storage (allocated here, before the loop). For C++ users;
+/// the Python binding writes straight into NumPy arrays through simulate_into().
+template <class Controller, class Reference>
+inline SimResult simulate(const ArmParams& arm, const DisturbanceParams& dist,
+                          const Reference& reference, Controller& ctrl, const SimSettings& set) {
+  SimResult r;
+  const std::int64_t rows = invalid_field(set) ? 0 : n_periods(set) + 1;
+  r.t.resize(rows);
+  for (RowMat2* m : {&r.q, &r.qd, &r.omega, &r.xd, &r.xd_dot, &r.xd_ddot, &r.tau, &r.f, &r.mu})
+    m->resize(rows, 2);
+  r.internals.resize(rows, Controller::Output::kInternals);
+  SimOutputView v;
+  new (&v.t) SimOutputView::MapV(r.t.data(), rows);
+  auto remap = [rows](SimOutputView::Map2& m, RowMat2& src) {
+    new (&m) SimOutputView::Map2(src.data(), rows, 2);
+  };
+  remap(v.q, r.q);
+  remap(v.qd, r.qd);
+  remap(v.omega, r.omega);
+  remap(v.xd, r.xd);
+  remap(v.xd_dot, r.xd_dot);
+  remap(v.xd_ddot, r.xd_ddot);
+  remap(v.tau, r.tau);
+  remap(v.f, r.f);
+  remap(v.mu, r.mu);
+  new (&v.internals) SimOutputView::MapX(r.internals.data(), rows, Controller::Output::kInternals);
+  r.status = simulate_into(arm, dist, reference, ctrl, set, v);
+  return r;
+}
+
+}  // namespace armctl

@@ -1,0 +1,1034 @@
+"""NumPy reference implementation of armctl: the specification in code.
+
+This module implements, plainly and without optimisation, the contract written in
+``docs/DESIGN.md``: the planar 2-link arm of Zhao, Song & Ai (2025), "Adaptive Robust
+Control Schemes for an Uncertain 2-dof Manipulator Subjected to Disturbances", its
+disturbance and reference, the RBF network, the backstepping controller (sec. 3.1,
+eqs. 7 and 9), the filtered-variable (FV) controller (sec. 3.2, eq. 19) and the
+closed-loop simulator.  The C++ core implements the same contract and is compared with
+this module to 1e-12.
+
+Equation numbers are the paper's.  Where the code departs from the print it says so
+("erratum") and why; the errata are collected in ``shared/NOTES.md`` §1.
+
+Conventions
+-----------
+* Joint angles ``q = [q1, q2]`` are measured from the horizontal (gravity along -y), so
+  the gravity torque is proportional to ``cos q1``.
+* Every vector is a NumPy array of shape (2,) unless stated; matrices are (2, 2).
+* The controllers are sampled: ``step`` computes the torque with the *current*
+  estimates, then advances the adaptive laws by one forward-Euler step of length ``dt``.
+* The simulator holds the torque over each control period and advances the plant
+  ``x = (q, qd, omega)`` by ``substeps`` classical RK4 steps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = [
+    "ArmParams",
+    "inertia",
+    "coriolis",
+    "gravity",
+    "potential_energy",
+    "kinetic_energy",
+    "forward_dynamics",
+    "nominal",
+    "DisturbanceParams",
+    "disturbance",
+    "exo_rate",
+    "ReferenceSample",
+    "SinusoidReference",
+    "default_centres",
+    "RbfNetwork",
+    "BacksteppingParams",
+    "BacksteppingController",
+    "FVParams",
+    "FVController",
+    "ZeroController",
+    "simulate",
+]
+
+
+# ----------------------------------------------------------------------------------------
+# small helpers
+# ----------------------------------------------------------------------------------------
+
+
+def _require_positive(name: str, value: float) -> None:
+    """Raise ValueError naming ``name`` unless ``value`` is a finite number > 0."""
+    if not (
+        isinstance(value, (int, float, np.floating, np.integer))
+        and math.isfinite(value)
+        and value > 0
+    ):
+        raise ValueError(f"{name} must be a finite positive number, got {value!r}")
+
+
+def _require_non_negative(name: str, value: float) -> None:
+    """Raise ValueError naming ``name`` unless ``value`` is a finite number >= 0."""
+    if not (
+        isinstance(value, (int, float, np.floating, np.integer))
+        and math.isfinite(value)
+        and value >= 0
+    ):
+        raise ValueError(f"{name} must be a finite non-negative number, got {value!r}")
+
+
+def _as_array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    """Return ``value`` as a read-only float array of the given shape (ValueError otherwise)."""
+    arr = np.array(value, dtype=float)  # a copy, so the caller's array is never aliased
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr!r}")
+    arr.setflags(write=False)
+    return arr
+
+
+def _vec2(name: str, value) -> np.ndarray:
+    """Return ``value`` as a float array of shape (2,) (ValueError otherwise)."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (2,):
+        raise ValueError(f"{name} must have shape (2,), got {arr.shape}")
+    return arr
+
+
+# ----------------------------------------------------------------------------------------
+# Arm model (sec. 2.1, Table 1)
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    """Physical parameters of the planar 2-link arm (Table 1).
+
+    Attributes:
+        m1, m2: link masses [kg] (Table 1).
+        l1, l2: link lengths [m] (Table 1).  ``l2`` does not enter the dynamics.
+        lc1, lc2: distances from each joint to its link's centre of mass [m].  The paper
+            is silent; ``l_i / 2`` as in Ge, Lee & Harris (1998), the source of Table 1
+            (NOTES §2).
+        I1, I2: link moments of inertia about their centres of mass [kg m^2]
+            (Table 1; equal to ``m_i l_i^2 / 4``).
+        g: gravitational acceleration [m/s^2] (Table 1).
+    """
+
+    m1: float = 2.0
+    m2: float = 0.85
+    l1: float = 0.35
+    l2: float = 0.31
+    lc1: float = 0.175
+    lc2: float = 0.155
+    I1: float = 61.25e-3
+    I2: float = 20.42e-3
+    g: float = 9.8
+
+    def __post_init__(self) -> None:
+        for name in ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2"):
+            _require_positive(name, getattr(self, name))
+        _require_non_negative("g", self.g)  # g = 0 (no gravity) is allowed for tests
+
+
+def inertia(arm: ArmParams, q) -> np.ndarray:
+    """Inertia matrix M(q) of (1), sec. 2.1.
+
+    Args:
+        arm: the arm parameters.
+        q: joint angles [rad], shape (2,).
+
+    Returns:
+        M, shape (2, 2), symmetric positive definite.
+    """
+    q = _vec2("q", q)
+    c2 = np.cos(q[1])
+    m11 = (
+        arm.m1 * arm.lc1**2
+        + arm.m2 * (arm.l1**2 + arm.lc2**2 + 2.0 * arm.l1 * arm.lc2 * c2)
+        + arm.I1
+        + arm.I2
+    )
+    m12 = arm.m2 * (arm.lc2**2 + arm.l1 * arm.lc2 * c2) + arm.I2
+    m22 = arm.m2 * arm.lc2**2 + arm.I2
+    return np.array([[m11, m12], [m12, m22]])
+
+
+def coriolis(arm: ArmParams, q, qd) -> np.ndarray:
+    """Centripetal and Coriolis matrix C(q, qd) of (1), sec. 2.1 (Christoffel form).
+
+    With ``h = m2 l1 lc2``: C11 = -h s2 qd2, C12 = -h s2 (qd1 + qd2), C21 = h s2 qd1,
+    C22 = 0.  This choice makes ``Mdot - 2C`` skew-symmetric (Lemma 2).
+
+    Args:
+        arm: the arm parameters.
+        q: joint angles [rad], shape (2,).
+        qd: joint velocities [rad/s], shape (2,).
+
+    Returns:
+        C, shape (2, 2).
+    """
+    q = _vec2("q", q)
+    qd = _vec2("qd", qd)
+    h = arm.m2 * arm.l1 * arm.lc2
+    s2 = np.sin(q[1])
+    return np.array(
+        [
+            [-h * s2 * qd[1], -h * s2 * (qd[0] + qd[1])],
+            [h * s2 * qd[0], 0.0],
+        ]
+    )
+
+
+def gravity(arm: ArmParams, q) -> np.ndarray:
+    """Gravity torque G(q) of (1), sec. 2.1.
+
+    Erratum: the print has ``(m1 lc2 + m2 l1) g cos q1`` in G1; the Lagrangian of the arm
+    (and ``G = dP/dq``) gives ``m1 lc1`` (NOTES §1).
+
+    Args:
+        arm: the arm parameters.
+        q: joint angles [rad] from the horizontal, shape (2,).
+
+    Returns:
+        G, shape (2,) [N m].
+    """
+    q = _vec2("q", q)
+    c1 = np.cos(q[0])
+    c12 = np.cos(q[0] + q[1])
+    g1 = (arm.m1 * arm.lc1 + arm.m2 * arm.l1) * arm.g * c1 + arm.m2 * arm.lc2 * arm.g * c12
+    g2 = arm.m2 * arm.lc2 * arm.g * c12
+    return np.array([g1, g2])
+
+
+def potential_energy(arm: ArmParams, q) -> float:
+    """Potential energy P(q) [J], zero with both links horizontal; G = dP/dq.
+
+    Args:
+        arm: the arm parameters.
+        q: joint angles [rad], shape (2,).
+    """
+    q = _vec2("q", q)
+    return float(
+        (arm.m1 * arm.lc1 + arm.m2 * arm.l1) * arm.g * np.sin(q[0])
+        + arm.m2 * arm.lc2 * arm.g * np.sin(q[0] + q[1])
+    )
+
+
+def kinetic_energy(arm: ArmParams, q, qd) -> float:
+    """Kinetic energy ``1/2 qd^T M(q) qd`` [J].
+
+    Args:
+        arm: the arm parameters.
+        q: joint angles [rad], shape (2,).
+        qd: joint velocities [rad/s], shape (2,).
+    """
+    qd = _vec2("qd", qd)
+    return float(0.5 * qd @ inertia(arm, q) @ qd)
+
+
+def forward_dynamics(arm: ArmParams, q, qd, tau, f) -> np.ndarray:
+    """Joint accelerations from (1)/(2): ``qdd = M^{-1} (tau - f - C qd - G)``.
+
+    The 2x2 system is solved in closed form (Cramer's rule), which is exact up to rounding
+    and keeps this function free of any linear-algebra library.
+
+    Args:
+        arm: the arm parameters.
+        q: joint angles [rad], shape (2,).
+        qd: joint velocities [rad/s], shape (2,).
+        tau: control torque [N m], shape (2,).
+        f: disturbance torque [N m], shape (2,) (enters (1) with a minus sign).
+
+    Returns:
+        qdd [rad/s^2], shape (2,).
+    """
+    q = _vec2("q", q)
+    qd = _vec2("qd", qd)
+    tau = _vec2("tau", tau)
+    f = _vec2("f", f)
+    m = inertia(arm, q)
+    rhs = tau - f - coriolis(arm, q, qd) @ qd - gravity(arm, q)
+    det = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+    return np.array(
+        [
+            (m[1, 1] * rhs[0] - m[0, 1] * rhs[1]) / det,
+            (m[0, 0] * rhs[1] - m[1, 0] * rhs[0]) / det,
+        ]
+    )
+
+
+def nominal(arm: ArmParams, fraction: float) -> ArmParams:
+    """The controllers' nominal ("known") model, sec. 4: "only 60 % of C, G, M known".
+
+    Returns ``arm`` with ``m1, m2, I1, I2`` multiplied by ``fraction`` (lengths and ``g``
+    unchanged).  M, C and G are linear in those four parameters, so the result gives
+    ``Mbar = fraction M``, ``Cbar = fraction C`` and ``Gbar = fraction G`` (up to rounding).
+
+    Args:
+        arm: the true arm.
+        fraction: the known fraction, > 0 (the paper's 0.6).
+    """
+    _require_positive("fraction", fraction)
+    return replace(
+        arm,
+        m1=arm.m1 * fraction,
+        m2=arm.m2 * fraction,
+        I1=arm.I1 * fraction,
+        I2=arm.I2 * fraction,
+    )
+
+
+# ----------------------------------------------------------------------------------------
+# Disturbance (sec. 4)
+# ----------------------------------------------------------------------------------------
+
+
+# eq=False: the fields are arrays, so the generated __eq__/__hash__ would not work.
+@dataclass(frozen=True, eq=False)
+class DisturbanceParams:
+    """Multiple disturbance of sec. 4: ``f = F omega + f_d(t)``, ``omega_dot = Mexo omega``.
+
+    Attributes:
+        F: gain of the exogenous state, shape (2, 2) (sec. 4).
+        Mexo: the paper's script-M, dynamics of the exogenous state, shape (2, 2) (sec. 4).
+        omega0: initial exogenous state, shape (2,).  Paper silent; [1, 1] (NOTES §2).
+        fd_amplitude: amplitudes of ``f_d = [a1 sin(w t), a2 cos(w t)]`` [N m], shape (2,).
+        fd_frequency: the frequency ``w`` of ``f_d`` [rad/s].
+    All arrays are stored as read-only float copies.
+    """
+
+    F: np.ndarray = field(default_factory=lambda: np.array([[10.0, 20.0], [5.0, 6.0]]))
+    Mexo: np.ndarray = field(default_factory=lambda: np.array([[-0.5, 0.0], [0.0, -0.1]]))
+    omega0: np.ndarray = field(default_factory=lambda: np.array([1.0, 1.0]))
+    fd_amplitude: np.ndarray = field(default_factory=lambda: np.array([0.1, 0.1]))
+    fd_frequency: float = 1.0
+
+    def __post_init__(self) -> None:
+        # frozen dataclass: fields are set through object.__setattr__
+        object.__setattr__(self, "F", _as_array("F", self.F, (2, 2)))
+        object.__setattr__(self, "Mexo", _as_array("Mexo", self.Mexo, (2, 2)))
+        object.__setattr__(self, "omega0", _as_array("omega0", self.omega0, (2,)))
+        object.__setattr__(self, "fd_amplitude", _as_array("fd_amplitude", self.fd_amplitude, (2,)))
+        if not math.isfinite(self.fd_frequency):
+            raise ValueError(f"fd_frequency must be finite, got {self.fd_frequency!r}")
+        object.__setattr__(self, "fd_frequency", float(self.fd_frequency))
+
+
+def disturbance(dist: DisturbanceParams, t: float, omega) -> np.ndarray:
+    """Disturbance torque ``f(t, omega) = F omega + f_d(t)`` (sec. 4).
+
+    ``f_d(t) = [fd_amplitude1 sin(fd_frequency t), fd_amplitude2 cos(fd_frequency t)]``
+    (the paper's ``[0.1 sin t, 0.1 cos t]``).
+
+    Args:
+        dist: the disturbance parameters.
+        t: time [s].
+        omega: exogenous state, shape (2,).
+
+    Returns:
+        f [N m], shape (2,).
+    """
+    omega = _vec2("omega", omega)
+    wt = dist.fd_frequency * t
+    f_d = np.array([dist.fd_amplitude[0] * np.sin(wt), dist.fd_amplitude[1] * np.cos(wt)])
+    return dist.F @ omega + f_d
+
+
+# simulate() has a parameter called ``disturbance``; this alias keeps the function reachable.
+_disturbance_torque = disturbance
+
+
+def exo_rate(dist: DisturbanceParams, omega) -> np.ndarray:
+    """Rate of the exogenous state, ``omega_dot = Mexo omega`` (sec. 4).
+
+    Args:
+        dist: the disturbance parameters.
+        omega: exogenous state, shape (2,).
+
+    Returns:
+        omega_dot, shape (2,).
+    """
+    return dist.Mexo @ _vec2("omega", omega)
+
+
+# ----------------------------------------------------------------------------------------
+# Reference trajectory (sec. 4)
+# ----------------------------------------------------------------------------------------
+
+
+class ReferenceSample(NamedTuple):
+    """Desired trajectory at one instant; each field has shape (2,).
+
+    Attributes:
+        xd: desired joint angles [rad].
+        xd_dot: their first time derivative [rad/s].
+        xd_ddot: their second time derivative [rad/s^2].
+    """
+
+    xd: np.ndarray
+    xd_dot: np.ndarray
+    xd_ddot: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class SinusoidReference:
+    """Per-joint sinusoid ``xd_i = amplitude_i sin(frequency_i t + phase_i) + offset_i``.
+
+    The defaults give the paper's ``xd = [sin t, cos t]`` (sec. 4).  Every field is an
+    array of shape (2,), stored as a read-only float copy.
+    """
+
+    amplitude: np.ndarray = field(default_factory=lambda: np.array([1.0, 1.0]))
+    frequency: np.ndarray = field(default_factory=lambda: np.array([1.0, 1.0]))
+    phase: np.ndarray = field(default_factory=lambda: np.array([0.0, math.pi / 2]))
+    offset: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0]))
+
+    def __post_init__(self) -> None:
+        for name in ("amplitude", "frequency", "phase", "offset"):
+            object.__setattr__(self, name, _as_array(name, getattr(self, name), (2,)))
+
+    def sample(self, t: float) -> ReferenceSample:
+        """The desired angles and their first two derivatives, in closed form, at time t [s]."""
+        arg = self.frequency * t + self.phase
+        xd = self.amplitude * np.sin(arg) + self.offset
+        xd_dot = self.amplitude * self.frequency * np.cos(arg)
+        xd_ddot = -self.amplitude * self.frequency**2 * np.sin(arg)
+        return ReferenceSample(xd, xd_dot, xd_ddot)
+
+
+# ----------------------------------------------------------------------------------------
+# RBF network (sec. 2.2)
+# ----------------------------------------------------------------------------------------
+
+
+def default_centres(n_inputs: int, n_nodes: int) -> np.ndarray:
+    """Default RBF centres (NOTES §2): evenly spread over [-1.5, 1.5] in every input.
+
+    Column j (j = 0..N-1) has every coordinate equal to ``-1.5 + 3 j / (N - 1)``.
+
+    Args:
+        n_inputs: input dimension In (>= 1).
+        n_nodes: number of nodes N (>= 2; the paper requires N > 1).
+
+    Returns:
+        centres, shape (n_inputs, n_nodes).
+    """
+    if int(n_inputs) != n_inputs or n_inputs < 1:
+        raise ValueError(f"n_inputs must be an integer >= 1, got {n_inputs!r}")
+    if int(n_nodes) != n_nodes or n_nodes < 2:
+        raise ValueError(f"n_nodes must be an integer >= 2, got {n_nodes!r}")
+    centres = np.empty((int(n_inputs), int(n_nodes)))
+    for j in range(int(n_nodes)):
+        centres[:, j] = -1.5 + 3.0 * j / (n_nodes - 1)
+    return centres
+
+
+class RbfNetwork:
+    """Gaussian radial-basis-function regressor S(x) of sec. 2.2.
+
+    ``S_j(x) = exp(-||x - c_j||^2 / (2 b_j^2))``, j = 1..N.
+
+    Erratum: the print has ``exp(-||x - iota_j|| / lambda_j)``, which the text calls
+    Gaussian but is not (the norm is not squared); we use the usual Gaussian (NOTES §1).
+
+    Args:
+        centres: c_j as columns, shape (In, N).
+        widths: b_j, shape (N,), all > 0.
+    """
+
+    def __init__(self, centres, widths) -> None:
+        centres = np.array(centres, dtype=float)
+        widths = np.array(widths, dtype=float)
+        if centres.ndim != 2 or centres.shape[0] < 1 or centres.shape[1] < 1:
+            raise ValueError(f"centres must have shape (n_inputs, n_nodes), got {centres.shape}")
+        if not np.all(np.isfinite(centres)):
+            raise ValueError("centres must be finite")
+        if widths.shape != (centres.shape[1],):
+            raise ValueError(f"widths must have shape ({centres.shape[1]},), got {widths.shape}")
+        if not np.all(np.isfinite(widths)) or not np.all(widths > 0):
+            raise ValueError(f"widths must be finite and positive, got {widths!r}")
+        centres.setflags(write=False)
+        widths.setflags(write=False)
+        self.centres = centres
+        self.widths = widths
+
+    @classmethod
+    def default(cls, n_inputs: int, n_nodes: int, width: float = 2.0) -> RbfNetwork:
+        """Network with :func:`default_centres` and every width equal to ``width`` (NOTES §2)."""
+        _require_positive("width", width)
+        return cls(default_centres(n_inputs, n_nodes), np.full(int(n_nodes), float(width)))
+
+    @property
+    def n_inputs(self) -> int:
+        """Input dimension In."""
+        return self.centres.shape[0]
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes N."""
+        return self.centres.shape[1]
+
+    def evaluate(self, x) -> np.ndarray:
+        """The regressor vector S(x).
+
+        Args:
+            x: network input, shape (In,).
+
+        Returns:
+            S, shape (N,), every entry in (0, 1].
+        """
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.n_inputs,):
+            raise ValueError(f"x must have shape ({self.n_inputs},), got {x.shape}")
+        s = np.empty(self.n_nodes)
+        for j in range(self.n_nodes):
+            d = x - self.centres[:, j]
+            s[j] = math.exp(-(d @ d) / (2.0 * self.widths[j] ** 2))
+        return s
+
+
+# ----------------------------------------------------------------------------------------
+# Backstepping controller (sec. 3.1, eqs. 5, 7, 9)
+# ----------------------------------------------------------------------------------------
+
+
+def _default_nominal() -> ArmParams:
+    return nominal(ArmParams(), 0.6)
+
+
+@dataclass
+class BacksteppingParams:
+    """Gains and models of the backstepping controller (sec. 3.1, values of sec. 4.1).
+
+    Attributes:
+        r1: design gain of the virtual control (7); ``k1 = (1 + 2 r1) / 2``.
+        r2: design gain of (9); ``k2 = (1 + 2 r2) / 2``.
+        kappa: robust gain of (9).  The paper calls it ``l1``, a clash with the link
+            length; renamed (NOTES §1).
+        sigma1: leakage of the NN weight law (9).
+        sigma2: leakage of the disturbance-bound law (9).
+        nominal: the known part of the model (``Cbar``, ``Gbar``); default: the true arm
+            at 60 % (sec. 4).
+        network: the RBF network, with In = 8 inputs ``[q, qd, alpha, alpha_dot]``.
+    """
+
+    r1: float = 10.0
+    r2: float = 10.0
+    kappa: float = 0.3
+    sigma1: float = 0.002
+    sigma2: float = 0.1
+    nominal: ArmParams = field(default_factory=_default_nominal)
+    network: RbfNetwork = field(default_factory=lambda: RbfNetwork.default(8, 7))
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first out-of-range field."""
+        _require_positive("r1", self.r1)
+        _require_positive("r2", self.r2)
+        _require_positive("kappa", self.kappa)
+        _require_non_negative("sigma1", self.sigma1)
+        _require_non_negative("sigma2", self.sigma2)
+        if not isinstance(self.nominal, ArmParams):
+            raise ValueError("nominal must be an ArmParams")
+        if not isinstance(self.network, RbfNetwork) or self.network.n_inputs != 8:
+            raise ValueError(
+                "network must be an RbfNetwork with 8 inputs [q, qd, alpha, alpha_dot]"
+            )
+
+
+class BacksteppingController:
+    """NN-based adaptive backstepping controller, sec. 3.1, eqs. (7) and (9).
+
+    Args:
+        params: gains and models (default :class:`BacksteppingParams`).
+        W_hat0: initial NN weights, shape (N, 2), one column per joint (default zeros,
+            sec. 4.1).
+        theta_hat0: initial estimate of the disturbance bound (default 0, sec. 4.1).
+
+    Attributes:
+        W_hat: current weight estimate, shape (N, 2).
+        theta_hat: current disturbance-bound estimate.
+    """
+
+    def __init__(
+        self, params: BacksteppingParams | None = None, W_hat0=None, theta_hat0: float = 0.0
+    ) -> None:
+        self.params = BacksteppingParams() if params is None else params
+        self.params.validate()
+        n = self.params.network.n_nodes
+        if W_hat0 is None:
+            W_hat0 = np.zeros((n, 2))
+        self._W_hat0 = _as_array("W_hat0", W_hat0, (n, 2))
+        if not math.isfinite(theta_hat0):
+            raise ValueError(f"theta_hat0 must be finite, got {theta_hat0!r}")
+        self._theta_hat0 = float(theta_hat0)
+        self.reset()
+
+    def reset(self) -> None:
+        """Return the estimates to their initial values and forget the last step."""
+        self.W_hat = self._W_hat0.copy()  # writable copy
+        self.theta_hat = self._theta_hat0
+        self._internals: dict = {}
+
+    @property
+    def n_adaptive_parameters(self) -> int:
+        """Number of adapted scalars: 2N weights plus theta_hat."""
+        return 2 * self.params.network.n_nodes + 1
+
+    @property
+    def internals(self) -> dict:
+        """Values of the last step: z1, z2, alpha, alpha_dot, nn_output (used to compute
+        tau) and theta_hat, W_norm (after the update).  Empty before the first step."""
+        return dict(self._internals)
+
+    def _errors(self, q, qd, ref: ReferenceSample):
+        """Tracking errors and virtual control, (7): returns z1, z2, alpha, alpha_dot."""
+        p = self.params
+        k1 = (1.0 + 2.0 * p.r1) / 2.0
+        z1 = q - ref.xd
+        alpha = ref.xd_dot - k1 * z1  # (7)
+        # d/dt of (7) with z1_dot = qd - xd_dot (exact, no differentiation of signals)
+        alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot)
+        z2 = qd - alpha
+        return z1, z2, alpha, alpha_dot
+
+    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """One control period: torque (9) with the current estimates, then one forward-Euler
+        step of the adaptive laws (9).
+
+        Args:
+            t: sample time [s] (unused: the law is time-invariant).
+            q: measured joint angles [rad], shape (2,).
+            qd: measured joint velocities [rad/s], shape (2,).
+            ref: desired trajectory sample at t.
+            dt: control period [s], > 0 (the Euler step of the adaptive laws).
+
+        Returns:
+            tau [N m], shape (2,).
+        """
+        _require_positive("dt", dt)
+        p = self.params
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+        k2 = (1.0 + 2.0 * p.r2) / 2.0
+
+        z1, z2, alpha, alpha_dot = self._errors(q, qd, ref)
+        Z = np.concatenate([q, qd, alpha, alpha_dot])  # NN input (8-vector), NOTES §2
+        S = p.network.evaluate(Z)
+        nn_output = self.W_hat.T @ S  # estimate of mu (5)
+
+        c_bar = coriolis(p.nominal, q, qd)
+        g_bar = gravity(p.nominal, q)
+        # (9): tau = -(1+2 r2)/2 z2 + Cbar alpha + Gbar - W^T S - 2 kappa (theta + 1/2) z2
+        tau = (
+            -k2 * z2
+            + c_bar @ alpha
+            + g_bar
+            - nn_output
+            - 2.0 * p.kappa * (self.theta_hat + 0.5) * z2
+        )
+
+        # Adaptive laws (9), forward Euler, after tau.
+        # Erratum: the print has W_dot = z2^T S - sigma1 W; W is N x 2 (one column per
+        # joint), so the law is S z2^T - sigma1 W, which cancels z2^T W~^T S in V2_dot.
+        self.W_hat = self.W_hat + dt * (np.outer(S, z2) - p.sigma1 * self.W_hat)
+        self.theta_hat = self.theta_hat + dt * (
+            2.0 * p.kappa * (z2 @ z2) - p.sigma2 * self.theta_hat
+        )
+
+        self._internals = {
+            "z1": z1,
+            "z2": z2,
+            "alpha": alpha,
+            "alpha_dot": alpha_dot,
+            "nn_output": nn_output,
+            "theta_hat": self.theta_hat,
+            "W_norm": math.sqrt(float(np.sum(self.W_hat * self.W_hat))),  # Frobenius
+        }
+        return tau
+
+    def lumped_uncertainty(
+        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+    ) -> np.ndarray:
+        """The function the NN estimates, (5): ``mu = -dC(q, qd) alpha - dG(q) - M(q) alpha_dot``.
+
+        ``dX = X(true_arm) - X(nominal)``; alpha and alpha_dot as in :meth:`step` (7).
+
+        Args:
+            true_arm: the true plant parameters.
+            t: time [s] (unused).
+            q, qd: joint angles and velocities, shape (2,).
+            ref: desired trajectory sample at t.
+
+        Returns:
+            mu, shape (2,).
+        """
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+        nom = self.params.nominal
+        _, _, alpha, alpha_dot = self._errors(q, qd, ref)
+        delta_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)
+        delta_g = gravity(true_arm, q) - gravity(nom, q)
+        return -delta_c @ alpha - delta_g - inertia(true_arm, q) @ alpha_dot
+
+
+# ----------------------------------------------------------------------------------------
+# FV controller (sec. 3.2, eqs. 17, 19)
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass
+class FVParams:
+    """Gains and models of the filtered-variable controller (sec. 3.2, values of sec. 4.2).
+
+    Attributes:
+        r1: feedback gain on s in (19).
+        beta: the paper's beta1, filter gain of ``s = beta e + e_dot``.
+        o0, o_rate: ``o(t) = o0 exp(-o_rate t)`` (sec. 4.2: exp(-0.2 t)); o0 > 0 keeps
+            the robust terms of (19) smooth; o_rate >= 0.
+        adaptive_law: "consistent" (default: laws matching the proof (21)-(22)) or
+            "printed" (the laws as printed in (19), with the two right-hand sides swapped).
+        nominal: the known part of the model (Mbar, Cbar, Gbar); default 60 % (sec. 4).
+        network: the RBF network of phi, with In = 4 inputs ``[q, qd]``.
+    """
+
+    r1: float = 10.0
+    beta: float = 10.0
+    o0: float = 1.0
+    o_rate: float = 0.2
+    adaptive_law: str = "consistent"
+    nominal: ArmParams = field(default_factory=_default_nominal)
+    network: RbfNetwork = field(default_factory=lambda: RbfNetwork.default(4, 7))
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first out-of-range field."""
+        _require_positive("r1", self.r1)
+        _require_positive("beta", self.beta)
+        _require_positive("o0", self.o0)
+        _require_non_negative("o_rate", self.o_rate)
+        if self.adaptive_law not in ("consistent", "printed"):
+            raise ValueError(
+                f"adaptive_law must be 'consistent' or 'printed', got {self.adaptive_law!r}"
+            )
+        if not isinstance(self.nominal, ArmParams):
+            raise ValueError("nominal must be an ArmParams")
+        if not isinstance(self.network, RbfNetwork) or self.network.n_inputs != 4:
+            raise ValueError("network must be an RbfNetwork with 4 inputs [q, qd]")
+
+
+class FVController:
+    """Adaptive robust controller based on the filtered variable s, sec. 3.2, eq. (19).
+
+    Args:
+        params: gains and models (default :class:`FVParams`).
+        a_hat0: initial estimate of the uncertainty bound a (sec. 4.2: 0.5).
+        theta_hat0: initial estimate of the disturbance bound theta (sec. 4.2: 0.5).
+
+    Attributes:
+        a_hat, theta_hat: current estimates.
+    """
+
+    def __init__(
+        self, params: FVParams | None = None, a_hat0: float = 0.5, theta_hat0: float = 0.5
+    ) -> None:
+        self.params = FVParams() if params is None else params
+        self.params.validate()
+        if not math.isfinite(a_hat0):
+            raise ValueError(f"a_hat0 must be finite, got {a_hat0!r}")
+        if not math.isfinite(theta_hat0):
+            raise ValueError(f"theta_hat0 must be finite, got {theta_hat0!r}")
+        self._a_hat0 = float(a_hat0)
+        self._theta_hat0 = float(theta_hat0)
+        self.reset()
+
+    def reset(self) -> None:
+        """Return the estimates to their initial values and forget the last step."""
+        self.a_hat = self._a_hat0
+        self.theta_hat = self._theta_hat0
+        self._internals: dict = {}
+
+    @property
+    def n_adaptive_parameters(self) -> int:
+        """Number of adapted scalars: a_hat and theta_hat."""
+        return 2
+
+    @property
+    def internals(self) -> dict:
+        """Values of the last step: e, edot, s, phi, a_phi (= a_hat phi with a_hat before
+        the update), o (used to compute tau) and a_hat, theta_hat (after the update).
+        Empty before the first step."""
+        return dict(self._internals)
+
+    def _filtered(self, q, qd, ref: ReferenceSample):
+        """e, e_dot, s = beta e + e_dot and L (sec. 3.2)."""
+        beta = self.params.beta
+        e = q - ref.xd
+        edot = qd - ref.xd_dot
+        s = beta * e + edot
+        # Erratum: the print has L = yd_ddot + beta1 e_dot; from s_dot = beta1 e_dot +
+        # x_ddot - xd_ddot, the term added to x_ddot is L = beta1 e_dot - xd_ddot.
+        L = beta * edot - ref.xd_ddot
+        return e, edot, s, L
+
+    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """One control period: torque (19) with the current estimates, then one
+        forward-Euler step of the adaptive laws.
+
+        Args:
+            t: sample time [s] (enters through o(t)).
+            q: measured joint angles [rad], shape (2,).
+            qd: measured joint velocities [rad/s], shape (2,).
+            ref: desired trajectory sample at t.
+            dt: control period [s], > 0 (the Euler step of the adaptive laws).
+
+        Returns:
+            tau [N m], shape (2,).
+        """
+        _require_positive("dt", dt)
+        p = self.params
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+
+        e, edot, s, L = self._filtered(q, qd, ref)
+        S = p.network.evaluate(np.concatenate([q, qd]))  # x = (q, qd), NOTES §2
+        phi = math.sqrt(float(S @ S)) + 1.0  # Lemma 4: phi = ||S(x)|| + 1
+        o = p.o0 * math.exp(-p.o_rate * t)  # sec. 4.2: o(t) = exp(-0.2 t)
+        s_norm = math.sqrt(float(s @ s))
+
+        m_bar = inertia(p.nominal, q)
+        c_bar = coriolis(p.nominal, q, qd)
+        g_bar = gravity(p.nominal, q)
+        th = self.theta_hat
+        a_phi = self.a_hat * phi
+        # (19)
+        tau = (
+            -p.r1 * s
+            + c_bar @ qd
+            + g_bar
+            - c_bar @ s
+            - m_bar @ L
+            - 2.0 * s * th**2 / math.sqrt(s_norm**2 * th**2 + o**2)
+            - s * a_phi**2 / math.sqrt(s_norm**2 * a_phi**2 + o**2)
+        )
+
+        # Adaptive laws, forward Euler, after tau.
+        if p.adaptive_law == "consistent":
+            # Erratum: the proof (21)-(22) cancels 2||s|| theta~ with theta~ theta_hat_dot
+            # and ||s|| a~ phi with a~ a_hat_dot, so theta_hat_dot = 2||s|| and
+            # a_hat_dot = ||s|| phi; the print (19) has them swapped.
+            self.theta_hat = self.theta_hat + dt * 2.0 * s_norm
+            self.a_hat = self.a_hat + dt * s_norm * phi
+        else:  # "printed": (19) exactly as printed
+            self.a_hat = self.a_hat + dt * 2.0 * s_norm
+            self.theta_hat = self.theta_hat + dt * s_norm * phi
+
+        self._internals = {
+            "e": e,
+            "edot": edot,
+            "s": s,
+            "phi": phi,
+            "a_phi": a_phi,
+            "a_hat": self.a_hat,
+            "theta_hat": self.theta_hat,
+            "o": o,
+        }
+        return tau
+
+    def lumped_uncertainty(
+        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+    ) -> np.ndarray:
+        """The lumped uncertainty of (17): ``mu_bar = -dC qd - dG + dC s + dM L``.
+
+        ``dX = X(true_arm) - X(nominal)``, all at (q, qd); s and L as in :meth:`step`.
+
+        Args:
+            true_arm: the true plant parameters.
+            t: time [s] (unused).
+            q, qd: joint angles and velocities, shape (2,).
+            ref: desired trajectory sample at t.
+
+        Returns:
+            mu_bar, shape (2,).
+        """
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+        nom = self.params.nominal
+        _, _, s, L = self._filtered(q, qd, ref)
+        delta_m = inertia(true_arm, q) - inertia(nom, q)
+        delta_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)
+        delta_g = gravity(true_arm, q) - gravity(nom, q)
+        return -delta_c @ qd - delta_g + delta_c @ s + delta_m @ L
+
+
+# ----------------------------------------------------------------------------------------
+# Zero controller (open loop)
+# ----------------------------------------------------------------------------------------
+
+
+class ZeroController:
+    """Applies no torque; for open-loop runs and energy tests."""
+
+    n_adaptive_parameters = 0
+
+    def reset(self) -> None:
+        """Nothing to reset."""
+
+    @property
+    def internals(self) -> dict:
+        """No internals."""
+        return {}
+
+    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """Returns tau = 0, shape (2,)."""
+        return np.zeros(2)
+
+    def lumped_uncertainty(
+        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+    ) -> np.ndarray:
+        """No model, no uncertainty: zeros, shape (2,)."""
+        return np.zeros(2)
+
+
+# ----------------------------------------------------------------------------------------
+# Closed-loop simulator
+# ----------------------------------------------------------------------------------------
+
+
+def _plant_rate(
+    arm: ArmParams, dist: DisturbanceParams, t: float, x: np.ndarray, tau: np.ndarray
+) -> np.ndarray:
+    """Right-hand side of the plant (2) with the exogenous system, x = [q, qd, omega] (6,).
+
+    ``d/dt q = qd``, ``d/dt qd = M^{-1}(tau - f(t, omega) - C qd - G)``,
+    ``d/dt omega = Mexo omega``.
+    """
+    q, qd, omega = x[0:2], x[2:4], x[4:6]
+    f = _disturbance_torque(dist, t, omega)
+    qdd = forward_dynamics(arm, q, qd, tau, f)
+    return np.concatenate([qd, qdd, exo_rate(dist, omega)])
+
+
+def _rk4_period(
+    arm: ArmParams,
+    dist: DisturbanceParams,
+    t0: float,
+    x: np.ndarray,
+    tau: np.ndarray,
+    dt: float,
+    substeps: int,
+) -> np.ndarray:
+    """Advance x from t0 to t0 + dt by ``substeps`` classical RK4 steps, tau held."""
+    h = dt / substeps
+    for i in range(substeps):
+        t = t0 + i * h
+        k1 = _plant_rate(arm, dist, t, x, tau)
+        k2 = _plant_rate(arm, dist, t + 0.5 * h, x + 0.5 * h * k1, tau)
+        k3 = _plant_rate(arm, dist, t + 0.5 * h, x + 0.5 * h * k2, tau)
+        k4 = _plant_rate(arm, dist, t + h, x + h * k3, tau)
+        x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return x
+
+
+def simulate(
+    controller,
+    arm: ArmParams | None = None,
+    disturbance: DisturbanceParams | None = None,
+    reference=None,
+    dt: float = 1e-3,
+    substeps: int = 4,
+    duration: float = 20.0,
+    q0=(0.3, 0.7),
+    qd0=(0.0, 0.0),
+) -> dict:
+    """Closed-loop simulation, DESIGN.md "Closed-loop simulator".
+
+    For k = 0..n (n = round(duration / dt), t_k = k dt): record the plant state at t_k;
+    sample the reference; tau_k = controller.step(t_k, q, qd, ref, dt); record tau_k, the
+    disturbance f(t_k, omega_k), the true lumped uncertainty at t_k and the internals; if
+    k < n, advance (q, qd, omega) to t_{k+1} by ``substeps`` RK4 steps with tau_k held.
+
+    The controller is used as given (it is not reset): pass a fresh one, or call its
+    ``reset()``, for a run from the initial estimates.
+
+    Args:
+        controller: a BacksteppingController, FVController, ZeroController or any object
+            with ``step``, ``internals`` and ``lumped_uncertainty`` of the same form.
+        arm: the true plant (default ArmParams()).
+        disturbance: the disturbance (default DisturbanceParams()); omega(0) = omega0.
+        reference: any object with ``sample(t) -> ReferenceSample`` (default
+            SinusoidReference(), the paper's [sin t, cos t]).
+        dt: control period [s], > 0.
+        substeps: RK4 steps per control period, integer >= 1.
+        duration: simulated time [s], >= 0.
+        q0, qd0: initial joint angles [rad] and velocities [rad/s], shape (2,) (sec. 4.1).
+
+    Returns:
+        dict of numpy arrays with one row per recorded sample: ``t`` (n+1,), ``q``,
+        ``qd``, ``omega``, ``xd``, ``xd_dot``, ``xd_ddot``, ``tau``, ``f``, ``mu`` (each
+        (n+1, 2)), one key per controller internal ((n+1,) or (n+1, 2)), plus
+        ``status`` ("ok" or "diverged") and ``failed_step`` (int; -1 when ok).  If the
+        plant state becomes non-finite while advancing from t_k, the run stops with
+        status "diverged", failed_step = k, and rows 0..k (the last good state) are kept.
+    """
+    arm = ArmParams() if arm is None else arm
+    dist = DisturbanceParams() if disturbance is None else disturbance
+    reference = SinusoidReference() if reference is None else reference
+    _require_positive("dt", dt)
+    if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    substeps = int(substeps)
+    _require_non_negative("duration", duration)
+    q0 = _as_array("q0", q0, (2,))
+    qd0 = _as_array("qd0", qd0, (2,))
+
+    n = round(duration / dt)
+    x = np.concatenate([q0, qd0, dist.omega0])
+    rows: dict[str, list] = {
+        k: [] for k in ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot", "tau", "f", "mu")
+    }
+    internal_rows: dict[str, list] = {}
+    status, failed_step = "ok", -1
+
+    for k in range(n + 1):
+        t = k * dt
+        q, qd, omega = x[0:2].copy(), x[2:4].copy(), x[4:6].copy()
+        ref = reference.sample(t)
+        tau = np.asarray(controller.step(t, q, qd, ref, dt), dtype=float)
+
+        rows["t"].append(t)
+        rows["q"].append(q)
+        rows["qd"].append(qd)
+        rows["omega"].append(omega)
+        rows["xd"].append(np.asarray(ref.xd, dtype=float))
+        rows["xd_dot"].append(np.asarray(ref.xd_dot, dtype=float))
+        rows["xd_ddot"].append(np.asarray(ref.xd_ddot, dtype=float))
+        rows["tau"].append(tau)
+        rows["f"].append(_disturbance_torque(dist, t, omega))
+        rows["mu"].append(controller.lumped_uncertainty(arm, t, q, qd, ref))
+        for name, value in controller.internals.items():
+            if name in rows:
+                raise ValueError(f"controller internal {name!r} clashes with a simulator key")
+            internal_rows.setdefault(name, []).append(np.array(value, dtype=float))
+
+        if k < n:
+            with np.errstate(all="ignore"):  # a diverging run may overflow; checked below
+                x = _rk4_period(arm, dist, t, x, tau, dt, substeps)
+            if not np.all(np.isfinite(x)):
+                status, failed_step = "diverged", k
+                break
+
+    result: dict = {name: np.array(values) for name, values in rows.items()}
+    result.update({name: np.array(values) for name, values in internal_rows.items()})
+    result["status"] = status
+    result["failed_step"] = failed_step
+    return result

@@ -1,0 +1,305 @@
+"""One front end over both implementations: ``armctl.simulate(...) -> SimulationResult``.
+
+Every option is implementation-neutral (plain numbers, sequences and dicts), so the same call
+runs the compiled core (``implementation="core"``, the default) or the NumPy reference
+(``implementation="reference"``) and returns the same result object.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+CONTROLLERS = ("backstepping", "fv", "zero")
+IMPLEMENTATIONS = ("core", "reference")
+
+#: Names of the plant/trajectory signals every result carries, each (n, 2) except ``t`` (n,).
+SIGNALS = ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot", "tau", "f", "mu")
+
+#: Controller gains and their defaults (sec. 4.1 and 4.2), as accepted in ``gains=``.
+DEFAULT_GAINS = {
+    "backstepping": {"r1": 10.0, "r2": 10.0, "kappa": 0.3, "sigma1": 0.002, "sigma2": 0.1},
+    "fv": {"r1": 10.0, "beta": 10.0, "o0": 1.0, "o_rate": 0.2, "adaptive_law": "consistent"},
+    "zero": {},
+}
+#: Initial adaptive estimates and their defaults, as accepted in ``initial=``.
+DEFAULT_INITIAL = {
+    "backstepping": {"theta_hat0": 0.0},  # W_hat0 = zeros (N, 2)
+    "fv": {"a_hat0": 0.5, "theta_hat0": 0.5},
+    "zero": {},
+}
+
+
+@dataclass
+class SimulationResult:
+    """The outcome of one closed-loop run, whichever implementation ran.
+
+    Arrays: ``t`` (n,), and ``q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu`` (n, 2): plant
+    state, exosystem state, reference, torque, disturbance and the true lumped uncertainty (μ of
+    eq. 5 for backstepping, μ̄ of eq. 17 for FV), sampled at the control instants t_k = k·dt.
+    ``internals`` maps the controller's own signals (z1, z2, nn_output, theta_hat, W_norm for
+    backstepping; e, edot, s, phi, a_phi, a_hat, theta_hat, o for FV) to arrays.
+    """
+
+    controller: str
+    implementation: str
+    config: dict
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    omega: np.ndarray
+    xd: np.ndarray
+    xd_dot: np.ndarray
+    xd_ddot: np.ndarray
+    tau: np.ndarray
+    f: np.ndarray
+    mu: np.ndarray
+    internals: dict = field(default_factory=dict)
+    status: str = "ok"
+    failed_step: int = -1
+    wall_time: float = float("nan")
+    n_adaptive_parameters: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def error(self) -> np.ndarray:
+        """Tracking error q − x_d (n, 2): z1 of sec. 3.1, e of sec. 3.2."""
+        return self.q - self.xd
+
+    @property
+    def error_rate(self) -> np.ndarray:
+        """q̇ − ẋ_d (n, 2)."""
+        return self.qd - self.xd_dot
+
+    def signals(self) -> dict[str, np.ndarray]:
+        """All arrays by name (plant signals and internals)."""
+        out = {name: getattr(self, name) for name in SIGNALS}
+        out.update(self.internals)
+        return out
+
+    def save_npz(self, path: str | Path) -> Path:
+        """Writes every array plus the metadata (JSON) to an ``.npz`` file; see :meth:`load_npz`."""
+        import json
+
+        path = Path(path)
+        meta = {
+            "controller": self.controller,
+            "implementation": self.implementation,
+            "config": self.config,
+            "status": self.status,
+            "failed_step": self.failed_step,
+            "wall_time": self.wall_time,
+            "n_adaptive_parameters": self.n_adaptive_parameters,
+            "internals": list(self.internals),
+        }
+        arrays = {name: getattr(self, name) for name in SIGNALS}
+        arrays.update({f"internal.{k}": v for k, v in self.internals.items()})
+        np.savez(path, __meta__=np.array(json.dumps(meta)), **arrays)
+        return path
+
+    @classmethod
+    def load_npz(cls, path: str | Path) -> SimulationResult:
+        """Reads a file written by :meth:`save_npz`."""
+        import json
+
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["__meta__"]))
+            arrays = {name: z[name] for name in SIGNALS}
+            internals = {k: z[f"internal.{k}"] for k in meta["internals"]}
+        return cls(
+            controller=meta["controller"],
+            implementation=meta["implementation"],
+            config=meta["config"],
+            internals=internals,
+            status=meta["status"],
+            failed_step=int(meta["failed_step"]),
+            wall_time=float(meta["wall_time"]),
+            n_adaptive_parameters=int(meta["n_adaptive_parameters"]),
+            **arrays,
+        )
+
+
+def _check_choice(name: str, value: str, allowed) -> str:
+    if value not in allowed:
+        raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {value!r}")
+    return value
+
+
+def _merge(name: str, defaults: dict, overrides: dict | None) -> dict:
+    out = dict(defaults)
+    for k, v in (overrides or {}).items():
+        if k not in defaults:
+            raise ValueError(f"{name}: unknown field {k!r} (known: {', '.join(defaults)})")
+        out[k] = v
+    return out
+
+
+def _arm_fields() -> dict:
+    return {"m1": 2.0, "m2": 0.85, "l1": 0.35, "l2": 0.31, "lc1": 0.175, "lc2": 0.155,
+            "I1": 61.25e-3, "I2": 20.42e-3, "g": 9.8}
+
+
+def _dist_fields() -> dict:
+    return {"F": [[10.0, 20.0], [5.0, 6.0]], "Mexo": [[-0.5, 0.0], [0.0, -0.1]],
+            "omega0": [1.0, 1.0], "fd_amplitude": [0.1, 0.1], "fd_frequency": 1.0}
+
+
+def _ref_fields() -> dict:
+    return {"amplitude": [1.0, 1.0], "frequency": [1.0, 1.0], "phase": [0.0, np.pi / 2],
+            "offset": [0.0, 0.0]}
+
+
+def simulate(
+    controller: str = "backstepping",
+    *,
+    implementation: str = "core",
+    n_nodes: int = 7,
+    gains: dict | None = None,
+    initial: dict | None = None,
+    known_fraction: float = 0.6,
+    arm: dict | None = None,
+    disturbance: dict | None = None,
+    reference: dict | None = None,
+    dt: float = 1e-3,
+    substeps: int = 4,
+    duration: float = 20.0,
+    q0=(0.3, 0.7),
+    qd0=(0.0, 0.0),
+    width: float = 2.0,
+    centres=None,
+    widths=None,
+) -> SimulationResult:
+    """Runs one closed loop of the paper's scenario (sec. 4) or a variation of it.
+
+    Args:
+        controller: ``"backstepping"`` (sec. 3.1), ``"fv"`` (sec. 3.2) or ``"zero"`` (τ = 0).
+        implementation: ``"core"`` (C++, ``armctl_core``) or ``"reference"`` (NumPy).
+        n_nodes: RBF node count N (the core supports ``armctl_core.NODE_COUNTS``).
+        gains: overrides of :data:`DEFAULT_GAINS` for the controller.
+        initial: overrides of :data:`DEFAULT_INITIAL` (``W_hat0`` (N, 2) allowed too).
+        known_fraction: the fraction of M, C, G the controller knows (sec. 4: 0.6).
+        arm: overrides of the true arm's parameters (Table 1; lc_i = l_i/2).
+        disturbance: overrides of ``F, Mexo, omega0, fd_amplitude, fd_frequency`` (sec. 4).
+        reference: overrides of ``amplitude, frequency, phase, offset`` of x_d (sec. 4).
+        dt: control period (s); substeps: RK4 steps per period; duration: simulated time (s).
+        q0, qd0: initial joint angles and velocities.
+        width, centres, widths: the RBF network (default centres spread over [−1.5, 1.5]).
+    """
+    _check_choice("controller", controller, CONTROLLERS)
+    _check_choice("implementation", implementation, IMPLEMENTATIONS)
+    gains_v = _merge("gains", DEFAULT_GAINS[controller], gains)
+    init_fields = dict(DEFAULT_INITIAL[controller])
+    if controller == "backstepping":
+        init_fields["W_hat0"] = None
+    init_v = _merge("initial", init_fields, initial)
+    arm_v = _merge("arm", _arm_fields(), arm)
+    if arm and ("l1" in arm and "lc1" not in arm):
+        arm_v["lc1"] = arm_v["l1"] / 2
+    if arm and ("l2" in arm and "lc2" not in arm):
+        arm_v["lc2"] = arm_v["l2"] / 2
+    dist_v = _merge("disturbance", _dist_fields(), disturbance)
+    ref_v = _merge("reference", _ref_fields(), reference)
+    config: dict[str, Any] = {
+        "controller": controller, "n_nodes": int(n_nodes), "gains": gains_v,
+        "initial": {k: v for k, v in init_v.items() if v is not None},
+        "known_fraction": float(known_fraction), "arm": arm_v, "disturbance": dist_v,
+        "reference": ref_v, "dt": float(dt), "substeps": int(substeps),
+        "duration": float(duration), "q0": list(map(float, q0)), "qd0": list(map(float, qd0)),
+        "width": float(width),
+    }
+    runner = _run_core if implementation == "core" else _run_reference
+    start = time.perf_counter()
+    raw, n_params = runner(controller, config, centres, widths, init_v)
+    wall = time.perf_counter() - start
+    config = _jsonable(config)
+    internals = {k: np.asarray(v) for k, v in raw.items() if k not in SIGNALS
+                 and k not in ("status", "failed_step")}
+    return SimulationResult(
+        controller=controller, implementation=implementation, config=config,
+        internals=internals, status=str(raw["status"]), failed_step=int(raw["failed_step"]),
+        wall_time=wall, n_adaptive_parameters=n_params,
+        **{name: np.asarray(raw[name]) for name in SIGNALS},
+    )
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_jsonable(v) for v in np.asarray(x).tolist()] if isinstance(x, np.ndarray) \
+            else [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def _run_core(controller, cfg, centres, widths, init):
+    import armctl_core as core
+
+    arm = core.ArmParams(**cfg["arm"])
+    dist = core.DisturbanceParams(**cfg["disturbance"])
+    ref = core.SinusoidReference(**cfg["reference"])
+    settings = core.SimSettings(dt=cfg["dt"], substeps=cfg["substeps"],
+                                duration=cfg["duration"], q0=cfg["q0"], qd0=cfg["qd0"])
+    n = cfg["n_nodes"]
+    if controller == "zero":
+        ctrl = core.ZeroController()
+        return core.simulate(ctrl, arm, dist, ref, settings), 0
+    table = core.BacksteppingParams_ if controller == "backstepping" else core.FVParams_
+    if n not in table:
+        raise ValueError(f"n_nodes: the core is built for N in {core.NODE_COUNTS}, got {n}")
+    params = table[n]()
+    gains = dict(cfg["gains"])
+    if controller == "fv":
+        law = _check_choice("gains.adaptive_law", gains.pop("adaptive_law"),
+                            ("consistent", "printed"))
+        params.adaptive_law = getattr(core.AdaptiveLaw, law)
+    for k, v in gains.items():
+        setattr(params, k, v)
+    for k, v in init.items():
+        if v is not None:
+            setattr(params, k, v)
+    params.nominal = core.nominal(arm, cfg["known_fraction"])
+    net_cls = core.RbfNetwork_[(n, 8 if controller == "backstepping" else 4)]
+    params.network = net_cls(centres=centres, widths=widths, width=cfg["width"])
+    ctrl_table = core.BacksteppingController_ if controller == "backstepping" \
+        else core.FVController_
+    ctrl = ctrl_table[n](params)
+    return core.simulate(ctrl, arm, dist, ref, settings), ctrl.n_adaptive_parameters
+
+
+def _run_reference(controller, cfg, centres, widths, init):
+    from armctl import reference as R
+
+    arm = R.ArmParams(**cfg["arm"])
+    dist = R.DisturbanceParams(**{k: np.asarray(v, dtype=float) if k != "fd_frequency" else v
+                                  for k, v in cfg["disturbance"].items()})
+    ref = R.SinusoidReference(**{k: np.asarray(v, dtype=float)
+                                 for k, v in cfg["reference"].items()})
+    n = cfg["n_nodes"]
+    kw = dict(dt=cfg["dt"], substeps=cfg["substeps"], duration=cfg["duration"],
+              q0=cfg["q0"], qd0=cfg["qd0"])
+    if controller == "zero":
+        ctrl = R.ZeroController()
+        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), 0
+    n_in = 8 if controller == "backstepping" else 4
+    c = np.asarray(centres, dtype=float) if centres is not None else R.default_centres(n_in, n)
+    w = np.asarray(widths, dtype=float) if widths is not None else np.full(n, cfg["width"])
+    net = R.RbfNetwork(c, w)
+    nom = R.nominal(arm, cfg["known_fraction"])
+    if controller == "backstepping":
+        params = R.BacksteppingParams(nominal=nom, network=net, **cfg["gains"])
+        ctrl = R.BacksteppingController(params, W_hat0=init.get("W_hat0"),
+                                        theta_hat0=init["theta_hat0"])
+    else:
+        params = R.FVParams(nominal=nom, network=net, **cfg["gains"])
+        ctrl = R.FVController(params, a_hat0=init["a_hat0"], theta_hat0=init["theta_hat0"])
+    return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), \
+        ctrl.n_adaptive_parameters

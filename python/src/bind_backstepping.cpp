@@ -1,0 +1,105 @@
+// bind_backstepping.cpp — BacksteppingParams/State/Controller for each N, and simulate().
+#include "bind_common.hpp"
+
+namespace armctl_py {
+namespace {
+
+template <int N>
+void bind_backstepping(py::module_& m, py::dict& preg, py::dict& sreg, py::dict& creg,
+                       py::dict& nreg) {
+  using P = armctl::BacksteppingParams<N>;
+  using S = armctl::BacksteppingState<N>;
+  using Ctrl = armctl::BacksteppingController<N>;
+  bind_network<N, 8>(m, nreg);
+  const std::string sfx = "_N" + std::to_string(N);
+  static const std::string pname = "BacksteppingParams" + sfx;
+  py::class_<P> p(m, pname.c_str(),
+                  "Constant parameters of the backstepping controller (sec. 3.1, defaults sec. 4.1).");
+  kwargs_init<P>(p, pname.c_str());
+  scalar_field<P>(p, pname.c_str(), "r1", &P::r1, kPos, "Gain of the virtual control (7); 10.");
+  scalar_field<P>(p, pname.c_str(), "r2", &P::r2, kPos, "Gain on z2 in (9); 10.");
+  scalar_field<P>(p, pname.c_str(), "kappa", &P::kappa, kPos,
+                  "Robust gain, the paper's l1 in (9) (renamed: not a link length); 0.3.");
+  scalar_field<P>(p, pname.c_str(), "sigma1", &P::sigma1, kNonNeg,
+                  "sigma-modification of W_hat (9); 0.002.");
+  scalar_field<P>(p, pname.c_str(), "sigma2", &P::sigma2, kNonNeg,
+                  "sigma-modification of theta_hat (9); 0.1.");
+  scalar_field<P>(p, pname.c_str(), "theta_hat0", &P::theta_hat0, "finite",
+                  "Initial theta_hat; 0 (sec. 4.1).");
+  p.def_property(
+      "W_hat0", [](const P& v) { return to_numpy_ro(v.W_hat0, false); },
+      [](P& v, py::handle a) { v.W_hat0 = to_fixed<N, 2>(a, (pname + ".W_hat0").c_str()); },
+      "Initial W_hat (N, 2); zeros (sec. 4.1). Read-only copy; assign the whole array.");
+  p.def_property(
+      "nominal", py::cpp_function([](P& v) -> armctl::ArmParams& { return v.nominal; },
+                                  py::return_value_policy::reference_internal),
+      [](P& v, const armctl::ArmParams& a) {
+        check_or_throw(a, "ArmParams", "", "");
+        v.nominal = a;
+      },
+      "The known (nominal) model used for C_bar, G_bar: the true arm at 60 % (sec. 4).");
+  p.def_property(
+      "network",
+      py::cpp_function([](P& v) -> typename P::Network& { return v.network; },
+                       py::return_value_policy::reference_internal),
+      [](P& v, const typename P::Network& n) { v.network = n; },
+      "The RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs).");
+  p.def_property_readonly_static("n_nodes", [](py::object) { return N; });
+
+  static const std::string stname = "BacksteppingState" + sfx;
+  py::class_<S> s(m, stname.c_str(), "Adaptive state of the backstepping controller.");
+  s.def(py::init<>());
+  s.def_property(
+      "W_hat", [](const S& v) { return to_numpy_ro(v.W_hat, false); },
+      [](S& v, py::handle a) { v.W_hat = to_fixed<N, 2>(a, "W_hat"); },
+      "NN weight estimate (N, 2), one column per joint (read-only copy).");
+  s.def_property(
+      "theta_hat", [](const S& v) { return v.theta_hat; },
+      [](S& v, py::handle a) { v.theta_hat = to_scalar(a, "theta_hat"); },
+      "Estimate of the disturbance bound.");
+  s.def("__copy__", [](const S& v) { return S(v); });
+  s.def("__deepcopy__", [](const S& v, py::dict) { return S(v); }, py::arg("memo"));
+
+  static const std::string cname = "BacksteppingController" + sfx;
+  py::class_<Ctrl> c(m, cname.c_str(),
+                     "NN-based adaptive backstepping controller (sec. 3.1, eqs. 7 and 9).");
+  bind_common_controller<Ctrl>(c, pname.c_str());
+  c.def_property_readonly("W_hat", [](const Ctrl& v) { return to_numpy_ro(v.state().W_hat, false); },
+                          "Current W_hat (N, 2) (read-only copy).");
+  c.def_property_readonly("theta_hat", [](const Ctrl& v) { return v.state().theta_hat; });
+  m.def(
+      "simulate",
+      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
+         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
+        return simulate_py(ctrl, arm, dist, ref, set);
+      },
+      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
+      py::arg("disturbance") = armctl::DisturbanceParams{},
+      py::arg("reference") = armctl::SinusoidReference{},
+      py::arg("settings") = armctl::SimSettings{});
+  preg[py::int_(N)] = p;
+  sreg[py::int_(N)] = s;
+  creg[py::int_(N)] = c;
+}
+
+template <int... Ns>
+void bind_bs(py::module_& m, std::integer_sequence<int, Ns...>) {
+  py::dict bp, bs, bc, nets;
+  (bind_backstepping<Ns>(m, bp, bs, bc, nets), ...);
+  m.attr("BacksteppingParams_") = bp;
+  m.attr("BacksteppingState_") = bs;
+  m.attr("BacksteppingController_") = bc;
+  m.attr("BacksteppingParams") = bp[py::int_(7)];
+  m.attr("BacksteppingState") = bs[py::int_(7)];
+  m.attr("BacksteppingController") = bc[py::int_(7)];
+  m.attr("RbfNetwork8_") = nets;
+  py::list counts;
+  (counts.append(Ns), ...);
+  m.attr("NODE_COUNTS") = py::tuple(counts);
+}
+
+}  // namespace
+
+void bind_backstepping_all(py::module_& m) { bind_bs(m, kNodeCounts{}); }
+
+}  // namespace armctl_py

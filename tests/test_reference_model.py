@@ -1,0 +1,610 @@
+"""Checks of the NumPy reference (armctl.reference) against independent truth.
+
+* the arm model against Pinocchio (a rigid-body library that knows nothing of the paper's
+  closed-form M, C, G) and against mechanics identities (M SPD, Mdot - 2C skew,
+  G = dP/dq, energy conservation of the free plant);
+* the lumped uncertainties against the identities that define them, (5) and (17);
+* the controllers' sampling semantics (tau with current estimates, then Euler);
+* the simulator's loop (sample times, RK4 order, divergence);
+* closed-loop sanity runs against NOTES §3.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+try:
+    import armctl.reference as ref
+except ImportError:  # running from a bare checkout: the package lives in python/
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    import armctl.reference as ref
+
+try:
+    import pinocchio as pin
+except ImportError:  # the other checks do not need it; the Pinocchio one says it was skipped
+    pin = None
+
+needs_pinocchio = pytest.mark.skipif(pin is None, reason="pinocchio (PyPI: pin) not installed")
+
+N_STATES = 200
+
+
+# ----------------------------------------------------------------------------------------
+# helpers
+# ----------------------------------------------------------------------------------------
+
+
+def random_arm(rng: np.random.Generator) -> ref.ArmParams:
+    """A physically valid arm with random parameters (lc inside the link)."""
+    l1, l2 = rng.uniform(0.1, 1.0, 2)
+    return ref.ArmParams(
+        m1=rng.uniform(0.1, 5.0),
+        m2=rng.uniform(0.1, 5.0),
+        l1=l1,
+        l2=l2,
+        lc1=rng.uniform(0.05, 1.0) * l1,
+        lc2=rng.uniform(0.05, 1.0) * l2,
+        I1=rng.uniform(1e-3, 0.2),
+        I2=rng.uniform(1e-3, 0.2),
+        g=rng.uniform(1.0, 10.0),
+    )
+
+
+def random_states(rng: np.random.Generator, n: int = N_STATES):
+    """n random (q, qd) pairs: angles over a full turn, velocities up to 5 rad/s."""
+    for _ in range(n):
+        yield rng.uniform(-np.pi, np.pi, 2), rng.uniform(-5.0, 5.0, 2)
+
+
+def pinocchio_arm(arm: ref.ArmParams):
+    """The same planar arm built from rigid bodies in Pinocchio.
+
+    Two revolute joints about z; link i lies along its local x axis, its centre of mass
+    at (lc_i, 0, 0) and its rotational inertia about z at the COM equal to I_i (the other
+    principal inertias do not enter planar motion; any positive values do). Joint 2 sits
+    at (l1, 0, 0) in link 1's frame. Gravity is along -y, so q = 0 is horizontal.
+    """
+    model = pin.Model()
+    j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "joint1")
+    model.appendBodyToJoint(
+        j1,
+        pin.Inertia(arm.m1, np.array([arm.lc1, 0.0, 0.0]), np.diag([1e-3, arm.I1, arm.I1])),
+        pin.SE3.Identity(),
+    )
+    j2 = model.addJoint(
+        j1, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([arm.l1, 0.0, 0.0])), "joint2"
+    )
+    model.appendBodyToJoint(
+        j2,
+        pin.Inertia(arm.m2, np.array([arm.lc2, 0.0, 0.0]), np.diag([2e-3, arm.I2, arm.I2])),
+        pin.SE3.Identity(),
+    )
+    model.gravity.linear = np.array([0.0, -arm.g, 0.0])
+    return model, model.createData()
+
+
+def no_disturbance() -> ref.DisturbanceParams:
+    return ref.DisturbanceParams(F=np.zeros((2, 2)), fd_amplitude=np.zeros(2))
+
+
+def total_energy(arm, q, qd):
+    return ref.kinetic_energy(arm, q, qd) + ref.potential_energy(arm, q)
+
+
+# ----------------------------------------------------------------------------------------
+# arm model against Pinocchio
+# ----------------------------------------------------------------------------------------
+
+# Tolerances: both sides evaluate short closed-form / recursive expressions of O(1)
+# numbers; observed differences are a few 1e-16 (M, C) and ~1e-15 (G, with g ~ 10).
+RTOL, ATOL = 1e-12, 1e-12
+
+
+@needs_pinocchio
+@pytest.mark.parametrize("random_params", [False, True], ids=["table1_arm", "random_arms"])
+def test_model_matches_pinocchio(random_params):
+    rng = np.random.default_rng(1234)
+    arm = ref.ArmParams()
+    model, data = pinocchio_arm(arm)
+    for q, qd in random_states(rng):
+        if random_params:
+            arm = random_arm(rng)
+            model, data = pinocchio_arm(arm)
+        m_pin = pin.crba(model, data, q)
+        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T  # crba fills the upper triangle
+        np.testing.assert_allclose(ref.inertia(arm, q), m_pin, rtol=RTOL, atol=ATOL)
+
+        g_pin = pin.computeGeneralizedGravity(model, data, q)
+        np.testing.assert_allclose(ref.gravity(arm, q), g_pin, rtol=RTOL, atol=ATOL)
+
+        # C qd from the recursive Newton-Euler algorithm at zero acceleration
+        cqd_pin = pin.rnea(model, data, q, qd, np.zeros(2)) - g_pin
+        np.testing.assert_allclose(ref.coriolis(arm, q, qd) @ qd, cqd_pin, rtol=RTOL, atol=ATOL)
+
+        # Pinocchio's C (the one with Mdot - 2C skew) is the paper's Christoffel form here
+        c_pin = pin.computeCoriolisMatrix(model, data, q, qd)
+        np.testing.assert_allclose(ref.coriolis(arm, q, qd), c_pin, rtol=RTOL, atol=ATOL)
+
+        # forward dynamics (1) against the articulated-body algorithm
+        tau, f = rng.normal(size=2) * 5.0, rng.normal(size=2)
+        qdd_pin = pin.aba(model, data, q, qd, tau - f)
+        np.testing.assert_allclose(
+            ref.forward_dynamics(arm, q, qd, tau, f), qdd_pin, rtol=1e-10, atol=1e-10
+        )
+
+
+# ----------------------------------------------------------------------------------------
+# arm model: mechanics identities
+# ----------------------------------------------------------------------------------------
+
+
+def test_inertia_symmetric_positive_definite():
+    rng = np.random.default_rng(1)
+    for q, _ in random_states(rng):
+        for arm in (ref.ArmParams(), random_arm(rng)):
+            m = ref.inertia(arm, q)
+            assert m[0, 1] == m[1, 0]
+            assert np.all(np.linalg.eigvalsh(m) > 0)
+
+
+def test_mdot_minus_2c_is_skew_symmetric():
+    """Lemma 2. Mdot = dM/dt along qd by a central difference of step eps:
+    truncation ~ eps^2 |qd|^3 |d3M/dq3| / 6 (< 1e-12 here) plus rounding ~ 1e-16 |M| / eps
+    (~1e-10 at eps = 1e-6), so the tolerance 1e-8 leaves two orders of margin."""
+    rng = np.random.default_rng(2)
+    eps = 1e-6
+    for q, qd in random_states(rng):
+        arm = random_arm(rng)
+        m_dot = (ref.inertia(arm, q + eps * qd) - ref.inertia(arm, q - eps * qd)) / (2 * eps)
+        n = m_dot - 2 * ref.coriolis(arm, q, qd)
+        np.testing.assert_allclose(n + n.T, np.zeros((2, 2)), atol=1e-8)
+        x = rng.normal(size=2)
+        assert abs(x @ n @ x) < 1e-8 * (x @ x)
+
+
+def test_gravity_is_gradient_of_potential():
+    """G = dP/dq by central differences (eps = 1e-6: rounding ~1e-16 |P| / eps ~ 1e-9)."""
+    rng = np.random.default_rng(3)
+    eps = 1e-6
+    for q, _ in random_states(rng):
+        arm = random_arm(rng)
+        grad = np.array(
+            [
+                (ref.potential_energy(arm, q + eps * e) - ref.potential_energy(arm, q - eps * e))
+                / (2 * eps)
+                for e in np.eye(2)
+            ]
+        )
+        np.testing.assert_allclose(ref.gravity(arm, q), grad, atol=1e-7)
+
+
+def test_kinetic_energy_is_quadratic_form():
+    rng = np.random.default_rng(4)
+    for q, qd in random_states(rng, 20):
+        arm = random_arm(rng)
+        assert ref.kinetic_energy(arm, q, qd) == pytest.approx(
+            0.5 * qd @ ref.inertia(arm, q) @ qd, rel=1e-14
+        )
+
+
+def free_plant_drift(substeps: int) -> float:
+    """Max relative energy drift of the unforced, undisturbed plant over 10 s."""
+    arm = ref.ArmParams()
+    r = ref.simulate(
+        ref.ZeroController(),
+        arm=arm,
+        disturbance=no_disturbance(),
+        dt=1e-3,
+        substeps=substeps,
+        duration=10.0,
+    )
+    assert r["status"] == "ok"
+    energy = np.array([total_energy(arm, q, qd) for q, qd in zip(r["q"], r["qd"])])
+    return float(np.max(np.abs(energy - energy[0])) / abs(energy[0]))
+
+
+def test_free_plant_conserves_energy():
+    """The free arm falls from q0 = (0.3, 0.7) and swings chaotically (|qd2| up to ~31 rad/s)
+    with E0 = 2.96 J. Classical RK4 has global error O(h^4): measured drift 6.5e-10 at
+    h = 0.5 ms (substeps 2) and 4.2e-11 at h = 0.25 ms (substeps 4), a ratio of 15.7 ~ 2^4.
+    The bound 2e-10 is 5x the measured drift at the default substeps 4; any error of lower
+    order (a wrong RK4 weight, a stage at the wrong state) gives drifts of 1e-6 or more."""
+    drift4 = free_plant_drift(4)
+    assert drift4 < 2e-10
+    # and the drift scales as h^4 (ratio 16 for a halved step)
+    drift2 = free_plant_drift(2)
+    assert 10.0 < drift2 / drift4 < 25.0
+
+
+def test_nominal_is_fraction_of_the_model():
+    """M, C, G are linear in m1, m2, I1, I2, so nominal(arm, 0.6) gives 0.6 M, 0.6 C, 0.6 G
+    (exact up to a few ulps of rounding: the scaling is applied to the parameters, not to
+    the result)."""
+    arm = ref.ArmParams()
+    nom = ref.nominal(arm, 0.6)
+    assert (nom.m1, nom.m2, nom.I1, nom.I2) == (
+        0.6 * arm.m1,
+        0.6 * arm.m2,
+        0.6 * arm.I1,
+        0.6 * arm.I2,
+    )
+    assert (nom.l1, nom.l2, nom.lc1, nom.lc2, nom.g) == (arm.l1, arm.l2, arm.lc1, arm.lc2, arm.g)
+    rng = np.random.default_rng(5)
+    for q, qd in random_states(rng):
+        np.testing.assert_allclose(
+            ref.inertia(nom, q), 0.6 * ref.inertia(arm, q), rtol=1e-14, atol=1e-16
+        )
+        np.testing.assert_allclose(
+            ref.coriolis(nom, q, qd), 0.6 * ref.coriolis(arm, q, qd), rtol=1e-14, atol=1e-15
+        )
+        np.testing.assert_allclose(
+            ref.gravity(nom, q), 0.6 * ref.gravity(arm, q), rtol=1e-14, atol=1e-14
+        )
+
+
+def test_table1_inertias_are_m_l2_over_4():
+    """NOTES §2: Table 1's inertias are m l^2 / 4 of Ge, Lee & Harris, with lc = l / 2."""
+    arm = ref.ArmParams()
+    assert arm.I1 == pytest.approx(arm.m1 * arm.l1**2 / 4, rel=1e-12)
+    assert arm.I2 == pytest.approx(arm.m2 * arm.l2**2 / 4, rel=1e-3)  # printed rounded: 20.42e-3
+    assert (arm.lc1, arm.lc2) == (arm.l1 / 2, arm.l2 / 2)
+
+
+# ----------------------------------------------------------------------------------------
+# disturbance, reference, RBF network
+# ----------------------------------------------------------------------------------------
+
+
+def test_disturbance_and_exo_rate():
+    d = ref.DisturbanceParams()
+    t, w = 0.7, np.array([0.3, -1.2])
+    expected = np.array(
+        [10 * 0.3 + 20 * -1.2 + 0.1 * np.sin(t), 5 * 0.3 + 6 * -1.2 + 0.1 * np.cos(t)]
+    )
+    np.testing.assert_allclose(ref.disturbance(d, t, w), expected, rtol=1e-15)
+    np.testing.assert_array_equal(ref.exo_rate(d, w), [-0.5 * 0.3, -0.1 * -1.2])
+    np.testing.assert_array_equal(d.omega0, [1.0, 1.0])
+    with pytest.raises(ValueError, match="F"):
+        ref.DisturbanceParams(F=np.zeros(3))
+
+
+def test_reference_defaults_and_derivatives():
+    r = ref.SinusoidReference()
+    h = 1e-5
+    for t in np.linspace(0.0, 20.0, 41):
+        s = r.sample(t)
+        np.testing.assert_allclose(s.xd, [np.sin(t), np.cos(t)], atol=1e-15)
+        np.testing.assert_allclose(s.xd_dot, [np.cos(t), -np.sin(t)], atol=1e-15)
+        np.testing.assert_allclose(s.xd_ddot, [-np.sin(t), -np.cos(t)], atol=1e-15)
+    # a general sinusoid: derivatives against central differences
+    r = ref.SinusoidReference(
+        amplitude=[0.5, 2.0], frequency=[3.0, 0.7], phase=[0.1, -1.0], offset=[0.2, -0.3]
+    )
+    for t in (0.0, 1.3, 7.9):
+        fd1 = (r.sample(t + h).xd - r.sample(t - h).xd) / (2 * h)
+        fd2 = (r.sample(t + h).xd_dot - r.sample(t - h).xd_dot) / (2 * h)
+        np.testing.assert_allclose(r.sample(t).xd_dot, fd1, atol=1e-8)
+        np.testing.assert_allclose(r.sample(t).xd_ddot, fd2, atol=1e-8)
+
+
+def test_rbf_network():
+    c = ref.default_centres(8, 7)
+    assert c.shape == (8, 7)
+    np.testing.assert_allclose(c[3], np.linspace(-1.5, 1.5, 7), atol=1e-15)
+    assert np.all(c == c[0])  # every coordinate of a centre is the same
+    net = ref.RbfNetwork.default(4, 7)
+    np.testing.assert_array_equal(net.widths, np.full(7, 2.0))
+    s = net.evaluate(np.zeros(4))
+    np.testing.assert_allclose(
+        s, np.exp(-4 * np.linspace(-1.5, 1.5, 7) ** 2 / (2 * 2.0**2)), rtol=1e-15
+    )
+    assert net.evaluate(net.centres[:, 2])[2] == 1.0
+    # explicit centres and widths
+    net = ref.RbfNetwork(np.array([[0.0, 1.0], [2.0, -1.0]]), np.array([0.5, 3.0]))
+    x = np.array([0.3, 0.4])
+    expected = [np.exp(-(0.3**2 + 1.6**2) / (2 * 0.25)), np.exp(-(0.7**2 + 1.4**2) / (2 * 9.0))]
+    np.testing.assert_allclose(net.evaluate(x), expected, rtol=1e-15)
+
+
+# ----------------------------------------------------------------------------------------
+# controllers
+# ----------------------------------------------------------------------------------------
+
+
+def test_backstepping_mu_satisfies_eq5():
+    """(5): M qdd = tau - C z2 - Cbar alpha - Gbar + mu - f + M alpha_dot for any tau, f."""
+    rng = np.random.default_rng(6)
+    arm = ref.ArmParams()
+    ctl = ref.BacksteppingController()
+    traj = ref.SinusoidReference()
+    for q, qd in random_states(rng, 50):
+        t = rng.uniform(0, 20)
+        sample = traj.sample(t)
+        tau, f = rng.normal(size=2) * 5, rng.normal(size=2)
+        mu = ctl.lumped_uncertainty(arm, t, q, qd, sample)
+        k1 = (1 + 2 * 10.0) / 2
+        alpha = sample.xd_dot - k1 * (q - sample.xd)
+        alpha_dot = sample.xd_ddot - k1 * (qd - sample.xd_dot)
+        z2 = qd - alpha
+        nom = ctl.params.nominal
+        lhs = ref.inertia(arm, q) @ ref.forward_dynamics(arm, q, qd, tau, f)
+        rhs = (
+            tau
+            - ref.coriolis(arm, q, qd) @ z2
+            - ref.coriolis(nom, q, qd) @ alpha
+            - ref.gravity(nom, q)
+            + mu
+            - f
+            + ref.inertia(arm, q) @ alpha_dot
+        )
+        np.testing.assert_allclose(lhs, rhs, atol=1e-10)
+
+
+def test_fv_mu_bar_satisfies_eq17():
+    """(17) before the s^T: M s_dot + C s = tau - f - Cbar qd - Gbar + Cbar s + Mbar L + mu_bar,
+    with s_dot = qdd + L (the skew term 1/2 s^T Mdot s = s^T C s)."""
+    rng = np.random.default_rng(7)
+    arm = ref.ArmParams()
+    ctl = ref.FVController()
+    traj = ref.SinusoidReference()
+    for q, qd in random_states(rng, 50):
+        t = rng.uniform(0, 20)
+        sample = traj.sample(t)
+        tau, f = rng.normal(size=2) * 5, rng.normal(size=2)
+        mu_bar = ctl.lumped_uncertainty(arm, t, q, qd, sample)
+        e, edot = q - sample.xd, qd - sample.xd_dot
+        s = 10.0 * e + edot
+        qdd = ref.forward_dynamics(arm, q, qd, tau, f)
+        s_dot = 10.0 * edot + qdd - sample.xd_ddot  # differentiate s directly
+        L = s_dot - qdd
+        nom = ctl.params.nominal
+        lhs = ref.inertia(arm, q) @ s_dot + ref.coriolis(arm, q, qd) @ s
+        rhs = (
+            tau
+            - f
+            - ref.coriolis(nom, q, qd) @ qd
+            - ref.gravity(nom, q)
+            + ref.coriolis(nom, q, qd) @ s
+            + ref.inertia(nom, q) @ L
+            + mu_bar
+        )
+        np.testing.assert_allclose(lhs, rhs, atol=1e-9)
+
+
+def test_backstepping_step_semantics():
+    """tau (9) uses the current estimates; the laws then take one Euler step; reset()."""
+    rng = np.random.default_rng(8)
+    n = 7
+    w0 = rng.normal(size=(n, 2))
+    ctl = ref.BacksteppingController(W_hat0=w0, theta_hat0=0.4)
+    assert ctl.n_adaptive_parameters == 2 * n + 1
+    q, qd, dt, t = np.array([0.2, -0.4]), np.array([0.5, 1.0]), 1e-3, 0.3
+    sample = ref.SinusoidReference().sample(t)
+    tau = ctl.step(t, q, qd, sample, dt)
+    it = ctl.internals
+    assert set(it) == {"z1", "z2", "alpha", "alpha_dot", "nn_output", "theta_hat", "W_norm"}
+    z_in = np.concatenate([q, qd, it["alpha"], it["alpha_dot"]])
+    s = ctl.params.network.evaluate(z_in)
+    np.testing.assert_allclose(it["nn_output"], w0.T @ s, rtol=1e-14)
+    nom = ctl.params.nominal
+    expected_tau = (
+        -10.5 * it["z2"]
+        + ref.coriolis(nom, q, qd) @ it["alpha"]
+        + ref.gravity(nom, q)
+        - w0.T @ s
+        - 2 * 0.3 * (0.4 + 0.5) * it["z2"]
+    )
+    np.testing.assert_allclose(tau, expected_tau, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(
+        ctl.W_hat, w0 + dt * (np.outer(s, it["z2"]) - 0.002 * w0), rtol=1e-14
+    )
+    assert ctl.theta_hat == pytest.approx(
+        0.4 + dt * (2 * 0.3 * it["z2"] @ it["z2"] - 0.1 * 0.4), rel=1e-14
+    )
+    assert it["theta_hat"] == ctl.theta_hat
+    assert it["W_norm"] == pytest.approx(np.linalg.norm(ctl.W_hat), rel=1e-14)
+    ctl.reset()
+    np.testing.assert_array_equal(ctl.W_hat, w0)
+    assert ctl.theta_hat == 0.4
+    assert ctl.internals == {}
+    assert (
+        np.all(ref.BacksteppingController().W_hat == 0)
+        and ref.BacksteppingController().theta_hat == 0
+    )
+
+
+@pytest.mark.parametrize("law", ["consistent", "printed"])
+def test_fv_step_semantics(law):
+    ctl = ref.FVController(ref.FVParams(adaptive_law=law), a_hat0=0.7, theta_hat0=0.3)
+    assert ctl.n_adaptive_parameters == 2
+    q, qd, dt, t = np.array([0.2, -0.4]), np.array([0.5, 1.0]), 1e-3, 2.0
+    sample = ref.SinusoidReference().sample(t)
+    tau = ctl.step(t, q, qd, sample, dt)
+    it = ctl.internals
+    assert set(it) == {"e", "edot", "s", "phi", "a_phi", "a_hat", "theta_hat", "o"}
+    s = it["s"]
+    sn = np.linalg.norm(s)
+    phi = np.linalg.norm(ctl.params.network.evaluate(np.concatenate([q, qd]))) + 1
+    o = np.exp(-0.2 * t)
+    assert it["phi"] == pytest.approx(phi, rel=1e-14)
+    assert it["o"] == pytest.approx(o, rel=1e-15)
+    assert it["a_phi"] == pytest.approx(0.7 * phi, rel=1e-14)  # a_hat before the update
+    nom = ctl.params.nominal
+    L = 10 * it["edot"] - sample.xd_ddot
+    c_bar = ref.coriolis(nom, q, qd)
+    expected_tau = (
+        -10 * s
+        + c_bar @ qd
+        + ref.gravity(nom, q)
+        - c_bar @ s
+        - ref.inertia(nom, q) @ L
+        - 2 * s * 0.3**2 / np.sqrt(sn**2 * 0.3**2 + o**2)
+        - s * (0.7 * phi) ** 2 / np.sqrt(sn**2 * (0.7 * phi) ** 2 + o**2)
+    )
+    np.testing.assert_allclose(tau, expected_tau, rtol=1e-13, atol=1e-13)
+    if law == "consistent":
+        assert (ctl.theta_hat, ctl.a_hat) == pytest.approx(
+            (0.3 + dt * 2 * sn, 0.7 + dt * sn * phi), rel=1e-14
+        )
+    else:
+        assert (ctl.a_hat, ctl.theta_hat) == pytest.approx(
+            (0.7 + dt * 2 * sn, 0.3 + dt * sn * phi), rel=1e-14
+        )
+    ctl.reset()
+    assert (ctl.a_hat, ctl.theta_hat) == (0.7, 0.3)
+
+
+def test_zero_controller():
+    z = ref.ZeroController()
+    sample = ref.SinusoidReference().sample(0.0)
+    np.testing.assert_array_equal(z.step(0.0, np.zeros(2), np.zeros(2), sample, 1e-3), np.zeros(2))
+    assert z.internals == {}
+    np.testing.assert_array_equal(
+        z.lumped_uncertainty(ref.ArmParams(), 0.0, np.zeros(2), np.zeros(2), sample), 0
+    )
+
+
+# ----------------------------------------------------------------------------------------
+# validation
+# ----------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2"])
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan")])
+def test_arm_params_reject_non_physical(name, value):
+    with pytest.raises(ValueError, match=name):
+        ref.ArmParams(**{name: value})
+
+
+def test_other_validation():
+    with pytest.raises(ValueError, match="g"):
+        ref.ArmParams(g=-9.8)
+    with pytest.raises(ValueError, match="fraction"):
+        ref.nominal(ref.ArmParams(), 0.0)
+    with pytest.raises(ValueError, match="widths"):
+        ref.RbfNetwork(np.zeros((4, 3)), np.array([1.0, 0.0, 1.0]))
+    with pytest.raises(ValueError, match="width"):
+        ref.RbfNetwork.default(4, 7, width=-2.0)
+    with pytest.raises(ValueError, match="n_nodes"):
+        ref.default_centres(4, 1)
+    with pytest.raises(ValueError, match="network"):
+        ref.BacksteppingParams(network=ref.RbfNetwork.default(4, 7))
+    with pytest.raises(ValueError, match="adaptive_law"):
+        ref.FVParams(adaptive_law="swapped")
+    with pytest.raises(ValueError, match="o0"):
+        ref.FVParams(o0=0.0)
+    with pytest.raises(ValueError, match="dt"):
+        ref.simulate(ref.ZeroController(), dt=0.0)
+    with pytest.raises(ValueError, match="substeps"):
+        ref.simulate(ref.ZeroController(), substeps=0)
+    with pytest.raises(ValueError, match="dt"):
+        ref.FVController().step(
+            0.0, np.zeros(2), np.zeros(2), ref.SinusoidReference().sample(0.0), -1e-3
+        )
+
+
+# ----------------------------------------------------------------------------------------
+# simulator
+# ----------------------------------------------------------------------------------------
+
+
+def test_simulate_layout():
+    r = ref.simulate(ref.BacksteppingController(), duration=0.05)
+    n = 50
+    assert r["status"] == "ok" and r["failed_step"] == -1
+    np.testing.assert_array_equal(r["t"], np.arange(n + 1) * 1e-3)
+    for key in (
+        "q",
+        "qd",
+        "omega",
+        "xd",
+        "xd_dot",
+        "xd_ddot",
+        "tau",
+        "f",
+        "mu",
+        "z1",
+        "z2",
+        "alpha",
+        "alpha_dot",
+        "nn_output",
+    ):
+        assert r[key].shape == (n + 1, 2), key
+    for key in ("theta_hat", "W_norm"):
+        assert r[key].shape == (n + 1,), key
+    np.testing.assert_array_equal(r["q"][0], [0.3, 0.7])
+    np.testing.assert_array_equal(r["qd"][0], [0.0, 0.0])
+    np.testing.assert_array_equal(r["omega"][0], [1.0, 1.0])
+    np.testing.assert_array_equal(r["z1"][0], r["q"][0] - r["xd"][0])
+    np.testing.assert_allclose(r["f"][0], [30.0, 11.0 + 0.1], rtol=1e-15)  # F omega0 + f_d(0)
+    # omega_dot = Mexo omega: exp(-0.5 t), exp(-0.1 t), to RK4 accuracy
+    np.testing.assert_allclose(r["omega"], np.exp(np.outer(r["t"], [-0.5, -0.1])), rtol=1e-13)
+    fv = ref.simulate(ref.FVController(), duration=0.01)
+    assert set(fv) >= {"e", "edot", "s", "phi", "a_phi", "a_hat", "theta_hat", "o"}
+    assert fv["phi"].shape == (11,) and fv["s"].shape == (11, 2)
+
+
+def test_simulate_rk4_stage_times():
+    """The held-torque RK4 evaluates f(t, omega) at the stage times: with a time-varying
+    disturbance, 4 and 16 substeps agree to RK4 accuracy (~1e-12); a stage evaluated at
+    the wrong time (e.g. all at the period start) leaves an O(h) error of ~2e-3."""
+    arm = ref.ArmParams(g=0.0)
+    dist = ref.DisturbanceParams(F=np.zeros((2, 2)), fd_amplitude=[0.5, 0.5], fd_frequency=20.0)
+    a = ref.simulate(
+        ref.ZeroController(), arm=arm, disturbance=dist, substeps=4, duration=1.0, q0=(0.0, 0.5)
+    )
+    b = ref.simulate(
+        ref.ZeroController(), arm=arm, disturbance=dist, substeps=16, duration=1.0, q0=(0.0, 0.5)
+    )
+    np.testing.assert_allclose(a["q"], b["q"], atol=1e-11)
+    np.testing.assert_allclose(a["qd"], b["qd"], atol=1e-10)
+
+
+class _Blaster(ref.ZeroController):
+    """Applies an absurd torque so that the plant overflows."""
+
+    def step(self, t, q, qd, sample, dt):
+        return np.full(2, 1e300)
+
+
+def test_simulate_divergence_is_reported():
+    r = ref.simulate(_Blaster(), duration=1.0)
+    assert r["status"] == "diverged"
+    k = r["failed_step"]
+    assert 0 <= k < 1000
+    assert r["t"].shape == (k + 1,) and r["q"].shape == (k + 1, 2)
+    assert np.all(np.isfinite(r["q"])) and np.all(np.isfinite(r["qd"]))
+
+
+# ----------------------------------------------------------------------------------------
+# closed loop: sanity against NOTES §3
+# ----------------------------------------------------------------------------------------
+
+
+def test_backstepping_closed_loop_1khz():
+    """NOTES §3: max|z1| over t >= 10 s = 0.023, 0.006 rad; max|tau| 13, 3.3 N m;
+    theta_hat(20) = 1.6. This run: 0.0229, 0.0060; 13.1, 3.27; 1.59 (~8 s)."""
+    r = ref.simulate(ref.BacksteppingController(), dt=1e-3, duration=20.0)
+    assert r["status"] == "ok"
+    for key in ("q", "qd", "tau", "nn_output", "theta_hat", "W_norm"):
+        assert np.all(np.isfinite(r[key])), key
+    late = r["t"] >= 10.0
+    assert np.max(np.abs(r["z1"][late])) <= 0.05
+    assert np.max(np.abs(r["tau"][late])) < 50.0
+    assert 0.0 < r["theta_hat"][-1] < 10.0
+
+
+@pytest.mark.slow
+def test_fv_closed_loop_10khz():
+    """NOTES §3: max|e| over t >= 10 s = 0.0023, 0.0017 rad at 10 kHz. 200,000 control
+    periods in plain Python: ~75 s, hence the slow mark (it still runs in CI)."""
+    r = ref.simulate(ref.FVController(), dt=1e-4, duration=20.0)
+    assert r["status"] == "ok"
+    for key in ("q", "qd", "tau", "a_hat", "theta_hat"):
+        assert np.all(np.isfinite(r[key])), key
+    late = r["t"] >= 10.0
+    assert np.max(np.abs(r["e"][late])) <= 0.005
