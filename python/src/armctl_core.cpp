@@ -194,6 +194,7 @@ PYBIND11_MODULE(armctl_core, m) {
 
   bind_backstepping_all(m);
   bind_fv_all(m);
+  bind_bench_all(m);
   py::dict nets;
   for (const char* key : {"RbfNetwork8_", "RbfNetwork4_"}) {
     for (auto item : m.attr(key).cast<py::dict>()) nets[item.first] = item.second;

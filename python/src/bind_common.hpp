@@ -437,5 +437,6 @@ void bind_common_controller(Cls& cls, const char* pname) {
 // Binders defined in bind_backstepping.cpp and bind_fv.cpp.
 void bind_backstepping_all(py::module_& m);
 void bind_fv_all(py::module_& m);
+void bind_bench_all(py::module_& m);  // bind_bench.cpp: time_step, bench_inputs
 
 }  // namespace armctl_py
