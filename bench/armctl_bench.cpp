@@ -1,0 +1,412 @@
+// armctl_bench — the C++ benchmark of the armctl core (issue 4).
+//
+//   armctl_bench [--quick] [--json PATH]
+//
+// Times, on the fixed input sequence of bench_inputs.hpp:
+//   model      M, C, G of the true arm (trig included)
+//   rbf        S(x) for In = 8 (backstepping) and In = 4 (FV), N = 7, 16, 32, 64, 128
+//   step       one backstepping step and one FV step, same N
+//   loop       a whole closed loop (simulate_into, 20 s at 1 kHz, 4 RK4 substeps) per controller
+// and counts heap allocations (a replaced global operator new) inside every timed region.
+//
+// Method. A steady_clock read costs ~15-30 ns, comparable to what is timed, so two estimators:
+//   batch   each sample times B consecutive calls with two clock reads and divides by B: the
+//           clock's cost is B times smaller than a call; median, p99, p99.99 are of these
+//           per-call means (the median is the figure to quote);
+//   single  each call bracketed by its own two clock reads (10^6 calls for the steps in full
+//           mode): the distribution's tail (p99, p99.99, max) is the honest per-call worst
+//           case. These samples include one clock overhead, reported as `clock_overhead_ns`
+//           (median of empty brackets), and are not corrected for it — an upper bound.
+// Warm-up before every measurement (caches, branch predictors, frequency). Results are JSON
+// (stdout, or --json PATH), read by bench/make_report.py.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <new>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "armctl/armctl.hpp"
+#include "bench_inputs.hpp"
+
+// -------------------------------------------------------------------------------------------
+// Counting allocator: every global operator new bumps g_allocs (replaceable functions, C++17).
+// -------------------------------------------------------------------------------------------
+static std::atomic<long long> g_allocs{0};
+
+void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept {
+  return operator new(n, t);
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using armctl_bench::StepInput;
+
+// Keeps a value alive and opaque to the optimiser (the idiom of Google Benchmark).
+template <class T>
+inline void do_not_optimize(const T& v) {
+  asm volatile("" : : "r,m"(v) : "memory");
+}
+inline void clobber() { asm volatile("" : : : "memory"); }
+
+inline double ns_between(Clock::time_point a, Clock::time_point b) {
+  return double(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count());
+}
+
+struct Stats {
+  double median = 0, p99 = 0, p9999 = 0, min = 0, max = 0, mean = 0;
+  std::size_t n = 0;
+};
+
+Stats stats(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) {
+    const double idx = p * double(v.size() - 1);
+    const std::size_t i = std::size_t(idx);
+    const double f = idx - double(i);
+    return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+  };
+  s.n = v.size();
+  s.median = q(0.5);
+  s.p99 = q(0.99);
+  s.p9999 = q(0.9999);
+  s.min = v.front();
+  s.max = v.back();
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / double(v.size());
+  return s;
+}
+
+std::string num(double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+std::string stats_json(const Stats& s) {
+  return "{\"median_ns\": " + num(s.median) + ", \"p99_ns\": " + num(s.p99) +
+         ", \"p9999_ns\": " + num(s.p9999) + ", \"min_ns\": " + num(s.min) +
+         ", \"max_ns\": " + num(s.max) + ", \"mean_ns\": " + num(s.mean) +
+         ", \"samples\": " + std::to_string(s.n) + "}";
+}
+
+struct Config {
+  bool quick = false;
+  std::size_t batch_samples = 20000;  // batch estimator: samples per measurement
+  int batch = 16;                     // calls per batch sample
+  std::size_t single_calls = 1000000; // single estimator (steps): individually timed calls
+  int loop_repeats = 11;              // closed-loop runs
+  double loop_duration = 20.0;
+};
+
+struct Measurement {
+  std::string group, name, controller;
+  int nodes = 0, inputs = 0;
+  Stats batch, single;
+  bool has_single = false;
+  long long allocations = 0;
+  long long calls = 0;
+};
+
+// Times f(i) (i = index of the input) with the batch estimator, then optionally the single one.
+template <class F>
+Measurement measure(const Config& cfg, F&& f, bool single) {
+  Measurement m;
+  const std::size_t K = armctl_bench::kRing;
+  std::size_t j = 0;
+  for (std::size_t w = 0; w < 20000; ++w) {  // warm-up
+    f(j);
+    if (++j == K) j = 0;
+  }
+  std::vector<double> bs(cfg.batch_samples), ss(single ? cfg.single_calls : 0);
+  const long long a0 = g_allocs.load();
+  for (std::size_t s = 0; s < cfg.batch_samples; ++s) {
+    const auto t0 = Clock::now();
+    for (int b = 0; b < cfg.batch; ++b) {
+      f(j);
+      if (++j == K) j = 0;
+    }
+    const auto t1 = Clock::now();
+    bs[s] = ns_between(t0, t1) / cfg.batch;
+  }
+  for (std::size_t s = 0; s < ss.size(); ++s) {
+    const auto t0 = Clock::now();
+    f(j);
+    const auto t1 = Clock::now();
+    ss[s] = ns_between(t0, t1);
+    if (++j == K) j = 0;
+  }
+  m.allocations = g_allocs.load() - a0;
+  m.calls = (long long)(cfg.batch_samples * cfg.batch + ss.size());
+  m.batch = stats(std::move(bs));
+  if (single) {
+    m.single = stats(std::move(ss));
+    m.has_single = true;
+  }
+  return m;
+}
+
+double clock_overhead_ns() {
+  std::vector<double> v(200000);
+  for (auto& x : v) {
+    const auto t0 = Clock::now();
+    clobber();
+    const auto t1 = Clock::now();
+    x = ns_between(t0, t1);
+  }
+  return stats(v).median;
+}
+
+template <int N, int In>
+Measurement bench_rbf(const Config& cfg, const std::vector<StepInput>& in) {
+  const armctl::RbfNetwork<N, In> net{};
+  std::vector<Eigen::Matrix<double, In, 1>> xs(in.size());
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    // In = 4: x = [q, q̇] (FV); In = 8: Z = [q, q̇, α, α̇] with α from (7) at r1 = 10.
+    Eigen::Matrix<double, 8, 1> z;
+    const double k1 = 10.5;
+    const armctl::Vec2 a = in[k].ref.xd_dot - k1 * (in[k].q - in[k].ref.xd);
+    const armctl::Vec2 ad = in[k].ref.xd_ddot - k1 * (in[k].qd - in[k].ref.xd_dot);
+    z << in[k].q, in[k].qd, a, ad;
+    xs[k] = z.template head<In>();
+  }
+  Measurement m = measure(
+      cfg,
+      [&](std::size_t i) {
+        const auto s = net.evaluate(xs[i]);
+        do_not_optimize(s);
+      },
+      false);
+  m.group = "rbf";
+  m.name = "rbf_In" + std::to_string(In) + "_N" + std::to_string(N);
+  m.nodes = N;
+  m.inputs = In;
+  return m;
+}
+
+template <class Ctrl>
+Measurement bench_step(const Config& cfg, const std::vector<StepInput>& in, const char* label) {
+  Ctrl c{};
+  armctl::Vec2 tau;
+  const double dt = 1e-3;
+  long long bad = 0;
+  Measurement m = measure(
+      cfg,
+      [&](std::size_t i) {
+        const StepInput& x = in[i];
+        bad += c.step(x.t, x.q, x.qd, x.ref, dt, tau) != armctl::Status::ok;
+        do_not_optimize(tau);
+      },
+      true);
+  if (bad) {
+    std::fprintf(stderr, "armctl_bench: %s N=%d: %lld steps failed\n", label, Ctrl::kNodes, bad);
+    std::exit(2);
+  }
+  m.group = "step";
+  m.controller = label;
+  m.name = std::string(label) + "_step_N" + std::to_string(Ctrl::kNodes);
+  m.nodes = Ctrl::kNodes;
+  return m;
+}
+
+struct LoopResult {
+  std::string controller;
+  int nodes;
+  Stats ms;  // whole-loop wall time, in ms (stored in the *_ns fields' slots as ms)
+  long long allocations;
+  long long periods;
+  std::string status;
+};
+
+template <class Ctrl>
+LoopResult bench_loop(const Config& cfg, const char* label) {
+  armctl::SimSettings set;
+  set.duration = cfg.loop_duration;
+  const std::int64_t rows = armctl::n_periods(set) + 1;
+  constexpr int K = Ctrl::Output::kInternals;
+  std::vector<double> buf(std::size_t(rows) * (1 + 2 * 10 + K));
+  double* p = buf.data();
+  armctl::SimOutputView v;
+  using M2 = armctl::SimOutputView::Map2;
+  new (&v.t) armctl::SimOutputView::MapV(p, rows);
+  p += rows;
+  for (M2* mp : {&v.q, &v.qd, &v.omega, &v.xd, &v.xd_dot, &v.xd_ddot, &v.tau, &v.f, &v.mu}) {
+    new (mp) M2(p, rows, 2);
+    p += 2 * rows;
+  }
+  new (&v.internals) armctl::SimOutputView::MapX(p, rows, K);
+  const armctl::ArmParams arm{};
+  const armctl::DisturbanceParams dist{};
+  const armctl::SinusoidReference ref{};
+  std::vector<double> ms;
+  armctl::SimStatus st;
+  long long allocs = 0;
+  for (int r = -1; r < cfg.loop_repeats; ++r) {  // r = −1: warm-up run
+    Ctrl c{};
+    const long long a0 = g_allocs.load();
+    const auto t0 = Clock::now();
+    st = armctl::simulate_into(arm, dist, ref, c, set, v);
+    const auto t1 = Clock::now();
+    do_not_optimize(buf[std::size_t(rows) - 1]);
+    if (r >= 0) {
+      allocs += g_allocs.load() - a0;
+      ms.push_back(ns_between(t0, t1) * 1e-6);
+    }
+  }
+  LoopResult lr{label, Ctrl::kNodes, stats(ms), allocs, (long long)(rows - 1),
+                armctl::status_name(st.status)};
+  return lr;
+}
+
+std::string measurement_json(const Measurement& m) {
+  std::string s = "{\"group\": \"" + m.group + "\", \"name\": \"" + m.name + "\"";
+  if (!m.controller.empty()) s += ", \"controller\": \"" + m.controller + "\"";
+  if (m.nodes) s += ", \"nodes\": " + std::to_string(m.nodes);
+  if (m.inputs) s += ", \"inputs\": " + std::to_string(m.inputs);
+  s += ", \"batch\": " + stats_json(m.batch);
+  if (m.has_single) s += ", \"single\": " + stats_json(m.single);
+  s += ", \"calls\": " + std::to_string(m.calls) +
+       ", \"allocations\": " + std::to_string(m.allocations) +
+       ", \"allocations_per_call\": " + num(double(m.allocations) / double(m.calls)) + "}";
+  return s;
+}
+
+template <int... Ns>
+void bench_all_n(const Config& cfg, const std::vector<StepInput>& in,
+                 std::vector<Measurement>& out, std::integer_sequence<int, Ns...>) {
+  (out.push_back(bench_rbf<Ns, 8>(cfg, in)), ...);
+  (out.push_back(bench_rbf<Ns, 4>(cfg, in)), ...);
+  (out.push_back(bench_step<armctl::BacksteppingController<Ns>>(cfg, in, "backstepping")), ...);
+  (out.push_back(bench_step<armctl::FVController<Ns>>(cfg, in, "fv")), ...);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Config cfg;
+  std::string json_path;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      cfg.quick = true;
+      cfg.batch_samples = 2000;
+      cfg.single_calls = 20000;
+      cfg.loop_repeats = 2;
+      cfg.loop_duration = 2.0;
+    } else if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
+      json_path = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: armctl_bench [--quick] [--json PATH]\n");
+      return 1;
+    }
+  }
+  const std::vector<StepInput> in = armctl_bench::make_inputs(armctl_bench::kRing, 1e-3);
+  std::vector<Measurement> ms;
+  ms.reserve(64);
+  const double clk = clock_overhead_ns();
+
+  {  // model evaluation: trig + M + C + G of the true arm
+    const armctl::ArmParams arm{};
+    Measurement m = measure(
+        cfg,
+        [&](std::size_t i) {
+          const armctl::ArmTrig tr = armctl::arm_trig(in[i].q);
+          const armctl::Mat2 M = armctl::inertia(arm, tr);
+          const armctl::Mat2 C = armctl::coriolis(arm, tr, in[i].qd);
+          const armctl::Vec2 G = armctl::gravity(arm, tr);
+          do_not_optimize(M);
+          do_not_optimize(C);
+          do_not_optimize(G);
+        },
+        false);
+    m.group = "model";
+    m.name = "model_MCG";
+    ms.push_back(m);
+  }
+  {  // forward dynamics (one RK4 stage's model work)
+    const armctl::ArmParams arm{};
+    const armctl::Vec2 tau(1.0, 0.5), f(0.3, 0.1);
+    Measurement m = measure(
+        cfg,
+        [&](std::size_t i) {
+          const armctl::Vec2 a = armctl::forward_dynamics(arm, in[i].q, in[i].qd, tau, f);
+          do_not_optimize(a);
+        },
+        false);
+    m.group = "model";
+    m.name = "forward_dynamics";
+    ms.push_back(m);
+  }
+  bench_all_n(cfg, in, ms, std::integer_sequence<int, 7, 16, 32, 64, 128>{});
+
+  std::vector<LoopResult> loops;
+  loops.push_back(bench_loop<armctl::BacksteppingController<7>>(cfg, "backstepping"));
+  loops.push_back(bench_loop<armctl::FVController<7>>(cfg, "fv"));
+
+  std::ostringstream js;
+  js << "{\n  \"tool\": \"armctl_bench\",\n  \"quick\": " << (cfg.quick ? "true" : "false")
+     << ",\n  \"clock\": \"std::chrono::steady_clock\",\n  \"clock_overhead_ns\": " << num(clk)
+     << ",\n  \"batch\": " << cfg.batch << ",\n  \"batch_samples\": " << cfg.batch_samples
+     << ",\n  \"single_calls\": " << cfg.single_calls
+#ifdef ARMCTL_BENCH_COMPILER
+     << ",\n  \"compiler\": \"" << ARMCTL_BENCH_COMPILER << "\""
+#endif
+#ifdef ARMCTL_BENCH_FLAGS
+     << ",\n  \"flags\": \"" << ARMCTL_BENCH_FLAGS << "\""
+#endif
+     << ",\n  \"eigen\": \"" << EIGEN_WORLD_VERSION << "." << EIGEN_MAJOR_VERSION << "."
+     << EIGEN_MINOR_VERSION << "\",\n  \"simd\": \"" << Eigen::SimdInstructionSetsInUse()
+     << "\",\n  \"measurements\": [\n";
+  for (std::size_t i = 0; i < ms.size(); ++i)
+    js << "    " << measurement_json(ms[i]) << (i + 1 < ms.size() ? ",\n" : "\n");
+  js << "  ],\n  \"loops\": [\n";
+  for (std::size_t i = 0; i < loops.size(); ++i) {
+    const LoopResult& l = loops[i];
+    js << "    {\"controller\": \"" << l.controller << "\", \"nodes\": " << l.nodes
+       << ", \"duration_s\": " << num(cfg.loop_duration) << ", \"periods\": " << l.periods
+       << ", \"substeps\": 4, \"repeats\": " << l.ms.n << ", \"median_ms\": " << num(l.ms.median)
+       << ", \"min_ms\": " << num(l.ms.min) << ", \"max_ms\": " << num(l.ms.max)
+       << ", \"allocations\": " << l.allocations << ", \"status\": \"" << l.status << "\"}"
+       << (i + 1 < loops.size() ? ",\n" : "\n");
+  }
+  js << "  ]\n}\n";
+  if (json_path.empty()) {
+    std::fputs(js.str().c_str(), stdout);
+  } else {
+    std::ofstream(json_path) << js.str();
+  }
+  return 0;
+}
