@@ -1,0 +1,209 @@
+"""Metrics of one closed-loop run: pure functions of a :class:`armctl.SimulationResult`.
+
+They turn the paper's qualitative claims (sec. 4; Theorems 1-2, Remarks 1-2) into numbers:
+
+* tracking precision — max |e| and RMS e per joint over the steady part ``t ≥ t_from``
+  (e = q − x_d: z1 of sec. 3.1, e of sec. 3.2);
+* effort — max |τ| per joint, over the whole run and over ``t ≥ t_from``;
+* chattering — total variation of τ per second, ``Σ_k |τ_{k+1} − τ_k| / T`` per joint over
+  ``t ≥ t_from`` (a smooth τ has a TV rate of the order of its amplitude times its frequency;
+  a switching τ has one of the order of its amplitude times the control rate);
+* boundedness (Theorem 1, Theorem 2 objective Q1) — the run completed and every recorded
+  signal is finite and below :data:`BOUND` in magnitude;
+* convergence (Theorem 2) — max |e| over successive windows;
+* the bound of Fig. 12 — the fraction of samples with ‖μ̄‖ ≤ â φ.
+
+Nothing here runs a simulation; :func:`summarize` gathers everything into a JSON-able dict.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Steady-state window start (s): the core issue's bounds and NOTES §3 use t ≥ 10 s.
+T_FROM = 10.0
+#: Magnitude below which a signal counts as bounded (rad, rad/s, N·m, estimates): a loop whose
+#: torque or estimates pass 1e6 has, for a 2 kg arm, left any physical meaning behind.
+BOUND = 1e6
+#: Windows (s) for the convergence check of Theorem 2.
+WINDOW = 5.0
+
+
+def _mask(t: np.ndarray, t_from: float | None) -> np.ndarray:
+    if t_from is None:
+        return np.ones_like(t, dtype=bool)
+    return t >= t_from - 1e-9
+
+
+def _per_joint(x: np.ndarray) -> list[float]:
+    return [float(v) for v in np.atleast_1d(x)]
+
+
+def max_abs_error(result, t_from: float | None = T_FROM) -> list[float]:
+    """max |q_i − x_d,i| over t ≥ t_from, per joint (rad)."""
+    m = _mask(result.t, t_from)
+    return _per_joint(np.max(np.abs(result.error[m]), axis=0)) if m.any() else [math.nan] * 2
+
+
+def rms_error(result, t_from: float | None = T_FROM) -> list[float]:
+    """Root mean square of q_i − x_d,i over t ≥ t_from, per joint (rad)."""
+    m = _mask(result.t, t_from)
+    if not m.any():
+        return [math.nan] * 2
+    return _per_joint(np.sqrt(np.mean(result.error[m] ** 2, axis=0)))
+
+
+def max_abs_torque(result, t_from: float | None = None) -> list[float]:
+    """max |τ_i| per joint (N·m), over the whole run (``t_from=None``) or over t ≥ t_from."""
+    m = _mask(result.t, t_from)
+    return _per_joint(np.max(np.abs(result.tau[m]), axis=0)) if m.any() else [math.nan] * 2
+
+
+def torque_variation_rate(result, t_from: float | None = T_FROM) -> list[float]:
+    """Total variation of τ_i per second over t ≥ t_from, per joint (N·m/s): chattering."""
+    m = _mask(result.t, t_from)
+    t, tau = result.t[m], result.tau[m]
+    if len(t) < 2 or t[-1] <= t[0]:
+        return [math.nan] * 2
+    return _per_joint(np.sum(np.abs(np.diff(tau, axis=0)), axis=0) / (t[-1] - t[0]))
+
+
+def final_estimates(result) -> dict[str, float]:
+    """The adaptive estimates at the last sample: θ̂ and ‖Ŵ‖_F (backstepping), â and θ̂ (FV)."""
+    names = {"backstepping": ("theta_hat", "W_norm"), "fv": ("a_hat", "theta_hat")}
+    out = {}
+    for name in names.get(result.controller, ()):
+        if name in result.internals and len(result.internals[name]):
+            out[name] = float(np.asarray(result.internals[name])[-1])
+    return out
+
+
+def max_abs_signal(result) -> float:
+    """The largest magnitude of any recorded signal (plant, reference, τ, μ and internals)."""
+    peak = 0.0
+    for value in result.signals().values():
+        a = np.asarray(value, dtype=float)
+        if a.size:
+            peak = max(peak, float(np.max(np.abs(a))))
+    return peak
+
+
+def is_bounded(result, bound: float = BOUND) -> bool:
+    """True when the run completed and every recorded signal is finite and below ``bound``."""
+    if not result.ok:
+        return False
+    for value in result.signals().values():
+        a = np.asarray(value, dtype=float)
+        if a.size and not (np.all(np.isfinite(a)) and np.max(np.abs(a)) < bound):
+            return False
+    return True
+
+
+def window_max_error(result, window: float = WINDOW) -> list[dict]:
+    """max |e_i| over successive windows [0, w), [w, 2w), ... ; one dict per window."""
+    t = result.t
+    out = []
+    if not len(t):
+        return out
+    start = 0.0
+    while start < t[-1] - 1e-9:
+        stop = start + window
+        m = (t >= start - 1e-9) & (t < stop - 1e-9)
+        if stop >= t[-1] - 1e-9:
+            m = t >= start - 1e-9
+        if m.any():
+            out.append({"from": start, "to": min(stop, float(t[-1])),
+                        "max_abs_e": _per_joint(np.max(np.abs(result.error[m]), axis=0))})
+        start = stop
+    return out
+
+
+def error_decreasing(windows: list[dict], skip: int = 1) -> bool:
+    """True when max |e| (worse joint) strictly decreases from each window to the next,
+    ignoring the first ``skip`` windows (the transient from q(0) ≠ x_d(0))."""
+    peaks = [max(w["max_abs_e"]) for w in windows[skip:]]
+    return len(peaks) >= 2 and all(b < a for a, b in zip(peaks, peaks[1:]))
+
+
+def estimate_changes(result, window: float = WINDOW) -> dict[str, list[float]]:
+    """Change of each adaptive estimate over successive windows [0, w), [w, 2w), ...
+
+    The FV laws (19) are pure integrators of non-negative rates (θ̂̇ = 2‖s‖, â̇ = ‖s‖φ), so
+    â and θ̂ never decrease and stay bounded only if ∫‖s‖ dt converges: a run supports that
+    only while their growth per window is falling.
+    """
+    t = result.t
+    out: dict[str, list[float]] = {}
+    if not len(t):
+        return out
+    edges = list(np.arange(0.0, float(t[-1]) + 1e-9, window))
+    if edges[-1] < t[-1] - 1e-9:
+        edges.append(float(t[-1]))
+    for name in final_estimates(result):
+        x = np.asarray(result.internals[name], dtype=float)
+        values = np.interp(edges, t, x)
+        out[name] = [float(b - a) for a, b in zip(values, values[1:])]
+    return out
+
+
+def growth_falling(changes: dict[str, list[float]]) -> bool:
+    """True when every estimate grew less over the last window than over the one before."""
+    return bool(changes) and all(len(d) >= 2 and d[-1] < d[-2] for d in changes.values())
+
+
+def nn_approximation(result, t_from: float | None = T_FROM) -> dict[str, list[float]]:
+    """Backstepping (Fig. 6): RMS of μ and of μ − ŴᵀS per joint over t ≥ t_from (N·m)."""
+    if "nn_output" not in result.internals:
+        return {}
+    m = _mask(result.t, t_from)
+    mu, est = result.mu[m], np.asarray(result.internals["nn_output"])[m]
+    return {"mu_rms": _per_joint(np.sqrt(np.mean(mu ** 2, axis=0))),
+            "error_rms": _per_joint(np.sqrt(np.mean((mu - est) ** 2, axis=0)))}
+
+
+def bound_fraction(result, t_from: float | None = T_FROM) -> float:
+    """FV (Fig. 12): the fraction of samples over t ≥ t_from with ‖μ̄‖ ≤ â φ."""
+    if "a_phi" not in result.internals:
+        return math.nan
+    m = _mask(result.t, t_from)
+    if not m.any():
+        return math.nan
+    mu_norm = np.linalg.norm(result.mu[m], axis=1)
+    return float(np.mean(mu_norm <= np.asarray(result.internals["a_phi"])[m]))
+
+
+def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
+    """Every metric of one run, as a JSON-able dict."""
+    windows = window_max_error(result)
+    out = {
+        "controller": result.controller,
+        "implementation": result.implementation,
+        "dt": float(result.config.get("dt", math.nan)),
+        "rate_hz": 1.0 / float(result.config.get("dt", math.nan)),
+        "duration": float(result.config.get("duration", math.nan)),
+        "n_nodes": int(result.config.get("n_nodes", 0)),
+        "status": result.status,
+        "failed_step": int(result.failed_step),
+        "wall_time_s": float(result.wall_time),
+        "t_from": float(t_from),
+        "max_abs_e": max_abs_error(result, t_from),
+        "rms_e": rms_error(result, t_from),
+        "max_abs_tau": max_abs_torque(result, None),
+        "max_abs_tau_steady": max_abs_torque(result, t_from),
+        "tau_variation_per_s": torque_variation_rate(result, t_from),
+        "final_estimates": final_estimates(result),
+        "n_adaptive_parameters": int(result.n_adaptive_parameters),
+        "bound": float(bound),
+        "max_abs_signal": max_abs_signal(result),
+        "bounded": is_bounded(result, bound),
+        "windows": windows,
+        "error_decreasing": error_decreasing(windows),
+        "estimate_changes": estimate_changes(result),
+    }
+    if result.controller == "backstepping":
+        out["nn_approximation"] = nn_approximation(result, t_from)
+    if result.controller == "fv":
+        out["mu_bar_le_a_phi_fraction"] = bound_fraction(result, t_from)
+    return out

@@ -1,0 +1,400 @@
+"""docs/REPRODUCTION.md, generated from the ``summary.json`` of ``armctl paper``.
+
+Every number in the document comes from the summary, so it cannot go stale: rerun
+``armctl paper --report`` (or ``armctl report SUMMARY.json``) and the page is rewritten.
+:func:`evaluate_claims` turns the metrics into a held / not held verdict for each claim of
+the paper at each control rate, with the evidence and the criterion spelled out.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+#: NOTES §1: the printed equations against their own derivations.
+ERRATA = [
+    ("G1, sec. 2.1", "`(m1*lc2 + m2*l1)*g*cos(q1) + ...`",
+     "`(m1*lc1 + m2*l1)*g*cos(q1) + m2*lc2*g*cos(q1+q2)`",
+     "Lagrangian of the planar arm; the same typo is in the textbook the parameters come from"),
+    ("L, sec. 3.2", "`L = ÿ_d + β1*ė`", "`L = β1*ė − ẍ_d`", "`ṡ = β1*ė + ẍ − ẍ_d`"),
+    ("adaptive laws (19)", "`â̇ = 2‖s‖`, `θ̂̇ = ‖s‖φ`", "`θ̂̇ = 2‖s‖`, `â̇ = ‖s‖φ`",
+     "the proof (21)-(22) cancels `2‖s‖θ̃` with `θ̃θ̂̇` and `‖s‖ãφ` with `ãâ̇`: the printed "
+     "laws are swapped (the printed form stays available: `adaptive_law = \"printed\"`)"),
+    ("V̇2, sec. 3.1", "`z2ᵀṀz2`", "`½ z2ᵀṀz2`, removed with Lemma 2 (`Ṁ − 2C` skew)",
+     "derivative of `½ z2ᵀMz2`"),
+    ("Ŵ̇ (9)", "`z2ᵀS − σ1Ŵ`", "`S z2ᵀ − σ1Ŵ` (Ŵ is N×2, one column per joint)",
+     "dimensions; cancels `z2ᵀW̃ᵀS`"),
+    ("Gaussian, sec. 2.2", "`exp(−‖x−ι‖/λ)`", "`exp(−‖x−c‖²/(2b²))`",
+     "\"Gaussian\" in the text; the printed form is not one"),
+    ("gain names", "`l1` is both a link length and the robust gain of (9)",
+     "the robust gain is `kappa`", "a name clash, not a physics error"),
+]
+
+#: Choices the project made where the paper is silent, and where each is recorded.
+DEFAULTS = [
+    ("centre-of-mass distances", "`lc_i = l_i/2`",
+     "NOTES §2 (Ge, Lee & Harris 1998, whose `I_i = m_i l_i²/4` gives Table 1's inertias); "
+     "DESIGN.md, arm model"),
+    ("inertias `I1`, `I2`", "about the centre of mass (M11 contains `I1 + I2`)",
+     "NOTES §2; DESIGN.md"),
+    ("angle convention", "from the horizontal (G ∝ cos q1)", "NOTES §2; DESIGN.md"),
+    ("\"only 60 % of C, G, M known\"", "`M̄ = 0.6 M`, `C̄ = 0.6 C`, `Ḡ = 0.6 G` (masses and "
+     "inertias scaled); `known_fraction` is a parameter", "NOTES §2; DESIGN.md, nominal model"),
+    ("exosystem state ω(0)", "`[1, 1]` (so `Fω(0) = [30, 11]` N·m)",
+     "NOTES §2; DESIGN.md, disturbance"),
+    ("RBF inputs", "backstepping `Z = [q, q̇, α, α̇]` (8), FV `x = [q, q̇]` (4)",
+     "NOTES §2 (μ of (5) depends on `q, q̇, α, α̇`; the FV bound uses the state); DESIGN.md"),
+    ("RBF nodes, centres, widths", "N = 7; centres evenly over [−1.5, 1.5] in every input; "
+     "widths b = 2", "NOTES §2 (the common textbook choice); DESIGN.md, RBF network"),
+    ("sampling", "controller at a fixed rate, τ held between samples, adaptive laws by one "
+     "forward-Euler step per sample; plant by RK4, 4 steps per period",
+     "NOTES §2; DESIGN.md, simulator"),
+    ("control rates", "10 kHz (regime of the continuous-time proofs) and 1 kHz (a real-time "
+     "loop)", "issue 3; NOTES §3"),
+    ("FV adaptive laws", "the consistent (un-swapped) form", "NOTES §1; DESIGN.md, FV"),
+    ("`o(t)`", "`o0 exp(−o_rate t)`, o0 = 1, o_rate = 0.2", "sec. 4.2 (`exp(−0.2t)`)"),
+    ("duration, steady window", "20 s; metrics over t ≥ 10 s", "NOTES §3; the core issue"),
+    ("\"bounded\"", "run completed, every recorded signal finite and below 1e6 in magnitude",
+     "this project (`armctl.metrics.BOUND`)"),
+]
+
+CONTROLLER_NAMES = {"backstepping": "backstepping (3.1)", "fv": "FV (3.2)"}
+
+
+def _rate_label(rate_hz: float) -> str:
+    return f"{rate_hz / 1000:g} kHz" if rate_hz >= 1000 else f"{rate_hz:g} Hz"
+
+
+def _g(x: float, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    if isinstance(x, float) and math.isinf(x):
+        return "∞"
+    return f"{x:.{digits}g}"
+
+
+def _pair(xs, digits: int = 3) -> str:
+    return ", ".join(_g(float(x), digits) for x in xs)
+
+
+def _rates(summary: dict) -> list[float]:
+    return sorted({r["rate_hz"] for r in summary["runs"].values()}, reverse=True)
+
+
+def _run(summary: dict, controller: str, rate_hz: float) -> dict | None:
+    for r in summary["runs"].values():
+        if r["controller"] == controller and abs(r["rate_hz"] - rate_hz) < 1e-6 * rate_hz:
+            return r
+    return None
+
+
+def _windows_text(run: dict) -> str:
+    return "; ".join(f"{w['from']:g}-{w['to']:g} s: {_g(max(w['max_abs_e']))}"
+                     for w in run["windows"])
+
+
+def evaluate_claims(summary: dict) -> list[dict]:
+    """Each claim of the paper, with a verdict per control rate and its evidence.
+
+    Returns a list of ``{"id", "claim", "criterion", "verdicts": {rate label: {"held",
+    "evidence"}}}``; ``held`` is True, False or None (no data).
+    """
+    rates = _rates(summary)
+    timing = summary.get("timing", {})
+    claims = []
+
+    def per_rate(fn):
+        out = {}
+        for rate in rates:
+            try:
+                out[_rate_label(rate)] = fn(rate)
+            except KeyError as exc:
+                out[_rate_label(rate)] = {"held": None, "evidence": f"no data ({exc})"}
+        return out
+
+    def bounded(controller):
+        def fn(rate):
+            r = _run(summary, controller, rate)
+            if r is None:
+                raise KeyError(controller)
+            ev = (f"status {r['status']}; largest |signal| {_g(r['max_abs_signal'])}; "
+                  f"max|e| (t ≥ {r['t_from']:g} s) {_pair(r['max_abs_e'])} rad; max|τ| "
+                  f"{_pair(r['max_abs_tau'])} N·m")
+            return {"held": bool(r["bounded"]), "evidence": ev}
+        return fn
+
+    claims.append({
+        "id": "theorem1",
+        "claim": "Theorem 1 (backstepping, (9)): all closed-loop signals bounded, q follows x_d",
+        "criterion": "run completes; every recorded signal finite and below 1e6",
+        "verdicts": per_rate(bounded("backstepping")),
+    })
+
+    def fig6(rate):
+        r = _run(summary, "backstepping", rate)
+        if r is None or not r.get("nn_approximation"):
+            raise KeyError("backstepping")
+        a = r["nn_approximation"]
+        held = all(e < m for e, m in zip(a["error_rms"], a["mu_rms"]))
+        ev = (f"RMS of μ − ŴᵀS {_pair(a['error_rms'])} N·m against RMS of μ "
+              f"{_pair(a['mu_rms'])} N·m (t ≥ {r['t_from']:g} s)")
+        return {"held": held, "evidence": ev}
+
+    claims.append({
+        "id": "fig6",
+        "claim": "Fig. 6: the RBF network approximates μ (ŴᵀS ≈ μ)",
+        "criterion": "RMS of μ − ŴᵀS over t ≥ 10 s below the RMS of μ on both joints (better "
+                     "than no estimate)",
+        "verdicts": per_rate(fig6),
+    })
+
+    def theorem2(rate):
+        r = _run(summary, "fv", rate)
+        if r is None:
+            raise KeyError("fv")
+        held = bool(r["bounded"] and r["error_decreasing"])
+        ev = (f"{'bounded' if r['bounded'] else 'not bounded'} (largest |signal| "
+              f"{_g(r['max_abs_signal'])}); max|e| per window: {_windows_text(r)} rad")
+        return {"held": held, "evidence": ev}
+
+    claims.append({
+        "id": "theorem2",
+        "claim": "Theorem 2 (FV, (19)): all signals bounded and the error tends to zero",
+        "criterion": "bounded, and max |e| (worse joint) strictly decreases from each 5 s "
+                     "window to the next after the first (the transient)",
+        "verdicts": per_rate(theorem2),
+    })
+
+    def remark1(rate):
+        bs, fv = _run(summary, "backstepping", rate), _run(summary, "fv", rate)
+        if bs is None or fv is None:
+            raise KeyError("backstepping and fv")
+        held = all(f < b for f, b in zip(fv["max_abs_e"], bs["max_abs_e"])) and \
+            all(f < b for f, b in zip(fv["rms_e"], bs["rms_e"]))
+        ev = (f"max|e| FV {_pair(fv['max_abs_e'])} vs backstepping {_pair(bs['max_abs_e'])} "
+              f"rad; RMS e FV {_pair(fv['rms_e'])} vs {_pair(bs['rms_e'])} rad")
+        return {"held": held, "evidence": ev}
+
+    def estimates_settle(rate):
+        r = _run(summary, "fv", rate)
+        if r is None:
+            raise KeyError("fv")
+        from armctl.metrics import growth_falling
+
+        ch = r["estimate_changes"]
+        held = bool(r["bounded"] and growth_falling(ch))
+        ev = "; ".join(f"{_sym(k)} grew by " + ", ".join(_g(x) for x in v) + " per 5 s window"
+                       for k, v in ch.items())
+        ev += "; final " + ", ".join(f"{_sym(k)} = {_g(v)}"
+                                     for k, v in r["final_estimates"].items())
+        return {"held": held, "evidence": ev}
+
+    claims.append({
+        "id": "theorem2_estimates",
+        "claim": "Theorem 2 (FV), objective Q1 for the adaptive estimates: â and θ̂ bounded",
+        "criterion": "the laws (19) only ever increase â, θ̂; bounded needs ∫‖s‖dt finite, so "
+                     "the growth over the last 5 s window must be below the one before",
+        "verdicts": per_rate(estimates_settle),
+    })
+
+    claims.append({
+        "id": "remark1",
+        "claim": "Remark 1: FV tracks more precisely than backstepping",
+        "criterion": "FV's max |e| and RMS e over t ≥ 10 s below backstepping's on both joints",
+        "verdicts": per_rate(remark1),
+    })
+
+    def remark2(rate):
+        bs, fv = _run(summary, "backstepping", rate), _run(summary, "fv", rate)
+        if bs is None or fv is None or "backstepping" not in timing or "fv" not in timing:
+            raise KeyError("timing")
+        tb, tf = timing["backstepping"]["median_ns"], timing["fv"]["median_ns"]
+        held = tf < tb and fv["n_adaptive_parameters"] < bs["n_adaptive_parameters"]
+        ev = (f"time per step FV {_g(tf)} ns vs backstepping {_g(tb)} ns "
+              f"({timing['fv']['method']}; the same at every rate); adaptive parameters "
+              f"FV {fv['n_adaptive_parameters']} vs backstepping "
+              f"{bs['n_adaptive_parameters']} (2N+1, N = {bs['n_nodes']})")
+        return {"held": held, "evidence": ev}
+
+    claims.append({
+        "id": "remark2",
+        "claim": "Remark 2 and contribution 1: FV needs less computation than backstepping",
+        "criterion": "FV's measured time per control step and adaptive-parameter count both "
+                     "below backstepping's",
+        "verdicts": per_rate(remark2),
+    })
+
+    def fig12(rate):
+        r = _run(summary, "fv", rate)
+        if r is None or "mu_bar_le_a_phi_fraction" not in r:
+            raise KeyError("fv")
+        frac = r["mu_bar_le_a_phi_fraction"]
+        ev = (f"‖μ̄‖ ≤ âφ at {100 * frac:.4g} % of the samples over t ≥ {r['t_from']:g} s; "
+              f"final â = {_g(r['final_estimates'].get('a_hat', math.nan))}")
+        return {"held": bool(frac == 1.0), "evidence": ev}
+
+    claims.append({
+        "id": "fig12",
+        "claim": "Fig. 12: ‖μ̄‖ ≤ âφ holds as time goes on",
+        "criterion": "holds at every sample over t ≥ 10 s",
+        "verdicts": per_rate(fig12),
+    })
+    return claims
+
+
+def _cell(text: str) -> str:
+    """Text safe inside a Markdown table cell."""
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _verdict(v: dict) -> str:
+    word = {True: "**held**", False: "**not held**", None: "no data"}[v["held"]]
+    return f"{word}: {_cell(v['evidence'])}"
+
+
+def _metrics_table(summary: dict) -> list[str]:
+    runs = [(c, rate, _run(summary, c, rate)) for c in ("backstepping", "fv")
+            for rate in _rates(summary)]
+    runs = [x for x in runs if x[2] is not None]
+    head = "| metric (joints 1, 2) | " + " | ".join(
+        f"{CONTROLLER_NAMES.get(c, c)}, {_rate_label(rate)}" for c, rate, _ in runs) + " |"
+    lines = [head, "|---" * (len(runs) + 1) + "|"]
+
+    def row(label, fn):
+        lines.append(f"| {label} | " + " | ".join(fn(r) for _, _, r in runs) + " |")
+
+    row("status", lambda r: r["status"])
+    row("max \\|e\\|, t ≥ 10 s (rad)", lambda r: _pair(r["max_abs_e"]))
+    row("RMS e, t ≥ 10 s (rad)", lambda r: _pair(r["rms_e"]))
+    row("max \\|τ\\|, whole run (N·m)", lambda r: _pair(r["max_abs_tau"]))
+    row("max \\|τ\\|, t ≥ 10 s (N·m)", lambda r: _pair(r["max_abs_tau_steady"]))
+    row("total variation of τ per second, t ≥ 10 s (N·m/s)",
+        lambda r: _pair(r["tau_variation_per_s"]))
+    row("final estimates", lambda r: ", ".join(
+        f"{_sym(k)} = {_g(v)}" for k, v in r["final_estimates"].items()))
+    row("adaptive parameters", lambda r: str(r["n_adaptive_parameters"]))
+    row("bounded (all signals < 1e6)", lambda r: "yes" if r["bounded"] else "no")
+    row("simulation wall time (s)", lambda r: _g(r["wall_time_s"], 2))
+    return lines
+
+
+def _sym(name: str) -> str:
+    return {"theta_hat": "θ̂", "a_hat": "â", "W_norm": "‖Ŵ‖"}.get(name, name)
+
+
+def _figure_rows(summary: dict, fig_prefix: str) -> list[str]:
+    """Figures grouped by paper figure, one column per rate."""
+    rates = _rates(summary)
+    stems: dict[str, dict[str, str]] = {}
+    for run in summary["runs"].values():
+        name = f"{run['controller']}_{_rate_label(run['rate_hz']).replace(' ', '')}"
+        tag = _rate_label(run["rate_hz"]).replace(" ", "")
+        for path in summary["files"].get(name, {}).get("figures", []):
+            p = Path(path)
+            if p.suffix != ".png":
+                continue
+            stem = p.stem[: -len(tag) - 1] if p.stem.endswith("_" + tag) else p.stem
+            stems.setdefault(stem, {})[_rate_label(run["rate_hz"])] = p.name
+    lines = ["| figure | " + " | ".join(_rate_label(r) for r in rates) + " |",
+             "|---" * (len(rates) + 1) + "|"]
+    for stem in sorted(stems):
+        number = stem.split("_")[0].replace("fig", "Fig. ").replace("Fig. 0", "Fig. ")
+        cells = [f"![{stem} {rate}]({fig_prefix}/{stems[stem][rate]})"
+                 if rate in stems[stem] else "–" for rate in map(_rate_label, rates)]
+        lines.append(f"| {number} ({stem.split('_', 1)[1]}) | " + " | ".join(cells) + " |")
+    return lines
+
+
+def render(summary: dict, fig_prefix: str = "figures") -> str:
+    """The Markdown of REPRODUCTION.md for a summary (no file access)."""
+    claims = summary.get("claims") or evaluate_claims(summary)
+    rates = [_rate_label(r) for r in _rates(summary)]
+    sc = summary.get("scenario", {})
+    timing = summary.get("timing", {})
+    out = [
+        "# Reproduction of the simulation study (sec. 4)",
+        "",
+        "<!-- Generated by `armctl paper --report` (armctl.report) from summary.json: do not "
+        "edit by hand, rerun the command. -->",
+        "",
+        f"Generated from `summary.json` of `{summary.get('generated_by', 'armctl paper')}` "
+        f"(armctl {summary.get('armctl_version', '?')}, {summary.get('created_utc', '?')} UTC). "
+        "Rerun everything, figures and this page included, with",
+        "",
+        "    armctl paper --out armctl-paper --report --docs docs",
+        "",
+        "Paper: Zhao, Song & Ai (2025), \"Adaptive Robust Control Schemes for an Uncertain "
+        "2-dof Manipulator Subjected to Disturbances\". Scenario of sec. 4: x_d = [sin t, cos t], "
+        f"q(0) = {sc.get('q0')}, q̇(0) = {sc.get('qd0')}, ω(0) = {sc.get('omega0')}, "
+        f"{100 * sc.get('known_fraction', 0.6):g} % of M, C, G known, "
+        f"N = {sc.get('n_nodes')} RBF nodes, {sc.get('duration')} s simulated, "
+        f"implementation `{sc.get('implementation')}`. Gains: backstepping "
+        + ", ".join(f"{k} = {v}" for k, v in sc.get("gains", {}).get("backstepping", {}).items())
+        + "; FV " + ", ".join(f"{k} = {v}" for k, v in sc.get("gains", {}).get("fv", {}).items())
+        + ". Each controller runs at " + " and ".join(rates) + " (dt = "
+        + ", ".join(f"{dt:g}" for dt in sc.get("dts", [])) + " s): the paper's proofs are in "
+        "continuous time, a real-time loop runs at 1 kHz.",
+        "",
+        "## The paper's claims, measured",
+        "",
+        "| claim | criterion | " + " | ".join(rates) + " |",
+        "|---|---|" + "---|" * len(rates),
+    ]
+    for c in claims:
+        out.append(f"| {_cell(c['claim'])} | {_cell(c['criterion'])} | " + " | ".join(
+            _verdict(c["verdicts"][r]) if r in c["verdicts"] else "–" for r in rates) + " |")
+    out += ["", "Time per control step: " + "; ".join(
+        f"{CONTROLLER_NAMES.get(k, k)} {_g(v['median_ns'])} ns (median of {v['repeats']} "
+        f"repeats of {v['n_steps']} steps, {v['method']})" for k, v in timing.items()) + ".", ""]
+    out += ["## Metrics", "", "Over the steady part t ≥ 10 s unless stated; e = q − x_d (z1 of "
+            "sec. 3.1, e of sec. 3.2). The total variation of τ per second measures chattering: "
+            "a smooth τ has one of the order of its amplitude times its frequency.", ""]
+    out += _metrics_table(summary)
+    out += ["", "Max |e| (worse joint) over successive 5 s windows (rad), the evidence for "
+            "Theorem 2:", ""]
+    for run in summary["runs"].values():
+        out.append(f"- {CONTROLLER_NAMES.get(run['controller'], run['controller'])}, "
+                   f"{_rate_label(run['rate_hz'])}: {_windows_text(run)}")
+    out += ["", "## Errata (NOTES §1)", "",
+            "The implementation follows the corrected column (docs/DESIGN.md).", "",
+            "| where | printed | corrected | why |", "|---|---|---|---|"]
+    out += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in ERRATA]
+    out += ["", "## Defaults where the paper is silent", "",
+            "| what | chosen | source |", "|---|---|---|"]
+    out += [f"| {a} | {b} | {c} |" for a, b, c in DEFAULTS]
+    out += ["", "## Figures", "",
+            "In the paper's order (Figs. 3-8 backstepping, 9-13 FV; the paper numbers the FV "
+            "adaptive parameters \"Fig. 11\" a second time, here Fig. 12b), one column per "
+            "control rate, then the figure the paper lacks: the tracking error of both "
+            "controllers at both rates on one log axis.", ""]
+    out += _figure_rows(summary, fig_prefix)
+    comp = [Path(p).name for p in summary["files"].get("comparison", {}).get("figures", [])
+            if p.endswith(".png")]
+    for name in comp:
+        out += ["", f"![tracking error of both controllers at both rates]({fig_prefix}/{name})"]
+    return "\n".join(out) + "\n"
+
+
+def write_report(summary: dict, source_dir: Path, docs_dir: Path) -> Path:
+    """Writes ``docs_dir/REPRODUCTION.md`` and copies the PNG figures into ``docs_dir/figures``.
+
+    ``source_dir`` is the folder of summary.json; figure paths in the summary are relative
+    to it. Earlier ``fig*.png`` in ``docs_dir/figures`` are removed first, so none go stale.
+    """
+    source_dir, docs_dir = Path(source_dir), Path(docs_dir)
+    fig_dst = docs_dir / "figures"
+    fig_dst.mkdir(parents=True, exist_ok=True)
+    pngs = [p for files in summary["files"].values() for p in files.get("figures", [])
+            if p.endswith(".png")]
+    missing = [p for p in pngs if not (source_dir / p).is_file()]
+    if missing:
+        raise FileNotFoundError(2, "figure missing (rerun armctl paper)",
+                                str(source_dir / missing[0]))
+    for old in fig_dst.glob("fig*.png"):
+        old.unlink()
+    for p in pngs:
+        shutil.copyfile(source_dir / p, fig_dst / Path(p).name)
+    doc = docs_dir / "REPRODUCTION.md"
+    doc.write_text(render(summary, "figures"))
+    return doc
