@@ -1032,3 +1032,161 @@ def simulate(
     result["status"] = status
     result["failed_step"] = failed_step
     return result
+
+
+# ----------------------------------------------------------------------------------------
+# Baselines (not in the paper; docs/STUDIES.md): PD + gravity compensation, computed torque
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass
+class PDParams:
+    """Gains and model of the PD + nominal gravity compensation baseline.
+
+    ``tau = -kp e - kd e_dot + Gbar(q)``, ``e = q - xd``.  The defaults (kp = 100 N m/rad,
+    kd = 20 N m s/rad) are this project's choice (cpp/include/armctl/pd_controller.hpp).
+
+    Attributes:
+        kp: proportional gain [N m/rad], > 0.
+        kd: derivative gain [N m s/rad], >= 0.
+        nominal: the known model (``Gbar``); default the true arm at 60 % (sec. 4).
+    """
+
+    kp: float = 100.0
+    kd: float = 20.0
+    nominal: ArmParams = field(default_factory=_default_nominal)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first out-of-range field."""
+        _require_positive("kp", self.kp)
+        _require_non_negative("kd", self.kd)
+        if not isinstance(self.nominal, ArmParams):
+            raise ValueError("nominal must be an ArmParams")
+
+
+class PDController:
+    """Baseline: PD feedback plus nominal gravity compensation (nothing is adapted)."""
+
+    n_adaptive_parameters = 0
+
+    def __init__(self, params: PDParams | None = None) -> None:
+        self.params = PDParams() if params is None else params
+        self.params.validate()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the last step (there are no estimates)."""
+        self._internals: dict = {}
+
+    @property
+    def internals(self) -> dict:
+        """Values of the last step: e, edot.  Empty before the first step."""
+        return dict(self._internals)
+
+    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """``tau = -kp e - kd e_dot + Gbar(q)`` [N m], shape (2,) (t, dt unused)."""
+        _require_positive("dt", dt)
+        p = self.params
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+        e = q - ref.xd
+        edot = qd - ref.xd_dot
+        tau = -p.kp * e - p.kd * edot + gravity(p.nominal, q)
+        self._internals = {"e": e, "edot": edot}
+        return tau
+
+    def lumped_uncertainty(
+        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+    ) -> np.ndarray:
+        """The model error left uncompensated, ``mu = -(G(q) - Gbar(q))``, shape (2,)."""
+        q = _vec2("q", q)
+        return -(gravity(true_arm, q) - gravity(self.params.nominal, q))
+
+
+@dataclass
+class ComputedTorqueParams:
+    """Gains and model of the computed-torque baseline on the nominal model.
+
+    ``tau = Mbar (xd_ddot - kd e_dot - kp e) + Cbar qd + Gbar``.  The defaults (kp = 400
+    1/s^2, kd = 40 1/s: omega_n = 20 rad/s, zeta = 1 for the exact model) are this project's
+    choice (cpp/include/armctl/computed_torque_controller.hpp).
+
+    Attributes:
+        kp: proportional gain on the acceleration [1/s^2], > 0.
+        kd: derivative gain on the acceleration [1/s], >= 0.
+        nominal: the known model (``Mbar, Cbar, Gbar``); default the true arm at 60 %.
+    """
+
+    kp: float = 400.0
+    kd: float = 40.0
+    nominal: ArmParams = field(default_factory=_default_nominal)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first out-of-range field."""
+        _require_positive("kp", self.kp)
+        _require_non_negative("kd", self.kd)
+        if not isinstance(self.nominal, ArmParams):
+            raise ValueError("nominal must be an ArmParams")
+
+
+class ComputedTorqueController:
+    """Baseline: computed torque (inverse dynamics) on the nominal model (nothing adapted)."""
+
+    n_adaptive_parameters = 0
+
+    def __init__(self, params: ComputedTorqueParams | None = None) -> None:
+        self.params = ComputedTorqueParams() if params is None else params
+        self.params.validate()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the last step (there are no estimates)."""
+        self._internals: dict = {}
+
+    @property
+    def internals(self) -> dict:
+        """Values of the last step: e, edot, v (commanded acceleration).  Empty before the
+        first step."""
+        return dict(self._internals)
+
+    def _command(self, q, qd, ref: ReferenceSample):
+        p = self.params
+        e = q - ref.xd
+        edot = qd - ref.xd_dot
+        v = ref.xd_ddot - p.kd * edot - p.kp * e
+        return e, edot, v
+
+    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """``tau = Mbar(q) v + Cbar(q, qd) qd + Gbar(q)``, ``v = xd_ddot - kd e_dot - kp e``
+        [N m], shape (2,) (t, dt unused)."""
+        _require_positive("dt", dt)
+        nom = self.params.nominal
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+        e, edot, v = self._command(q, qd, ref)
+        tau = inertia(nom, q) @ v + coriolis(nom, q, qd) @ qd + gravity(nom, q)
+        self._internals = {"e": e, "edot": edot, "v": v}
+        return tau
+
+    def lumped_uncertainty(
+        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+    ) -> np.ndarray:
+        """The model error ``mu = -dM v - dC qd - dG`` (``dX = X(true) - X(nominal)``), so
+        that ``M (e_ddot + kd e_dot + kp e) = mu - f``; shape (2,)."""
+        q = _vec2("q", q)
+        qd = _vec2("qd", qd)
+        nom = self.params.nominal
+        _, _, v = self._command(q, qd, ref)
+        d_m = inertia(true_arm, q) - inertia(nom, q)
+        d_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)
+        d_g = gravity(true_arm, q) - gravity(nom, q)
+        return -d_m @ v - d_c @ qd - d_g
+
+
+__all__ += ["PDParams", "PDController", "ComputedTorqueParams", "ComputedTorqueController"]

@@ -14,7 +14,9 @@ from typing import Any
 
 import numpy as np
 
-CONTROLLERS = ("backstepping", "fv", "zero")
+CONTROLLERS = ("backstepping", "fv", "zero", "pd", "computed_torque")
+#: The baselines (not in the paper; docs/STUDIES.md): no network, nothing adapted.
+BASELINES = ("pd", "computed_torque")
 IMPLEMENTATIONS = ("core", "reference")
 
 #: Names of the plant/trajectory signals every result carries, each (n, 2) except ``t`` (n,).
@@ -25,12 +27,17 @@ DEFAULT_GAINS = {
     "backstepping": {"r1": 10.0, "r2": 10.0, "kappa": 0.3, "sigma1": 0.002, "sigma2": 0.1},
     "fv": {"r1": 10.0, "beta": 10.0, "o0": 1.0, "o_rate": 0.2, "adaptive_law": "consistent"},
     "zero": {},
+    # Baselines: this project's choice, see pd_controller.hpp / computed_torque_controller.hpp
+    "pd": {"kp": 100.0, "kd": 20.0},
+    "computed_torque": {"kp": 400.0, "kd": 40.0},
 }
 #: Initial adaptive estimates and their defaults, as accepted in ``initial=``.
 DEFAULT_INITIAL = {
     "backstepping": {"theta_hat0": 0.0},  # W_hat0 = zeros (N, 2)
     "fv": {"a_hat0": 0.5, "theta_hat0": 0.5},
     "zero": {},
+    "pd": {},
+    "computed_torque": {},
 }
 
 
@@ -83,6 +90,14 @@ class SimulationResult:
         out = {name: getattr(self, name) for name in SIGNALS}
         out.update(self.internals)
         return out
+
+    def to_dataframe(self, signals=None, include_internals: bool = True):
+        """The run as a pandas DataFrame in long form, columns ``time, signal, value``
+        (one row per sample and scalar signal; 2-vectors become ``q1, q2``...). See
+        :func:`armctl.dataframe.to_dataframe`."""
+        from armctl.dataframe import to_dataframe
+
+        return to_dataframe(self, signals=signals, include_internals=include_internals)
 
     def save_npz(self, path: str | Path) -> Path:
         """Writes every array plus the metadata (JSON) to an ``.npz`` file; see :meth:`load_npz`."""
@@ -252,6 +267,13 @@ def _run_core(controller, cfg, centres, widths, init):
     if controller == "zero":
         ctrl = core.ZeroController()
         return core.simulate(ctrl, arm, dist, ref, settings), 0
+    if controller in BASELINES:
+        params = (core.PDParams if controller == "pd" else core.ComputedTorqueParams)(
+            **cfg["gains"])
+        params.nominal = core.nominal(arm, cfg["known_fraction"])
+        ctrl = (core.PDController if controller == "pd" else core.ComputedTorqueController)(
+            params)
+        return core.simulate(ctrl, arm, dist, ref, settings), 0
     table = core.BacksteppingParams_ if controller == "backstepping" else core.FVParams_
     if n not in table:
         raise ValueError(f"n_nodes: the core is built for N in {core.NODE_COUNTS}, got {n}")
@@ -288,6 +310,11 @@ def _run_reference(controller, cfg, centres, widths, init):
               q0=cfg["q0"], qd0=cfg["qd0"])
     if controller == "zero":
         ctrl = R.ZeroController()
+        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), 0
+    if controller in BASELINES:
+        nom = R.nominal(arm, cfg["known_fraction"])
+        ctrl = R.PDController(R.PDParams(nominal=nom, **cfg["gains"])) if controller == "pd" \
+            else R.ComputedTorqueController(R.ComputedTorqueParams(nominal=nom, **cfg["gains"]))
         return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), 0
     n_in = 8 if controller == "backstepping" else 4
     c = np.asarray(centres, dtype=float) if centres is not None else R.default_centres(n_in, n)

@@ -18,6 +18,10 @@
 #include "armctl/armctl.hpp"
 #include "bind_common.hpp"
 
+namespace armctl_py {
+void bind_baselines_all(py::module_& m);  // bind_baselines.cpp
+}  // namespace armctl_py
+
 using namespace armctl_py;  // NOLINT: this translation unit only
 
 PYBIND11_MODULE(armctl_core, m) {
@@ -194,6 +198,7 @@ PYBIND11_MODULE(armctl_core, m) {
 
   bind_backstepping_all(m);
   bind_fv_all(m);
+  bind_baselines_all(m);  // bind_baselines.cpp: PD and computed-torque baselines
   bind_bench_all(m);
   py::dict nets;
   for (const char* key : {"RbfNetwork8_", "RbfNetwork4_"}) {

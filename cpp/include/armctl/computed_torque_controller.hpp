@@ -1,0 +1,149 @@
+// armctl/computed_torque_controller.hpp — baseline 2: computed torque on the nominal model.
+//
+//   e = q − x_d,  ė = q̇ − ẋ_d,  v = ẍ_d − Kd ė − Kp e
+//   τ = M̄(q) v + C̄(q, q̇) q̇ + Ḡ(q)
+//
+// Not in the paper: a baseline for the comparison study (docs/STUDIES.md). M̄, C̄, Ḡ are the
+// nominal (known-fraction) model the adaptive controllers of (9) and (19) also use, so the
+// comparison is at equal model knowledge. With the true model (fraction 1, no disturbance) the
+// error obeys ë + Kd ė + Kp e = 0; with the nominal one,
+//   M (ë + Kd ė + Kp e) = μ − f,   μ = −ΔM v − ΔC q̇ − ΔG   (ΔX = X − X̄, the sign of μ in (5)).
+//
+// Defaults Kp = 400 s⁻², Kd = 40 s⁻¹ (a choice of this project, the paper gives no baseline):
+// ω_n = 20 rad/s, ζ = 1 for the exact model; at the paper's 60 % the loop gain is 0.6 of that
+// (ω_n ≈ 15.5 rad/s, ζ ≈ 0.77). Kd·dt = 0.04 at 1 kHz, well inside one sampling period.
+//
+// Same step interface as the adaptive controllers: Params (constant), State (empty: nothing is
+// adapted), Output; `step` allocates nothing, throws nothing, and on bad input returns a status
+// with τ = 0.
+#pragma once
+
+#include "armctl/model.hpp"
+#include "armctl/reference.hpp"
+
+namespace armctl {
+
+/// Constant parameters of the computed-torque baseline.
+struct ComputedTorqueParams {
+  double kp = 400.0;  ///< proportional gain Kp (s⁻², on the acceleration), > 0
+  double kd = 40.0;   ///< derivative gain Kd (s⁻¹), ≥ 0
+  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model M̄, C̄, Ḡ (60 %)
+};
+
+/// Mutable state: none (nothing is adapted). Kept so every controller has the same shape.
+struct ComputedTorqueState {};
+
+/// What one step computed.
+struct ComputedTorqueOutput {
+  Vec2 tau = Vec2::Zero();   ///< control torque (N m)
+  Vec2 e = Vec2::Zero();     ///< q − x_d
+  Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
+  Vec2 v = Vec2::Zero();     ///< commanded acceleration ẍ_d − Kd ė − Kp e
+  static constexpr int kInternals = 6;
+};
+
+/// Name of the first invalid field of the parameters, or nullptr.
+inline const char* invalid_field(const ComputedTorqueParams& p) noexcept {
+  if (!(std::isfinite(p.kp) && p.kp > 0.0)) return "kp";
+  if (!(std::isfinite(p.kd) && p.kd >= 0.0)) return "kd";
+  if (invalid_field(p.nominal)) return "nominal";
+  return nullptr;
+}
+
+/// One control step. Arguments as the adaptive controllers' step (t unused: the law is
+/// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,
+/// or a failure status with out.tau = 0.
+inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& /*state*/, double t,
+                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+                   ComputedTorqueOutput& out) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0)) {
+    out.tau.setZero();
+    return Status::invalid_dt;
+  }
+  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
+    out.tau.setZero();
+    return Status::non_finite_input;
+  }
+  const Vec2 e = q - ref.xd;
+  const Vec2 edot = qd - ref.xd_dot;
+  const Vec2 v = ref.xd_ddot - p.kd * edot - p.kp * e;
+  const ArmTrig tr = arm_trig(q);
+  const Vec2 tau = inertia(p.nominal, tr) * v + coriolis(p.nominal, tr, qd) * qd +
+                   gravity(p.nominal, tr);
+  if (!all_finite(tau)) {
+    out.tau.setZero();
+    return Status::non_finite_output;
+  }
+  out.tau = tau;
+  out.e = e;
+  out.edot = edot;
+  out.v = v;
+  return Status::ok;
+}
+
+/// The model error μ = −ΔM v − ΔC q̇ − ΔG at (q, q̇, reference) for the true arm `arm`.
+inline Vec2 lumped_uncertainty(const ComputedTorqueParams& p, const ArmParams& arm,
+                               const Vec2& q, const Vec2& qd,
+                               const ReferenceSample& ref) noexcept {
+  const Vec2 v = ref.xd_ddot - p.kd * (qd - ref.xd_dot) - p.kp * (q - ref.xd);
+  const ArmTrig tr = arm_trig(q);
+  const Mat2 dM = inertia(arm, tr) - inertia(p.nominal, tr);
+  const Mat2 dC = coriolis(arm, tr, qd) - coriolis(p.nominal, tr, qd);
+  const Vec2 dG = gravity(arm, tr) - gravity(p.nominal, tr);
+  return -dM * v - dC * qd - dG;
+}
+
+/// The computed-torque controller: constant parameters and the last output.
+class ComputedTorqueController {
+ public:
+  using Params = ComputedTorqueParams;
+  using State = ComputedTorqueState;
+  using Output = ComputedTorqueOutput;
+  static constexpr int kNodes = 0;
+  static constexpr int kAdaptiveParameters = 0;
+
+  explicit ComputedTorqueController(const Params& params = Params{}) noexcept
+      : params_(params) {}
+
+  /// One control step (see armctl::step); τ is written to `tau`.
+  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+              Vec2& tau) noexcept {
+    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
+    tau = out_.tau;
+    return s;
+  }
+  /// μ = −ΔM v − ΔC q̇ − ΔG for the true arm.
+  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& qd,
+                          const ReferenceSample& ref) const noexcept {
+    return armctl::lumped_uncertainty(params_, arm, q, qd, ref);
+  }
+  /// Writes e, ė, v of the last step into `row` (layout: internal_name()).
+  void write_internals(double* row) const noexcept {
+    const double x[Output::kInternals] = {out_.e(0),    out_.e(1), out_.edot(0),
+                                          out_.edot(1), out_.v(0), out_.v(1)};
+    for (int i = 0; i < Output::kInternals; ++i) row[i] = x[i];
+  }
+  static constexpr int kInternalGroups = 3;
+  static const char* internal_name(int i) noexcept {
+    static const char* const names[kInternalGroups] = {"e", "edot", "v"};
+    return names[i];
+  }
+  static int internal_width(int /*i*/) noexcept { return 2; }
+
+  /// Forgets the last output (there is no adaptive state).
+  void reset() noexcept {
+    state_ = State{};
+    out_ = Output{};
+  }
+  const Params& params() const noexcept { return params_; }
+  const State& state() const noexcept { return state_; }
+  State& mutable_state() noexcept { return state_; }
+  const Output& output() const noexcept { return out_; }
+
+ private:
+  Params params_;
+  State state_{};
+  Output out_{};
+};
+
+}  // namespace armctl

@@ -1,0 +1,139 @@
+// armctl/pd_controller.hpp — baseline 1: PD feedback plus nominal gravity compensation.
+//
+//   e = q − x_d,  ė = q̇ − ẋ_d
+//   τ = −Kp e − Kd ė + Ḡ(q)
+//
+// Not in the paper: a baseline for the comparison study (docs/STUDIES.md). Ḡ is the gravity of
+// the nominal (known-fraction) model, the same Ḡ the adaptive controllers of (9) and (19) use,
+// so the comparison is at equal model knowledge. Kp, Kd are scalars (the same gain on both
+// joints), like the gains of (9) and (19).
+//
+// Defaults Kp = 100 N m/rad, Kd = 20 N m s/rad (a choice of this project, the paper gives no
+// baseline): stiffness comparable with the backstepping loop (k1 k2 ≈ 110, k2 ≈ 10.5), and
+// Kd·dt / M22 ≈ 0.5 at 1 kHz (M22 ≈ 0.041 kg m²), well inside what one sampling period allows;
+// both joints are at least critically damped (ζ ≈ 1.7 on joint 1, ≈ 4.9 on joint 2 about q = 0).
+//
+// Same step interface as the adaptive controllers: Params (constant), State (empty: nothing is
+// adapted), Output; `step` allocates nothing, throws nothing, and on bad input returns a status
+// with τ = 0.
+#pragma once
+
+#include "armctl/model.hpp"
+#include "armctl/reference.hpp"
+
+namespace armctl {
+
+/// Constant parameters of the PD + gravity-compensation baseline.
+struct PDParams {
+  double kp = 100.0;  ///< proportional gain Kp (N m/rad), > 0
+  double kd = 20.0;   ///< derivative gain Kd (N m s/rad), ≥ 0
+  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model Ḡ (60 %, sec. 4)
+};
+
+/// Mutable state: none (nothing is adapted). Kept so every controller has the same shape.
+struct PDState {};
+
+/// What one step computed.
+struct PDOutput {
+  Vec2 tau = Vec2::Zero();   ///< control torque (N m)
+  Vec2 e = Vec2::Zero();     ///< q − x_d
+  Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
+  static constexpr int kInternals = 4;
+};
+
+/// Name of the first invalid field of the parameters, or nullptr.
+inline const char* invalid_field(const PDParams& p) noexcept {
+  if (!(std::isfinite(p.kp) && p.kp > 0.0)) return "kp";
+  if (!(std::isfinite(p.kd) && p.kd >= 0.0)) return "kd";
+  if (invalid_field(p.nominal)) return "nominal";
+  return nullptr;
+}
+
+/// One control step. Arguments as the adaptive controllers' step (t unused: the law is
+/// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,
+/// or a failure status with out.tau = 0.
+inline Status step(const PDParams& p, PDState& /*state*/, double t, const Vec2& q,
+                   const Vec2& qd, const ReferenceSample& ref, double dt,
+                   PDOutput& out) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0)) {
+    out.tau.setZero();
+    return Status::invalid_dt;
+  }
+  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
+    out.tau.setZero();
+    return Status::non_finite_input;
+  }
+  const Vec2 e = q - ref.xd;
+  const Vec2 edot = qd - ref.xd_dot;
+  const Vec2 tau = -p.kp * e - p.kd * edot + gravity(p.nominal, q);
+  if (!all_finite(tau)) {
+    out.tau.setZero();
+    return Status::non_finite_output;
+  }
+  out.tau = tau;
+  out.e = e;
+  out.edot = edot;
+  return Status::ok;
+}
+
+/// The model error this controller leaves uncompensated, μ = −ΔG(q) = −(G − Ḡ): with it the
+/// closed loop reads M ë + … = −Kp e − Kd ė + μ − f (same sign convention as μ of (5)).
+inline Vec2 lumped_uncertainty(const PDParams& p, const ArmParams& arm, const Vec2& q) noexcept {
+  const ArmTrig tr = arm_trig(q);
+  return -(gravity(arm, tr) - gravity(p.nominal, tr));
+}
+
+/// The PD + gravity-compensation controller: constant parameters and the last output.
+class PDController {
+ public:
+  using Params = PDParams;
+  using State = PDState;
+  using Output = PDOutput;
+  static constexpr int kNodes = 0;
+  static constexpr int kAdaptiveParameters = 0;
+
+  explicit PDController(const Params& params = Params{}) noexcept : params_(params) {}
+
+  /// One control step (see armctl::step); τ is written to `tau`.
+  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+              Vec2& tau) noexcept {
+    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
+    tau = out_.tau;
+    return s;
+  }
+  /// μ = −ΔG(q) for the true arm (see armctl::lumped_uncertainty(const PDParams&, ...)).
+  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& /*qd*/,
+                          const ReferenceSample& /*ref*/) const noexcept {
+    return armctl::lumped_uncertainty(params_, arm, q);
+  }
+  /// Writes e, ė of the last step into `row` (layout: internal_name()).
+  void write_internals(double* row) const noexcept {
+    row[0] = out_.e(0);
+    row[1] = out_.e(1);
+    row[2] = out_.edot(0);
+    row[3] = out_.edot(1);
+  }
+  static constexpr int kInternalGroups = 2;
+  static const char* internal_name(int i) noexcept {
+    static const char* const names[kInternalGroups] = {"e", "edot"};
+    return names[i];
+  }
+  static int internal_width(int /*i*/) noexcept { return 2; }
+
+  /// Forgets the last output (there is no adaptive state).
+  void reset() noexcept {
+    state_ = State{};
+    out_ = Output{};
+  }
+  const Params& params() const noexcept { return params_; }
+  const State& state() const noexcept { return state_; }
+  State& mutable_state() noexcept { return state_; }
+  const Output& output() const noexcept { return out_; }
+
+ private:
+  Params params_;
+  State state_{};
+  Output out_{};
+};
+
+}  // namespace armctl

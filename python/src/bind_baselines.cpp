@@ -1,0 +1,69 @@
+// bind_baselines.cpp — the two baselines (PD + gravity compensation, computed torque on the
+// nominal model): Params, State, Controller, and their simulate() overloads.
+#include "armctl/computed_torque_controller.hpp"
+#include "armctl/pd_controller.hpp"
+#include "bind_common.hpp"
+
+namespace armctl_py {
+namespace {
+
+template <class P, class Ctrl>
+void bind_baseline(py::module_& m, const char* pname, const char* sname, const char* cname,
+                   const char* pdoc, const char* cdoc, const char* kp_doc, const char* kd_doc,
+                   const char* nominal_doc) {
+  py::class_<P> p(m, pname, pdoc);
+  kwargs_init<P>(p, pname);
+  scalar_field<P>(p, pname, "kp", &P::kp, kPos, kp_doc);
+  scalar_field<P>(p, pname, "kd", &P::kd, kNonNeg, kd_doc);
+  p.def_property(
+      "nominal", py::cpp_function([](P& v) -> armctl::ArmParams& { return v.nominal; },
+                                  py::return_value_policy::reference_internal),
+      [](P& v, const armctl::ArmParams& a) {
+        check_or_throw(a, "ArmParams", "", "");
+        v.nominal = a;
+      },
+      nominal_doc);
+
+  using State = typename Ctrl::State;
+  py::class_<State> s(m, sname, "Empty: the baseline adapts nothing.");
+  s.def(py::init<>());
+  s.def("__copy__", [](const State& v) { return State(v); });
+  s.def("__deepcopy__", [](const State& v, py::dict) { return State(v); }, py::arg("memo"));
+
+  py::class_<Ctrl> c(m, cname, cdoc);
+  bind_common_controller<Ctrl>(c, pname);
+  m.def(
+      "simulate",
+      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
+         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
+        return simulate_py(ctrl, arm, dist, ref, set);
+      },
+      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
+      py::arg("disturbance") = armctl::DisturbanceParams{},
+      py::arg("reference") = armctl::SinusoidReference{},
+      py::arg("settings") = armctl::SimSettings{});
+}
+
+}  // namespace
+
+void bind_baselines_all(py::module_& m) {
+  bind_baseline<armctl::PDParams, armctl::PDController>(
+      m, "PDParams", "PDState", "PDController",
+      "Constant parameters of the PD + nominal gravity compensation baseline "
+      "tau = -kp e - kd e_dot + G_bar(q).",
+      "Baseline: PD feedback plus nominal gravity compensation, tau = -kp e - kd e_dot + "
+      "G_bar(q) (not in the paper; docs/STUDIES.md).",
+      "Proportional gain (N m/rad); 100.", "Derivative gain (N m s/rad); 20.",
+      "The known (nominal) model used for G_bar: the true arm at 60 % (sec. 4).");
+  bind_baseline<armctl::ComputedTorqueParams, armctl::ComputedTorqueController>(
+      m, "ComputedTorqueParams", "ComputedTorqueState", "ComputedTorqueController",
+      "Constant parameters of the computed-torque baseline "
+      "tau = M_bar (xd_ddot - kd e_dot - kp e) + C_bar qd + G_bar.",
+      "Baseline: computed torque on the nominal model, tau = M_bar (xd_ddot - kd e_dot - kp e) "
+      "+ C_bar qd + G_bar (not in the paper; docs/STUDIES.md).",
+      "Proportional gain on the acceleration (1/s^2); 400.",
+      "Derivative gain on the acceleration (1/s); 40.",
+      "The known (nominal) model used for M_bar, C_bar, G_bar: the true arm at 60 % (sec. 4).");
+}
+
+}  // namespace armctl_py

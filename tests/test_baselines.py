@@ -1,0 +1,181 @@
+"""The two baselines (PD + nominal gravity compensation, computed torque on the nominal model):
+the C++ core against the NumPy reference, and both against the identities that define them.
+
+* the torque laws, step by step, core against reference (to rounding);
+* the computed-torque error dynamics: with the exact model and no disturbance the error obeys
+  ë + Kd ė + Kp e = 0, whose closed-form solution the simulated error must follow;
+* the lumped uncertainty μ of each baseline: M (q̈ − ·) = μ − f along a simulated run;
+* bad input: ValueError naming the field, τ = 0 after a failed step;
+* the closed loop through ``armctl.simulate`` in both implementations.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+try:
+    import armctl
+except ImportError:  # a bare checkout: the package lives in python/
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    import armctl
+
+import armctl.reference as R
+
+core = pytest.importorskip("armctl_core")
+
+BASELINES = ("pd", "computed_torque")
+
+
+def _core_controller(name, fraction=0.6, **gains):
+    arm = core.ArmParams()
+    if name == "pd":
+        p = core.PDParams(**gains)
+        p.nominal = core.nominal(arm, fraction)
+        return core.PDController(p)
+    p = core.ComputedTorqueParams(**gains)
+    p.nominal = core.nominal(arm, fraction)
+    return core.ComputedTorqueController(p)
+
+
+def _ref_controller(name, fraction=0.6, **gains):
+    nom = R.nominal(R.ArmParams(), fraction)
+    if name == "pd":
+        return R.PDController(R.PDParams(nominal=nom, **gains))
+    return R.ComputedTorqueController(R.ComputedTorqueParams(nominal=nom, **gains))
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_step_core_matches_reference(name):
+    rng = np.random.default_rng(6)
+    c, r = _core_controller(name, kp=37.0, kd=5.5), _ref_controller(name, kp=37.0, kd=5.5)
+    for _ in range(200):
+        q, qd = rng.uniform(-3, 3, 2), rng.uniform(-5, 5, 2)
+        xd, xdd, xddd = rng.uniform(-2, 2, (3, 2))
+        t = float(rng.uniform(0, 20))
+        tau_c = c.step(t, q, qd, (xd, xdd, xddd), 1e-3)
+        tau_r = r.step(t, q, qd, R.ReferenceSample(xd, xdd, xddd), 1e-3)
+        np.testing.assert_allclose(tau_c, tau_r, rtol=1e-13, atol=1e-12)
+        for k, v in r.internals.items():
+            np.testing.assert_allclose(c.internals[k], v, rtol=1e-13, atol=1e-12)
+        np.testing.assert_allclose(
+            c.lumped_uncertainty(core.ArmParams(), t, q, qd, (xd, xdd, xddd)),
+            r.lumped_uncertainty(R.ArmParams(), t, q, qd, R.ReferenceSample(xd, xdd, xddd)),
+            rtol=1e-13, atol=1e-12)
+
+
+def test_pd_law_by_hand():
+    """τ = −Kp e − Kd ė + Ḡ(q), with Ḡ = fraction·G written out from DESIGN.md."""
+    c = _core_controller("pd", fraction=0.6, kp=50.0, kd=7.0)
+    q, qd = np.array([0.4, -1.1]), np.array([0.3, 2.0])
+    xd, xdd = np.array([0.1, 0.2]), np.array([-0.5, 0.7])
+    tau = c.step(0.0, q, qd, (xd, xdd, np.zeros(2)), 1e-3)
+    m1, m2, l1, lc1, lc2, g = 2.0, 0.85, 0.35, 0.175, 0.155, 9.8
+    g2 = m2 * lc2 * g * np.cos(q[0] + q[1])
+    G = np.array([(m1 * lc1 + m2 * l1) * g * np.cos(q[0]) + g2, g2])
+    np.testing.assert_allclose(tau, -50.0 * (q - xd) - 7.0 * (qd - xdd) + 0.6 * G, rtol=1e-14)
+
+
+def test_computed_torque_exact_model_gives_linear_error_dynamics():
+    """Fraction 1, no disturbance: ë + Kd ė + Kp e = 0. With Kp = 400, Kd = 40 (ζ = 1,
+    ω_n = 20): e(t) = (e0 + (ė0 + 20 e0) t) exp(−20 t). At 10 kHz with τ held the simulated
+    error follows it to O(dt)."""
+    res = armctl.simulate("computed_torque", known_fraction=1.0, dt=1e-4, duration=1.0,
+                          disturbance={"F": [[0, 0], [0, 0]], "fd_amplitude": [0, 0]})
+    assert res.ok
+    t = res.t
+    e0 = res.error[0]
+    ed0 = res.error_rate[0]
+    expect = (e0 + np.outer(t, ed0 + 20.0 * e0)) * np.exp(-20.0 * t)[:, None]
+    # scale of the error: |e0| ~ 0.7 rad; a sampled loop lags by about dt/2
+    assert np.max(np.abs(res.error - expect)) < 2e-3 * np.max(np.abs(e0))
+    # and a wrong law (say Kd on e) would be visibly off: the check has teeth
+    wrong = (e0 + np.outer(t, ed0 + 10.0 * e0)) * np.exp(-10.0 * t)[:, None]
+    assert np.max(np.abs(res.error - wrong)) > 0.05
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_lumped_uncertainty_closes_the_loop_equation(name):
+    """Along a run: M(q) (q̈ − q̈*) = μ − f, with q̈ from the true forward dynamics and
+    q̈* = Ḡ-free PD part M⁻¹(−Kp e − Kd ė − C q̇) (PD) or v (computed torque)."""
+    res = armctl.simulate(name, duration=2.0)
+    assert res.ok
+    arm = R.ArmParams()
+    kp, kd = (100.0, 20.0) if name == "pd" else (400.0, 40.0)
+    for k in range(0, len(res.t), 97):
+        q, qd, tau, f, mu = res.q[k], res.qd[k], res.tau[k], res.f[k], res.mu[k]
+        qdd = R.forward_dynamics(arm, q, qd, tau, f)
+        M = R.inertia(arm, q)
+        e, ed = q - res.xd[k], qd - res.xd_dot[k]
+        if name == "pd":
+            lhs = M @ qdd + R.coriolis(arm, q, qd) @ qd + kp * e + kd * ed
+        else:
+            v = res.xd_ddot[k] - kd * ed - kp * e
+            lhs = M @ (qdd - v)
+        np.testing.assert_allclose(lhs, mu - f, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_closed_loop_core_matches_reference(name):
+    rc = armctl.simulate(name, duration=1.0)
+    rr = armctl.simulate(name, implementation="reference", duration=1.0)
+    assert rc.ok and rr.ok
+    for s in ("q", "qd", "tau", "mu"):
+        np.testing.assert_allclose(getattr(rc, s), getattr(rr, s), rtol=1e-12, atol=1e-12)
+    assert set(rc.internals) == set(rr.internals)
+    for k in rc.internals:
+        np.testing.assert_allclose(rc.internals[k], rr.internals[k], rtol=1e-12, atol=1e-12)
+    assert rc.n_adaptive_parameters == rr.n_adaptive_parameters == 0
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_bad_input_zero_torque_and_named_errors(name):
+    c = _core_controller(name)
+    ref = (np.zeros(2), np.ones(2), np.zeros(2))
+    tau = c.step(0.0, [0.3, 0.7], [0.0, 0.0], ref, 1e-3)
+    assert np.any(tau != 0)
+    with pytest.raises(ValueError, match="q"):
+        c.step(0.0, [np.nan, 0.7], [0.0, 0.0], ref, 1e-3)
+    with pytest.raises(ValueError, match="dt"):
+        c.step(0.0, [0.3, 0.7], [0.0, 0.0], ref, 0.0)
+    params_cls = core.PDParams if name == "pd" else core.ComputedTorqueParams
+    with pytest.raises(ValueError, match="kp"):
+        params_cls(kp=-1.0)
+    with pytest.raises(ValueError, match="kd"):
+        params_cls(kd=float("nan"))
+    p = params_cls()
+    with pytest.raises(ValueError, match="kp"):
+        p.kp = 0.0
+    assert p.kp == (100.0 if name == "pd" else 400.0)  # the old value is kept
+    ref_cls = R.PDParams if name == "pd" else R.ComputedTorqueParams
+    with pytest.raises(ValueError, match="kp"):
+        ref_cls(kp=0.0)
+    with pytest.raises(ValueError, match="gains"):
+        armctl.simulate(name, gains={"r1": 1.0}, duration=0.01)
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_core_step_failure_sets_tau_zero(name):
+    """The C++ contract (τ = 0 when the step fails) as seen through the controller's last
+    output. Non-finite inputs are stopped by the binding before C++; a finite velocity so large
+    that Kd ė overflows reaches the core's own check (non_finite_output)."""
+    c = _core_controller(name)
+    ref = (np.zeros(2), np.ones(2), np.zeros(2))
+    c.step(0.0, [0.3, 0.7], [0.0, 0.0], ref, 1e-3)
+    assert np.any(c.tau != 0)
+    with pytest.raises(ValueError, match="non_finite_output"):
+        c.step(0.0, [0.3, 0.7], [1e308, 0.0], ref, 1e-3)
+    np.testing.assert_array_equal(c.tau, [0.0, 0.0])
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_baselines_track_the_paper_scenario(name):
+    """Sec. 4 scenario at 1 kHz: both baselines complete and stay bounded (the error level is
+    what docs/STUDIES.md reports, not asserted here beyond being below 1 rad)."""
+    res = armctl.simulate(name)
+    assert res.ok and np.all(np.isfinite(res.tau))
+    steady = res.t >= 10.0
+    assert np.max(np.abs(res.error[steady])) < 1.0
