@@ -1,0 +1,435 @@
+"""Python-side benchmark of one control step (issue 4), all on the same inputs, in one run.
+
+    PYTHONPATH=build/<dir>:python python3 bench/bench_python.py [--quick] [--json PATH]
+
+For each controller (backstepping, FV) and node count N it times, per control step:
+
+* ``cpp``        the C++ step in a C++ loop (``armctl_core.time_step``, GIL released);
+* ``core_call``  ``armctl_core`` called once per step from Python (float64 arrays in, a new
+  array out): what a Python control loop pays; ``core_call - cpp`` is the call overhead;
+* ``numba``      the same step written as scalar code and jitted with Numba, in a jitted loop
+  (kernel against kernel, the comparison with ``cpp``);
+* ``numba_call`` the jitted one-step function called once per step from Python;
+* ``reference``  the NumPy reference ``armctl.reference`` step (the specification in code);
+
+and, per controller at N = 7, the whole 20 s closed loop inside ``armctl_core.simulate``
+(per control period). Every timing is a median over repeats; ratios are to ``cpp`` measured in
+the same run. The inputs are ``armctl_core.bench_inputs`` (bench/bench_inputs.hpp): the
+reference trajectory plus small deterministic perturbations, cycled through a ring of
+``armctl_core.BENCH_RING`` samples.
+
+Before timing, the Numba kernels are checked against the NumPy reference (torques over a run
+of steps agree to 1e-10 relative), so the Numba figure is of the same computation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+
+import armctl_core as core
+import numpy as np
+from armctl import reference as ref
+
+try:
+    import numba
+    from numba import njit
+except ImportError:  # pragma: no cover - numba is the `bench` extra
+    numba = None
+
+NODES = (7, 16, 32, 64, 128)
+DT = 1e-3
+
+
+# ---------------------------------------------------------------------------------------------
+# Inputs
+# ---------------------------------------------------------------------------------------------
+
+
+def load_inputs(n: int) -> dict:
+    """The benchmark inputs as float64 arrays, plus per-step Python objects for call paths."""
+    d = core.bench_inputs(n, DT)
+    d["n"] = n
+    d["t_list"] = [float(x) for x in d["t"]]
+    d["q_rows"] = [np.ascontiguousarray(r) for r in d["q"]]
+    d["qd_rows"] = [np.ascontiguousarray(r) for r in d["qd"]]
+    d["core_refs"] = [
+        core.ReferenceSample(d["xd"][k], d["xd_dot"][k], d["xd_ddot"][k]) for k in range(n)
+    ]
+    d["ref_refs"] = [
+        ref.ReferenceSample(d["xd"][k].copy(), d["xd_dot"][k].copy(), d["xd_ddot"][k].copy())
+        for k in range(n)
+    ]
+    return d
+
+
+def median_time_per_step(fn, n_steps: int, repeats: int) -> tuple[float, list[float]]:
+    """Runs ``fn(n_steps)`` `repeats` times (after one warm-up); median ns per step."""
+    fn(min(n_steps, 200))
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter_ns()
+        fn(n_steps)
+        samples.append((time.perf_counter_ns() - t0) / n_steps)
+    return statistics.median(samples), samples
+
+
+# ---------------------------------------------------------------------------------------------
+# Numba kernels: the reference step written as scalar code (DESIGN.md equations)
+# ---------------------------------------------------------------------------------------------
+
+
+def _nominal_vector(arm) -> np.ndarray:
+    return np.array([arm.m1, arm.m2, arm.l1, arm.lc1, arm.lc2, arm.I1, arm.I2, arm.g])
+
+
+if numba is not None:
+
+    @njit(cache=False, fastmath=False)
+    def _bs_step(q0, q1, qd0, qd1, x0, x1, xd0, xd1, xdd0, xdd1, gains, arm, centres, nib, W,
+                 theta, dt, tau):
+        r1, r2, kappa, sigma1, sigma2 = gains[0], gains[1], gains[2], gains[3], gains[4]
+        m2, l1, lc2 = arm[1], arm[2], arm[4]
+        m1, lc1, g = arm[0], arm[3], arm[7]
+        k1 = (1.0 + 2.0 * r1) / 2.0
+        k2 = (1.0 + 2.0 * r2) / 2.0
+        z10 = q0 - x0
+        z11 = q1 - x1
+        a0 = xd0 - k1 * z10  # (7)
+        a1 = xd1 - k1 * z11
+        ad0 = xdd0 - k1 * (qd0 - xd0)
+        ad1 = xdd1 - k1 * (qd1 - xd1)
+        z20 = qd0 - a0
+        z21 = qd1 - a1
+        n = centres.shape[1]
+        nn0 = 0.0
+        nn1 = 0.0
+        S = np.empty(n)
+        for j in range(n):
+            d2 = ((q0 - centres[0, j]) ** 2 + (q1 - centres[1, j]) ** 2
+                  + (qd0 - centres[2, j]) ** 2 + (qd1 - centres[3, j]) ** 2
+                  + (a0 - centres[4, j]) ** 2 + (a1 - centres[5, j]) ** 2
+                  + (ad0 - centres[6, j]) ** 2 + (ad1 - centres[7, j]) ** 2)
+            s = math.exp(d2 * nib[j])
+            S[j] = s
+            nn0 += W[j, 0] * s
+            nn1 += W[j, 1] * s
+        s2 = math.sin(q1)
+        c1 = math.cos(q0)
+        c12 = math.cos(q0 + q1)
+        h = m2 * l1 * lc2 * s2
+        # C_bar alpha, G_bar (sec. 2.1, G1 corrected)
+        ca0 = -h * qd1 * a0 - h * (qd0 + qd1) * a1
+        ca1 = h * qd0 * a0
+        g2 = m2 * lc2 * g * c12
+        g1 = (m1 * lc1 + m2 * l1) * g * c1 + g2
+        rob = 2.0 * kappa * (theta[0] + 0.5)
+        tau[0] = -k2 * z20 + ca0 + g1 - nn0 - rob * z20  # (9)
+        tau[1] = -k2 * z21 + ca1 + g2 - nn1 - rob * z21
+        for j in range(n):  # (9), S z2^T (erratum), forward Euler
+            W[j, 0] = W[j, 0] + dt * (S[j] * z20 - sigma1 * W[j, 0])
+            W[j, 1] = W[j, 1] + dt * (S[j] * z21 - sigma1 * W[j, 1])
+        theta[0] = theta[0] + dt * (2.0 * kappa * (z20 * z20 + z21 * z21) - sigma2 * theta[0])
+
+    @njit(cache=False, fastmath=False)
+    def _fv_step(t, q0, q1, qd0, qd1, x0, x1, xd0, xd1, xdd0, xdd1, gains, arm, centres, nib,
+                 est, dt, tau):
+        r1, beta, o0, o_rate = gains[0], gains[1], gains[2], gains[3]
+        m1, m2, l1, lc1, lc2, I1, I2, g = (arm[0], arm[1], arm[2], arm[3], arm[4], arm[5],
+                                           arm[6], arm[7])
+        e0 = q0 - x0
+        e1 = q1 - x1
+        ed0 = qd0 - xd0
+        ed1 = qd1 - xd1
+        s0 = beta * e0 + ed0
+        s1 = beta * e1 + ed1
+        L0 = beta * ed0 - xdd0
+        L1 = beta * ed1 - xdd1
+        n = centres.shape[1]
+        ss = 0.0
+        for j in range(n):
+            d2 = ((q0 - centres[0, j]) ** 2 + (q1 - centres[1, j]) ** 2
+                  + (qd0 - centres[2, j]) ** 2 + (qd1 - centres[3, j]) ** 2)
+            s = math.exp(d2 * nib[j])
+            ss += s * s
+        phi = math.sqrt(ss) + 1.0
+        o = o0 * math.exp(-o_rate * t)
+        ns2 = s0 * s0 + s1 * s1
+        ns = math.sqrt(ns2)
+        c2 = math.cos(q1)
+        s2 = math.sin(q1)
+        c1 = math.cos(q0)
+        c12 = math.cos(q0 + q1)
+        a = m2 * l1 * lc2
+        m22 = m2 * lc2 * lc2 + I2
+        m12 = m22 + a * c2
+        m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2) + I1 + I2 + 2.0 * a * c2
+        h = a * s2
+        v0 = qd0 - s0
+        v1 = qd1 - s1
+        cv0 = -h * qd1 * v0 - h * (qd0 + qd1) * v1
+        cv1 = h * qd0 * v0
+        g2 = m2 * lc2 * g * c12
+        g1 = (m1 * lc1 + m2 * l1) * g * c1 + g2
+        th = est[1]
+        ap = est[0] * phi
+        k_th = 2.0 * th * th / math.sqrt(ns2 * th * th + o * o)
+        k_a = ap * ap / math.sqrt(ns2 * ap * ap + o * o)
+        tau[0] = -r1 * s0 + cv0 + g1 - (m11 * L0 + m12 * L1) - k_th * s0 - k_a * s0  # (19)
+        tau[1] = -r1 * s1 + cv1 + g2 - (m12 * L0 + m22 * L1) - k_th * s1 - k_a * s1
+        est[1] = est[1] + dt * 2.0 * ns  # consistent laws (NOTES §1)
+        est[0] = est[0] + dt * ns * phi
+
+    @njit(cache=False)
+    def _bs_loop(n_steps, q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta, dt, tau):
+        K = q.shape[0]
+        j = 0
+        acc = 0.0
+        for _ in range(n_steps):
+            _bs_step(q[j, 0], q[j, 1], qd[j, 0], qd[j, 1], xd[j, 0], xd[j, 1], xdd[j, 0],
+                     xdd[j, 1], xddd[j, 0], xddd[j, 1], gains, arm, centres, nib, W, theta, dt,
+                     tau)
+            acc += tau[0]
+            j += 1
+            if j == K:
+                j = 0
+        return acc
+
+    @njit(cache=False)
+    def _fv_loop(n_steps, t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, est, dt, tau):
+        K = q.shape[0]
+        j = 0
+        acc = 0.0
+        for _ in range(n_steps):
+            _fv_step(t[j], q[j, 0], q[j, 1], qd[j, 0], qd[j, 1], xd[j, 0], xd[j, 1], xdd[j, 0],
+                     xdd[j, 1], xddd[j, 0], xddd[j, 1], gains, arm, centres, nib, est, dt, tau)
+            acc += tau[0]
+            j += 1
+            if j == K:
+                j = 0
+        return acc
+
+    @njit(cache=False)
+    def _bs_call(q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta, dt):
+        tau = np.empty(2)
+        _bs_step(q[0], q[1], qd[0], qd[1], xd[0], xd[1], xdd[0], xdd[1], xddd[0], xddd[1], gains,
+                 arm, centres, nib, W, theta, dt, tau)
+        return tau
+
+    @njit(cache=False)
+    def _fv_call(t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, est, dt):
+        tau = np.empty(2)
+        _fv_step(t, q[0], q[1], qd[0], qd[1], xd[0], xd[1], xdd[0], xdd[1], xddd[0], xddd[1],
+                 gains, arm, centres, nib, est, dt, tau)
+        return tau
+
+
+class NumbaCase:
+    """The Numba kernel's constant arguments and fresh state for one (controller, N)."""
+
+    def __init__(self, kind: str, n: int):
+        self.kind = kind
+        net = ref.RbfNetwork.default(8 if kind == "backstepping" else 4, n)
+        self.centres = np.ascontiguousarray(net.centres)
+        self.nib = -1.0 / (2.0 * net.widths**2)
+        if kind == "backstepping":
+            p = ref.BacksteppingParams(network=net)
+            self.gains = np.array([p.r1, p.r2, p.kappa, p.sigma1, p.sigma2])
+        else:
+            p = ref.FVParams(network=net)
+            self.gains = np.array([p.r1, p.beta, p.o0, p.o_rate])
+        self.params = p
+        self.arm = _nominal_vector(p.nominal)
+        self.n = n
+        self.reset()
+
+    def reset(self):
+        self.W = np.zeros((self.n, 2))
+        self.theta = np.zeros(1)
+        self.est = np.array([0.5, 0.5])  # a_hat, theta_hat (sec. 4.2)
+        self.tau = np.empty(2)
+
+    def loop(self, inp: dict, n_steps: int) -> float:
+        if self.kind == "backstepping":
+            return _bs_loop(n_steps, inp["q"], inp["qd"], inp["xd"], inp["xd_dot"],
+                            inp["xd_ddot"], self.gains, self.arm, self.centres, self.nib, self.W,
+                            self.theta, DT, self.tau)
+        return _fv_loop(n_steps, inp["t"], inp["q"], inp["qd"], inp["xd"], inp["xd_dot"],
+                        inp["xd_ddot"], self.gains, self.arm, self.centres, self.nib, self.est,
+                        DT, self.tau)
+
+    def call(self, inp: dict, k: int) -> np.ndarray:
+        if self.kind == "backstepping":
+            return _bs_call(inp["q_rows"][k], inp["qd_rows"][k], inp["xd"][k], inp["xd_dot"][k],
+                            inp["xd_ddot"][k], self.gains, self.arm, self.centres, self.nib,
+                            self.W, self.theta, DT)
+        return _fv_call(inp["t_list"][k], inp["q_rows"][k], inp["qd_rows"][k], inp["xd"][k],
+                        inp["xd_dot"][k], inp["xd_ddot"][k], self.gains, self.arm, self.centres,
+                        self.nib, self.est, DT)
+
+
+def reference_controller(kind: str, n: int):
+    net = ref.RbfNetwork.default(8 if kind == "backstepping" else 4, n)
+    if kind == "backstepping":
+        return ref.BacksteppingController(ref.BacksteppingParams(network=net))
+    return ref.FVController(ref.FVParams(network=net))
+
+
+def core_controller(kind: str, n: int):
+    cls = core.BacksteppingController_[n] if kind == "backstepping" else core.FVController_[n]
+    return cls()
+
+
+def check_numba(inp: dict, kind: str, n: int, steps: int) -> float:
+    """Max relative difference of the Numba torques to the NumPy reference over `steps` steps."""
+    case = NumbaCase(kind, n)
+    rc = reference_controller(kind, n)
+    worst = 0.0
+    for k in range(steps):
+        a = case.call(inp, k)
+        b = rc.step(inp["t_list"][k], inp["q_rows"][k], inp["qd_rows"][k], inp["ref_refs"][k], DT)
+        worst = max(worst, float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b))))))
+    return worst
+
+
+# ---------------------------------------------------------------------------------------------
+# The run
+# ---------------------------------------------------------------------------------------------
+
+
+def run(quick: bool) -> dict:
+    K = core.BENCH_RING
+    inp = load_inputs(K)
+    nodes = (7, 64) if quick else NODES
+    cpp_steps, cpp_rep = (20000, 3) if quick else (200000, 9)
+    call_steps, call_rep = (2000, 3) if quick else (K, 9)
+    numba_steps, numba_rep = (20000, 3) if quick else (200000, 9)
+    ref_steps, ref_rep = (100, 3) if quick else (K, 5)
+
+    out: dict = {
+        "tool": "bench_python",
+        "quick": quick,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": getattr(numba, "__version__", None),
+        "armctl_core": getattr(core, "__version__", None),
+        "armctl_core_file": os.path.abspath(core.__file__),
+        "dt": DT,
+        "ring": K,
+        "steps": [],
+        "loops": [],
+        "numba_check": [],
+    }
+    for kind in ("backstepping", "fv"):
+        for n in nodes:
+            row: dict = {"controller": kind, "nodes": n}
+            # C++ step, C++ loop
+            r = core.time_step(core_controller(kind, n), n_steps=cpp_steps, repeats=cpp_rep, dt=DT)
+            row["cpp_ns"] = r["median_ns"]
+            row["cpp_samples_ns"] = r["samples_ns"]
+
+            # armctl_core, one call per step from Python
+            cc = core_controller(kind, n)
+
+            def core_calls(m, c=cc):
+                step = c.step
+                ts, qs, qds, rs = inp["t_list"], inp["q_rows"], inp["qd_rows"], inp["core_refs"]
+                for i in range(m):
+                    k = i % K
+                    step(ts[k], qs[k], qds[k], rs[k], DT)
+
+            # The Python loop's own cost (range, modulo, indexing), measured and subtracted.
+            def empty_calls(m):
+                ts, qs, qds, rs = inp["t_list"], inp["q_rows"], inp["qd_rows"], inp["core_refs"]
+                for i in range(m):
+                    k = i % K
+                    (ts[k], qs[k], qds[k], rs[k], DT)
+
+            row["core_call_ns"], _ = median_time_per_step(core_calls, call_steps, call_rep)
+            row["python_loop_ns"], _ = median_time_per_step(empty_calls, call_steps, call_rep)
+            row["call_overhead_ns"] = row["core_call_ns"] - row["python_loop_ns"] - row["cpp_ns"]
+
+            if numba is not None:
+                case = NumbaCase(kind, n)
+                row["numba_ns"], _ = median_time_per_step(
+                    lambda m, c=case: c.loop(inp, m), numba_steps, numba_rep)
+                case2 = NumbaCase(kind, n)
+
+                def numba_calls(m, c=case2):
+                    for i in range(m):
+                        c.call(inp, i % K)
+
+                row["numba_call_ns"], _ = median_time_per_step(numba_calls, call_steps, call_rep)
+
+            rctl = reference_controller(kind, n)
+
+            def ref_calls(m, rc=rctl):
+                ts, qs, qds, rs = inp["t_list"], inp["q_rows"], inp["qd_rows"], inp["ref_refs"]
+                for i in range(m):
+                    k = i % K
+                    rc.step(ts[k], qs[k], qds[k], rs[k], DT)
+
+            row["reference_ns"], _ = median_time_per_step(ref_calls, ref_steps, ref_rep)
+            cpp = row["cpp_ns"]
+            row["ratio_reference_to_cpp"] = row["reference_ns"] / cpp
+            if "numba_ns" in row:
+                row["ratio_numba_to_cpp"] = row["numba_ns"] / cpp
+                row["ratio_numba_call_to_cpp"] = row["numba_call_ns"] / cpp
+            row["ratio_core_call_to_cpp"] = row["core_call_ns"] / cpp
+            out["steps"].append(row)
+            print(f"{kind:12s} N={n:3d}  cpp {cpp:8.1f} ns  core_call {row['core_call_ns']:8.1f}"
+                  f"  numba {row.get('numba_ns', float('nan')):8.1f}"
+                  f"  reference {row['reference_ns']:10.1f}", file=sys.stderr)
+
+        if numba is not None:
+            out["numba_check"].append(
+                {"controller": kind, "nodes": 7,
+                 "max_rel_diff": check_numba(inp, kind, 7, 50 if quick else 500)})
+
+        # Whole closed loop inside armctl_core (N = 7), per control period.
+        duration = 2.0 if quick else 20.0
+        settings = core.SimSettings(duration=duration)
+        periods = int(round(duration / DT))
+        reps = 2 if quick else 7
+        samples = []
+        core.simulate(core_controller(kind, 7), settings=settings)  # warm-up
+        status = None
+        for _ in range(reps):
+            c = core_controller(kind, 7)
+            t0 = time.perf_counter_ns()
+            res = core.simulate(c, settings=settings)
+            samples.append(time.perf_counter_ns() - t0)
+            status = res["status"]
+        med = statistics.median(samples)
+        out["loops"].append({
+            "controller": kind, "nodes": 7, "duration_s": duration, "periods": periods,
+            "substeps": 4, "median_ms": med * 1e-6, "per_period_ns": med / periods,
+            "samples_ms": [s * 1e-6 for s in samples], "status": status,
+        })
+    out["loadavg"] = list(os.getloadavg())
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="a few seconds, for CI")
+    ap.add_argument("--json", help="write the results here (default: stdout)")
+    args = ap.parse_args(argv)
+    result = run(args.quick)
+    text = json.dumps(result, indent=2)
+    if args.json:
+        with open(args.json, "w") as f:
+            f.write(text + "\n")
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
