@@ -190,7 +190,7 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
             result = simulate(controller, implementation=implementation, dt=dt,
                               duration=duration)
             sim_s = time.perf_counter() - t0
-            runs[name] = metrics.summarize(result)
+            runs[name] = metrics.summarize(result, t_from=min(metrics.T_FROM, duration / 2))
             files[name] = _write_run(result, out, data_dir, fig_dir, formats,
                                      f"_{plots.rate_tag(dt)}")
             results.append(result)

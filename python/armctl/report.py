@@ -12,6 +12,8 @@ import math
 import shutil
 from pathlib import Path
 
+from armctl.metrics import T_FROM as metrics_T_FROM
+
 #: NOTES §1: the printed equations against their own derivations.
 ERRATA = [
     ("G1, sec. 2.1", "`(m1*lc2 + m2*l1)*g*cos(q1) + ...`",
@@ -102,6 +104,7 @@ def evaluate_claims(summary: dict) -> list[dict]:
     """
     rates = _rates(summary)
     timing = summary.get("timing", {})
+    tf = _t_from(summary)
     claims = []
 
     def per_rate(fn):
@@ -144,7 +147,7 @@ def evaluate_claims(summary: dict) -> list[dict]:
     claims.append({
         "id": "fig6",
         "claim": "Fig. 6: the RBF network approximates μ (ŴᵀS ≈ μ)",
-        "criterion": "RMS of μ − ŴᵀS over t ≥ 10 s below the RMS of μ on both joints (better "
+        "criterion": f"RMS of μ − ŴᵀS over t ≥ {tf:g} s below the RMS of μ on both joints (better "
                      "than no estimate)",
         "verdicts": per_rate(fig6),
     })
@@ -201,7 +204,8 @@ def evaluate_claims(summary: dict) -> list[dict]:
     claims.append({
         "id": "remark1",
         "claim": "Remark 1: FV tracks more precisely than backstepping",
-        "criterion": "FV's max |e| and RMS e over t ≥ 10 s below backstepping's on both joints",
+        "criterion": f"FV's max |e| and RMS e over t ≥ {tf:g} s below backstepping's on both "
+                     "joints",
         "verdicts": per_rate(remark1),
     })
 
@@ -237,7 +241,7 @@ def evaluate_claims(summary: dict) -> list[dict]:
     claims.append({
         "id": "fig12",
         "claim": "Fig. 12: ‖μ̄‖ ≤ âφ holds as time goes on",
-        "criterion": "holds at every sample over t ≥ 10 s",
+        "criterion": f"holds at every sample over t ≥ {tf:g} s",
         "verdicts": per_rate(fig12),
     })
     return claims
@@ -253,7 +257,12 @@ def _verdict(v: dict) -> str:
     return f"{word}: {_cell(v['evidence'])}"
 
 
+def _t_from(summary: dict) -> float:
+    return min((r["t_from"] for r in summary["runs"].values()), default=metrics_T_FROM)
+
+
 def _metrics_table(summary: dict) -> list[str]:
+    tf = _t_from(summary)
     runs = [(c, rate, _run(summary, c, rate)) for c in ("backstepping", "fv")
             for rate in _rates(summary)]
     runs = [x for x in runs if x[2] is not None]
@@ -265,11 +274,11 @@ def _metrics_table(summary: dict) -> list[str]:
         lines.append(f"| {label} | " + " | ".join(fn(r) for _, _, r in runs) + " |")
 
     row("status", lambda r: r["status"])
-    row("max \\|e\\|, t ≥ 10 s (rad)", lambda r: _pair(r["max_abs_e"]))
-    row("RMS e, t ≥ 10 s (rad)", lambda r: _pair(r["rms_e"]))
+    row(f"max \\|e\\|, t ≥ {tf:g} s (rad)", lambda r: _pair(r["max_abs_e"]))
+    row(f"RMS e, t ≥ {tf:g} s (rad)", lambda r: _pair(r["rms_e"]))
     row("max \\|τ\\|, whole run (N·m)", lambda r: _pair(r["max_abs_tau"]))
-    row("max \\|τ\\|, t ≥ 10 s (N·m)", lambda r: _pair(r["max_abs_tau_steady"]))
-    row("total variation of τ per second, t ≥ 10 s (N·m/s)",
+    row(f"max \\|τ\\|, t ≥ {tf:g} s (N·m)", lambda r: _pair(r["max_abs_tau_steady"]))
+    row(f"total variation of τ per second, t ≥ {tf:g} s (N·m/s)",
         lambda r: _pair(r["tau_variation_per_s"]))
     row("final estimates", lambda r: ", ".join(
         f"{_sym(k)} = {_g(v)}" for k, v in r["final_estimates"].items()))
@@ -344,12 +353,16 @@ def render(summary: dict, fig_prefix: str = "figures") -> str:
     for c in claims:
         out.append(f"| {_cell(c['claim'])} | {_cell(c['criterion'])} | " + " | ".join(
             _verdict(c["verdicts"][r]) if r in c["verdicts"] else "–" for r in rates) + " |")
-    out += ["", "Time per control step: " + "; ".join(
+    out += ["", "Each verdict is computed by `armctl.report.evaluate_claims` from the metrics "
+            "below, with the criterion in the second column; the proofs are in continuous time, "
+            "so a claim can hold at one control rate and not at another.", ""]
+    out += ["Time per control step: " + "; ".join(
         f"{CONTROLLER_NAMES.get(k, k)} {_g(v['median_ns'])} ns (median of {v['repeats']} "
         f"repeats of {v['n_steps']} steps, {v['method']})" for k, v in timing.items()) + ".", ""]
-    out += ["## Metrics", "", "Over the steady part t ≥ 10 s unless stated; e = q − x_d (z1 of "
-            "sec. 3.1, e of sec. 3.2). The total variation of τ per second measures chattering: "
-            "a smooth τ has one of the order of its amplitude times its frequency.", ""]
+    out += ["## Metrics", "", f"Over the steady part t ≥ {_t_from(summary):g} s unless stated; "
+            "e = q − x_d (z1 of sec. 3.1, e of sec. 3.2). The total variation of τ per second "
+            "measures chattering: a smooth τ has one of the order of its amplitude times its "
+            "frequency.", ""]
     out += _metrics_table(summary)
     out += ["", "Max |e| (worse joint) over successive 5 s windows (rad), the evidence for "
             "Theorem 2:", ""]
@@ -376,6 +389,19 @@ def render(summary: dict, fig_prefix: str = "figures") -> str:
     return "\n".join(out) + "\n"
 
 
+def _compact_png(src: Path, dst: Path, colours: int = 64) -> None:
+    """Copies a line plot as a palette PNG (about a third of the size, same look), so the
+    committed docs/figures stay small; a plain copy when Pillow is unavailable."""
+    try:
+        from PIL import Image
+    except ImportError:  # pragma: no cover - Pillow comes with matplotlib
+        shutil.copyfile(src, dst)
+        return
+    with Image.open(src) as im:
+        im.convert("RGB").quantize(colors=colours, method=Image.Quantize.MEDIANCUT).save(
+            dst, "PNG", optimize=True)
+
+
 def write_report(summary: dict, source_dir: Path, docs_dir: Path) -> Path:
     """Writes ``docs_dir/REPRODUCTION.md`` and copies the PNG figures into ``docs_dir/figures``.
 
@@ -394,7 +420,7 @@ def write_report(summary: dict, source_dir: Path, docs_dir: Path) -> Path:
     for old in fig_dst.glob("fig*.png"):
         old.unlink()
     for p in pngs:
-        shutil.copyfile(source_dir / p, fig_dst / Path(p).name)
+        _compact_png(source_dir / p, fig_dst / Path(p).name)
     doc = docs_dir / "REPRODUCTION.md"
     doc.write_text(render(summary, "figures"))
     return doc
