@@ -38,7 +38,8 @@ PYBIND11_MODULE(armctl_core, m) {
       .value("invalid_dt", armctl::Status::invalid_dt)
       .value("non_finite_output", armctl::Status::non_finite_output)
       .value("diverged", armctl::Status::diverged)
-      .value("invalid_parameter", armctl::Status::invalid_parameter);
+      .value("invalid_parameter", armctl::Status::invalid_parameter)
+      .value("out_of_range_input", armctl::Status::out_of_range_input);
   py::enum_<armctl::AdaptiveLaw>(m, "AdaptiveLaw", "Form of the FV adaptive laws (19).")
       .value("consistent", armctl::AdaptiveLaw::consistent)
       .value("printed", armctl::AdaptiveLaw::printed);

@@ -1,5 +1,6 @@
 // bind_backstepping.cpp — BacksteppingParams/State/Controller for each N, and simulate().
 #include "bind_common.hpp"
+#include "bind_safety.hpp"
 
 namespace armctl_py {
 namespace {
@@ -45,6 +46,20 @@ void bind_backstepping(py::module_& m, py::dict& preg, py::dict& sreg, py::dict&
       [](P& v, const typename P::Network& n) { v.network = n; },
       "The RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs).");
   p.def_property_readonly_static("n_nodes", [](py::object) { return N; });
+  // Real-time options (docs/REALTIME.md); all off by default.
+  scalar_field<P>(p, pname.c_str(), "theta_min", &P::theta_min, "not NaN",
+                  "Projection of theta_hat: lower end; -inf.");
+  scalar_field<P>(p, pname.c_str(), "theta_max", &P::theta_max, ">= theta_min",
+                  "Projection of theta_hat: upper end; inf.");
+  p.def_readwrite("W_projection", &P::W_projection,
+                  "WeightProjection.none (default), .box (|W_ij| <= W_bound) or .ball "
+                  "(|W|_F <= W_bound, radial scaling).");
+  scalar_field<P>(p, pname.c_str(), "W_bound", &P::W_bound, "> 0 (inf allowed)",
+                  "Half-width of the box or radius of the ball for W_hat; inf.");
+  nested_field<P>(p, pname.c_str(), "observer", &P::observer,
+                  "DisturbanceObserverParams of the lumped-disturbance observer (off).");
+  nested_field<P>(p, pname.c_str(), "safety", &P::safety,
+                  "SafetyParams: torque limits and accepted measurement ranges (off).");
 
   static const std::string stname = "BacksteppingState" + sfx;
   py::class_<S> s(m, stname.c_str(), "Adaptive state of the backstepping controller.");
@@ -57,6 +72,10 @@ void bind_backstepping(py::module_& m, py::dict& preg, py::dict& sreg, py::dict&
       "theta_hat", [](const S& v) { return v.theta_hat; },
       [](S& v, py::handle a) { v.theta_hat = to_scalar(a, "theta_hat"); },
       "Estimate of the disturbance bound.");
+  s.def_property_readonly("last_tau", [](const S& v) { return vec_ro(v.last_tau); },
+                          "The torque of the last successful step.");
+  s.def_property_readonly("d_hat", [](const S& v) { return vec_ro(v.observer.d_hat); },
+                          "The observer's disturbance estimate (zeros when off).");
   s.def("__copy__", [](const S& v) { return S(v); });
   s.def("__deepcopy__", [](const S& v, py::dict) { return S(v); }, py::arg("memo"));
 
@@ -64,6 +83,7 @@ void bind_backstepping(py::module_& m, py::dict& preg, py::dict& sreg, py::dict&
   py::class_<Ctrl> c(m, cname.c_str(),
                      "NN-based adaptive backstepping controller (sec. 3.1, eqs. 7 and 9).");
   bind_common_controller<Ctrl>(c, pname.c_str());
+  bind_realtime_controller<Ctrl>(c);
   c.def_property_readonly("W_hat", [](const Ctrl& v) { return to_numpy_ro(v.state().W_hat, false); },
                           "Current W_hat (N, 2) (read-only copy).");
   c.def_property_readonly("theta_hat", [](const Ctrl& v) { return v.state().theta_hat; });
@@ -100,6 +120,9 @@ void bind_bs(py::module_& m, std::integer_sequence<int, Ns...>) {
 
 }  // namespace
 
-void bind_backstepping_all(py::module_& m) { bind_bs(m, kNodeCounts{}); }
+void bind_backstepping_all(py::module_& m) {
+  bind_safety_types(m);  // shared by both controllers; bound first
+  bind_bs(m, kNodeCounts{});
+}
 
 }  // namespace armctl_py

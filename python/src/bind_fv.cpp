@@ -1,5 +1,6 @@
 // bind_fv.cpp — FVParams/Controller for each N, and simulate().
 #include "bind_common.hpp"
+#include "bind_safety.hpp"
 
 namespace armctl_py {
 namespace {
@@ -38,10 +39,39 @@ void bind_fv(py::module_& m, py::dict& preg, py::dict& creg, py::dict& nreg) {
       [](P& v, const typename P::Network& n) { v.network = n; },
       "The RBF network on x = [q, qd] (4 inputs).");
   p.def_property_readonly_static("n_nodes", [](py::object) { return N; });
+  // Real-time options (docs/REALTIME.md); all off by default.
+  scalar_field<P>(p, pname.c_str(), "a_min", &P::a_min, "not NaN", "Projection of a_hat: lower end; -inf.");
+  scalar_field<P>(p, pname.c_str(), "a_max", &P::a_max, ">= a_min", "Projection of a_hat: upper end; inf.");
+  scalar_field<P>(p, pname.c_str(), "theta_min", &P::theta_min, "not NaN",
+                  "Projection of theta_hat: lower end; -inf.");
+  scalar_field<P>(p, pname.c_str(), "theta_max", &P::theta_max, ">= theta_min",
+                  "Projection of theta_hat: upper end; inf.");
+  scalar_field<P>(p, pname.c_str(), "sigma_a", &P::sigma_a, kNonNeg,
+                  "Leakage of a_hat: a_hat_dot = |s| phi - sigma_a a_hat; 0.");
+  scalar_field<P>(p, pname.c_str(), "sigma_theta", &P::sigma_theta, kNonNeg,
+                  "Leakage of theta_hat: theta_hat_dot = 2|s| - sigma_theta theta_hat; 0.");
+  scalar_field<P>(p, pname.c_str(), "o_min", &P::o_min, kNonNeg, "Floor on o(t); 0.");
+  scalar_field<P>(p, pname.c_str(), "robust_gain_max", &P::robust_gain_max, "> 0 (inf allowed)",
+                  "Cap on (2 theta_hat^2 + a_hat^2 phi^2)/o, enforced by raising o; inf (off).");
+  nested_field<P>(p, pname.c_str(), "observer", &P::observer,
+                  "DisturbanceObserverParams of the lumped-disturbance observer (off).");
+  nested_field<P>(p, pname.c_str(), "safety", &P::safety,
+                  "SafetyParams: torque limits and accepted measurement ranges (off).");
+  p.def_static(
+      "hardened",
+      [](double dt) {
+        if (!(std::isfinite(dt) && dt > 0.0)) throw py::value_error("dt: must be finite and > 0");
+        return P::hardened(dt);
+      },
+      py::arg("dt"),
+      "The hardened preset for control period dt (docs/REALTIME.md): robust gain capped inside "
+      "the one-period bound, o floored, a_hat and theta_hat projected onto [0, 10] with leakage "
+      "0.01, the disturbance observer on (50 rad/s). No torque limits (set params.safety).");
 
   static const std::string cname = "FVController" + sfx;
   py::class_<Ctrl> c(m, cname.c_str(), "Filtered-variable adaptive robust controller (sec. 3.2, eq. 19).");
   bind_common_controller<Ctrl>(c, pname.c_str());
+  bind_realtime_controller<Ctrl>(c);
   c.def_property_readonly("a_hat", [](const Ctrl& v) { return v.state().a_hat; });
   c.def_property_readonly("theta_hat", [](const Ctrl& v) { return v.state().theta_hat; });
   m.def(
@@ -71,6 +101,14 @@ void bind_fvs(py::module_& m, std::integer_sequence<int, Ns...>) {
 
 }  // namespace
 
-void bind_fv_all(py::module_& m) { bind_fvs(m, kNodeCounts{}); }
+void bind_fv_all(py::module_& m) {
+  // FVState is bound in armctl_core.cpp; add the real-time parts of the state here.
+  auto fs = py::reinterpret_borrow<py::class_<armctl::FVState>>(m.attr("FVState"));
+  fs.def_property_readonly("last_tau", [](const armctl::FVState& s) { return vec_ro(s.last_tau); },
+                           "The torque of the last successful step.");
+  fs.def_property_readonly("d_hat", [](const armctl::FVState& s) { return vec_ro(s.observer.d_hat); },
+                           "The observer's disturbance estimate (zeros when off).");
+  bind_fvs(m, kNodeCounts{});
+}
 
 }  // namespace armctl_py

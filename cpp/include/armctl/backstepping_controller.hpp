@@ -12,15 +12,32 @@
 //
 // Params (constant) are kept apart from State (the adaptive estimates Ŵ, θ̂). `step` computes τ
 // with the current estimates, then advances the adaptive laws by one forward-Euler step of dt.
-// It allocates nothing and throws nothing; on bad input it returns a status, sets τ to zero
-// and leaves the state exactly as it was.
+// It allocates nothing and throws nothing; on bad input it returns a status, sets τ to the
+// fault torque (zero by default) and leaves the state exactly as it was.
+//
+// Real-time options (not in the paper; docs/REALTIME.md; all off by default, so the paper's
+// controller is unchanged bit for bit): projection of θ̂ onto [theta_min, theta_max] and of Ŵ onto
+// an element box |Ŵ_ij| ≤ W_bound or a Frobenius ball ‖Ŵ‖ ≤ W_bound (radial scaling) after each
+// Euler step; the lumped-disturbance observer of disturbance_observer.hpp (d̂ added to τ); the
+// safety layer of safety.hpp (measurement checks, torque limits with frozen adaptation).
 #pragma once
 
+#include <limits>
+
+#include "armctl/disturbance_observer.hpp"
 #include "armctl/model.hpp"
 #include "armctl/rbf_network.hpp"
 #include "armctl/reference.hpp"
+#include "armctl/safety.hpp"
 
 namespace armctl {
+
+/// How Ŵ is kept bounded (besides the paper's σ1 leakage).
+enum class WeightProjection : int {
+  none = 0,  ///< no projection (the paper)
+  box = 1,   ///< every element clipped to [−W_bound, W_bound]
+  ball = 2,  ///< scaled back radially onto ‖Ŵ‖_F ≤ W_bound
+};
 
 /// Constant parameters of the backstepping controller (sec. 4.1 defaults).
 template <int N>
@@ -36,6 +53,14 @@ struct BacksteppingParams {
   Network network{};                                      ///< RBF network on Z (8 inputs)
   Weights W_hat0 = Weights::Zero();                       ///< Ŵ(0) (N×2), sec. 4.1: 0
   double theta_hat0 = 0.0;                                ///< θ̂(0), sec. 4.1: 0
+
+  // --- bounded adaptation and safety (not in the paper; off by default) --------------------
+  double theta_min = -std::numeric_limits<double>::infinity();  ///< projection of θ̂: lower end
+  double theta_max = std::numeric_limits<double>::infinity();   ///< projection of θ̂: upper end
+  WeightProjection W_projection = WeightProjection::none;       ///< projection of Ŵ
+  double W_bound = std::numeric_limits<double>::infinity();     ///< box half-width / ball radius
+  DisturbanceObserverParams observer{};  ///< lumped-disturbance observer (off by default)
+  SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
 };
 
 /// Mutable state: the adaptive estimates.
@@ -43,6 +68,8 @@ template <int N>
 struct BacksteppingState {
   Eigen::Matrix<double, N, 2> W_hat = Eigen::Matrix<double, N, 2>::Zero();  ///< Ŵ (N×2)
   double theta_hat = 0.0;                                                   ///< θ̂
+  DisturbanceObserverState observer{};  ///< used only when params.observer.enabled
+  Vec2 last_tau = Vec2::Zero();         ///< the torque of the last successful step
 };
 
 /// What one step computed (the quantities the paper plots).
@@ -55,6 +82,8 @@ struct BacksteppingOutput {
   Vec2 nn_output = Vec2::Zero();  ///< Ŵᵀ S, the estimate of μ
   double theta_hat = 0.0;         ///< θ̂ after the update
   double W_norm = 0.0;            ///< ‖Ŵ‖ (Frobenius) after the update
+  bool saturated = false;         ///< some joint hit its torque limit (adaptation frozen if set)
+  Vec2 d_hat = Vec2::Zero();      ///< observer estimate added to τ (zero when off)
   static constexpr int kInternals = 12;
 };
 
@@ -71,6 +100,14 @@ inline const char* invalid_field(const BacksteppingParams<N>& p) noexcept {
   if (invalid_field(p.nominal)) return "nominal";
   if (!all_finite(p.W_hat0)) return "W_hat0";
   if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
+  if (std::isnan(p.theta_min)) return "theta_min";
+  if (!(p.theta_min <= p.theta_max)) return "theta_max";
+  if (p.W_projection != WeightProjection::none && p.W_projection != WeightProjection::box &&
+      p.W_projection != WeightProjection::ball)
+    return "W_projection";
+  if (!(p.W_bound > 0.0)) return "W_bound";
+  if (invalid_field(p.observer)) return "observer";
+  if (invalid_field(p.safety)) return "safety";
   return nullptr;
 }
 
@@ -85,18 +122,21 @@ inline BacksteppingState<N> initial_state(const BacksteppingParams<N>& p) noexce
 
 /// One control step. Arguments: t (s), q, q̇ (2, rad, rad/s), the reference sample, the
 /// control period dt (s, > 0); `out` receives τ and the internals. Returns Status::ok, or a
-/// failure status with out.tau = 0 and `state` unchanged.
+/// failure status with out.tau = the fault torque (zero by default) and `state` unchanged.
+/// Order as for the FV step: checks, τ (9), + d̂, saturation, adaptive laws (frozen while
+/// saturated, if so set) and projection, commit only when everything is finite.
 template <int N>
 inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, double t,
                    const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
                    BacksteppingOutput& out) noexcept {
   if (!(std::isfinite(dt) && dt > 0.0)) {
-    out.tau.setZero();
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }
-  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
-    out.tau.setZero();
-    return Status::non_finite_input;
+  Status bad = Status::ok;
+  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {
+    out.tau = fault_torque(p.safety, state.last_tau);
+    return bad;
   }
   const double k1 = 0.5 + p.r1, k2 = 0.5 + p.r2;
   const Vec2 z1 = q - ref.xd;
@@ -110,18 +150,47 @@ inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, 
   const ArmTrig tr = arm_trig(q);
   const Vec2 tau = -k2 * z2 + coriolis(p.nominal, tr, qd) * alpha + gravity(p.nominal, tr) - nn -
                    2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
+  // Observer compensation and saturation (safety.hpp); both no-ops by default.
+  Vec2 tau_applied = tau;
+  DisturbanceObserverState obs_next;
+  if (p.observer.enabled) {
+    observer_update(p.observer, state.observer, p.nominal, tr, qd, dt, obs_next);
+    tau_applied += obs_next.d_hat;
+  }
+  const bool saturated = saturate_torque(p.safety, tau_applied);
   // Forward-Euler step of the adaptive laws (9), committed only when everything is finite.
-  const Eigen::Matrix<double, N, 2> W_new =
-      state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
-  const double theta_new =
-      state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
-  if (!(all_finite(tau) && all_finite(W_new) && std::isfinite(theta_new))) {
-    out.tau.setZero();
+  Eigen::Matrix<double, N, 2> W_new;
+  double theta_new;
+  if (saturated && p.safety.freeze_on_saturation) {
+    W_new = state.W_hat;  // conditional integration: no wind-up against the torque limit
+    theta_new = state.theta_hat;
+  } else {
+    W_new = state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
+    theta_new =
+        state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
+    theta_new = project(theta_new, p.theta_min, p.theta_max);
+    if (p.W_projection == WeightProjection::box) {
+      W_new = W_new.cwiseMax(-p.W_bound).cwiseMin(p.W_bound);
+    } else if (p.W_projection == WeightProjection::ball) {
+      const double nrm = W_new.norm();
+      if (nrm > p.W_bound) W_new *= p.W_bound / nrm;
+    }
+  }
+  if (!(all_finite(tau_applied) && all_finite(W_new) && std::isfinite(theta_new) &&
+        (!p.observer.enabled || all_finite(obs_next)))) {
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::non_finite_output;
   }
   state.W_hat = W_new;
   state.theta_hat = theta_new;
-  out.tau = tau;
+  if (p.observer.enabled) {
+    obs_next.tau_prev = tau_applied;
+    state.observer = obs_next;
+    out.d_hat = obs_next.d_hat;
+  }
+  state.last_tau = tau_applied;
+  out.saturated = saturated;
+  out.tau = tau_applied;
   out.z1 = z1;
   out.z2 = z2;
   out.alpha = alpha;

@@ -18,11 +18,27 @@
 //
 // Caution (NOTES §3): with o(t) → 0 the robust terms become switching terms whose effective gain
 // grows with θ̂ and â; sampled at 1-2 kHz the loop chatters and the estimates drift upwards.
+//
+// Real-time options (not in the paper; docs/REALTIME.md derives them; all off by default, so the
+// paper's controller is unchanged bit for bit):
+//   * projection of â onto [a_min, a_max] and of θ̂ onto [theta_min, theta_max] after each
+//     Euler step (discrete projection = clipping);
+//   * σ-modification (leakage): θ̂̇ = 2‖s‖ − sigma_theta θ̂, â̇ = ‖s‖φ − sigma_a â;
+//   * a floor o_min on o(t), and a cap robust_gain_max on the small-‖s‖ gain of the robust
+//     terms, (2θ̂² + â²φ²)/o, enforced by raising o to (2θ̂² + â²φ²)/robust_gain_max when needed;
+//   * a lumped-disturbance observer (disturbance_observer.hpp) whose estimate is added to τ;
+//   * the safety layer (safety.hpp): measurement checks before anything is updated, per-joint
+//     torque limits with the adaptive laws frozen while a joint saturates, a fault torque.
+// FVParams<N>::hardened(dt) is the preset that keeps the loop gain inside the one-period bound.
 #pragma once
 
+#include <limits>
+
+#include "armctl/disturbance_observer.hpp"
 #include "armctl/model.hpp"
 #include "armctl/rbf_network.hpp"
 #include "armctl/reference.hpp"
+#include "armctl/safety.hpp"
 
 namespace armctl {
 
@@ -31,6 +47,15 @@ enum class AdaptiveLaw : int {
   consistent = 0,  ///< θ̂̇ = 2‖s‖, â̇ = ‖s‖φ (consistent with the proof of Theorem 2)
   printed = 1,     ///< â̇ = 2‖s‖, θ̂̇ = ‖s‖φ (as printed in (19))
 };
+
+// Constants of the hardened preset FVParams<N>::hardened (values justified in REALTIME.md).
+inline constexpr double kHardenedGainFactor = 1.0;      ///< K_total ≤ factor · λmin(M̄)/dt
+inline constexpr double kHardenedMinRobustGain = 0.1;   ///< robust_gain_max never below this
+inline constexpr double kHardenedOMin = 1e-3;           ///< o_min
+inline constexpr double kHardenedEstimateMax = 10.0;    ///< â, θ̂ projected onto [0, 10]
+inline constexpr double kHardenedSigma = 0.01;          ///< sigma_a = sigma_theta
+inline constexpr bool kHardenedObserver = true;         ///< observer on
+inline constexpr double kHardenedObserverBandwidth = 50.0;  ///< rad/s
 
 /// Constant parameters of the FV controller (sec. 4.2 defaults).
 template <int N>
@@ -45,12 +70,30 @@ struct FVParams {
   Network network{};                                      ///< RBF network on x = [q, q̇] (4 inputs)
   double a_hat0 = 0.5;      ///< â(0) (sec. 4.2)
   double theta_hat0 = 0.5;  ///< θ̂(0) (sec. 4.2)
+
+  // --- bounded adaptation (not in the paper; off by default) -------------------------------
+  double a_min = -std::numeric_limits<double>::infinity();     ///< projection of â: lower end
+  double a_max = std::numeric_limits<double>::infinity();      ///< projection of â: upper end
+  double theta_min = -std::numeric_limits<double>::infinity(); ///< projection of θ̂: lower end
+  double theta_max = std::numeric_limits<double>::infinity();  ///< projection of θ̂: upper end
+  double sigma_a = 0.0;      ///< leakage of â: â̇ = ‖s‖φ − sigma_a â (consistent law), ≥ 0
+  double sigma_theta = 0.0;  ///< leakage of θ̂: θ̂̇ = 2‖s‖ − sigma_theta θ̂, ≥ 0
+  double o_min = 0.0;        ///< floor on o(t): o = max(o0 exp(−o_rate t), o_min), ≥ 0
+  /// Cap on the small-‖s‖ gain (2θ̂² + â²φ²)/o of the robust terms (N m s/rad), > 0; +inf = off.
+  double robust_gain_max = std::numeric_limits<double>::infinity();
+  DisturbanceObserverParams observer{};  ///< lumped-disturbance observer (off by default)
+  SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
+
+  /// The hardened preset for control period `dt` (docs/REALTIME.md, "Hardened preset").
+  static FVParams hardened(double dt) noexcept;
 };
 
-/// Mutable state: the adaptive estimates.
+/// Mutable state: the adaptive estimates, the observer state and the last good torque.
 struct FVState {
   double a_hat = 0.5;      ///< â, estimate of a in ‖μ̄‖ ≤ a φ
   double theta_hat = 0.5;  ///< θ̂, estimate of the disturbance bound θ
+  DisturbanceObserverState observer{};  ///< used only when params.observer.enabled
+  Vec2 last_tau = Vec2::Zero();         ///< the torque of the last successful step
 };
 
 /// What one step computed (the quantities the paper plots).
@@ -63,7 +106,9 @@ struct FVOutput {
   double a_phi = 0.0;        ///< â φ (â before the update), the bound on ‖μ̄‖ (Fig. 12)
   double a_hat = 0.0;        ///< â after the update
   double theta_hat = 0.0;    ///< θ̂ after the update
-  double o = 0.0;            ///< o(t)
+  double o = 0.0;            ///< o(t) as used (after the floor and the gain cap)
+  bool saturated = false;    ///< some joint hit its torque limit (adaptation frozen if set)
+  Vec2 d_hat = Vec2::Zero(); ///< observer estimate added to τ (zero when the observer is off)
   static constexpr int kInternals = 11;
 };
 
@@ -79,6 +124,16 @@ inline const char* invalid_field(const FVParams<N>& p) noexcept {
   if (invalid_field(p.nominal)) return "nominal";
   if (!std::isfinite(p.a_hat0)) return "a_hat0";
   if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
+  if (std::isnan(p.a_min)) return "a_min";
+  if (!(p.a_min <= p.a_max)) return "a_max";
+  if (std::isnan(p.theta_min)) return "theta_min";
+  if (!(p.theta_min <= p.theta_max)) return "theta_max";
+  if (!(std::isfinite(p.sigma_a) && p.sigma_a >= 0.0)) return "sigma_a";
+  if (!(std::isfinite(p.sigma_theta) && p.sigma_theta >= 0.0)) return "sigma_theta";
+  if (!(std::isfinite(p.o_min) && p.o_min >= 0.0)) return "o_min";
+  if (!(p.robust_gain_max > 0.0)) return "robust_gain_max";
+  if (invalid_field(p.observer)) return "observer";
+  if (invalid_field(p.safety)) return "safety";
   return nullptr;
 }
 
@@ -88,17 +143,22 @@ inline FVState initial_state(const FVParams<N>& p) noexcept {
 }
 
 /// One control step; arguments as for the backstepping step. Returns Status::ok, or a failure
-/// status with out.tau = 0 and `state` unchanged.
+/// status with out.tau = the fault torque (zero by default, see SafetyParams) and `state`
+/// unchanged. Order: dt and measurement checks (nothing touched yet), τ of (19) with the current
+/// estimates (o floored/capped), + d̂ of the observer, per-joint saturation, then the adaptive
+/// laws (frozen while saturated, if so set), leakage and projection; everything is committed
+/// only when τ and every new estimate are finite.
 template <int N>
 inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q, const Vec2& qd,
                    const ReferenceSample& ref, double dt, FVOutput& out) noexcept {
   if (!(std::isfinite(dt) && dt > 0.0)) {
-    out.tau.setZero();
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }
-  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
-    out.tau.setZero();
-    return Status::non_finite_input;
+  Status bad = Status::ok;
+  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {
+    out.tau = fault_torque(p.safety, state.last_tau);
+    return bad;
   }
   const Vec2 e = q - ref.xd;
   const Vec2 edot = qd - ref.xd_dot;
@@ -107,7 +167,15 @@ inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q
   Eigen::Matrix<double, 4, 1> x;
   x << q, qd;
   const double phi = p.network.evaluate(x).norm() + 1.0;
-  const double o = p.o0 * std::exp(-p.o_rate * t);
+  double o = p.o0 * std::exp(-p.o_rate * t);
+  if (o < p.o_min) o = p.o_min;  // floor (off: o_min = 0)
+  if (p.robust_gain_max < std::numeric_limits<double>::infinity()) {
+    // Gain cap (REALTIME.md): (2θ̂² + â²φ²)/o ≤ robust_gain_max.
+    const double a_phi = state.a_hat * phi;
+    const double o_gain =
+        (2.0 * state.theta_hat * state.theta_hat + a_phi * a_phi) / p.robust_gain_max;
+    if (o < o_gain) o = o_gain;
+  }
   const double ns2 = s.squaredNorm(), ns = std::sqrt(ns2);
   const double th2 = state.theta_hat * state.theta_hat;
   const double ap2 = state.a_hat * state.a_hat * phi * phi;
@@ -117,7 +185,19 @@ inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q
   const Vec2 tau = -p.r1 * s + Cn * (qd - s) + gravity(p.nominal, tr) -
                    inertia(p.nominal, tr) * L - (2.0 * th2 / std::sqrt(ns2 * th2 + o2)) * s -
                    (ap2 / std::sqrt(ns2 * ap2 + o2)) * s;
+  // Observer compensation and saturation (safety.hpp); both no-ops by default.
+  Vec2 tau_applied = tau;
+  DisturbanceObserverState obs_next;
+  if (p.observer.enabled) {
+    observer_update(p.observer, state.observer, p.nominal, tr, qd, dt, obs_next);
+    tau_applied += obs_next.d_hat;
+  }
+  const bool saturated = saturate_torque(p.safety, tau_applied);
   double a_new, theta_new;
+  if (saturated && p.safety.freeze_on_saturation) {
+    a_new = state.a_hat;  // conditional integration: no wind-up against the torque limit
+    theta_new = state.theta_hat;
+  } else {
   if (p.adaptive_law == AdaptiveLaw::consistent) {
     theta_new = state.theta_hat + dt * 2.0 * ns;
     a_new = state.a_hat + dt * ns * phi;
@@ -125,14 +205,28 @@ inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q
     a_new = state.a_hat + dt * 2.0 * ns;
     theta_new = state.theta_hat + dt * ns * phi;
   }
-  if (!(all_finite(tau) && std::isfinite(a_new) && std::isfinite(theta_new))) {
-    out.tau.setZero();
+    // σ-modification (leakage) and projection; skipped / identity when off.
+    if (p.sigma_theta != 0.0) theta_new -= dt * p.sigma_theta * state.theta_hat;
+    if (p.sigma_a != 0.0) a_new -= dt * p.sigma_a * state.a_hat;
+    theta_new = project(theta_new, p.theta_min, p.theta_max);
+    a_new = project(a_new, p.a_min, p.a_max);
+  }
+  if (!(all_finite(tau_applied) && std::isfinite(a_new) && std::isfinite(theta_new) &&
+        (!p.observer.enabled || all_finite(obs_next)))) {
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::non_finite_output;
   }
   out.a_phi = state.a_hat * phi;
   state.a_hat = a_new;
   state.theta_hat = theta_new;
-  out.tau = tau;
+  if (p.observer.enabled) {
+    obs_next.tau_prev = tau_applied;
+    state.observer = obs_next;
+    out.d_hat = obs_next.d_hat;
+  }
+  state.last_tau = tau_applied;
+  out.saturated = saturated;
+  out.tau = tau_applied;
   out.e = e;
   out.edot = edot;
   out.s = s;
@@ -141,6 +235,46 @@ inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q
   out.theta_hat = theta_new;
   out.o = o;
   return Status::ok;
+}
+
+/// The smallest eigenvalue of M(q) over all configurations (kg m²). M depends on q2 only, and
+/// affinely on cos q2, so λmin (a concave function of the matrix) is smallest at cos q2 = ±1.
+inline double min_inertia_eigenvalue(const ArmParams& arm) noexcept {
+  double lo = std::numeric_limits<double>::infinity();
+  for (double q2 : {0.0, 3.141592653589793}) {
+    const Mat2 M = inertia(arm, Vec2(0.0, q2));
+    const double tr = M(0, 0) + M(1, 1), det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+    const double lmin = 0.5 * (tr - std::sqrt(std::max(tr * tr - 4.0 * det, 0.0)));
+    lo = std::min(lo, lmin);
+  }
+  return lo;
+}
+
+/// The largest total linear gain on s, r1 + (2θ̂² + â²φ²)/o, that one control period allows with
+/// the given safety factor (REALTIME.md): the sampled loop s_{k+1} ≈ (I − dt M⁻¹K) s_k is stable
+/// for dt K / λmin(M) < 2; using the nominal M̄ (≤ the true M for known_fraction ≤ 1) and
+/// `factor` ≤ 2 gives K ≤ factor · λmin(M̄) / dt.
+inline double max_loop_gain(const ArmParams& nominal, double dt, double factor = 1.0) noexcept {
+  return factor * min_inertia_eigenvalue(nominal) / dt;
+}
+
+template <int N>
+inline FVParams<N> FVParams<N>::hardened(double dt) noexcept {
+  FVParams<N> p;
+  // Keep the small-‖s‖ loop gain r1 + (2θ̂² + â²φ²)/o inside the one-period bound with factor 1
+  // (dead-beat on the nominal inertia; the true inertia gives a further margin of 1/0.6).
+  const double k_total = max_loop_gain(p.nominal, dt, kHardenedGainFactor);
+  p.robust_gain_max = std::max(k_total - p.r1, kHardenedMinRobustGain);
+  p.o_min = kHardenedOMin;
+  p.a_min = 0.0;
+  p.a_max = kHardenedEstimateMax;
+  p.theta_min = 0.0;
+  p.theta_max = kHardenedEstimateMax;
+  p.sigma_a = kHardenedSigma;
+  p.sigma_theta = kHardenedSigma;
+  p.observer.enabled = kHardenedObserver;
+  p.observer.bandwidth = kHardenedObserverBandwidth;
+  return p;
 }
 
 /// The true lumped uncertainty μ̄ = −ΔC q̇ − ΔG + ΔC s + ΔM L (17), with the true arm `arm` and

@@ -20,6 +20,8 @@ enum class Status : int {
   non_finite_output = 3,  ///< τ or the updated estimates would be non-finite (state kept)
   diverged = 4,           ///< simulator: the plant state became non-finite
   invalid_parameter = 5,  ///< simulator: settings or parameters are non-physical
+  out_of_range_input = 6, ///< t, q, q̇ or the reference is finite but outside the accepted
+                          ///< ranges of SafetyParams (state kept, fault torque returned)
 };
 
 /// Human-readable name of a status (static storage, never allocates).
@@ -31,6 +33,7 @@ inline const char* status_name(Status s) noexcept {
     case Status::non_finite_output: return "non_finite_output";
     case Status::diverged: return "diverged";
     case Status::invalid_parameter: return "invalid_parameter";
+    case Status::out_of_range_input: return "out_of_range_input";
   }
   return "unknown";
 }

@@ -1,0 +1,81 @@
+// armctl/disturbance_observer.hpp — a generalized-momentum observer of the lumped disturbance.
+//
+// Not in the paper: its introduction motivates disturbance compensation, but both controllers
+// of sec. 3 only bound the disturbance. This observer estimates the LUMPED disturbance d with
+// respect to the nominal model the controller already knows,
+//     M̄(q) q̈ + C̄(q, q̇) q̇ + Ḡ(q) + d = τ,
+//     d = f(t, ω) + ΔM q̈ + ΔC q̇ + ΔG         (f = Fω + f_d of sec. 4; Δ = true − nominal)
+// so it covers the exosystem part F ω (without needing 𝓜, F or ω), the bounded part f_d and
+// the 40 % model error at once. With the momentum p = M̄ q̇ and Lemma 2 (M̄̇ = C̄ + C̄ᵀ):
+//     ṗ = C̄ᵀ q̇ − Ḡ + τ − d,
+// so over one control period [t_{k−1}, t_k], with τ_{k−1} held (zero-order hold),
+//     d̄_k = τ_{k−1} + ½ (g_{k−1} + g_k) − (p_k − p_{k−1}) / dt,    g = C̄ᵀ q̇ − Ḡ
+// is the period-mean of d (trapezoidal rule on the state-dependent part; no acceleration is
+// measured), and the estimate is its first-order low-pass
+//     d̂_k = d̂_{k−1} + γ (d̄_k − d̂_{k−1}),    γ = 1 − exp(−bandwidth · dt),
+// the exact discretization of ḋ̂ = bandwidth (d − d̂) (the continuous momentum observer of
+// De Luca & Mattone 2003), stable for every dt. The controller adds d̂ to its torque.
+// τ_{k−1} is the torque actually applied (after saturation), so the observer never winds up.
+// The first sample only primes the observer (d̂ stays at its initial value, zero).
+//
+// The state lives in the controller's State; every update is committed by the controller only
+// when its step succeeds, so a bad sample leaves it exactly as it was.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "armctl/model.hpp"
+
+namespace armctl {
+
+/// Parameters of the lumped-disturbance observer (off by default).
+struct DisturbanceObserverParams {
+  bool enabled = false;     ///< add d̂ to the controller's torque
+  double bandwidth = 50.0;  ///< rad/s, > 0: d̂ follows d as a first-order lag of this bandwidth
+  double d_max = std::numeric_limits<double>::infinity();  ///< |d̂_i| ≤ d_max (N m), > 0
+};
+
+/// Observer state (part of the controller's State).
+struct DisturbanceObserverState {
+  Vec2 d_hat = Vec2::Zero();     ///< d̂ (N m), the estimate added to τ
+  Vec2 p_prev = Vec2::Zero();    ///< M̄(q_{k−1}) q̇_{k−1}
+  Vec2 g_prev = Vec2::Zero();    ///< C̄ᵀ q̇ − Ḡ at k−1
+  Vec2 tau_prev = Vec2::Zero();  ///< the torque applied over [t_{k−1}, t_k]
+  bool primed = false;           ///< false until the first successful step
+};
+
+inline const char* invalid_field(const DisturbanceObserverParams& p) noexcept {
+  if (!(std::isfinite(p.bandwidth) && p.bandwidth > 0.0)) return "bandwidth";
+  if (!(p.d_max > 0.0)) return "d_max";
+  return nullptr;
+}
+
+/// One observer update at sample k (not yet committed): from the committed state `s`, the
+/// nominal model at (q_k, q̇_k) and dt, writes the candidate next state into `next` (its
+/// tau_prev is left for the caller to set to the applied torque).
+inline void observer_update(const DisturbanceObserverParams& p, const DisturbanceObserverState& s,
+                            const ArmParams& nominal, const ArmTrig& tr, const Vec2& qd,
+                            double dt, DisturbanceObserverState& next) noexcept {
+  const Vec2 pk = inertia(nominal, tr) * qd;
+  const Vec2 gk = coriolis(nominal, tr, qd).transpose() * qd - gravity(nominal, tr);
+  next = s;
+  if (s.primed) {
+    const Vec2 d_bar = s.tau_prev + 0.5 * (s.g_prev + gk) - (pk - s.p_prev) / dt;
+    const double gamma = -std::expm1(-p.bandwidth * dt);  // 1 − exp(−K dt), accurate for small
+    next.d_hat = s.d_hat + gamma * (d_bar - s.d_hat);
+    for (int i = 0; i < 2; ++i) next.d_hat(i) = std::min(std::max(next.d_hat(i), -p.d_max), p.d_max);
+  }
+  next.p_prev = pk;
+  next.g_prev = gk;
+  next.primed = true;
+}
+
+/// True when every number of the observer state is finite.
+inline bool all_finite(const DisturbanceObserverState& s) noexcept {
+  return all_finite(s.d_hat) && all_finite(s.p_prev) && all_finite(s.g_prev) &&
+         all_finite(s.tau_prev);
+}
+
+}  // namespace armctl

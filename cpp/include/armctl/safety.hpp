@@ -1,0 +1,125 @@
+// armctl/safety.hpp — the safety layer every controller's step runs through (docs/REALTIME.md).
+//
+// Not in the paper: the paper's controllers are continuous-time laws on perfect measurements.
+// A real-time loop has actuator limits and sensors that glitch, so each step
+//   1. checks the measurement (t, q, q̇ and the reference sample) BEFORE anything is updated:
+//      non-finite → Status::non_finite_input, outside the settable ranges →
+//      Status::out_of_range_input; the step then returns the fault torque (zero, or the last
+//      good torque, by option) and leaves the controller's state exactly as it was;
+//   2. clamps τ per joint to ±tau_max (the torque actually applied) and, while any joint
+//      saturates, freezes the adaptive laws (conditional integration: the estimates keep their
+//      value for that sample) so they do not wind up against an actuator that cannot follow.
+// Every default is "off" (infinite ranges and limits), so the paper's behaviour is unchanged
+// bit for bit. Nothing here allocates or throws.
+#pragma once
+
+#include <limits>
+
+#include "armctl/reference.hpp"
+
+namespace armctl {
+
+/// The torque a step returns when it fails (bad measurement, bad dt, non-finite result).
+enum class FaultTorque : int {
+  zero = 0,       ///< τ = 0 (the default, and the previous behaviour)
+  last_good = 1,  ///< the last torque a successful step returned (zero before the first)
+};
+
+/// Limits and measurement ranges of the safety layer; the defaults disable every check except
+/// the finiteness check (which is always on).
+struct SafetyParams {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  Vec2 tau_max = Vec2::Constant(kInf);  ///< per-joint torque limit |τ_i| ≤ tau_max_i (N m), > 0
+  bool freeze_on_saturation = true;     ///< freeze the adaptive laws while any joint saturates
+  FaultTorque fault_torque = FaultTorque::zero;  ///< torque returned on a failed step
+  Vec2 q_min = Vec2::Constant(-kInf);   ///< accepted q_i ≥ q_min_i (rad)
+  Vec2 q_max = Vec2::Constant(kInf);    ///< accepted q_i ≤ q_max_i (rad)
+  Vec2 qd_max = Vec2::Constant(kInf);   ///< accepted |q̇_i| ≤ qd_max_i (rad/s), ≥ 0
+  double t_min = -kInf;                 ///< accepted t ≥ t_min (s)
+  double t_max = kInf;                  ///< accepted t ≤ t_max (s)
+  Vec2 xd_max = Vec2::Constant(kInf);        ///< accepted |x_d,i| ≤ xd_max_i (rad)
+  Vec2 xd_dot_max = Vec2::Constant(kInf);    ///< accepted |ẋ_d,i| ≤ xd_dot_max_i (rad/s)
+  Vec2 xd_ddot_max = Vec2::Constant(kInf);   ///< accepted |ẍ_d,i| ≤ xd_ddot_max_i (rad/s²)
+};
+
+/// Name of the first invalid field of the safety parameters, or nullptr. Limits may be +inf
+/// (no limit) but never NaN.
+inline const char* invalid_field(const SafetyParams& p) noexcept {
+  for (int i = 0; i < 2; ++i) {
+    if (!(p.tau_max(i) > 0.0)) return "tau_max";  // also rejects NaN
+    if (std::isnan(p.q_min(i))) return "q_min";
+    if (!(p.q_min(i) <= p.q_max(i))) return "q_max";  // also rejects a NaN q_max
+    if (!(p.qd_max(i) >= 0.0)) return "qd_max";
+    if (!(p.xd_max(i) >= 0.0)) return "xd_max";
+    if (!(p.xd_dot_max(i) >= 0.0)) return "xd_dot_max";
+    if (!(p.xd_ddot_max(i) >= 0.0)) return "xd_ddot_max";
+  }
+  if (std::isnan(p.t_min)) return "t_min";
+  if (!(p.t_min <= p.t_max)) return "t_max";
+  if (p.fault_torque != FaultTorque::zero && p.fault_torque != FaultTorque::last_good)
+    return "fault_torque";
+  return nullptr;
+}
+
+namespace detail {
+template <typename A, typename B>
+inline bool within_abs(const Eigen::MatrixBase<A>& x, const Eigen::MatrixBase<B>& lim) noexcept {
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    if (!(std::abs(x.coeff(i)) <= lim.coeff(i))) return false;
+  return true;
+}
+}  // namespace detail
+
+/// Checks one measurement before anything is updated. Returns nullptr when it is usable;
+/// otherwise the name of the first bad field ("t", "q", "qd", "reference.xd",
+/// "reference.xd_dot", "reference.xd_ddot") with `status` set to non_finite_input (NaN/Inf
+/// anywhere takes precedence) or out_of_range_input.
+inline const char* measurement_fault(const SafetyParams& p, double t, const Vec2& q,
+                                     const Vec2& qd, const ReferenceSample& ref,
+                                     Status& status) noexcept {
+  status = Status::non_finite_input;
+  if (!std::isfinite(t)) return "t";
+  if (!all_finite(q)) return "q";
+  if (!all_finite(qd)) return "qd";
+  if (!all_finite(ref.xd)) return "reference.xd";
+  if (!all_finite(ref.xd_dot)) return "reference.xd_dot";
+  if (!all_finite(ref.xd_ddot)) return "reference.xd_ddot";
+  status = Status::out_of_range_input;
+  if (!(t >= p.t_min && t <= p.t_max)) return "t";
+  for (int i = 0; i < 2; ++i)
+    if (!(q(i) >= p.q_min(i) && q(i) <= p.q_max(i))) return "q";
+  if (!detail::within_abs(qd, p.qd_max)) return "qd";
+  if (!detail::within_abs(ref.xd, p.xd_max)) return "reference.xd";
+  if (!detail::within_abs(ref.xd_dot, p.xd_dot_max)) return "reference.xd_dot";
+  if (!detail::within_abs(ref.xd_ddot, p.xd_ddot_max)) return "reference.xd_ddot";
+  status = Status::ok;
+  return nullptr;
+}
+
+/// Clamps τ to ±tau_max per joint in place; true when any joint was clamped. With the default
+/// infinite limits τ is untouched (bit for bit). A NaN τ is left as it is (caught later).
+inline bool saturate_torque(const SafetyParams& p, Vec2& tau) noexcept {
+  bool sat = false;
+  for (int i = 0; i < 2; ++i) {
+    if (tau(i) > p.tau_max(i)) {
+      tau(i) = p.tau_max(i);
+      sat = true;
+    } else if (tau(i) < -p.tau_max(i)) {
+      tau(i) = -p.tau_max(i);
+      sat = true;
+    }
+  }
+  return sat;
+}
+
+/// The torque a failed step returns.
+inline Vec2 fault_torque(const SafetyParams& p, const Vec2& last_good) noexcept {
+  return p.fault_torque == FaultTorque::last_good ? last_good : Vec2::Zero().eval();
+}
+
+/// Projection of a scalar estimate onto [lo, hi] (a no-op, bit for bit, for ±inf bounds).
+inline double project(double x, double lo, double hi) noexcept {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
+}  // namespace armctl

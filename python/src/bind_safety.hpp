@@ -1,0 +1,193 @@
+// bind_safety.hpp — private to armctl_core: bindings of the real-time options shared by both
+// controllers (SafetyParams, DisturbanceObserverParams, enums) and the step/try_step pair.
+//
+// Python contract (docs/REALTIME.md, "Python"): `step` raises ValueError naming the field
+// ("q", "qd", "t", "reference.xd", ..., "dt") when a measurement is non-finite or out of the
+// SafetyParams ranges, and leaves the state unchanged; `try_step` never raises for bad values:
+// it returns (Status, tau) with the fault torque on failure, exactly what the C++ step does.
+// Both raise TypeError/ValueError for arguments of the wrong type or shape (programming errors).
+#pragma once
+
+#include <limits>
+
+#include "bind_common.hpp"
+
+namespace armctl_py {
+
+// A Vec2 field that may hold ±inf (limits) but never NaN; validated with the whole struct.
+template <class T, class Cls>
+void limit_field(Cls& cls, const char* cname, const char* name, Vec2 T::*m, const char* doc) {
+  cls.def_property(
+      name, [m](const T& s) { return to_numpy_ro(s.*m, true); },
+      [m, cname, name](T& s, py::handle v) {
+        T copy = s;
+        copy.*m = to_fixed<2, 0>(v, (std::string(cname) + "." + name).c_str(), false);
+        check_or_throw(copy, cname, name, "no NaN; see its docs");
+        s = copy;
+      },
+      (std::string(doc) + " (read-only copy; assign the whole array)").c_str());
+}
+
+// A scalar that may be ±inf (e.g. a bound), validated with the whole struct.
+template <class T, class Cls>
+void bound_field(Cls& cls, const char* cname, const char* name, double T::*m, const char* req,
+                 const char* doc) {
+  scalar_field<T>(cls, cname, name, m, req, doc);  // scalar_field does not require finiteness
+}
+
+inline void bind_safety_types(py::module_& m) {
+  py::enum_<armctl::FaultTorque>(m, "FaultTorque", "Torque a failed step returns.")
+      .value("zero", armctl::FaultTorque::zero)
+      .value("last_good", armctl::FaultTorque::last_good);
+  py::enum_<armctl::WeightProjection>(m, "WeightProjection",
+                                      "How the backstepping weights W_hat are kept bounded.")
+      .value("none", armctl::WeightProjection::none)
+      .value("box", armctl::WeightProjection::box)
+      .value("ball", armctl::WeightProjection::ball);
+
+  using S = armctl::SafetyParams;
+  py::class_<S> s(m, "SafetyParams",
+                  "Torque limits and accepted measurement ranges of the safety layer "
+                  "(safety.hpp). Defaults: no limits (inf), finiteness always checked.");
+  kwargs_init<S>(s, "SafetyParams");
+  limit_field<S>(s, "SafetyParams", "tau_max", &S::tau_max,
+                 "Per-joint torque limit |tau_i| <= tau_max_i (N m), > 0; inf");
+  s.def_readwrite("freeze_on_saturation", &S::freeze_on_saturation,
+                  "Freeze the adaptive laws while any joint saturates; True.");
+  s.def_readwrite("fault_torque", &S::fault_torque,
+                  "FaultTorque.zero (default) or FaultTorque.last_good: the torque of a failed "
+                  "step.");
+  limit_field<S>(s, "SafetyParams", "q_min", &S::q_min, "Accepted q_i >= q_min_i (rad); -inf");
+  limit_field<S>(s, "SafetyParams", "q_max", &S::q_max, "Accepted q_i <= q_max_i (rad); inf");
+  limit_field<S>(s, "SafetyParams", "qd_max", &S::qd_max, "Accepted |qd_i| <= qd_max_i; inf");
+  bound_field<S>(s, "SafetyParams", "t_min", &S::t_min, "not NaN", "Accepted t >= t_min; -inf.");
+  bound_field<S>(s, "SafetyParams", "t_max", &S::t_max, ">= t_min", "Accepted t <= t_max; inf.");
+  limit_field<S>(s, "SafetyParams", "xd_max", &S::xd_max, "Accepted |xd_i| <= xd_max_i; inf");
+  limit_field<S>(s, "SafetyParams", "xd_dot_max", &S::xd_dot_max,
+                 "Accepted |xd_dot_i| <= xd_dot_max_i; inf");
+  limit_field<S>(s, "SafetyParams", "xd_ddot_max", &S::xd_ddot_max,
+                 "Accepted |xd_ddot_i| <= xd_ddot_max_i; inf");
+
+  using O = armctl::DisturbanceObserverParams;
+  py::class_<O> o(m, "DisturbanceObserverParams",
+                  "Generalized-momentum observer of the lumped disturbance "
+                  "(disturbance_observer.hpp); off by default.");
+  kwargs_init<O>(o, "DisturbanceObserverParams");
+  o.def_readwrite("enabled", &O::enabled, "Add the estimate d_hat to tau; False.");
+  bound_field<O>(o, "DisturbanceObserverParams", "bandwidth", &O::bandwidth, kPos,
+                 "First-order bandwidth of d_hat (rad/s); 50.");
+  bound_field<O>(o, "DisturbanceObserverParams", "d_max", &O::d_max, "> 0 (inf allowed)",
+                 "Clamp |d_hat_i| <= d_max (N m); inf.");
+
+  m.def("min_inertia_eigenvalue",
+        [](const armctl::ArmParams& a) { return armctl::min_inertia_eigenvalue(a); },
+        py::arg("arm"), "Smallest eigenvalue of M(q) over all q (kg m^2).");
+  m.def(
+      "max_loop_gain",
+      [](const armctl::ArmParams& a, double dt, double factor) {
+        if (!(std::isfinite(dt) && dt > 0.0)) throw py::value_error("dt: must be finite and > 0");
+        return armctl::max_loop_gain(a, dt, factor);
+      },
+      py::arg("nominal"), py::arg("dt"), py::arg("factor") = 1.0,
+      "factor * min_inertia_eigenvalue(nominal) / dt: the largest total gain on s one control "
+      "period allows (stability for factor < 2; docs/REALTIME.md).");
+}
+
+// Binds a nested params struct member as a property (reference_internal, whole-object setter).
+template <class P, class Sub, class Cls>
+void nested_field(Cls& cls, const char* pname, const char* name, Sub P::*m, const char* doc) {
+  cls.def_property(
+      name,
+      py::cpp_function([m](P& v) -> Sub& { return v.*m; }, py::return_value_policy::reference_internal),
+      [m, pname, name](P& v, const Sub& x) {
+        P copy = v;
+        copy.*m = x;
+        check_or_throw(copy, pname, name, "see its docs");
+        v = copy;
+      },
+      doc);
+}
+
+// Reads a measurement without rejecting NaN/Inf (the core checks it).
+struct RawSample {
+  double t;
+  Vec2 q, qd;
+  armctl::ReferenceSample ref;
+  double dt;
+};
+
+inline RawSample read_raw(py::handle t, py::handle q, py::handle qd, py::handle ref,
+                          py::handle dt) {
+  RawSample r;
+  r.t = to_scalar(t, "t", false);
+  r.q = to_fixed<2, 0>(q, "q", false);
+  r.qd = to_fixed<2, 0>(qd, "qd", false);
+  if (py::isinstance<armctl::ReferenceSample>(ref)) {
+    r.ref = ref.cast<const armctl::ReferenceSample&>();
+  } else {
+    if (!py::isinstance<py::sequence>(ref) || py::len(ref) != 3) {
+      throw py::type_error(
+          "reference: expected a ReferenceSample or a tuple (xd, xd_dot, xd_ddot) of 2-vectors");
+    }
+    py::sequence s = py::reinterpret_borrow<py::sequence>(ref);
+    r.ref.xd = to_fixed<2, 0>(s[0], "reference.xd", false);
+    r.ref.xd_dot = to_fixed<2, 0>(s[1], "reference.xd_dot", false);
+    r.ref.xd_ddot = to_fixed<2, 0>(s[2], "reference.xd_ddot", false);
+  }
+  r.dt = to_scalar(dt, "dt", false);
+  return r;
+}
+
+// Replaces the common `step` by one that names the bad field, and adds `try_step`,
+// `saturated` and `d_hat`.
+template <class Ctrl, class Cls>
+void bind_realtime_controller(Cls& cls) {
+  py::delattr(cls, "step");
+  cls.def(
+      "step",
+      [](Ctrl& c, py::handle t, py::handle q, py::handle qd, py::handle ref, py::handle dt) {
+        const RawSample r = read_raw(t, q, qd, ref, dt);
+        if (!(std::isfinite(r.dt) && r.dt > 0.0)) {
+          throw py::value_error("dt: must be finite and > 0 (state left unchanged)");
+        }
+        armctl::Status st = armctl::Status::ok;
+        if (const char* bad = armctl::measurement_fault(c.params().safety, r.t, r.q, r.qd, r.ref, st)) {
+          throw py::value_error(std::string(bad) +
+                                (st == armctl::Status::non_finite_input
+                                     ? ": contains NaN or Inf"
+                                     : ": outside the accepted range of params.safety") +
+                                " (non-finite or out-of-range input; state left unchanged)");
+        }
+        Vec2 tau;
+        raise_for_status(c.step(r.t, r.q, r.qd, r.ref, r.dt, tau), r.t);
+        return vec_rw(tau);
+      },
+      py::arg("t"), py::arg("q"), py::arg("qd"), py::arg("reference"), py::arg("dt"),
+      "One control step: tau (2,) from time t (s), q, qd (2,), the reference sample and the "
+      "control period dt (s). tau uses the current estimates; then the adaptive laws advance by "
+      "one forward-Euler step of dt. A non-finite or out-of-range measurement (see "
+      "params.safety) or a bad dt raises ValueError naming the field and leaves the state "
+      "unchanged; use try_step in loops that must not raise.");
+  cls.def(
+      "try_step",
+      [](Ctrl& c, py::handle t, py::handle q, py::handle qd, py::handle ref, py::handle dt) {
+        const RawSample r = read_raw(t, q, qd, ref, dt);
+        Vec2 tau;
+        const armctl::Status st = c.step(r.t, r.q, r.qd, r.ref, r.dt, tau);
+        return py::make_tuple(st, vec_rw(tau));
+      },
+      py::arg("t"), py::arg("q"), py::arg("qd"), py::arg("reference"), py::arg("dt"),
+      "As step, but never raises for bad values: returns (Status, tau). On any status other "
+      "than Status.ok, tau is the fault torque (params.safety.fault_torque: zero or the last "
+      "good torque) and the state is exactly as it was. Wrong types or shapes still raise.");
+  cls.def_property_readonly("saturated", [](const Ctrl& c) { return c.output().saturated; },
+                            "Whether the last step clamped some joint to its torque limit.");
+  cls.def_property_readonly(
+      "d_hat", [](const Ctrl& c) { return vec_ro(c.output().d_hat); },
+      "The observer's disturbance estimate added to tau at the last step (zeros when off).");
+  cls.def_property_readonly(
+      "last_tau", [](const Ctrl& c) { return vec_ro(c.state().last_tau); },
+      "The torque of the last successful step (the last_good fault torque).");
+}
+
+}  // namespace armctl_py
