@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from armctl import metrics, plots, scenario
-from armctl.simulation import DEFAULT_GAINS, SimulationResult, simulate
+from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, SimulationResult, simulate
 
 #: Modules that add a subcommand; a module is skipped only when it does not exist.
 EXTRA_COMMANDS = ("armctl.sweep",)
@@ -123,23 +123,24 @@ def _core_controller(controller: str, n_nodes: int = 7):
     return table[n_nodes]()
 
 
-def measure_step_time(controller: str, n_nodes: int = 7, n_steps: int = 20000,
-                      repeats: int = 7) -> dict:
+def measure_step_time(controller: str, n_nodes: int = 7, n_steps: int = 100000,
+                      repeats: int = 9) -> dict:
     """Time per control step of the compiled controller (default parameters, sec. 4).
 
     Uses ``armctl_core.time_step`` (timed inside C++) when the core provides it; otherwise
     times ``ctrl.step`` called from Python, which includes the binding's call overhead, and
-    says so in ``method``.
+    says so in ``method``. Returns the median and every repeat's time per step (ns).
     """
     import armctl_core as core
 
     ctrl = _core_controller(controller, n_nodes)
     if hasattr(core, "time_step"):
         res = dict(core.time_step(ctrl, n_steps=n_steps, repeats=repeats))
-        return {"median_ns": float(res["median_ns"]), "method": "armctl_core.time_step (C++)",
-                "n_steps": n_steps, "repeats": repeats,
-                **{k: v for k, v in res.items() if k != "median_ns"
-                   and isinstance(v, (int, float, str))}}
+        return {"median_ns": float(res["median_ns"]),
+                "samples_ns": [float(x) for x in res.get("samples_ns", [res["median_ns"]])],
+                "method": "armctl_core.time_step, timed inside C++",
+                "n_steps": n_steps, "repeats": repeats}
+    n_steps = min(n_steps, 20000)  # each call costs microseconds of binding overhead
     ref = core.SinusoidReference()
     dt = 1e-3
     samples = [ref.sample(k * dt) for k in range(n_steps)]
@@ -151,8 +152,8 @@ def measure_step_time(controller: str, n_nodes: int = 7, n_steps: int = 20000,
         for k in range(n_steps):
             ctrl.step(k * dt, q, qd, samples[k], dt)
         per_step.append((time.perf_counter_ns() - start) / n_steps)
-    return {"median_ns": float(np.median(per_step)),
-            "method": "Python-call time of ctrl.step (includes pybind11 call overhead)",
+    return {"median_ns": float(np.median(per_step)), "samples_ns": per_step,
+            "method": "Python-call time of ctrl.step, includes the pybind11 call overhead",
             "n_steps": n_steps, "repeats": repeats}
 
 
@@ -275,6 +276,8 @@ def _parse_gain(text: str) -> tuple[str, object]:
     if "=" not in text:
         raise CliError(f"--gain: expected NAME=VALUE, got {text!r}")
     name, value = (s.strip() for s in text.split("=", 1))
+    if value.lower() in ("true", "false"):
+        return name, value.lower() == "true"
     try:
         return name, float(value)
     except ValueError:
@@ -316,7 +319,7 @@ def scenario_from_args(args) -> dict:
 
 def cmd_simulate(args) -> int:
     sc = scenario_from_args(args)
-    if sc["implementation"] == "core" and sc["controller"] != "zero":
+    if sc["implementation"] == "core" and sc["controller"] in ("backstepping", "fv"):
         import armctl_core
 
         if sc["nodes"] not in armctl_core.NODE_COUNTS:
@@ -368,7 +371,7 @@ def _add_simulate(sub) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--scenario", metavar="FILE.toml", help="TOML scenario file (same keys as "
                    "the options; options given here override it)")
-    p.add_argument("--controller", choices=("backstepping", "fv", "zero"),
+    p.add_argument("--controller", choices=CONTROLLERS,
                    help=f"{scenario.DESCRIPTIONS['controller']} [default: {d['controller']}]")
     p.add_argument("--implementation", choices=("core", "reference"),
                    help=f"{scenario.DESCRIPTIONS['implementation']} "

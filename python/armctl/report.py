@@ -213,10 +213,15 @@ def evaluate_claims(summary: dict) -> list[dict]:
         bs, fv = _run(summary, "backstepping", rate), _run(summary, "fv", rate)
         if bs is None or fv is None or "backstepping" not in timing or "fv" not in timing:
             raise KeyError("timing")
-        tb, tf = timing["backstepping"]["median_ns"], timing["fv"]["median_ns"]
-        held = tf < tb and fv["n_adaptive_parameters"] < bs["n_adaptive_parameters"]
-        ev = (f"time per step FV {_g(tf)} ns vs backstepping {_g(tb)} ns "
-              f"({timing['fv']['method']}; the same at every rate); adaptive parameters "
+        tb, tf = timing["backstepping"], timing["fv"]
+        sb = tb.get("samples_ns", [tb["median_ns"]])
+        sf = tf.get("samples_ns", [tf["median_ns"]])
+        faster = max(sf) < min(sb)  # every FV repeat beats every backstepping repeat
+        held = faster and fv["n_adaptive_parameters"] < bs["n_adaptive_parameters"]
+        ev = (f"time per step FV {_g(tf['median_ns'])} ns (repeats {_g(min(sf))}-"
+              f"{_g(max(sf))}) vs backstepping {_g(tb['median_ns'])} ns ({_g(min(sb))}-"
+              f"{_g(max(sb))}), {tf['method']}, the same at every rate"
+              f"{'' if faster else ': the ranges overlap or FV is slower'}; adaptive parameters "
               f"FV {fv['n_adaptive_parameters']} vs backstepping "
               f"{bs['n_adaptive_parameters']} (2N+1, N = {bs['n_nodes']})")
         return {"held": held, "evidence": ev}
@@ -224,8 +229,8 @@ def evaluate_claims(summary: dict) -> list[dict]:
     claims.append({
         "id": "remark2",
         "claim": "Remark 2 and contribution 1: FV needs less computation than backstepping",
-        "criterion": "FV's measured time per control step and adaptive-parameter count both "
-                     "below backstepping's",
+        "criterion": "every timed repeat of FV's control step faster than every one of "
+                     "backstepping's, and fewer adaptive parameters",
         "verdicts": per_rate(remark2),
     })
 

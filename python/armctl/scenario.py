@@ -58,7 +58,8 @@ DEFAULTS: dict[str, Any] = {
 }
 
 DESCRIPTIONS: dict[str, str] = {
-    "controller": "controller: backstepping (sec. 3.1), fv (sec. 3.2) or zero (tau = 0)",
+    "controller": "backstepping (sec. 3.1), fv (sec. 3.2), zero (tau = 0) or a baseline "
+                  "(pd, computed_torque; not in the paper)",
     "implementation": "core (compiled C++) or reference (NumPy)",
     "rate": "control rate in Hz; dt = 1/rate (give rate or dt, not both)",
     "dt": "control period in s (alternative to rate)",
@@ -142,8 +143,17 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
             raise ScenarioError(
                 f"gains.{name}: unknown gain for {out['controller']} "
                 f"(known: {', '.join(known) or 'none'})")
+        default = known[name]
         if name == "adaptive_law":
             checked[name] = _choice("gains.adaptive_law", value, ("consistent", "printed"))
+        elif isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ScenarioError(f"gains.{name}: expected true or false, got {value!r}")
+            checked[name] = value
+        elif isinstance(default, str):
+            if not isinstance(value, str):
+                raise ScenarioError(f"gains.{name}: expected a string, got {value!r}")
+            checked[name] = value
         else:
             checked[name] = _number(f"gains.{name}", value)
     out["gains"] = checked
