@@ -179,3 +179,51 @@ def test_baselines_track_the_paper_scenario(name):
     assert res.ok and np.all(np.isfinite(res.tau))
     steady = res.t >= 10.0
     assert np.max(np.abs(res.error[steady])) < 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# The safety layer (safety.hpp), the same as the adaptive controllers'
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_torque_limit_clamps_per_joint(name):
+    free, lim = _core_controller(name), _core_controller(name)
+    p = lim.params
+    p.safety = core.SafetyParams(tau_max=[2.0, 50.0])
+    lim = (core.PDController if name == "pd" else core.ComputedTorqueController)(p)
+    ref = (np.array([1.0, 0.7]), np.zeros(2), np.zeros(2))
+    tau_free = free.step(0.0, [0.3, 0.7], [0.0, 0.0], ref, 1e-3)
+    tau_lim = lim.step(0.0, [0.3, 0.7], [0.0, 0.0], ref, 1e-3)
+    assert abs(tau_free[0]) > 2.0 and abs(tau_free[1]) < 50.0  # joint 1 must clamp, 2 not
+    np.testing.assert_array_equal(tau_lim, [np.sign(tau_free[0]) * 2.0, tau_free[1]])
+    assert lim.saturated and not free.saturated
+    np.testing.assert_array_equal(lim.state.last_tau, tau_lim)
+    # over a whole run the applied torque never exceeds the limit
+    arm = core.ArmParams()
+    out = core.simulate(lim, arm, core.DisturbanceParams(), core.SinusoidReference(),
+                        core.SimSettings(duration=2.0))
+    assert out["status"] == "ok"
+    assert np.max(np.abs(out["tau"][:, 0])) <= 2.0
+    assert np.max(np.abs(out["tau"][:, 0])) == 2.0  # and the limit was active
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_out_of_range_measurement_and_fault_torque(name):
+    c = _core_controller(name)
+    p = c.params
+    p.safety = core.SafetyParams(qd_max=[10.0, 10.0], fault_torque=core.FaultTorque.last_good)
+    c = (core.PDController if name == "pd" else core.ComputedTorqueController)(p)
+    ref = (np.zeros(2), np.ones(2), np.zeros(2))
+    good = c.step(0.0, [0.3, 0.7], [0.0, 0.0], ref, 1e-3)
+    with pytest.raises(ValueError, match="qd"):
+        c.step(0.0, [0.3, 0.7], [0.0, 11.0], ref, 1e-3)
+    st, tau = c.try_step(0.0, [0.3, 0.7], [0.0, 11.0], ref, 1e-3)
+    assert st == core.Status.out_of_range_input
+    np.testing.assert_array_equal(tau, good)  # last good torque, by option
+    st, tau = c.try_step(0.0, [np.nan, 0.7], [0.0, 0.0], ref, 1e-3)
+    assert st == core.Status.non_finite_input
+    np.testing.assert_array_equal(tau, good)
+    np.testing.assert_array_equal(c.state.last_tau, good)  # state untouched by the failures
+    with pytest.raises(ValueError, match="safety|tau_max"):
+        core.SafetyParams(tau_max=[0.0, 1.0])

@@ -1,8 +1,12 @@
 // bind_baselines.cpp — the two baselines (PD + gravity compensation, computed torque on the
-// nominal model): Params, State, Controller, and their simulate() overloads.
+// nominal model): Params, State, Controller, and their simulate() overloads. The same Python
+// contract as the adaptive controllers (bind_safety.hpp): `step` raises naming the bad field,
+// `try_step` returns (Status, tau) with the fault torque, `params.safety` sets the limits.
+// Must be called after bind_backstepping_all (which binds SafetyParams and FaultTorque).
 #include "armctl/computed_torque_controller.hpp"
 #include "armctl/pd_controller.hpp"
 #include "bind_common.hpp"
+#include "bind_safety.hpp"
 
 namespace armctl_py {
 namespace {
@@ -23,15 +27,22 @@ void bind_baseline(py::module_& m, const char* pname, const char* sname, const c
         v.nominal = a;
       },
       nominal_doc);
+  // The safety layer of the adaptive controllers (safety.hpp; off by default).
+  nested_field<P>(p, pname, "safety", &P::safety,
+                  "SafetyParams: torque limits and accepted measurement ranges (off).");
 
   using State = typename Ctrl::State;
-  py::class_<State> s(m, sname, "Empty: the baseline adapts nothing.");
+  py::class_<State> s(m, sname,
+                      "State of a baseline: nothing is adapted; the last good torque only.");
   s.def(py::init<>());
+  s.def_property_readonly("last_tau", [](const State& v) { return vec_ro(v.last_tau); },
+                          "The torque of the last successful step.");
   s.def("__copy__", [](const State& v) { return State(v); });
   s.def("__deepcopy__", [](const State& v, py::dict) { return State(v); }, py::arg("memo"));
 
   py::class_<Ctrl> c(m, cname, cdoc);
   bind_common_controller<Ctrl>(c, pname);
+  bind_realtime_controller<Ctrl>(c);  // step naming the bad field, try_step, saturated
   m.def(
       "simulate",
       [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,

@@ -13,13 +13,18 @@
 // ω_n = 20 rad/s, ζ = 1 for the exact model; at the paper's 60 % the loop gain is 0.6 of that
 // (ω_n ≈ 15.5 rad/s, ζ ≈ 0.77). Kd·dt = 0.04 at 1 kHz, well inside one sampling period.
 //
-// Same step interface as the adaptive controllers: Params (constant), State (empty: nothing is
-// adapted), Output; `step` allocates nothing, throws nothing, and on bad input returns a status
-// with τ = 0.
+// Same step interface and the same safety layer as the adaptive controllers (safety.hpp,
+// docs/REALTIME.md): Params (constant, with `safety`), State (nothing is adapted; only the last
+// good torque, for FaultTorque::last_good), Output. `step` allocates nothing and throws nothing;
+// a bad dt, a non-finite or out-of-range measurement or a non-finite τ returns a status with the
+// fault torque (zero by default) and the state untouched; τ is clamped to ±tau_max per joint
+// (off by default: with the default SafetyParams the law above is applied bit for bit). There is
+// no adaptive law to freeze on saturation.
 #pragma once
 
 #include "armctl/model.hpp"
 #include "armctl/reference.hpp"
+#include "armctl/safety.hpp"
 
 namespace armctl {
 
@@ -28,17 +33,23 @@ struct ComputedTorqueParams {
   double kp = 400.0;  ///< proportional gain Kp (s⁻², on the acceleration), > 0
   double kd = 40.0;   ///< derivative gain Kd (s⁻¹), ≥ 0
   ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model M̄, C̄, Ḡ (60 %)
+  SafetyParams safety{};  ///< torque limits and measurement ranges (safety.hpp; off by default)
 };
 
-/// Mutable state: none (nothing is adapted). Kept so every controller has the same shape.
-struct ComputedTorqueState {};
+/// Mutable state: nothing is adapted; only the torque of the last successful step is kept
+/// (the FaultTorque::last_good fault torque of the safety layer).
+struct ComputedTorqueState {
+  Vec2 last_tau = Vec2::Zero();  ///< the torque of the last successful step
+};
 
 /// What one step computed.
 struct ComputedTorqueOutput {
-  Vec2 tau = Vec2::Zero();   ///< control torque (N m)
+  Vec2 tau = Vec2::Zero();   ///< control torque (N m), after the torque limit
   Vec2 e = Vec2::Zero();     ///< q − x_d
   Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
   Vec2 v = Vec2::Zero();     ///< commanded acceleration ẍ_d − Kd ė − Kp e
+  bool saturated = false;    ///< some joint hit its torque limit (safety.tau_max)
+  Vec2 d_hat = Vec2::Zero(); ///< always zero: no disturbance observer (uniform interface)
   static constexpr int kInternals = 6;
 };
 
@@ -47,22 +58,25 @@ inline const char* invalid_field(const ComputedTorqueParams& p) noexcept {
   if (!(std::isfinite(p.kp) && p.kp > 0.0)) return "kp";
   if (!(std::isfinite(p.kd) && p.kd >= 0.0)) return "kd";
   if (invalid_field(p.nominal)) return "nominal";
+  if (invalid_field(p.safety)) return "safety";
   return nullptr;
 }
 
 /// One control step. Arguments as the adaptive controllers' step (t unused: the law is
 /// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,
-/// or a failure status with out.tau = 0.
-inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& /*state*/, double t,
+/// or a failure status with out.tau = the fault torque (zero by default) and `state`
+/// unchanged.
+inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& state, double t,
                    const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
                    ComputedTorqueOutput& out) noexcept {
   if (!(std::isfinite(dt) && dt > 0.0)) {
-    out.tau.setZero();
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }
-  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
-    out.tau.setZero();
-    return Status::non_finite_input;
+  Status bad = Status::ok;
+  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {  // safety.hpp: before anything else
+    out.tau = fault_torque(p.safety, state.last_tau);
+    return bad;
   }
   const Vec2 e = q - ref.xd;
   const Vec2 edot = qd - ref.xd_dot;
@@ -70,11 +84,15 @@ inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& /*state*/
   const ArmTrig tr = arm_trig(q);
   const Vec2 tau = inertia(p.nominal, tr) * v + coriolis(p.nominal, tr, qd) * qd +
                    gravity(p.nominal, tr);
-  if (!all_finite(tau)) {
-    out.tau.setZero();
+  Vec2 tau_applied = tau;
+  const bool saturated = saturate_torque(p.safety, tau_applied);  // no-op by default
+  if (!all_finite(tau_applied)) {
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::non_finite_output;
   }
-  out.tau = tau;
+  state.last_tau = tau_applied;
+  out.saturated = saturated;
+  out.tau = tau_applied;
   out.e = e;
   out.edot = edot;
   out.v = v;

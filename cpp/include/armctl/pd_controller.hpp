@@ -13,13 +13,18 @@
 // Kd·dt / M22 ≈ 0.5 at 1 kHz (M22 ≈ 0.041 kg m²), well inside what one sampling period allows;
 // both joints are at least critically damped (ζ ≈ 1.7 on joint 1, ≈ 4.9 on joint 2 about q = 0).
 //
-// Same step interface as the adaptive controllers: Params (constant), State (empty: nothing is
-// adapted), Output; `step` allocates nothing, throws nothing, and on bad input returns a status
-// with τ = 0.
+// Same step interface and the same safety layer as the adaptive controllers (safety.hpp,
+// docs/REALTIME.md): Params (constant, with `safety`), State (nothing is adapted; only the last
+// good torque, for FaultTorque::last_good), Output. `step` allocates nothing and throws nothing;
+// a bad dt, a non-finite or out-of-range measurement or a non-finite τ returns a status with the
+// fault torque (zero by default) and the state untouched; τ is clamped to ±tau_max per joint
+// (off by default: with the default SafetyParams the law above is applied bit for bit). There is
+// no adaptive law to freeze on saturation.
 #pragma once
 
 #include "armctl/model.hpp"
 #include "armctl/reference.hpp"
+#include "armctl/safety.hpp"
 
 namespace armctl {
 
@@ -28,16 +33,22 @@ struct PDParams {
   double kp = 100.0;  ///< proportional gain Kp (N m/rad), > 0
   double kd = 20.0;   ///< derivative gain Kd (N m s/rad), ≥ 0
   ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model Ḡ (60 %, sec. 4)
+  SafetyParams safety{};  ///< torque limits and measurement ranges (safety.hpp; off by default)
 };
 
-/// Mutable state: none (nothing is adapted). Kept so every controller has the same shape.
-struct PDState {};
+/// Mutable state: nothing is adapted; only the torque of the last successful step is kept
+/// (the FaultTorque::last_good fault torque of the safety layer).
+struct PDState {
+  Vec2 last_tau = Vec2::Zero();  ///< the torque of the last successful step
+};
 
 /// What one step computed.
 struct PDOutput {
-  Vec2 tau = Vec2::Zero();   ///< control torque (N m)
+  Vec2 tau = Vec2::Zero();   ///< control torque (N m), after the torque limit
   Vec2 e = Vec2::Zero();     ///< q − x_d
   Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
+  bool saturated = false;    ///< some joint hit its torque limit (safety.tau_max)
+  Vec2 d_hat = Vec2::Zero(); ///< always zero: no disturbance observer (uniform interface)
   static constexpr int kInternals = 4;
 };
 
@@ -46,31 +57,38 @@ inline const char* invalid_field(const PDParams& p) noexcept {
   if (!(std::isfinite(p.kp) && p.kp > 0.0)) return "kp";
   if (!(std::isfinite(p.kd) && p.kd >= 0.0)) return "kd";
   if (invalid_field(p.nominal)) return "nominal";
+  if (invalid_field(p.safety)) return "safety";
   return nullptr;
 }
 
 /// One control step. Arguments as the adaptive controllers' step (t unused: the law is
 /// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,
-/// or a failure status with out.tau = 0.
-inline Status step(const PDParams& p, PDState& /*state*/, double t, const Vec2& q,
+/// or a failure status with out.tau = the fault torque (zero by default) and `state`
+/// unchanged.
+inline Status step(const PDParams& p, PDState& state, double t, const Vec2& q,
                    const Vec2& qd, const ReferenceSample& ref, double dt,
                    PDOutput& out) noexcept {
   if (!(std::isfinite(dt) && dt > 0.0)) {
-    out.tau.setZero();
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }
-  if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref))) {
-    out.tau.setZero();
-    return Status::non_finite_input;
+  Status bad = Status::ok;
+  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {  // safety.hpp: before anything else
+    out.tau = fault_torque(p.safety, state.last_tau);
+    return bad;
   }
   const Vec2 e = q - ref.xd;
   const Vec2 edot = qd - ref.xd_dot;
   const Vec2 tau = -p.kp * e - p.kd * edot + gravity(p.nominal, q);
-  if (!all_finite(tau)) {
-    out.tau.setZero();
+  Vec2 tau_applied = tau;
+  const bool saturated = saturate_torque(p.safety, tau_applied);  // no-op by default
+  if (!all_finite(tau_applied)) {
+    out.tau = fault_torque(p.safety, state.last_tau);
     return Status::non_finite_output;
   }
-  out.tau = tau;
+  state.last_tau = tau_applied;
+  out.saturated = saturated;
+  out.tau = tau_applied;
   out.e = e;
   out.edot = edot;
   return Status::ok;
