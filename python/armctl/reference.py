@@ -46,6 +46,10 @@ __all__ = [
     "SinusoidReference",
     "default_centres",
     "RbfNetwork",
+    "SafetyParams",
+    "DisturbanceObserverParams",
+    "min_inertia_eigenvalue",
+    "max_loop_gain",
     "BacksteppingParams",
     "BacksteppingController",
     "FVParams",
@@ -493,6 +497,177 @@ class RbfNetwork:
 
 
 # ----------------------------------------------------------------------------------------
+# Real-time layer (not in the paper; docs/REALTIME.md): safety checks, torque limits,
+# the lumped-disturbance observer and the one-period gain bound.  Every default is "off".
+# ----------------------------------------------------------------------------------------
+
+_INF = math.inf
+
+
+def _limit2(name: str, value) -> np.ndarray:
+    """A (2,) float array of limits: +-inf allowed, NaN not."""
+    arr = np.array(value, dtype=float)
+    if arr.shape != (2,):
+        raise ValueError(f"{name} must have shape (2,), got {arr.shape}")
+    if np.any(np.isnan(arr)):
+        raise ValueError(f"{name} must not be NaN, got {arr!r}")
+    return arr
+
+
+@dataclass
+class SafetyParams:
+    """Torque limits and accepted measurement ranges (C++ ``armctl::SafetyParams``).
+
+    Attributes:
+        tau_max: per-joint torque limit ``|tau_i| <= tau_max_i`` [N m], > 0 (inf: none).
+        freeze_on_saturation: while any joint saturates, the adaptive laws are frozen (the
+            estimates keep their value for that sample: conditional integration, no wind-up).
+        fault_torque: "zero" or "last_good": the torque a failed step returns.
+        q_min, q_max: accepted joint angles [rad]; qd_max: accepted ``|qd_i|`` [rad/s].
+        t_min, t_max: accepted sample times [s].
+        xd_max, xd_dot_max, xd_ddot_max: accepted ``|x_d,i|`` and its derivatives.
+    """
+
+    tau_max: tuple = (_INF, _INF)
+    freeze_on_saturation: bool = True
+    fault_torque: str = "zero"
+    q_min: tuple = (-_INF, -_INF)
+    q_max: tuple = (_INF, _INF)
+    qd_max: tuple = (_INF, _INF)
+    t_min: float = -_INF
+    t_max: float = _INF
+    xd_max: tuple = (_INF, _INF)
+    xd_dot_max: tuple = (_INF, _INF)
+    xd_ddot_max: tuple = (_INF, _INF)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        if not np.all(_limit2("tau_max", self.tau_max) > 0):
+            raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
+        if not np.all(_limit2("q_min", self.q_min) <= _limit2("q_max", self.q_max)):
+            raise ValueError("q_max must be >= q_min")
+        for name in ("qd_max", "xd_max", "xd_dot_max", "xd_ddot_max"):
+            if not np.all(_limit2(name, getattr(self, name)) >= 0):
+                raise ValueError(f"{name} must be >= 0")
+        if math.isnan(self.t_min):
+            raise ValueError("t_min must not be NaN")
+        if not self.t_min <= self.t_max:
+            raise ValueError("t_max must be >= t_min")
+        if self.fault_torque not in ("zero", "last_good"):
+            raise ValueError(
+                f"fault_torque must be 'zero' or 'last_good', got {self.fault_torque!r}"
+            )
+
+    def measurement_fault(self, t: float, q, qd, ref: ReferenceSample):
+        """``None`` if the measurement is usable, else ``(status, field)``: status
+        "non_finite_input" (NaN/Inf anywhere takes precedence) or "out_of_range_input"; field
+        "t", "q", "qd", "reference.xd", "reference.xd_dot" or "reference.xd_ddot"."""
+        fields = [("t", np.asarray(t, dtype=float)), ("q", q), ("qd", qd),
+                  ("reference.xd", ref.xd), ("reference.xd_dot", ref.xd_dot),
+                  ("reference.xd_ddot", ref.xd_ddot)]
+        for name, value in fields:
+            if not np.all(np.isfinite(value)):
+                return "non_finite_input", name
+        checks = [
+            ("t", self.t_min <= t <= self.t_max),
+            ("q", np.all((q >= _limit2("q_min", self.q_min))
+                         & (q <= _limit2("q_max", self.q_max)))),
+            ("qd", np.all(np.abs(qd) <= _limit2("qd_max", self.qd_max))),
+            ("reference.xd",
+             np.all(np.abs(ref.xd) <= _limit2("xd_max", self.xd_max))),
+            ("reference.xd_dot",
+             np.all(np.abs(ref.xd_dot) <= _limit2("xd_dot_max", self.xd_dot_max))),
+            ("reference.xd_ddot",
+             np.all(np.abs(ref.xd_ddot) <= _limit2("xd_ddot_max", self.xd_ddot_max))),
+        ]
+        for name, ok in checks:
+            if not ok:
+                return "out_of_range_input", name
+        return None
+
+    def saturate(self, tau: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Clamp tau to +-tau_max per joint; returns (applied tau, whether any joint clamped)."""
+        lim = _limit2("tau_max", self.tau_max)
+        applied = np.clip(tau, -lim, lim)
+        return applied, bool(np.any(applied != tau))
+
+
+@dataclass
+class DisturbanceObserverParams:
+    """Generalized-momentum observer of the lumped disturbance (REALTIME.md, "Observer").
+
+    With the nominal model, ``Mbar qdd + Cbar qd + Gbar + d = tau``; ``p = Mbar qd`` obeys
+    ``p_dot = Cbar^T qd - Gbar + tau - d`` (Lemma 2), so over one period with tau held
+
+        d_bar_k = tau_{k-1} + (g_{k-1} + g_k)/2 - (p_k - p_{k-1})/dt,   g = Cbar^T qd - Gbar
+        d_hat_k = d_hat_{k-1} + gamma (d_bar_k - d_hat_{k-1}),   gamma = 1 - exp(-bandwidth dt)
+
+    and the controller adds d_hat to its torque.  The first sample only primes it.
+
+    Attributes:
+        enabled: use the observer (default False: the paper's controllers).
+        bandwidth: first-order bandwidth of d_hat [rad/s], > 0.
+        d_max: clamp ``|d_hat_i| <= d_max`` [N m], > 0 (inf: none).
+    """
+
+    enabled: bool = False
+    bandwidth: float = 50.0
+    d_max: float = _INF
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        _require_positive("bandwidth", self.bandwidth)
+        if not self.d_max > 0:
+            raise ValueError(f"d_max must be > 0, got {self.d_max!r}")
+
+
+def _observer_initial() -> dict:
+    return {"d_hat": np.zeros(2), "p_prev": np.zeros(2), "g_prev": np.zeros(2),
+            "tau_prev": np.zeros(2), "primed": False}
+
+
+def _observer_update(p: DisturbanceObserverParams, obs: dict, nom: ArmParams, q, qd,
+                     dt: float) -> dict:
+    """The candidate next observer state at (q, qd) (tau_prev set later by the caller)."""
+    p_k = inertia(nom, q) @ qd
+    g_k = coriolis(nom, q, qd).T @ qd - gravity(nom, q)
+    nxt = dict(obs)
+    if obs["primed"]:
+        d_bar = obs["tau_prev"] + 0.5 * (obs["g_prev"] + g_k) - (p_k - obs["p_prev"]) / dt
+        gamma = -math.expm1(-p.bandwidth * dt)
+        nxt["d_hat"] = np.clip(obs["d_hat"] + gamma * (d_bar - obs["d_hat"]), -p.d_max, p.d_max)
+    nxt["p_prev"], nxt["g_prev"], nxt["primed"] = p_k, g_k, True
+    return nxt
+
+
+def min_inertia_eigenvalue(arm: ArmParams) -> float:
+    """Smallest eigenvalue of M(q) over all q: M is affine in cos q2, so it is at q2 = 0 or pi."""
+    return min(float(np.linalg.eigvalsh(inertia(arm, np.array([0.0, q2])))[0])
+               for q2 in (0.0, math.pi))
+
+
+def max_loop_gain(nominal: ArmParams, dt: float, factor: float = 1.0) -> float:
+    """The largest total gain K on s one period allows: ``factor * lambda_min(Mbar) / dt``.
+
+    The sampled loop ``s_{k+1} ~ (I - dt M^-1 K) s_k`` is stable for ``dt K / lambda_min(M) <
+    2`` (REALTIME.md); factor 1 is dead-beat on the nominal inertia.
+    """
+    _require_positive("dt", dt)
+    return factor * min_inertia_eigenvalue(nominal) / dt
+
+
+def _raw2(name: str, value) -> np.ndarray:
+    """A (2,) float array, NaN/Inf allowed (the safety check looks at them)."""
+    return _vec2(name, value)
+
+
+# ----------------------------------------------------------------------------------------
 # Backstepping controller (sec. 3.1, eqs. 5, 7, 9)
 # ----------------------------------------------------------------------------------------
 
@@ -515,6 +690,12 @@ class BacksteppingParams:
         nominal: the known part of the model (``Cbar``, ``Gbar``); default: the true arm
             at 60 % (sec. 4).
         network: the RBF network, with In = 8 inputs ``[q, qd, alpha, alpha_dot]``.
+        theta_min, theta_max: projection interval of theta_hat (default: none).
+        W_projection: "none" (default), "box" (``|W_ij| <= W_bound``) or "ball"
+            (``||W||_F <= W_bound``, radial scaling), applied after each Euler step.
+        W_bound: half-width of the box / radius of the ball.
+        observer: the lumped-disturbance observer (off by default).
+        safety: torque limits and accepted measurement ranges (off by default).
     """
 
     r1: float = 10.0
@@ -524,6 +705,12 @@ class BacksteppingParams:
     sigma2: float = 0.1
     nominal: ArmParams = field(default_factory=_default_nominal)
     network: RbfNetwork = field(default_factory=lambda: RbfNetwork.default(8, 7))
+    theta_min: float = -_INF
+    theta_max: float = _INF
+    W_projection: str = "none"
+    W_bound: float = _INF
+    observer: DisturbanceObserverParams = field(default_factory=DisturbanceObserverParams)
+    safety: SafetyParams = field(default_factory=SafetyParams)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -541,6 +728,16 @@ class BacksteppingParams:
             raise ValueError(
                 "network must be an RbfNetwork with 8 inputs [q, qd, alpha, alpha_dot]"
             )
+        if math.isnan(self.theta_min) or not self.theta_min <= self.theta_max:
+            raise ValueError("theta_max must be >= theta_min (neither NaN)")
+        if self.W_projection not in ("none", "box", "ball"):
+            raise ValueError(
+                f"W_projection must be 'none', 'box' or 'ball', got {self.W_projection!r}"
+            )
+        if not self.W_bound > 0:
+            raise ValueError(f"W_bound must be > 0, got {self.W_bound!r}")
+        self.observer.validate()
+        self.safety.validate()
 
 
 class BacksteppingController:
@@ -575,6 +772,9 @@ class BacksteppingController:
         """Return the estimates to their initial values and forget the last step."""
         self.W_hat = self._W_hat0.copy()  # writable copy
         self.theta_hat = self._theta_hat0
+        self.observer_state = _observer_initial()
+        self.last_tau = np.zeros(2)
+        self.saturated = False
         self._internals: dict = {}
 
     @property
@@ -600,6 +800,21 @@ class BacksteppingController:
         return z1, z2, alpha, alpha_dot
 
     def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """As :meth:`try_step`, but raises ValueError naming the field on a non-finite or
+        out-of-range measurement or a bad dt (state unchanged) and returns only tau."""
+        status, tau = self._step(t, q, qd, ref, dt, raise_on_fault=True)
+        if status != "ok":
+            raise ValueError(f"step at t={t}: {status} (state left unchanged)")
+        return tau
+
+    def try_step(self, t: float, q, qd, ref: ReferenceSample, dt: float):
+        """One control step that never raises for bad values: ``(status, tau)`` with status
+        "ok", "invalid_dt", "non_finite_input", "out_of_range_input" or "non_finite_output"
+        (the names of ``armctl_core.Status``); on failure tau is the fault torque and the
+        state is exactly as it was."""
+        return self._step(t, q, qd, ref, dt, raise_on_fault=False)
+
+    def _step(self, t, q, qd, ref, dt, raise_on_fault):
         """One control period: torque (9) with the current estimates, then one forward-Euler
         step of the adaptive laws (9).
 
@@ -611,12 +826,21 @@ class BacksteppingController:
             dt: control period [s], > 0 (the Euler step of the adaptive laws).
 
         Returns:
-            tau [N m], shape (2,).
+            (status, tau [N m], shape (2,)).
         """
-        _require_positive("dt", dt)
         p = self.params
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
+        q = _raw2("q", q)
+        qd = _raw2("qd", qd)
+        fault = self._fault_torque()
+        if not (math.isfinite(dt) and dt > 0):
+            if raise_on_fault:
+                raise ValueError(f"dt must be a finite positive number, got {dt!r}")
+            return "invalid_dt", fault
+        bad = p.safety.measurement_fault(t, q, qd, ref)
+        if bad is not None:
+            if raise_on_fault:
+                raise ValueError(f"{bad[1]}: {bad[0]} (state left unchanged)")
+            return bad[0], fault
         k2 = (1.0 + 2.0 * p.r2) / 2.0
 
         z1, z2, alpha, alpha_dot = self._errors(q, qd, ref)
@@ -635,13 +859,42 @@ class BacksteppingController:
             - 2.0 * p.kappa * (self.theta_hat + 0.5) * z2
         )
 
-        # Adaptive laws (9), forward Euler, after tau.
-        # Erratum: the print has W_dot = z2^T S - sigma1 W; W is N x 2 (one column per
-        # joint), so the law is S z2^T - sigma1 W, which cancels z2^T W~^T S in V2_dot.
-        self.W_hat = self.W_hat + dt * (np.outer(S, z2) - p.sigma1 * self.W_hat)
-        self.theta_hat = self.theta_hat + dt * (
-            2.0 * p.kappa * (z2 @ z2) - p.sigma2 * self.theta_hat
-        )
+        # Real-time layer (REALTIME.md; no-ops by default): observer, saturation.
+        obs = self.observer_state
+        if p.observer.enabled:
+            obs = _observer_update(p.observer, obs, p.nominal, q, qd, dt)
+            tau = tau + obs["d_hat"]
+        tau, saturated = p.safety.saturate(tau)
+
+        if saturated and p.safety.freeze_on_saturation:
+            W_new, theta_new = self.W_hat, self.theta_hat  # frozen: no wind-up
+        else:
+            # Adaptive laws (9), forward Euler, after tau.
+            # Erratum: the print has W_dot = z2^T S - sigma1 W; W is N x 2 (one column per
+            # joint), so the law is S z2^T - sigma1 W, which cancels z2^T W~^T S in V2_dot.
+            W_new = self.W_hat + dt * (np.outer(S, z2) - p.sigma1 * self.W_hat)
+            theta_new = self.theta_hat + dt * (
+                2.0 * p.kappa * (z2 @ z2) - p.sigma2 * self.theta_hat
+            )
+            # Projection (off by default).
+            theta_new = min(max(theta_new, p.theta_min), p.theta_max)
+            if p.W_projection == "box":
+                W_new = np.clip(W_new, -p.W_bound, p.W_bound)
+            elif p.W_projection == "ball":
+                norm = math.sqrt(float(np.sum(W_new * W_new)))
+                if norm > p.W_bound:
+                    W_new = W_new * (p.W_bound / norm)
+        if not (np.all(np.isfinite(tau)) and np.all(np.isfinite(W_new))
+                and math.isfinite(theta_new) and np.all(np.isfinite(obs["d_hat"]))):
+            if raise_on_fault:
+                raise ValueError(f"step at t={t}: non_finite_output (state left unchanged)")
+            return "non_finite_output", fault
+        self.W_hat, self.theta_hat = W_new, theta_new
+        if p.observer.enabled:
+            obs["tau_prev"] = tau.copy()
+            self.observer_state = obs
+        self.last_tau = tau.copy()
+        self.saturated = saturated
 
         self._internals = {
             "z1": z1,
@@ -652,7 +905,13 @@ class BacksteppingController:
             "theta_hat": self.theta_hat,
             "W_norm": math.sqrt(float(np.sum(self.W_hat * self.W_hat))),  # Frobenius
         }
-        return tau
+        return "ok", tau
+
+    def _fault_torque(self) -> np.ndarray:
+        """The torque a failed step returns (SafetyParams.fault_torque)."""
+        if self.params.safety.fault_torque == "last_good":
+            return self.last_tau.copy()
+        return np.zeros(2)
 
     def lumped_uncertainty(
         self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
@@ -697,6 +956,16 @@ class FVParams:
             "printed" (the laws as printed in (19), with the two right-hand sides swapped).
         nominal: the known part of the model (Mbar, Cbar, Gbar); default 60 % (sec. 4).
         network: the RBF network of phi, with In = 4 inputs ``[q, qd]``.
+
+    Real-time options (not in the paper; docs/REALTIME.md; all off by default):
+        a_min, a_max, theta_min, theta_max: projection intervals of a_hat and theta_hat,
+            applied (as clipping) after each Euler step.
+        sigma_a, sigma_theta: leakage, ``a_hat_dot = ||s|| phi - sigma_a a_hat``,
+            ``theta_hat_dot = 2||s|| - sigma_theta theta_hat`` (consistent law).
+        o_min: floor on o(t).
+        robust_gain_max: cap on the small-||s|| gain ``(2 theta^2 + a^2 phi^2) / o`` of the
+            robust terms, enforced by raising o; inf = off.
+        observer: the lumped-disturbance observer; safety: limits and measurement ranges.
     """
 
     r1: float = 10.0
@@ -706,6 +975,32 @@ class FVParams:
     adaptive_law: str = "consistent"
     nominal: ArmParams = field(default_factory=_default_nominal)
     network: RbfNetwork = field(default_factory=lambda: RbfNetwork.default(4, 7))
+    a_min: float = -_INF
+    a_max: float = _INF
+    theta_min: float = -_INF
+    theta_max: float = _INF
+    sigma_a: float = 0.0
+    sigma_theta: float = 0.0
+    o_min: float = 0.0
+    robust_gain_max: float = _INF
+    observer: DisturbanceObserverParams = field(default_factory=DisturbanceObserverParams)
+    safety: SafetyParams = field(default_factory=SafetyParams)
+
+    @classmethod
+    def hardened(cls, dt: float, **overrides) -> FVParams:
+        """The hardened preset for control period ``dt`` (REALTIME.md, "Hardened preset"),
+        the same as C++ ``FVParams<N>::hardened(dt)``: the loop gain ``r1 + (2 theta^2 +
+        a^2 phi^2)/o`` capped at ``max_loop_gain(nominal, dt)`` (factor 1), o >= 1e-3,
+        a_hat and theta_hat projected onto [0, 10] with leakage 0.01, observer on at 50 rad/s.
+        No torque limits (set ``safety``)."""
+        p = cls(**overrides)
+        p.robust_gain_max = max(max_loop_gain(p.nominal, dt) - p.r1, 0.1)
+        p.o_min = 1e-3
+        p.a_min, p.a_max, p.theta_min, p.theta_max = 0.0, 10.0, 0.0, 10.0
+        p.sigma_a = p.sigma_theta = 0.01
+        p.observer = DisturbanceObserverParams(enabled=True, bandwidth=50.0)
+        p.validate()
+        return p
 
     def __post_init__(self) -> None:
         self.validate()
@@ -724,6 +1019,17 @@ class FVParams:
             raise ValueError("nominal must be an ArmParams")
         if not isinstance(self.network, RbfNetwork) or self.network.n_inputs != 4:
             raise ValueError("network must be an RbfNetwork with 4 inputs [q, qd]")
+        if math.isnan(self.a_min) or not self.a_min <= self.a_max:
+            raise ValueError("a_max must be >= a_min (neither NaN)")
+        if math.isnan(self.theta_min) or not self.theta_min <= self.theta_max:
+            raise ValueError("theta_max must be >= theta_min (neither NaN)")
+        _require_non_negative("sigma_a", self.sigma_a)
+        _require_non_negative("sigma_theta", self.sigma_theta)
+        _require_non_negative("o_min", self.o_min)
+        if not self.robust_gain_max > 0:
+            raise ValueError(f"robust_gain_max must be > 0, got {self.robust_gain_max!r}")
+        self.observer.validate()
+        self.safety.validate()
 
 
 class FVController:
@@ -755,6 +1061,9 @@ class FVController:
         """Return the estimates to their initial values and forget the last step."""
         self.a_hat = self._a_hat0
         self.theta_hat = self._theta_hat0
+        self.observer_state = _observer_initial()
+        self.last_tau = np.zeros(2)
+        self.saturated = False
         self._internals: dict = {}
 
     @property
@@ -781,6 +1090,26 @@ class FVController:
         return e, edot, s, L
 
     def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """As :meth:`try_step`, but raises ValueError naming the field on a non-finite or
+        out-of-range measurement or a bad dt (state unchanged) and returns only tau."""
+        status, tau = self._step(t, q, qd, ref, dt, raise_on_fault=True)
+        if status != "ok":
+            raise ValueError(f"step at t={t}: {status} (state left unchanged)")
+        return tau
+
+    def try_step(self, t: float, q, qd, ref: ReferenceSample, dt: float):
+        """One control step that never raises for bad values: ``(status, tau)``, status one
+        of the names of ``armctl_core.Status``; on failure tau is the fault torque and the
+        state is exactly as it was."""
+        return self._step(t, q, qd, ref, dt, raise_on_fault=False)
+
+    def _fault_torque(self) -> np.ndarray:
+        """The torque a failed step returns (SafetyParams.fault_torque)."""
+        if self.params.safety.fault_torque == "last_good":
+            return self.last_tau.copy()
+        return np.zeros(2)
+
+    def _step(self, t, q, qd, ref, dt, raise_on_fault):
         """One control period: torque (19) with the current estimates, then one
         forward-Euler step of the adaptive laws.
 
@@ -792,17 +1121,30 @@ class FVController:
             dt: control period [s], > 0 (the Euler step of the adaptive laws).
 
         Returns:
-            tau [N m], shape (2,).
+            (status, tau [N m], shape (2,)).
         """
-        _require_positive("dt", dt)
         p = self.params
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
+        q = _raw2("q", q)
+        qd = _raw2("qd", qd)
+        fault = self._fault_torque()
+        if not (math.isfinite(dt) and dt > 0):
+            if raise_on_fault:
+                raise ValueError(f"dt must be a finite positive number, got {dt!r}")
+            return "invalid_dt", fault
+        bad = p.safety.measurement_fault(t, q, qd, ref)  # before anything is updated
+        if bad is not None:
+            if raise_on_fault:
+                raise ValueError(f"{bad[1]}: {bad[0]} (state left unchanged)")
+            return bad[0], fault
 
         e, edot, s, L = self._filtered(q, qd, ref)
         S = p.network.evaluate(np.concatenate([q, qd]))  # x = (q, qd), NOTES §2
         phi = math.sqrt(float(S @ S)) + 1.0  # Lemma 4: phi = ||S(x)|| + 1
         o = p.o0 * math.exp(-p.o_rate * t)  # sec. 4.2: o(t) = exp(-0.2 t)
+        o = max(o, p.o_min)  # floor (REALTIME.md; off: o_min = 0)
+        if math.isfinite(p.robust_gain_max):
+            # gain cap (REALTIME.md): (2 theta^2 + a^2 phi^2) / o <= robust_gain_max
+            o = max(o, (2.0 * self.theta_hat**2 + (self.a_hat * phi) ** 2) / p.robust_gain_max)
         s_norm = math.sqrt(float(s @ s))
 
         m_bar = inertia(p.nominal, q)
@@ -821,16 +1163,42 @@ class FVController:
             - s * a_phi**2 / math.sqrt(s_norm**2 * a_phi**2 + o**2)
         )
 
+        # Real-time layer (REALTIME.md; no-ops by default): observer, saturation.
+        obs = self.observer_state
+        if p.observer.enabled:
+            obs = _observer_update(p.observer, obs, p.nominal, q, qd, dt)
+            tau = tau + obs["d_hat"]
+        tau, saturated = p.safety.saturate(tau)
+
         # Adaptive laws, forward Euler, after tau.
-        if p.adaptive_law == "consistent":
-            # Erratum: the proof (21)-(22) cancels 2||s|| theta~ with theta~ theta_hat_dot
-            # and ||s|| a~ phi with a~ a_hat_dot, so theta_hat_dot = 2||s|| and
-            # a_hat_dot = ||s|| phi; the print (19) has them swapped.
-            self.theta_hat = self.theta_hat + dt * 2.0 * s_norm
-            self.a_hat = self.a_hat + dt * s_norm * phi
-        else:  # "printed": (19) exactly as printed
-            self.a_hat = self.a_hat + dt * 2.0 * s_norm
-            self.theta_hat = self.theta_hat + dt * s_norm * phi
+        if saturated and p.safety.freeze_on_saturation:
+            a_new, theta_new = self.a_hat, self.theta_hat  # frozen: no wind-up
+        else:
+            if p.adaptive_law == "consistent":
+                # Erratum: the proof (21)-(22) cancels 2||s|| theta~ with theta~ theta_hat_dot
+                # and ||s|| a~ phi with a~ a_hat_dot, so theta_hat_dot = 2||s|| and
+                # a_hat_dot = ||s|| phi; the print (19) has them swapped.
+                theta_new = self.theta_hat + dt * 2.0 * s_norm
+                a_new = self.a_hat + dt * s_norm * phi
+            else:  # "printed": (19) exactly as printed
+                a_new = self.a_hat + dt * 2.0 * s_norm
+                theta_new = self.theta_hat + dt * s_norm * phi
+            # sigma-modification (leakage) and projection (off by default)
+            theta_new -= dt * p.sigma_theta * self.theta_hat
+            a_new -= dt * p.sigma_a * self.a_hat
+            theta_new = min(max(theta_new, p.theta_min), p.theta_max)
+            a_new = min(max(a_new, p.a_min), p.a_max)
+        if not (np.all(np.isfinite(tau)) and math.isfinite(a_new) and math.isfinite(theta_new)
+                and np.all(np.isfinite(obs["d_hat"]))):
+            if raise_on_fault:
+                raise ValueError(f"step at t={t}: non_finite_output (state left unchanged)")
+            return "non_finite_output", fault
+        self.a_hat, self.theta_hat = a_new, theta_new
+        if p.observer.enabled:
+            obs["tau_prev"] = tau.copy()
+            self.observer_state = obs
+        self.last_tau = tau.copy()
+        self.saturated = saturated
 
         self._internals = {
             "e": e,
@@ -842,7 +1210,7 @@ class FVController:
             "theta_hat": self.theta_hat,
             "o": o,
         }
-        return tau
+        return "ok", tau
 
     def lumped_uncertainty(
         self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
