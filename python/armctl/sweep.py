@@ -605,6 +605,8 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
                            color=colours[c])
                 ax.plot([], [], "x", color=colours[c], label=f"{c}: {int(bad.sum())} unbounded")
         ax.set_yscale("log")
+        if p == "rate_hz":
+            ax.set_xscale("log")
         ax.set_xlabel(p)
         ax.set_ylabel(f"max |e| over t ≥ {study.t_from:g} s, worse joint (rad)")
         ax.set_title(f"tracking error against {p}")
@@ -627,6 +629,10 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
             ax.scatter(x[~ok], y[~ok], s=18, marker="x", color="tab:red", label="not bounded")
             ax.set_xlabel(swept[0])
             ax.set_ylabel(swept[1])
+            if swept[0] == "rate_hz":
+                ax.set_xscale("log")
+            if swept[1] == "rate_hz":
+                ax.set_yscale("log")
         elif len(swept) == 1:
             g = sub.groupby(swept[0])["bounded"].mean()
             ax.plot(g.index, g.to_numpy(), "o-")
