@@ -1,0 +1,189 @@
+// rt_loop — the hardened FV controller (or the backstepping controller) in a fixed-rate loop on
+// the simulated plant, the way a 1 kHz joint controller runs it (docs/REALTIME.md, "Embedding").
+//
+//   rt_loop [--seconds N] [--rate HZ] [--controller fv|fv-paper|backstepping] [--no-rt]
+//
+// The loop sleeps to absolute deadlines with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME),
+// runs under SCHED_FIFO and with mlockall(MCL_CURRENT | MCL_FUTURE) when the process is allowed
+// to (it says so and carries on without them when not), reads the plant's state, calls the
+// controller's step (timed), and advances the simulated plant by one period with τ held. After
+// the run it prints the wake-up jitter (actual − deadline) and the step time as p50, p99,
+// p99.9 and max, and the tracking error. Everything the loop touches is allocated before it.
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <armctl/armctl.hpp>
+
+namespace {
+
+constexpr int kNodes = 7;
+
+double to_us(const timespec& a, const timespec& b) {  // a − b in microseconds
+  return (double(a.tv_sec - b.tv_sec) * 1e9 + double(a.tv_nsec - b.tv_nsec)) * 1e-3;
+}
+
+void add_ns(timespec& t, long ns) {
+  t.tv_nsec += ns;
+  while (t.tv_nsec >= 1000000000L) {
+    t.tv_nsec -= 1000000000L;
+    ++t.tv_sec;
+  }
+}
+
+struct Quantiles {
+  double p50, p99, p999, max;
+};
+
+Quantiles quantiles(std::vector<double> v) {
+  if (v.empty()) return {0, 0, 0, 0};
+  std::sort(v.begin(), v.end());
+  auto at = [&](double p) {
+    const std::size_t i = std::min(v.size() - 1, std::size_t(std::ceil(p * double(v.size()))) - 1);
+    return v[i];
+  };
+  return {at(0.50), at(0.99), at(0.999), v.back()};
+}
+
+int usage(const char* argv0) {
+  std::fprintf(stderr,
+               "usage: %s [--seconds N] [--rate HZ] [--controller fv|fv-paper|backstepping] "
+               "[--no-rt]\n",
+               argv0);
+  return 2;
+}
+
+// The loop, for any controller with step(t, q, qd, ref, dt, tau).
+template <class Ctrl>
+int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt) {
+  const double dt = 1.0 / rate;
+  const long period_ns = std::lround(1e9 / rate);
+  const long n = std::lround(seconds * rate);
+
+  // Real-time setup: each part is optional, the loop runs either way.
+  if (want_rt) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      std::printf("mlockall: ok\n");
+    } else {
+      std::printf("mlockall: not permitted (%s); continuing without locked memory\n",
+                  std::strerror(errno));
+    }
+    sched_param sp{};
+    sp.sched_priority = std::min(80, sched_get_priority_max(SCHED_FIFO));
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
+      std::printf("SCHED_FIFO: ok (priority %d)\n", sp.sched_priority);
+    } else {
+      std::printf("SCHED_FIFO: not permitted (%s); continuing with the default scheduler\n",
+                  std::strerror(errno));
+    }
+  } else {
+    std::printf("real-time setup skipped (--no-rt)\n");
+  }
+
+  // Everything the loop writes is allocated (and touched) here.
+  std::vector<double> lateness(std::size_t(n), 0.0), step_us(std::size_t(n), 0.0);
+  const armctl::ArmParams arm;
+  const armctl::DisturbanceParams dist;
+  const armctl::SinusoidReference reference;
+  armctl::Vec2 q(0.3, 0.7), qd(0.0, 0.0), omega = dist.omega0, tau(0.0, 0.0);
+  const int substeps = 4;
+  const double h = dt / substeps;
+  long failures = 0, overruns = 0;
+  double e_max[2] = {0.0, 0.0}, tau_max = 0.0;
+
+  timespec next{}, wake{}, t0{}, t1{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  add_ns(next, 10 * period_ns);  // start on a clean deadline
+  for (long k = 0; k < n; ++k) {
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
+    }
+    clock_gettime(CLOCK_MONOTONIC, &wake);
+    lateness[std::size_t(k)] = to_us(wake, next);
+
+    const double t = double(k) * dt;
+    const armctl::ReferenceSample ref = reference.sample(t);
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    const armctl::Status st = ctrl.step(t, q, qd, ref, dt, tau);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    step_us[std::size_t(k)] = to_us(t1, t0);
+    if (st != armctl::Status::ok) ++failures;  // τ is then the fault torque; keep going
+
+    if (t >= 0.5 * seconds) {
+      for (int i = 0; i < 2; ++i) e_max[i] = std::max(e_max[i], std::abs(q(i) - ref.xd(i)));
+      tau_max = std::max(tau_max, tau.cwiseAbs().maxCoeff());
+    }
+    // The "hardware": the simulated plant over one period with τ held.
+    for (int i = 0; i < substeps; ++i) armctl::rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);
+
+    add_ns(next, period_ns);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    if (to_us(t1, next) > 0.0) ++overruns;  // the next deadline has already passed
+  }
+
+  const Quantiles j = quantiles(lateness), s = quantiles(step_us);
+  std::printf("controller: %s, rate %.0f Hz, %ld periods\n", name, rate, n);
+  std::printf("period jitter (wake-up - deadline) us: p50 %.2f p99 %.2f p99.9 %.2f max %.2f\n",
+              j.p50, j.p99, j.p999, j.max);
+  std::printf("step time us: p50 %.3f p99 %.3f p99.9 %.3f max %.3f\n", s.p50, s.p99, s.p999,
+              s.max);
+  std::printf("overruns: %ld, failed steps: %ld\n", overruns, failures);
+  std::printf("max |e| over the second half (rad): %.5f %.5f; max |tau| (N m): %.2f\n", e_max[0],
+              e_max[1], tau_max);
+  const bool finite = std::isfinite(q(0)) && std::isfinite(q(1));
+  std::printf("result: %s\n", finite && failures == 0 ? "ok" : "FAILED");
+  return finite && failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 5.0, rate = 1000.0;
+  std::string controller = "fv";
+  bool want_rt = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--seconds" && i + 1 < argc) {
+      seconds = std::atof(argv[++i]);
+    } else if (a == "--rate" && i + 1 < argc) {
+      rate = std::atof(argv[++i]);
+    } else if (a == "--controller" && i + 1 < argc) {
+      controller = argv[++i];
+    } else if (a == "--no-rt") {
+      want_rt = false;
+    } else {
+      return usage(argv[0]);
+    }
+  }
+  if (!(seconds > 0.0 && seconds < 1e6 && rate >= 1.0 && rate <= 1e5)) return usage(argv[0]);
+
+  armctl::SafetyParams safety;  // actuator limits and sane measurement ranges
+  safety.tau_max = armctl::Vec2::Constant(50.0);
+  safety.q_min = armctl::Vec2::Constant(-4.0);
+  safety.q_max = armctl::Vec2::Constant(4.0);
+  safety.qd_max = armctl::Vec2::Constant(50.0);
+  safety.fault_torque = armctl::FaultTorque::last_good;
+  if (controller == "fv" || controller == "fv-paper") {
+    armctl::FVParams<kNodes> p =
+        controller == "fv" ? armctl::FVParams<kNodes>::hardened(1.0 / rate) : armctl::FVParams<kNodes>{};
+    p.safety = safety;
+    armctl::FVController<kNodes> c(p);
+    return run(c, controller == "fv" ? "FV, hardened preset" : "FV as in the paper", seconds, rate,
+               want_rt);
+  }
+  if (controller == "backstepping") {
+    armctl::BacksteppingParams<kNodes> p;
+    p.safety = safety;
+    armctl::BacksteppingController<kNodes> c(p);
+    return run(c, "backstepping", seconds, rate, want_rt);
+  }
+  return usage(argv[0]);
+}
