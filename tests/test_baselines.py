@@ -227,3 +227,38 @@ def test_out_of_range_measurement_and_fault_torque(name):
     np.testing.assert_array_equal(c.state.last_tau, good)  # state untouched by the failures
     with pytest.raises(ValueError, match="safety|tau_max"):
         core.SafetyParams(tau_max=[0.0, 1.0])
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_safety_layer_core_matches_reference(name):
+    """With limits and ranges on, core and reference agree on status, torque and last good
+    torque over random measurements (a third of them out of range, some non-finite)."""
+    lim = dict(tau_max=[8.0, 3.0], qd_max=[4.0, 4.0], q_min=[-2.0, -2.0], q_max=[2.0, 2.0])
+    cp = (core.PDParams if name == "pd" else core.ComputedTorqueParams)()
+    cp.nominal = core.nominal(core.ArmParams(), 0.6)
+    cp.safety = core.SafetyParams(fault_torque=core.FaultTorque.last_good, **lim)
+    c = (core.PDController if name == "pd" else core.ComputedTorqueController)(cp)
+    rp = (R.PDParams if name == "pd" else R.ComputedTorqueParams)(
+        nominal=R.nominal(R.ArmParams(), 0.6),
+        safety=R.SafetyParams(fault_torque="last_good", **lim))
+    r = (R.PDController if name == "pd" else R.ComputedTorqueController)(rp)
+    rng = np.random.default_rng(61)
+    statuses, sats = set(), set()
+    for k in range(300):
+        q, qd = rng.uniform(-2.5, 2.5, 2), rng.uniform(-5, 5, 2)
+        if k % 37 == 0:
+            qd[1] = np.nan
+        xd, xdd, xddd = rng.uniform(-1, 1, (3, 2))
+        if k % 3 == 0:  # close to the reference: the torque limit need not be active
+            q, qd = xd + rng.uniform(-0.01, 0.01, 2), xdd + rng.uniform(-0.01, 0.01, 2)
+        st_c, tau_c = c.try_step(0.01 * k, q, qd, (xd, xdd, xddd), 1e-3)
+        st_r, tau_r = r.try_step(0.01 * k, q, qd, R.ReferenceSample(xd, xdd, xddd), 1e-3)
+        assert st_c.name == st_r
+        statuses.add(st_r)
+        np.testing.assert_allclose(tau_c, tau_r, rtol=1e-13, atol=1e-12)
+        np.testing.assert_allclose(c.state.last_tau, r.last_tau, rtol=1e-13, atol=1e-12)
+        if st_r == "ok":
+            assert c.saturated == r.saturated
+            sats.add(r.saturated)
+    assert statuses == {"ok", "out_of_range_input", "non_finite_input"}
+    assert sats == {True, False}  # the torque limit was both active and inactive

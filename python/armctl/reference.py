@@ -1407,6 +1407,69 @@ def simulate(
 # ----------------------------------------------------------------------------------------
 
 
+class _BaselineController:
+    """The step/try_step pair of the baselines, with the safety layer of the adaptive
+    controllers (SafetyParams: measurement checks first, then the law, then the torque limit;
+    on failure the fault torque and the state untouched).  Subclasses give ``_law``."""
+
+    n_adaptive_parameters = 0
+
+    def reset(self) -> None:
+        """Forget the last step (there are no estimates)."""
+        self.last_tau = np.zeros(2)
+        self.saturated = False
+        self._internals: dict = {}
+
+    @property
+    def internals(self) -> dict:
+        """Values of the last step (see the subclass).  Empty before the first step."""
+        return dict(self._internals)
+
+    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+        """As :meth:`try_step`, but raises ValueError naming the field on a non-finite or
+        out-of-range measurement or a bad dt (state unchanged) and returns only tau."""
+        status, tau = self._step(t, q, qd, ref, dt, raise_on_fault=True)
+        if status != "ok":
+            raise ValueError(f"step at t={t}: {status} (state left unchanged)")
+        return tau
+
+    def try_step(self, t: float, q, qd, ref: ReferenceSample, dt: float):
+        """``(status, tau)``, never raising for bad values; on failure tau is the fault
+        torque (SafetyParams.fault_torque) and the state is exactly as it was."""
+        return self._step(t, q, qd, ref, dt, raise_on_fault=False)
+
+    def _fault_torque(self) -> np.ndarray:
+        if self.params.safety.fault_torque == "last_good":
+            return self.last_tau.copy()
+        return np.zeros(2)
+
+    def _step(self, t, q, qd, ref, dt, raise_on_fault):
+        p = self.params
+        q = _raw2("q", q)
+        qd = _raw2("qd", qd)
+        fault = self._fault_torque()
+        if not (math.isfinite(dt) and dt > 0):
+            if raise_on_fault:
+                raise ValueError(f"dt must be a finite positive number, got {dt!r}")
+            return "invalid_dt", fault
+        bad = p.safety.measurement_fault(t, q, qd, ref)
+        if bad is not None:
+            if raise_on_fault:
+                raise ValueError(f"{bad[1]}: {bad[0]} (state left unchanged)")
+            return bad[0], fault
+        with np.errstate(all="ignore"):  # an overflow is caught just below
+            tau, internals = self._law(q, qd, ref)
+        tau, saturated = p.safety.saturate(tau)
+        if not np.all(np.isfinite(tau)):
+            if raise_on_fault:
+                raise ValueError(f"step at t={t}: non_finite_output (state left unchanged)")
+            return "non_finite_output", fault
+        self.last_tau = tau.copy()
+        self.saturated = saturated
+        self._internals = internals
+        return "ok", tau
+
+
 @dataclass
 class PDParams:
     """Gains and model of the PD + nominal gravity compensation baseline.
@@ -1418,11 +1481,13 @@ class PDParams:
         kp: proportional gain [N m/rad], > 0.
         kd: derivative gain [N m s/rad], >= 0.
         nominal: the known model (``Gbar``); default the true arm at 60 % (sec. 4).
+        safety: torque limits and accepted measurement ranges (off by default).
     """
 
     kp: float = 100.0
     kd: float = 20.0
     nominal: ArmParams = field(default_factory=_default_nominal)
+    safety: SafetyParams = field(default_factory=SafetyParams)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -1433,38 +1498,27 @@ class PDParams:
         _require_non_negative("kd", self.kd)
         if not isinstance(self.nominal, ArmParams):
             raise ValueError("nominal must be an ArmParams")
+        if not isinstance(self.safety, SafetyParams):
+            raise ValueError("safety must be a SafetyParams")
+        self.safety.validate()
 
 
-class PDController:
-    """Baseline: PD feedback plus nominal gravity compensation (nothing is adapted)."""
-
-    n_adaptive_parameters = 0
+class PDController(_BaselineController):
+    """Baseline: PD feedback plus nominal gravity compensation (nothing is adapted).
+    Internals: e, edot."""
 
     def __init__(self, params: PDParams | None = None) -> None:
         self.params = PDParams() if params is None else params
         self.params.validate()
         self.reset()
 
-    def reset(self) -> None:
-        """Forget the last step (there are no estimates)."""
-        self._internals: dict = {}
-
-    @property
-    def internals(self) -> dict:
-        """Values of the last step: e, edot.  Empty before the first step."""
-        return dict(self._internals)
-
-    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
-        """``tau = -kp e - kd e_dot + Gbar(q)`` [N m], shape (2,) (t, dt unused)."""
-        _require_positive("dt", dt)
+    def _law(self, q, qd, ref: ReferenceSample):
+        """``tau = -kp e - kd e_dot + Gbar(q)`` [N m], shape (2,), and the internals."""
         p = self.params
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
         e = q - ref.xd
         edot = qd - ref.xd_dot
         tau = -p.kp * e - p.kd * edot + gravity(p.nominal, q)
-        self._internals = {"e": e, "edot": edot}
-        return tau
+        return tau, {"e": e, "edot": edot}
 
     def lumped_uncertainty(
         self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
@@ -1486,11 +1540,13 @@ class ComputedTorqueParams:
         kp: proportional gain on the acceleration [1/s^2], > 0.
         kd: derivative gain on the acceleration [1/s], >= 0.
         nominal: the known model (``Mbar, Cbar, Gbar``); default the true arm at 60 %.
+        safety: torque limits and accepted measurement ranges (off by default).
     """
 
     kp: float = 400.0
     kd: float = 40.0
     nominal: ArmParams = field(default_factory=_default_nominal)
+    safety: SafetyParams = field(default_factory=SafetyParams)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -1501,27 +1557,19 @@ class ComputedTorqueParams:
         _require_non_negative("kd", self.kd)
         if not isinstance(self.nominal, ArmParams):
             raise ValueError("nominal must be an ArmParams")
+        if not isinstance(self.safety, SafetyParams):
+            raise ValueError("safety must be a SafetyParams")
+        self.safety.validate()
 
 
-class ComputedTorqueController:
-    """Baseline: computed torque (inverse dynamics) on the nominal model (nothing adapted)."""
-
-    n_adaptive_parameters = 0
+class ComputedTorqueController(_BaselineController):
+    """Baseline: computed torque (inverse dynamics) on the nominal model (nothing adapted).
+    Internals: e, edot, v (commanded acceleration)."""
 
     def __init__(self, params: ComputedTorqueParams | None = None) -> None:
         self.params = ComputedTorqueParams() if params is None else params
         self.params.validate()
         self.reset()
-
-    def reset(self) -> None:
-        """Forget the last step (there are no estimates)."""
-        self._internals: dict = {}
-
-    @property
-    def internals(self) -> dict:
-        """Values of the last step: e, edot, v (commanded acceleration).  Empty before the
-        first step."""
-        return dict(self._internals)
 
     def _command(self, q, qd, ref: ReferenceSample):
         p = self.params
@@ -1530,17 +1578,13 @@ class ComputedTorqueController:
         v = ref.xd_ddot - p.kd * edot - p.kp * e
         return e, edot, v
 
-    def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
+    def _law(self, q, qd, ref: ReferenceSample):
         """``tau = Mbar(q) v + Cbar(q, qd) qd + Gbar(q)``, ``v = xd_ddot - kd e_dot - kp e``
-        [N m], shape (2,) (t, dt unused)."""
-        _require_positive("dt", dt)
+        [N m], shape (2,), and the internals."""
         nom = self.params.nominal
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
         e, edot, v = self._command(q, qd, ref)
         tau = inertia(nom, q) @ v + coriolis(nom, q, qd) @ qd + gravity(nom, q)
-        self._internals = {"e": e, "edot": edot, "v": v}
-        return tau
+        return tau, {"e": e, "edot": edot, "v": v}
 
     def lumped_uncertainty(
         self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
