@@ -117,7 +117,7 @@ def test_same_rows_twice_and_in_reverse_completion_order(reference_table, tmp_pa
 def test_same_rows_on_a_dask_local_cluster(reference_table):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
         ex = client.get_executor()
         res = S.run_sweep(small_study(), None, executor=ex, progress=False)
@@ -279,3 +279,12 @@ def test_npz_round_trip_is_lossless(tmp_path, controller):
         np.testing.assert_array_equal(b, a)
     assert set(back.internals) == set(res.internals)
     pd.testing.assert_frame_equal(back.to_dataframe(), res.to_dataframe())
+
+
+def test_metrics_window_follows_short_durations():
+    assert S.Study.from_dict({}).t_from == 10.0
+    assert S.Study.from_dict({"duration": 4.0}).t_from == 2.0
+    with pytest.raises(ValueError, match="t_from"):
+        S.Study.from_dict({"duration": 4.0, "t_from": 4.0})
+    t = S.run_sweep({"controllers": ["pd"], "duration": 1.0}, None, progress=False).table
+    assert np.isfinite(t[list(S.METRICS)].to_numpy()).all()

@@ -99,6 +99,10 @@ STUDY_FILE = "study.json"
 class Study:
     """A normalised study: what to run, independent of how.
 
+    ``t_from`` starts the steady window of the metrics: by default 10 s (the reproduction's
+    t ≥ 10 s) or half the duration when the runs are shorter than 20 s; it must be below the
+    duration (an empty window would make every metric NaN).
+
     ``parameters`` maps a parameter name to a fixed value, a list of values (grid: the values;
     random: a uniform choice among them) or ``{"low": a, "high": b}`` (random: uniform on
     [a, b]; grid: needs ``"num"`` and means ``linspace(a, b, num)``). Parameters not given keep
@@ -114,7 +118,7 @@ class Study:
     duration: float = 20.0
     substeps: int = 4
     implementation: str = "core"
-    t_from: float = 10.0
+    t_from: float | None = None
     bound: float = 1e6
 
     def __post_init__(self) -> None:
@@ -141,12 +145,17 @@ class Study:
         if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
             raise ValueError(f"seed: expected an integer >= 0, got {self.seed!r}")
         self.seed = int(self.seed)
+        if self.t_from is None and isinstance(self.duration, (int, float)):
+            self.t_from = min(10.0, 0.5 * float(self.duration))
         for name, value in (("duration", self.duration), ("t_from", self.t_from),
                             ("bound", self.bound)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
         if self.duration <= 0:
             raise ValueError("duration: must be > 0")
+        if not self.t_from < self.duration:
+            raise ValueError(f"t_from: must be < duration ({self.duration:g} s), got "
+                             f"{self.t_from:g}: the metrics window t >= t_from would be empty")
         if isinstance(self.substeps, bool) or int(self.substeps) != self.substeps \
                 or self.substeps < 1:
             raise ValueError(f"substeps: expected an integer >= 1, got {self.substeps!r}")
@@ -196,15 +205,19 @@ class Study:
     def from_toml(cls, path: str | Path) -> Study:
         """Reads a TOML study: top-level options, ``[parameters]`` and ``[gains.<controller>]``
         (an optional ``[study]`` table holds the options too)."""
-        try:
-            import tomllib
-        except ImportError:  # Python < 3.11
-            import tomli as tomllib  # type: ignore[no-redef]
-        with open(path, "rb") as fh:
-            d = tomllib.load(fh)
-        d = dict(d)
-        d.update(d.pop("study", {}))
-        return cls.from_dict(d)
+        return cls.from_dict(read_toml(path))
+
+
+def read_toml(path: str | Path) -> dict:
+    """The raw study dict of a TOML file (an optional ``[study]`` table merged in)."""
+    try:
+        import tomllib
+    except ImportError:  # Python < 3.11
+        import tomli as tomllib  # type: ignore[no-redef]
+    with open(path, "rb") as fh:
+        d = dict(tomllib.load(fh))
+    d.update(d.pop("study", {}))
+    return d
 
 
 def _number(name: str, v):
@@ -604,7 +617,8 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
                 ax.scatter(table.loc[bad, p], np.full(int(bad.sum()), np.nan), marker="x",
                            color=colours[c])
                 ax.plot([], [], "x", color=colours[c], label=f"{c}: {int(bad.sum())} unbounded")
-        ax.set_yscale("log")
+        if np.any(np.isfinite(err) & (err > 0)):
+            ax.set_yscale("log")
         if p == "rate_hz":
             ax.set_xscale("log")
         ax.set_xlabel(p)
@@ -691,6 +705,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, help="simulated time per run (s; 20)")
     parser.add_argument("--substeps", type=int, help="RK4 steps per control period (4)")
     parser.add_argument("--implementation", choices=IMPLEMENTATIONS)
+    parser.add_argument("--t-from", type=float, dest="t_from",
+                        help="start of the metrics window (s; 10, or duration/2 if shorter)")
     for name, flag in _CLI_PARAMS.items():
         parser.add_argument(flag, dest=f"p_{name}", metavar="SPEC",
                             help=f"{name} (sec. 4: {PARAMETERS[name]:g}): v | a,b,c | lo:hi | "
@@ -711,8 +727,8 @@ def study_from_args(args) -> Study:
     """The study of the command line: the TOML file (if any), overridden by options."""
     d: dict = {}
     if args.study:
-        d = Study.from_toml(args.study).as_dict()
-    for k in ("mode", "runs", "seed", "duration", "substeps", "implementation"):
+        d = read_toml(args.study)
+    for k in ("mode", "runs", "seed", "duration", "substeps", "implementation", "t_from"):
         if getattr(args, k) is not None:
             d[k] = getattr(args, k)
     if args.controllers:
