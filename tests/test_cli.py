@@ -273,3 +273,16 @@ def test_extra_commands_skip_only_missing_modules(monkeypatch, tmp_path):
     monkeypatch.setattr(cli, "EXTRA_COMMANDS", ("armctl_broken_cmd",))
     with pytest.raises(ModuleNotFoundError, match="armctl_missing_dependency_xyz"):
         cli.build_parser()
+
+
+def test_step_timing_labels_its_method(monkeypatch):
+    """C++ timing when the core has time_step; otherwise Python-call time, labelled as such."""
+    if hasattr(core, "time_step"):
+        t = cli.measure_step_times(n_steps=1000, repeats=3)
+        assert all("inside C++" in v["method"] for v in t.values())
+        monkeypatch.delattr(core, "time_step")
+    t = cli.measure_step_times(n_steps=200, repeats=3)
+    assert set(t) == {"backstepping", "fv"}
+    for v in t.values():
+        assert "Python-call time" in v["method"] and len(v["samples_ns"]) == 3
+        assert v["median_ns"] > 0 and v["n_steps"] == 200

@@ -123,38 +123,42 @@ def _core_controller(controller: str, n_nodes: int = 7):
     return table[n_nodes]()
 
 
-def measure_step_time(controller: str, n_nodes: int = 7, n_steps: int = 100000,
-                      repeats: int = 9) -> dict:
-    """Time per control step of the compiled controller (default parameters, sec. 4).
+def measure_step_times(controllers=PAPER_CONTROLLERS, n_nodes: int = 7, n_steps: int = 100000,
+                       repeats: int = 21) -> dict:
+    """Time per control step of each compiled controller (default parameters, sec. 4).
 
     Uses ``armctl_core.time_step`` (timed inside C++) when the core provides it; otherwise
     times ``ctrl.step`` called from Python, which includes the binding's call overhead, and
-    says so in ``method``. Returns the median and every repeat's time per step (ns).
+    says so in ``method``. The controllers are timed in turn, one repeat each round, so a
+    change in the machine's load hits all of them alike. Returns, per controller, the median
+    and every repeat's time per step (ns).
     """
     import armctl_core as core
 
-    ctrl = _core_controller(controller, n_nodes)
+    ctrls = {c: _core_controller(c, n_nodes) for c in controllers}
+    samples: dict[str, list[float]] = {c: [] for c in controllers}
     if hasattr(core, "time_step"):
-        res = dict(core.time_step(ctrl, n_steps=n_steps, repeats=repeats))
-        return {"median_ns": float(res["median_ns"]),
-                "samples_ns": [float(x) for x in res.get("samples_ns", [res["median_ns"]])],
-                "method": "armctl_core.time_step, timed inside C++",
-                "n_steps": n_steps, "repeats": repeats}
-    n_steps = min(n_steps, 20000)  # each call costs microseconds of binding overhead
-    ref = core.SinusoidReference()
-    dt = 1e-3
-    samples = [ref.sample(k * dt) for k in range(n_steps)]
-    q, qd = np.array([0.3, 0.7]), np.zeros(2)
-    per_step = []
-    for _ in range(repeats):
-        ctrl.reset()
-        start = time.perf_counter_ns()
-        for k in range(n_steps):
-            ctrl.step(k * dt, q, qd, samples[k], dt)
-        per_step.append((time.perf_counter_ns() - start) / n_steps)
-    return {"median_ns": float(np.median(per_step)), "samples_ns": per_step,
-            "method": "Python-call time of ctrl.step, includes the pybind11 call overhead",
-            "n_steps": n_steps, "repeats": repeats}
+        method = "armctl_core.time_step, timed inside C++"
+        for _ in range(repeats):
+            for c, ctrl in ctrls.items():
+                res = core.time_step(ctrl, n_steps=n_steps, repeats=1)
+                samples[c].append(float(res["median_ns"]))
+    else:
+        method = "Python-call time of ctrl.step, includes the pybind11 call overhead"
+        n_steps = min(n_steps, 20000)  # each call costs microseconds of binding overhead
+        ref = core.SinusoidReference()
+        dt = 1e-3
+        refs = [ref.sample(k * dt) for k in range(n_steps)]
+        q, qd = np.array([0.3, 0.7]), np.zeros(2)
+        for _ in range(repeats):
+            for c, ctrl in ctrls.items():
+                ctrl.reset()
+                start = time.perf_counter_ns()
+                for k in range(n_steps):
+                    ctrl.step(k * dt, q, qd, refs[k], dt)
+                samples[c].append((time.perf_counter_ns() - start) / n_steps)
+    return {c: {"median_ns": float(np.median(v)), "samples_ns": v, "method": method,
+                "n_steps": n_steps, "repeats": repeats} for c, v in samples.items()}
 
 
 # --------------------------------------------------------------------------------------------
@@ -201,7 +205,7 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
     files["comparison"] = {"figures": [_rel(p, out) for p in plots.save(
         fig, fig_dir, "fig14_error_comparison", formats)]}
     _progress("timing one control step of each controller ...")
-    timing = {c: measure_step_time(c) for c in PAPER_CONTROLLERS}
+    timing = measure_step_times(PAPER_CONTROLLERS)
     summary = {
         "generated_by": "armctl paper",
         "armctl_version": _version(),

@@ -42,7 +42,8 @@ def _title(fig: Figure, number: str, what: str, result) -> None:
     name = {"backstepping": "backstepping (sec. 3.1)", "fv": "FV (sec. 3.2)"}.get(
         result.controller, result.controller)
     status = "" if result.ok else f" — run stopped: {result.status} at t = {result.t[-1]:.3g} s"
-    fig.suptitle(f"Fig. {number}: {what} — {name}, {rate_label(result.config['dt'])}{status}",
+    prefix = f"Fig. {number}: " if number else ""
+    fig.suptitle(f"{prefix}{what} — {name}, {rate_label(result.config['dt'])}{status}",
                  fontsize=10)
 
 
@@ -166,7 +167,10 @@ def figures_for(result) -> list[tuple[str, Figure]]:
             ("fig12b_fv_adaptive", fv_adaptive(result, "12b")),
             ("fig13_fv_tau", signal(result, "13", "tau", "\\tau", "N·m", "control torque")),
         ]
-    return [("states", states(result, "–"))]
+    # controllers the paper does not have (baselines): states and torque, unnumbered
+    c = result.controller
+    return [(f"{c}_states", states(result, "")),
+            (f"{c}_tau", signal(result, "", "tau", "\\tau", "N·m", "control torque"))]
 
 
 def error_comparison(results: Iterable) -> Figure:

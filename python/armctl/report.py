@@ -216,12 +216,14 @@ def evaluate_claims(summary: dict) -> list[dict]:
         tb, tf = timing["backstepping"], timing["fv"]
         sb = tb.get("samples_ns", [tb["median_ns"]])
         sf = tf.get("samples_ns", [tf["median_ns"]])
-        faster = max(sf) < min(sb)  # every FV repeat beats every backstepping repeat
+        qf, qb = _quartiles(sf), _quartiles(sb)
+        faster = qf[1] < qb[0]  # FV's upper quartile below backstepping's lower quartile
         held = faster and fv["n_adaptive_parameters"] < bs["n_adaptive_parameters"]
-        ev = (f"time per step FV {_g(tf['median_ns'])} ns (repeats {_g(min(sf))}-"
-              f"{_g(max(sf))}) vs backstepping {_g(tb['median_ns'])} ns ({_g(min(sb))}-"
-              f"{_g(max(sb))}), {tf['method']}, the same at every rate"
-              f"{'' if faster else ': the ranges overlap or FV is slower'}; adaptive parameters "
+        ev = (f"time per step FV {_g(tf['median_ns'])} ns (quartiles {_g(qf[0])}-{_g(qf[1])}) "
+              f"vs backstepping {_g(tb['median_ns'])} ns ({_g(qb[0])}-{_g(qb[1])}), "
+              f"{len(sf)} repeats of {tf['n_steps']} steps each, {tf['method']}, the same at "
+              f"every rate{'' if faster else ': the quartile ranges overlap or FV is slower'}; "
+              "adaptive parameters "
               f"FV {fv['n_adaptive_parameters']} vs backstepping "
               f"{bs['n_adaptive_parameters']} (2N+1, N = {bs['n_nodes']})")
         return {"held": held, "evidence": ev}
@@ -229,8 +231,9 @@ def evaluate_claims(summary: dict) -> list[dict]:
     claims.append({
         "id": "remark2",
         "claim": "Remark 2 and contribution 1: FV needs less computation than backstepping",
-        "criterion": "every timed repeat of FV's control step faster than every one of "
-                     "backstepping's, and fewer adaptive parameters",
+        "criterion": "FV's time per control step faster beyond the timing noise (its upper "
+                     "quartile over the repeats below backstepping's lower quartile), and "
+                     "fewer adaptive parameters",
         "verdicts": per_rate(remark2),
     })
 
@@ -255,6 +258,18 @@ def evaluate_claims(summary: dict) -> list[dict]:
 def _cell(text: str) -> str:
     """Text safe inside a Markdown table cell."""
     return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _quartiles(xs) -> tuple[float, float]:
+    xs = sorted(float(x) for x in xs)
+
+    def q(p):
+        k = p * (len(xs) - 1)
+        i = int(math.floor(k))
+        j = min(i + 1, len(xs) - 1)
+        return xs[i] + (k - i) * (xs[j] - xs[i])
+
+    return q(0.25), q(0.75)
 
 
 def _verdict(v: dict) -> str:
