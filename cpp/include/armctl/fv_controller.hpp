@@ -176,15 +176,20 @@ inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q
         (2.0 * state.theta_hat * state.theta_hat + a_phi * a_phi) / p.robust_gain_max;
     if (o < o_gain) o = o_gain;
   }
-  const double ns2 = s.squaredNorm(), ns = std::sqrt(ns2);
+  const double ns = s.norm();
+  const double ns2 = ns * ns;
   const double th2 = state.theta_hat * state.theta_hat;
-  const double ap2 = state.a_hat * state.a_hat * phi * phi;
+  const double a_phi = state.a_hat * phi;
+  const double ap2 = a_phi * a_phi;
   const double o2 = o * o;
   const ArmTrig tr = arm_trig(q);
   const Mat2 Cn = coriolis(p.nominal, tr, qd);
-  const Vec2 tau = -p.r1 * s + Cn * (qd - s) + gravity(p.nominal, tr) -
-                   inertia(p.nominal, tr) * L - (2.0 * th2 / std::sqrt(ns2 * th2 + o2)) * s -
-                   (ap2 / std::sqrt(ns2 * ap2 + o2)) * s;
+  // The terms of (19) in its printed order and grouping, as armctl.reference computes them
+  // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
+  // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
+  const Vec2 tau = -p.r1 * s + Cn * qd + gravity(p.nominal, tr) - Cn * s -
+                   inertia(p.nominal, tr) * L - 2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) -
+                   s * ap2 / std::sqrt(ns2 * ap2 + o2);
   // Observer compensation and saturation (safety.hpp); both no-ops by default.
   Vec2 tau_applied = tau;
   DisturbanceObserverState obs_next;
