@@ -15,6 +15,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import tempfile
 import time
 
@@ -31,11 +32,17 @@ def study(draws: int) -> S.Study:
             "q0_1": {"low": -0.2, "high": 0.8}, "q0_2": {"low": 0.2, "high": 1.2}}))
 
 
-def timed(st, **kw) -> tuple[float, object]:
+def _cpu() -> float:
+    """CPU seconds (user + system) of this process and its finished children."""
+    a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+
+
+def timed(st, **kw) -> tuple[float, float, object]:
     with tempfile.TemporaryDirectory() as d:
-        t0 = time.perf_counter()
+        c0, t0 = _cpu(), time.perf_counter()
         res = S.run_sweep(st, d, progress=False, plots=False, **kw)
-        return time.perf_counter() - t0, res.table
+        return time.perf_counter() - t0, _cpu() - c0, res.table
 
 
 def main() -> None:
@@ -53,11 +60,13 @@ def main() -> None:
     if not a.skip_serial:
         configs.insert(0, ("threads", 1))
     for backend, w in configs:
-        wall, table = timed(st, backend=backend, workers=w)
+        wall, cpu, table = timed(st, backend=backend, workers=w)
         tables[(backend, w)] = table
         key = f"{backend}x{w}"
+        # cpu_share: CPU seconds we got per wall second (2.0 = both cores to ourselves)
         out[key] = {"wall_s": round(wall, 2), "runs_per_s": round(n / wall, 1),
-                    "load": os.getloadavg()}
+                    "cpu_s": round(cpu, 1), "cpu_share": round(cpu / wall, 2),
+                    "load": tuple(round(x, 1) for x in os.getloadavg())}
         print(key, out[key], flush=True)
     first = next(iter(tables.values()))
     out["identical_rows"] = all(t.equals(first) for t in tables.values())
