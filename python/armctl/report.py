@@ -129,7 +129,7 @@ def evaluate_claims(summary: dict) -> list[dict]:
 
     claims.append({
         "id": "theorem1",
-        "claim": "Theorem 1 (backstepping, (9)): all closed-loop signals bounded, q follows x_d",
+        "claim": "Theorem 1 (backstepping, (9)): all closed-loop signals bounded (objective Q1)",
         "criterion": "run completes; every recorded signal finite and below 1e6",
         "verdicts": per_rate(bounded("backstepping")),
     })
@@ -337,7 +337,7 @@ def _figure_rows(summary: dict, fig_prefix: str) -> list[str]:
 
 def render(summary: dict, fig_prefix: str = "figures") -> str:
     """The Markdown of REPRODUCTION.md for a summary (no file access)."""
-    claims = summary.get("claims") or evaluate_claims(summary)
+    claims = evaluate_claims(summary)  # from the metrics, never a stored verdict
     rates = [_rate_label(r) for r in _rates(summary)]
     sc = summary.get("scenario", {})
     timing = summary.get("timing", {})
