@@ -572,12 +572,35 @@ class _Blaster(ref.ZeroController):
 
 
 def test_simulate_divergence_is_reported():
+    """DESIGN.md stopping rule: the first non-finite plant state, at t_k, stops the run with
+    failed_step = k and rows 0..k-1 kept (the state at t_0 is finite, so k >= 1)."""
     r = ref.simulate(_Blaster(), duration=1.0)
     assert r["status"] == "diverged"
     k = r["failed_step"]
-    assert 0 <= k < 1000
-    assert r["t"].shape == (k + 1,) and r["q"].shape == (k + 1, 2)
+    assert 1 <= k < 1000
+    assert r["t"].shape == (k,) and r["q"].shape == (k, 2) and r["tau"].shape == (k, 2)
+    np.testing.assert_array_equal(r["t"], np.arange(k) * 1e-3)
     assert np.all(np.isfinite(r["q"])) and np.all(np.isfinite(r["qd"]))
+
+
+class _NaNTorque(ref.ZeroController):
+    """A controller without try_step whose torque turns non-finite at t >= 0.0105."""
+
+    def step(self, t, q, qd, sample, dt):
+        return np.full(2, np.nan) if t >= 0.0105 else np.zeros(2)
+
+
+def test_simulate_stops_on_failed_step():
+    """A failing controller step at t_k stops the run with that status, failed_step = k and
+    rows 0..k-1; a controller with try_step reports its own status."""
+    r = ref.simulate(_NaNTorque(), duration=1.0)
+    assert (r["status"], r["failed_step"]) == ("non_finite_output", 11)
+    assert r["t"].shape == (11,) and r["q"].shape == (11, 2)
+    # try_step's status: a controller whose step fails with non_finite_output (huge gain)
+    ctl = ref.BacksteppingController(ref.BacksteppingParams(r2=1e308))
+    r = ref.simulate(ctl, duration=1.0)
+    assert r["status"] == "non_finite_output"
+    assert r["failed_step"] == 0 and r["t"].shape == (0,)
 
 
 # ----------------------------------------------------------------------------------------

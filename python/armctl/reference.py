@@ -1307,6 +1307,21 @@ def _rk4_period(
     return x
 
 
+def _controller_step(controller, t: float, q, qd, ref: ReferenceSample, dt: float):
+    """``(status, tau)`` of one controller step, for the simulator's stopping rule.
+
+    Controllers with ``try_step`` report their own status; for any other object (e.g. the
+    zero controller) a non-finite torque counts as "non_finite_output".
+    """
+    try_step = getattr(controller, "try_step", None)
+    if try_step is not None:
+        status, tau = try_step(t, q, qd, ref, dt)
+        return status, np.asarray(tau, dtype=float)
+    with np.errstate(all="ignore"):
+        tau = np.asarray(controller.step(t, q, qd, ref, dt), dtype=float)
+    return ("ok" if np.all(np.isfinite(tau)) else "non_finite_output"), tau
+
+
 def simulate(
     controller,
     arm: ArmParams | None = None,
@@ -1344,9 +1359,12 @@ def simulate(
         dict of numpy arrays with one row per recorded sample: ``t`` (n+1,), ``q``,
         ``qd``, ``omega``, ``xd``, ``xd_dot``, ``xd_ddot``, ``tau``, ``f``, ``mu`` (each
         (n+1, 2)), one key per controller internal ((n+1,) or (n+1, 2)), plus
-        ``status`` ("ok" or "diverged") and ``failed_step`` (int; -1 when ok).  If the
-        plant state becomes non-finite while advancing from t_k, the run stops with
-        status "diverged", failed_step = k, and rows 0..k (the last good state) are kept.
+        ``status`` and ``failed_step`` (int; -1 when ok).  Stopping rule (DESIGN.md): if
+        the plant state at t_k is non-finite, the run stops with status "diverged" and
+        failed_step = k; if the controller's step at t_k fails (``try_step`` returns a
+        status other than "ok", or a controller without ``try_step`` returns a non-finite
+        torque: "non_finite_output"), the run stops with that status and failed_step = k.
+        Either way rows 0..k-1 (the last good samples) are kept.
     """
     arm = ArmParams() if arm is None else arm
     dist = DisturbanceParams() if disturbance is None else disturbance
@@ -1369,9 +1387,15 @@ def simulate(
 
     for k in range(n + 1):
         t = k * dt
+        if not np.all(np.isfinite(x)):  # the state at t_k: rows 0..k-1 are kept
+            status, failed_step = "diverged", k
+            break
         q, qd, omega = x[0:2].copy(), x[2:4].copy(), x[4:6].copy()
         ref = reference.sample(t)
-        tau = np.asarray(controller.step(t, q, qd, ref, dt), dtype=float)
+        step_status, tau = _controller_step(controller, t, q, qd, ref, dt)
+        if step_status != "ok":  # the step failed at t_k: rows 0..k-1 are kept
+            status, failed_step = step_status, k
+            break
 
         rows["t"].append(t)
         rows["q"].append(q)
@@ -1389,11 +1413,8 @@ def simulate(
             internal_rows.setdefault(name, []).append(np.array(value, dtype=float))
 
         if k < n:
-            with np.errstate(all="ignore"):  # a diverging run may overflow; checked below
+            with np.errstate(all="ignore"):  # a diverging run may overflow; checked at k + 1
                 x = _rk4_period(arm, dist, t, x, tau, dt, substeps)
-            if not np.all(np.isfinite(x)):
-                status, failed_step = "diverged", k
-                break
 
     result: dict = {name: np.array(values) for name, values in rows.items()}
     result.update({name: np.array(values) for name, values in internal_rows.items()})
