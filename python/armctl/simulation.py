@@ -116,7 +116,7 @@ class SimulationResult:
         }
         arrays = {name: getattr(self, name) for name in SIGNALS}
         arrays.update({f"internal.{k}": v for k, v in self.internals.items()})
-        np.savez(path, __meta__=np.array(json.dumps(meta)), **arrays)
+        np.savez_compressed(path, __meta__=np.array(json.dumps(meta)), **arrays)
         return path
 
     @classmethod
