@@ -63,11 +63,57 @@ inline py::array as_real_array(py::handle obj, const char* name) {
   return arr;
 }
 
+// Fast path of to_fixed (the per-step call path): a native-byte-order float64 ndarray of
+// exactly the wanted shape (any strides), or, for vectors, a list/tuple of Python floats, is
+// read in place without creating any Python object. Returns false to take the general path.
+template <int R, int C, int CC>
+bool to_fixed_fast(py::handle obj, Eigen::Matrix<double, R, CC>& m) {
+  PyObject* o = obj.ptr();
+  if (py::detail::npy_api::get().PyArray_Check_(o)) {
+    auto* a = py::detail::array_proxy(o);
+    const bool shape_ok = (C == 0) ? (a->nd == 1 && a->dimensions[0] == R)
+                                   : (a->nd == 2 && a->dimensions[0] == R &&
+                                      a->dimensions[1] == C);
+    if (!shape_ok) return false;
+    auto* d = py::detail::array_descriptor_proxy(a->descr);
+    if (d->type_num != py::detail::npy_api::NPY_DOUBLE_ || d->byteorder == '>') return false;
+    const char* base = a->data;
+    for (int i = 0; i < R; ++i) {
+      for (int j = 0; j < CC; ++j) {
+        const char* p = base + i * a->strides[0] + (C == 0 ? 0 : j * a->strides[1]);
+        std::memcpy(&m(i, j), p, sizeof(double));  // memcpy: the data may be unaligned
+      }
+    }
+    return true;
+  }
+  if constexpr (C == 0) {
+    const bool list = PyList_CheckExact(o), tuple = PyTuple_CheckExact(o);
+    if ((list || tuple) && Py_SIZE(o) == R) {
+      for (int i = 0; i < R; ++i) {
+        PyObject* item = list ? PyList_GET_ITEM(o, i) : PyTuple_GET_ITEM(o, i);
+        if (!PyFloat_CheckExact(item)) return false;
+        m(i) = PyFloat_AS_DOUBLE(item);
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
 // Reads `obj` into a fixed-size matrix; cols == 0 means a vector of shape (rows,).
 template <int R, int C>
 Eigen::Matrix<double, R, (C == 0 ? 1 : C)> to_fixed(py::handle obj, const char* name,
                                                     bool require_finite = true) {
   constexpr int CC = (C == 0 ? 1 : C);
+  {
+    Eigen::Matrix<double, R, CC> m;
+    if (to_fixed_fast<R, C, CC>(obj, m)) {
+      if (require_finite && !armctl::all_finite(m)) {
+        throw py::value_error(std::string(name) + ": contains NaN or Inf");
+      }
+      return m;
+    }
+  }
   py::array arr = as_real_array(obj, name);
   const bool ok = (C == 0) ? (arr.ndim() == 1 && arr.shape(0) == R)
                            : (arr.ndim() == 2 && arr.shape(0) == R && arr.shape(1) == C);
@@ -212,6 +258,18 @@ inline const char* const kPos = "finite and > 0";
 inline const char* const kNonNeg = "finite and >= 0";
 
 inline armctl::ReferenceSample to_reference(py::handle obj) {
+  // Fast path: the exact bound type (one cached type-object comparison, no type search).
+  static PyTypeObject* const sample_type = reinterpret_cast<PyTypeObject*>(
+      py::detail::get_type_handle(typeid(armctl::ReferenceSample), false).ptr());
+  if (sample_type != nullptr && Py_TYPE(obj.ptr()) == sample_type) {
+    auto* inst = reinterpret_cast<py::detail::instance*>(obj.ptr());
+    const auto* r = static_cast<const armctl::ReferenceSample*>(
+        inst->get_value_and_holder().value_ptr());
+    if (r != nullptr) {
+      if (!armctl::all_finite(*r)) throw py::value_error("reference: contains NaN or Inf");
+      return *r;
+    }
+  }
   if (py::isinstance<armctl::ReferenceSample>(obj)) {
     const auto& r = obj.cast<const armctl::ReferenceSample&>();
     if (!armctl::all_finite(r)) throw py::value_error("reference: contains NaN or Inf");

@@ -6,6 +6,7 @@
 // ω(0) is not given by the paper; ω(0) = [1, 1] (NOTES §2) is the default and a parameter.
 #pragma once
 
+#include "armctl/fast_math.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -31,8 +32,17 @@ inline const char* invalid_field(const DisturbanceParams& d) noexcept {
 
 /// Disturbance torque f(t, ω) = F ω + f_d(t) (2).
 inline Vec2 disturbance(const DisturbanceParams& d, double t, const Vec2& omega) noexcept {
-  const double wt = d.fd_frequency * t;
-  return d.F * omega + Vec2(d.fd_amplitude(0) * std::sin(wt), d.fd_amplitude(1) * std::cos(wt));
+  double s, c;
+  detail::sincos1(d.fd_frequency * t, s, c);  // one sin/cos evaluation (fast_math.hpp)
+  return d.F * omega + Vec2(d.fd_amplitude(0) * s, d.fd_amplitude(1) * c);
+}
+
+/// The time-dependent part f_d(t) = [A1 sin(w t), A2 cos(w t)] alone (2), so a caller that
+/// needs f at several ω for the same t (RK4 stages 2 and 3) evaluates the trig once.
+inline Vec2 disturbance_fd(const DisturbanceParams& d, double t) noexcept {
+  double s, c;
+  detail::sincos1(d.fd_frequency * t, s, c);
+  return Vec2(d.fd_amplitude(0) * s, d.fd_amplitude(1) * c);
 }
 
 /// Exosystem rate ω̇ = 𝓜 ω (2).

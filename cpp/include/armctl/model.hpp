@@ -10,6 +10,7 @@
 // Lagrangian of the arm gives (m1 lc1 + m2 l1) g cos q1 + m2 lc2 g cos(q1+q2), used here.
 #pragma once
 
+#include "armctl/fast_math.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -61,9 +62,15 @@ struct ArmTrig {
   double c1, c12, s2, c2;
 };
 
-/// cos q1, cos(q1+q2), sin q2, cos q2 for the joint angles q (2).
+/// cos q1, cos(q1+q2), sin q2, cos q2 for the joint angles q (2): the three arguments go
+/// through one vectorised sin/cos evaluation (fast_math.hpp, within ~2 ulp of libm).
+/// cos(q1+q2) is evaluated directly, not as c1 c2 − s1 s2, so G2 keeps full relative
+/// accuracy where it is small.
 inline ArmTrig arm_trig(const Vec2& q) noexcept {
-  return ArmTrig{std::cos(q(0)), std::cos(q(0) + q(1)), std::sin(q(1)), std::cos(q(1))};
+  const double x[3] = {q(0), q(0) + q(1), q(1)};
+  double s[3], c[3];
+  detail::sincos_n<3>(x, s, c);
+  return ArmTrig{c[0], c[1], s[2], c[2]};
 }
 
 /// Inertia matrix M(q) (sec. 2.1) from precomputed trig terms.

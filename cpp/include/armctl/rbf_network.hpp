@@ -11,6 +11,7 @@
 // [−1.5, 1.5]) and every width is 2 (NOTES §2).
 #pragma once
 
+#include "armctl/fast_math.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -34,7 +35,7 @@ class RbfNetwork {
       const double v = (N == 1) ? 0.0 : -1.5 + 3.0 * double(j) / double(N - 1);
       c.col(j).setConstant(v);
     }
-    centres_ = c;
+    set_centres(c);
     set_widths(Widths::Constant(width));
   }
 
@@ -48,6 +49,8 @@ class RbfNetwork {
   bool set_centres(const Eigen::MatrixBase<Derived>& c) noexcept {
     if (!all_finite(c)) return false;
     centres_ = c;
+    ct_.setZero();
+    ct_.template topRows<N>() = centres_.transpose();
     return true;
   }
   /// Sets the widths; returns false (and changes nothing) unless all are finite and > 0.
@@ -57,21 +60,36 @@ class RbfNetwork {
       if (!(std::isfinite(b(j)) && b(j) > 0.0)) return false;
     }
     widths_ = b;
-    neg_inv_2b2_ = (-0.5 / widths_.array().square()).matrix();
+    nib_.setZero();
+    nib_.template head<N>() = -0.5 / widths_.array().square();
     return true;
   }
 
-  /// S(x) (N) for the input x (In). One vectorisable pass over the nodes.
+  /// S(x) (N) for the input x (In).
+  ///
+  /// Fast path: the centres are also kept transposed (node-major, padded to a multiple of
+  /// kLanes nodes), so ‖x − c_j‖² is accumulated for all nodes at once, one input coordinate
+  /// at a time, and the exponentials run through one vectorised loop (detail::exp_n of
+  /// fast_math.hpp, within 1 ulp of std::exp). Padded nodes have centre 0 and exponent 0 and
+  /// are dropped.
   template <typename Derived>
   Output evaluate(const Eigen::MatrixBase<Derived>& x) const noexcept {
-    Output d2 = (centres_.colwise() - x).colwise().squaredNorm().transpose();
-    return (d2.array() * neg_inv_2b2_.array()).exp().matrix();
+    Padded d2 = (ct_.col(0).array() - x(0)).square();
+    for (int i = 1; i < In; ++i) d2 += (ct_.col(i).array() - x(i)).square();
+    const Padded arg = d2 * nib_;
+    Padded e;
+    detail::exp_n<NP>(arg.data(), e.data());
+    return e.template head<N>().matrix();
   }
 
  private:
+  static constexpr int kLanes = 4;  // pad to whole SSE2 (2) and AVX (4) packets
+  static constexpr int NP = (N + kLanes - 1) / kLanes * kLanes;
+  using Padded = Eigen::Array<double, NP, 1>;
   Centres centres_;
   Widths widths_;
-  Widths neg_inv_2b2_;  // −1/(2 b_j²), cached by set_widths
+  Eigen::Matrix<double, NP, In> ct_;  // centres transposed: column i = coordinate i of all nodes
+  Padded nib_;                        // −1/(2 b_j²), cached by set_widths (0 on padding)
 };
 
 }  // namespace armctl

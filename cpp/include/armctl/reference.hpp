@@ -3,6 +3,7 @@
 // Controllers take a ReferenceSample (x_d, ẋ_d, ẍ_d), so any trajectory source can feed them.
 #pragma once
 
+#include "armctl/fast_math.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -25,12 +26,13 @@ struct SinusoidReference {
   /// The sample at time t (s); closed-form derivatives.
   ReferenceSample sample(double t) const noexcept {
     ReferenceSample r;
+    const double arg[2] = {frequency(0) * t + phase(0), frequency(1) * t + phase(1)};
+    double s[2], c[2];
+    detail::sincos_n<2>(arg, s, c);  // both joints in one sin/cos evaluation (fast_math.hpp)
     for (int i = 0; i < 2; ++i) {
-      const double arg = frequency(i) * t + phase(i);
-      const double s = std::sin(arg), c = std::cos(arg);
-      r.xd(i) = amplitude(i) * s + offset(i);
-      r.xd_dot(i) = amplitude(i) * frequency(i) * c;
-      r.xd_ddot(i) = -amplitude(i) * frequency(i) * frequency(i) * s;
+      r.xd(i) = amplitude(i) * s[i] + offset(i);
+      r.xd_dot(i) = amplitude(i) * frequency(i) * c[i];
+      r.xd_ddot(i) = -amplitude(i) * frequency(i) * frequency(i) * s[i];
     }
     return r;
   }

@@ -78,18 +78,36 @@ inline PlantState plant_rate(const ArmParams& arm, const DisturbanceParams& dist
 inline PlantState axpy(const PlantState& x, double h, const PlantState& k) noexcept {
   return PlantState{x.q + h * k.q, x.qd + h * k.qd, x.omega + h * k.omega};
 }
+
+/// The plant rate with the time-dependent disturbance f_d already evaluated: the same
+/// arithmetic as plant_rate (f = F ω + f_d), without re-evaluating sin/cos of time.
+inline PlantState plant_rate_fd(const ArmParams& arm, const DisturbanceParams& dist,
+                                const Vec2& fd, const PlantState& x, const Vec2& tau) noexcept {
+  return PlantState{x.qd, forward_dynamics(arm, x.q, x.qd, tau, dist.F * x.omega + fd),
+                    exo_rate(dist, x.omega)};
+}
 }  // namespace detail
 
 /// One classical RK4 step of length h of the plant with τ held; (q, q̇, ω) updated in place.
+/// Fast path: f_d is evaluated once per distinct stage time (t, t + h/2 for stages 2 and 3,
+/// t + h), the three in one vectorised sin/cos call; results are identical to evaluating
+/// f(t, ω) at each stage.
 inline void rk4_step(const ArmParams& arm, const DisturbanceParams& dist, double t, double h,
                      const Vec2& tau, Vec2& q, Vec2& qd, Vec2& omega) noexcept {
   using detail::axpy;
-  using detail::plant_rate;
+  using detail::plant_rate_fd;
+  const double freq = dist.fd_frequency;
+  const double arg[3] = {freq * t, freq * (t + 0.5 * h), freq * (t + h)};
+  double sn[3], cs[3];
+  detail::sincos_n<3>(arg, sn, cs);
+  const Vec2 fd0(dist.fd_amplitude(0) * sn[0], dist.fd_amplitude(1) * cs[0]);
+  const Vec2 fdm(dist.fd_amplitude(0) * sn[1], dist.fd_amplitude(1) * cs[1]);
+  const Vec2 fd1(dist.fd_amplitude(0) * sn[2], dist.fd_amplitude(1) * cs[2]);
   const detail::PlantState x{q, qd, omega};
-  const detail::PlantState k1 = plant_rate(arm, dist, t, x, tau);
-  const detail::PlantState k2 = plant_rate(arm, dist, t + 0.5 * h, axpy(x, 0.5 * h, k1), tau);
-  const detail::PlantState k3 = plant_rate(arm, dist, t + 0.5 * h, axpy(x, 0.5 * h, k2), tau);
-  const detail::PlantState k4 = plant_rate(arm, dist, t + h, axpy(x, h, k3), tau);
+  const detail::PlantState k1 = plant_rate_fd(arm, dist, fd0, x, tau);
+  const detail::PlantState k2 = plant_rate_fd(arm, dist, fdm, axpy(x, 0.5 * h, k1), tau);
+  const detail::PlantState k3 = plant_rate_fd(arm, dist, fdm, axpy(x, 0.5 * h, k2), tau);
+  const detail::PlantState k4 = plant_rate_fd(arm, dist, fd1, axpy(x, h, k3), tau);
   const double w = h / 6.0;
   q = x.q + w * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q);
   qd = x.qd + w * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);

@@ -1,0 +1,384 @@
+"""Generate BENCHMARKS.md and bench/figures/*.png from the two benchmark harnesses (issue 4).
+
+One command, from the repository root, with armctl_core importable:
+
+    PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>
+
+runs the C++ benchmark (``<build-dir>/bench/armctl_bench``, configured and built there with
+cmake + ninja -j2 if missing) and bench/bench_python.py, then writes BENCHMARKS.md. With
+``--cpp-json`` / ``--py-json`` it reads results saved earlier instead of running a harness.
+``--quick`` runs both harnesses in quick mode (for trying the script; the report says so).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FIG_DIR = ROOT / "bench" / "figures"
+NODES = (7, 16, 32, 64, 128)
+
+# The issue's targets (benchmarks, not tests).
+T_FV7, T_BS7, T_PER_NODE = 50.0, 60.0, 3.0
+T_NUMPY_RATIO, T_NUMBA_RATIO, T_CALL_OVERHEAD = 500.0, 3.0, 1000.0
+T_LOOP_MS, T_P9999 = 3.0, 1000.0
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def run_cpp(build_dir: Path, quick: bool) -> dict:
+    exe = build_dir / "bench" / "armctl_bench"
+    if not exe.exists():
+        gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+        subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build_dir), *gen,
+                        "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_BENCH=ON"], check=True)
+        subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_bench", "-j", "2"],
+                       check=True)
+    out = build_dir / "armctl_bench.json"
+    subprocess.run([str(exe), *(["--quick"] if quick else []), "--json", str(out)], check=True)
+    return json.loads(out.read_text())
+
+
+def run_py(quick: bool, out: Path) -> dict:
+    subprocess.run([sys.executable, str(ROOT / "bench" / "bench_python.py"),
+                    *(["--quick"] if quick else []), "--json", str(out)], check=True)
+    return json.loads(out.read_text())
+
+
+def fmt(x, nd=1) -> str:
+    if x is None:
+        return "–"
+    if abs(x) >= 1e5:
+        return f"{x:,.0f}"
+    return f"{x:.{nd}f}"
+
+
+def ok(cond: bool) -> str:
+    return "met" if cond else "**not met**"
+
+
+def step_table(cpp: dict, kind: str) -> dict:
+    return {m["nodes"]: m for m in cpp["measurements"]
+            if m["group"] == "step" and m["controller"] == kind}
+
+
+def make_figures(cpp: dict, py: dict) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    FIG_DIR.mkdir(parents=True, exist_ok=True)
+    names = []
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for kind, colour in (("backstepping", "tab:blue"), ("fv", "tab:orange")):
+        st = step_table(cpp, kind)
+        ns = sorted(st)
+        ax.plot(ns, [st[n]["batch"]["median_ns"] for n in ns], "o-", color=colour,
+                label=f"{kind}: C++ step (median)")
+        ax.plot(ns, [st[n]["single"]["p99_ns"] for n in ns], ":", color=colour,
+                label=f"{kind}: C++ step, p99 (per-call timing)")
+    ax.set_xlabel("RBF nodes N")
+    ax.set_ylabel("time per step (ns)")
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(list(NODES), [str(n) for n in NODES])
+    ax.set_title("armctl: one control step against the node count")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(FIG_DIR / "step_vs_nodes.png", dpi=120)
+    plt.close(fig)
+    names.append("step_vs_nodes.png")
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    impl = (("cpp_ns", "C++ step (armctl_core.time_step)"),
+            ("core_call_ns", "armctl_core, one call per step from Python"),
+            ("numba_ns", "Numba (jitted loop)"),
+            ("reference_ns", "NumPy reference"))
+    for kind, style in (("backstepping", "-"), ("fv", "--")):
+        rows = sorted((r for r in py["steps"] if r["controller"] == kind),
+                      key=lambda r: r["nodes"])
+        for key, label in impl:
+            if all(key in r for r in rows):
+                ax.plot([r["nodes"] for r in rows], [r[key] for r in rows], style, marker="o",
+                        label=f"{kind}: {label}")
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xticks(list(NODES), [str(n) for n in NODES])
+    ax.set_xlabel("RBF nodes N")
+    ax.set_ylabel("time per step (ns, log)")
+    ax.set_title("One step, four implementations, same inputs, one run")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6.5, ncol=2)
+    fig.tight_layout()
+    fig.savefig(FIG_DIR / "implementations_vs_nodes.png", dpi=120)
+    plt.close(fig)
+    names.append("implementations_vs_nodes.png")
+    return names
+
+
+def adaptive_counts() -> list[tuple[int, int, int]]:
+    try:
+        import armctl_core as core
+
+        return [(n, core.BacksteppingController_[n].n_adaptive_parameters,
+                 core.FVController_[n].n_adaptive_parameters) for n in NODES]
+    except ImportError:
+        return [(n, 2 * n + 1, 2) for n in NODES]
+
+
+def report(cpp: dict, py: dict, load_before, load_after, command: str) -> str:
+    figs = make_figures(cpp, py)
+    bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
+    rbf = {(m["inputs"], m["nodes"]): m for m in cpp["measurements"] if m["group"] == "rbf"}
+    model = {m["name"]: m for m in cpp["measurements"] if m["group"] == "model"}
+    loops = {lp["controller"]: lp for lp in cpp["loops"]}
+    pyrows = {(r["controller"], r["nodes"]): r for r in py["steps"]}
+    quick = cpp.get("quick") or py.get("quick")
+    L: list[str] = []
+    w = L.append
+    w("# armctl benchmarks")
+    w("")
+    w("Generated by `bench/make_report.py` — do not edit by hand. Regenerate with")
+    w("")
+    w("```")
+    w(command)
+    w("```")
+    w("")
+    if quick:
+        w("> **Quick mode**: few samples; these numbers only show that the harnesses run.")
+        w("")
+    w("## Machine")
+    w("")
+    w(f"- CPU: {cpu_model()} ({os.cpu_count()} logical CPUs visible)")
+    w(f"- Compiler: {cpp.get('compiler', '?')}; flags: `{cpp.get('flags', '?')}` "
+      f"(no `-march=native`: ARMCTL_NATIVE=OFF); Eigen {cpp.get('eigen')}, "
+      f"SIMD in use: {cpp.get('simd')}")
+    w(f"- Python {py.get('python')}, NumPy {py.get('numpy')}, Numba {py.get('numba')}; "
+      f"armctl_core from `{py.get('armctl_core_file')}`")
+    w(f"- Date (UTC): {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M')}")
+    w(f"- Load average (1, 5, 15 min) before the run: {', '.join(f'{x:.2f}' for x in load_before)}"
+      f"; after: {', '.join(f'{x:.2f}' for x in load_after)}. The machine is shared (other "
+      "engineers compile on it): every figure is a median over repeats, which resists the "
+      "noise, but absolute times on an idle machine would be lower and tails much shorter.")
+    w(f"- steady_clock overhead (median of an empty bracket): {fmt(cpp['clock_overhead_ns'])} ns")
+    w("")
+
+    # ---------------------------------------------------------------- targets
+    def g(d, n, key="median_ns", est="batch"):
+        return d[n][est][key] if n in d else None
+
+    bs7, fv7, bs64, fv64 = g(bs, 7), g(fv, 7), g(bs, 64), g(fv, 64)
+    slope_bs = (bs64 - bs7) / 57.0 if bs64 and bs7 else None
+    slope_fv = (fv64 - fv7) / 57.0 if fv64 and fv7 else None
+    r7 = {k: pyrows.get((k, 7), {}) for k in ("backstepping", "fv")}
+    w("## Targets of issue 4 and what was reached")
+    w("")
+    w("| target | reached | |")
+    w("|---|---|---|")
+    w(f"| FV step, N = 7: ≤ {T_FV7:.0f} ns | {fmt(fv7)} ns | {ok(fv7 <= T_FV7)} |")
+    w(f"| backstepping step, N = 7: ≤ {T_BS7:.0f} ns | {fmt(bs7)} ns | {ok(bs7 <= T_BS7)} |")
+    if slope_bs is not None and slope_fv is not None:
+        w(f"| N = 64 vs 7: ≤ {T_PER_NODE:.0f} ns per extra node | backstepping "
+          f"{fmt(slope_bs, 2)}, FV {fmt(slope_fv, 2)} ns/node | "
+          f"{ok(max(slope_bs, slope_fv) <= T_PER_NODE)} |")
+    for kind in ("backstepping", "fv"):
+        r = r7[kind]
+        if r:
+            w(f"| {kind} N = 7: C++ ≥ {T_NUMPY_RATIO:.0f}× faster than NumPy reference | "
+              f"{fmt(r['ratio_reference_to_cpp'], 0)}× | "
+              f"{ok(r['ratio_reference_to_cpp'] >= T_NUMPY_RATIO)} |")
+            if "ratio_numba_to_cpp" in r:
+                w(f"| {kind} N = 7: C++ ≥ {T_NUMBA_RATIO:.0f}× faster than Numba | "
+                  f"{fmt(r['ratio_numba_to_cpp'], 2)}× (jitted loop); "
+                  f"{fmt(r['ratio_numba_call_to_cpp'], 1)}× (Numba called per step) | "
+                  f"{ok(r['ratio_numba_to_cpp'] >= T_NUMBA_RATIO)} |")
+            w(f"| {kind} N = 7: Python call overhead ≤ {T_CALL_OVERHEAD:.0f} ns | "
+              f"{fmt(r['call_overhead_ns'])} ns | "
+              f"{ok(r['call_overhead_ns'] <= T_CALL_OVERHEAD)} |")
+    for kind in ("backstepping", "fv"):
+        lp = loops.get(kind)
+        if lp:
+            scale = 20.0 / lp["duration_s"]
+            w(f"| {kind}: whole 20 s loop (20,000 steps, 80,000 RK4 substeps) ≤ {T_LOOP_MS:.0f} ms"
+              f" | {fmt(lp['median_ms'] * scale, 2)} ms"
+              + (" (scaled from the quick run)" if scale != 1 else "")
+              + f" | {ok(lp['median_ms'] * scale <= T_LOOP_MS)} |")
+    for kind, d in (("backstepping", bs), ("fv", fv)):
+        if 7 in d:
+            s = d[7]["single"]
+            w(f"| {kind} N = 7: p99.99 over {s['samples']:,} individually timed steps ≤ "
+              f"{T_P9999:.0f} ns | {fmt(s['p9999_ns'])} ns (max {fmt(s['max_ns'])}) | "
+              f"{ok(s['p9999_ns'] <= T_P9999)} |")
+    allocs = sum(m["allocations"] for m in cpp["measurements"]) + sum(
+        lp["allocations"] for lp in cpp["loops"])
+    calls = sum(m["calls"] for m in cpp["measurements"])
+    w(f"| zero heap allocations per step | {allocs} allocations in {calls:,} timed calls and "
+      f"{sum(lp['repeats'] for lp in cpp['loops'])} whole loops | {ok(allocs == 0)} |")
+    w("")
+    w("The p99.99 figures include one clock overhead per call and every preemption by the "
+      "other processes on this shared machine; they bound the step's own tail from above.")
+    w("")
+
+    # ---------------------------------------------------------------- C++
+    w("## C++ benchmark (`armctl_bench`)")
+    w("")
+    w(f"Batch estimator: {cpp['batch_samples']:,} samples of {cpp['batch']} consecutive calls "
+      "(two clock reads per sample, divided by the batch: the clock's cost per call is "
+      f"~{fmt(cpp['clock_overhead_ns'] / cpp['batch'], 1)} ns). Per-call estimator "
+      f"(steps only): {cpp['single_calls']:,} calls, each bracketed by its own clock reads. "
+      "Warm-up before each measurement. Times in ns.")
+    w("")
+    w("| measurement | median | p99 | p99.99 | allocations |")
+    w("|---|---|---|---|---|")
+    for name in ("model_MCG", "forward_dynamics"):
+        if name in model:
+            b = model[name]["batch"]
+            label = {"model_MCG": "model: trig + M, C, G",
+                     "forward_dynamics": "model: forward dynamics (1) (one RK4 stage)"}[name]
+            w(f"| {label} | {fmt(b['median_ns'])} | {fmt(b['p99_ns'])} | "
+              f"{fmt(b['p9999_ns'])} | {model[name]['allocations']} |")
+    for inputs in (8, 4):
+        for n in NODES:
+            m = rbf.get((inputs, n))
+            if m:
+                b = m["batch"]
+                w(f"| RBF S(x), In = {inputs}, N = {n} | {fmt(b['median_ns'])} | "
+                  f"{fmt(b['p99_ns'])} | {fmt(b['p9999_ns'])} | {m['allocations']} |")
+    w("")
+    w("| step | N | median (batch) | median (per call) | p99 (per call) | p99.99 (per call) "
+      "| max | allocations |")
+    w("|---|---|---|---|---|---|---|---|")
+    for kind, d in (("backstepping", bs), ("FV", fv)):
+        for n in sorted(d):
+            b, s = d[n]["batch"], d[n]["single"]
+            w(f"| {kind} | {n} | {fmt(b['median_ns'])} | {fmt(s['median_ns'])} | "
+              f"{fmt(s['p99_ns'])} | {fmt(s['p9999_ns'])} | {fmt(s['max_ns'])} | "
+              f"{d[n]['allocations']} |")
+    w("")
+    w("| closed loop (N = 7) | simulated | periods | runs | median | min | max | allocations "
+      "| status |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for kind, lp in loops.items():
+        w(f"| {kind} | {fmt(lp['duration_s'], 0)} s | {lp['periods']:,} | {lp['repeats']} | "
+          f"{fmt(lp['median_ms'], 2)} ms | {fmt(lp['min_ms'], 2)} ms | {fmt(lp['max_ms'], 2)} ms "
+          f"| {lp['allocations']} | {lp['status']} |")
+    w("")
+    w("The loop includes everything `simulate_into` does per period: the controller step, "
+      "the reference sample, recording 10 signals and the internals, the true lumped "
+      "uncertainty, and 4 RK4 substeps (16 evaluations of the forward dynamics).")
+    w("")
+
+    # ---------------------------------------------------------------- Python
+    w("## One step from Python, four implementations (`bench/bench_python.py`)")
+    w("")
+    w("All on the same inputs (`armctl_core.bench_inputs`), in one run; ns per step (median of "
+      "repeats). `cpp` = `armctl_core.time_step` (C++ loop, GIL released); `core call` = "
+      "`controller.step(t, q, qd, ref, dt)` once per step from a Python loop (float64 arrays, "
+      "a `ReferenceSample`); `overhead` = core call − Python loop's own cost − cpp; `numba` = "
+      "the step as scalar code jitted with Numba, looped inside Numba; `numba call` = the jitted "
+      "step called once per step from Python; `reference` = `armctl.reference` (NumPy).")
+    w("")
+    w("| controller | N | cpp | core call | overhead | numba | numba call | reference "
+      "| reference/cpp | numba/cpp |")
+    w("|---|---|---|---|---|---|---|---|---|---|")
+    for r in py["steps"]:
+        w(f"| {r['controller']} | {r['nodes']} | {fmt(r['cpp_ns'])} | {fmt(r['core_call_ns'])} | "
+          f"{fmt(r['call_overhead_ns'])} | {fmt(r.get('numba_ns'))} | "
+          f"{fmt(r.get('numba_call_ns'))} | {fmt(r['reference_ns'])} | "
+          f"{fmt(r['ratio_reference_to_cpp'], 0)}× | {fmt(r.get('ratio_numba_to_cpp'), 2)}× |")
+    w("")
+    for c in py.get("numba_check", []):
+        w(f"- Numba kernel check ({c['controller']}, N = {c['nodes']}): largest relative "
+          f"difference of its torques to the NumPy reference {c['max_rel_diff']:.1e}.")
+    w("")
+    w("| whole loop inside armctl_core.simulate (N = 7) | simulated | median | per period |")
+    w("|---|---|---|---|")
+    for lp in py["loops"]:
+        w(f"| {lp['controller']} | {fmt(lp['duration_s'], 0)} s | {fmt(lp['median_ms'], 2)} ms | "
+          f"{fmt(lp['per_period_ns'])} ns |")
+    w("")
+    w("`armctl_core.simulate` also allocates and fills the NumPy result arrays; the C++ "
+      "`closed loop` row above is the loop alone.")
+    w("")
+
+    # ---------------------------------------------------------------- parameters
+    w("## Adaptive parameters against N")
+    w("")
+    w("Backstepping adapts Ŵ (N×2) and θ̂: 2N + 1 scalars; FV adapts â and θ̂: 2, whatever "
+      "N (Remark 2's \"reduces computational burden\"). The FV network's output is only used "
+      "through φ = ‖S‖ + 1, so its cost is the N Gaussians, with no N×2 weight update.")
+    w("")
+    w("| N | backstepping | FV | backstepping step (ns) | FV step (ns) |")
+    w("|---|---|---|---|---|")
+    for n, b, f in adaptive_counts():
+        w(f"| {n} | {b} | {f} | {fmt(g(bs, n))} | {fmt(g(fv, n))} |")
+    w("")
+
+    # ---------------------------------------------------------------- figures
+    w("## Figures")
+    w("")
+    for name in figs:
+        w(f"![{name}](bench/figures/{name})")
+        w("")
+
+    # ---------------------------------------------------------------- method
+    w("## What the fast path does")
+    w("")
+    w("- `fast_math.hpp`: sin/cos and exp evaluated for several arguments in one branch-free "
+      "loop that the compiler vectorises (SSE2 by default): Cody-Waite reduction and fdlibm's "
+      "kernels, within ~2 ulp (sin/cos) and 1 ulp (exp) of libm — not a low-precision "
+      "approximation; results stay within 1e-12 of the NumPy reference. "
+      "`-DARMCTL_LIBM_TRIG` / `-DARMCTL_LIBM_EXP` route them back to libm.")
+    w("- `arm_trig`: cos q1, cos(q1+q2), sin q2, cos q2 once per step, in one call; M, C, G "
+      "share them.")
+    w("- `RbfNetwork::evaluate`: centres stored node-major and padded to whole packets, so "
+      "‖x − c_j‖² is accumulated for all nodes at once, then one vectorised exp loop.")
+    w("- `rk4_step`: the time-dependent disturbance f_d is evaluated once per distinct stage "
+      "time (stages 2 and 3 share t + h/2), the three times in one sin/cos call.")
+    w("- Python call path: float64 contiguous arrays and Python floats are read directly.")
+    w("")
+    return "\n".join(L) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build-dir", default=str(ROOT / "build" / "bench"),
+                    help="where armctl_bench is (or is built)")
+    ap.add_argument("--cpp-json", help="read the C++ results from this file instead")
+    ap.add_argument("--py-json", help="read the Python results from this file instead")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
+    args = ap.parse_args(argv)
+    load_before = os.getloadavg()
+    build = Path(args.build_dir)
+    cpp = json.loads(Path(args.cpp_json).read_text()) if args.cpp_json else run_cpp(
+        build, args.quick)
+    py = json.loads(Path(args.py_json).read_text()) if args.py_json else run_py(
+        args.quick, build / "bench_python.json" if build.exists() else Path("bench_python.json"))
+    load_after = os.getloadavg()
+    cmd = "PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>"
+    text = report(cpp, py, load_before, load_after, cmd)
+    Path(args.out).write_text(text)
+    print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,240 @@
+"""The benchmark harnesses keep working (issue 4): they run in quick mode and report
+well-formed results, and the timed C++ regions allocate nothing. Speed is never asserted here;
+it is measured by the benchmarks and recorded in BENCHMARKS.md."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+core = pytest.importorskip("armctl_core")
+
+STEP_NODES = (7, 16, 32, 64, 128)
+
+
+def _finite_pos(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x) and x > 0
+
+
+# ---------------------------------------------------------------------------------------------
+# armctl_core.time_step / bench_inputs
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["backstepping", "fv"])
+@pytest.mark.parametrize("n", [7, 64])
+def test_time_step_reports_and_leaves_controller_unchanged(kind, n):
+    cls = core.BacksteppingController_[n] if kind == "backstepping" else core.FVController_[n]
+    c = cls()
+    before = c.state
+    r = core.time_step(c, n_steps=2000, repeats=3, dt=1e-3)
+    assert r["n_steps"] == 2000
+    assert len(r["samples_ns"]) == 3
+    assert all(_finite_pos(x) for x in r["samples_ns"])
+    assert sorted(r["samples_ns"])[1] == pytest.approx(r["median_ns"])
+    assert r["nodes"] == n
+    after = c.state
+    if kind == "backstepping":
+        np.testing.assert_array_equal(after.W_hat, before.W_hat)
+        assert after.theta_hat == before.theta_hat
+    else:
+        assert (after.a_hat, after.theta_hat) == (before.a_hat, before.theta_hat)
+
+
+def test_time_step_same_work_every_repeat():
+    # Each repeat (and the warm-up, n_steps <= 20000) starts from a copy of the controller,
+    # so the checksum (sum of tau[0] over all batches) is (repeats + 1) times one batch's.
+    c = core.FVController()
+    one = core.time_step(c, n_steps=500, repeats=1)["checksum"]  # warm-up + 1 batch
+    three = core.time_step(c, n_steps=500, repeats=3)["checksum"]  # warm-up + 3 batches
+    assert three == pytest.approx(2.0 * one, rel=1e-12)
+    assert one != 0.0
+
+
+def test_time_step_rejects_bad_arguments():
+    c = core.BacksteppingController()
+    with pytest.raises(ValueError, match="n_steps"):
+        core.time_step(c, n_steps=0)
+    with pytest.raises(ValueError, match="repeats"):
+        core.time_step(c, repeats=0)
+    with pytest.raises(ValueError, match="dt"):
+        core.time_step(c, dt=-1.0)
+    with pytest.raises(TypeError):
+        core.time_step("not a controller")
+
+
+def test_bench_inputs_follow_the_reference_closely():
+    d = core.bench_inputs(2000, 1e-3)
+    np.testing.assert_allclose(d["t"], np.arange(2000) * 1e-3)
+    np.testing.assert_allclose(d["xd"][:, 0], np.sin(d["t"]), atol=1e-15)
+    np.testing.assert_allclose(d["xd"][:, 1], np.cos(d["t"]), atol=1e-15)
+    err = np.abs(d["q"] - d["xd"])
+    assert err.max() <= 5e-3 + 1e-15 and err.max() > 1e-3  # perturbed, but only slightly
+    assert np.abs(d["qd"] - d["xd_dot"]).max() <= 5e-2 + 1e-15
+    again = core.bench_inputs(2000, 1e-3)
+    for k in d:
+        np.testing.assert_array_equal(d[k], again[k])  # deterministic
+
+
+# ---------------------------------------------------------------------------------------------
+# The C++ benchmark (built in a temporary directory)
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def cpp_bench(tmp_path_factory) -> dict:
+    cmake = shutil.which("cmake")
+    if cmake is None:
+        pytest.skip("cmake not found")
+    build = tmp_path_factory.mktemp("bench_build")
+    gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+    subprocess.run(
+        [cmake, "-S", str(ROOT), "-B", str(build), *gen, "-DCMAKE_BUILD_TYPE=Release",
+         "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF", "-DARMCTL_BUILD_BENCH=ON"],
+        check=True, capture_output=True, text=True)
+    subprocess.run([cmake, "--build", str(build), "--target", "armctl_bench", "-j", "2"],
+                   check=True, capture_output=True, text=True)
+    exe = build / "bench" / "armctl_bench"
+    out = build / "bench.json"
+    subprocess.run([str(exe), "--quick", "--json", str(out)], check=True, timeout=300)
+    return json.loads(out.read_text())
+
+
+def _check_stats(s: dict):
+    for k in ("median_ns", "p99_ns", "p9999_ns", "min_ns", "max_ns", "mean_ns"):
+        assert _finite_pos(s[k]), (k, s)
+    assert s["min_ns"] <= s["median_ns"] <= s["p99_ns"] <= s["p9999_ns"] <= s["max_ns"]
+    assert s["samples"] > 0
+
+
+def test_cpp_bench_reports_every_measurement(cpp_bench):
+    d = cpp_bench
+    assert d["quick"] is True
+    assert _finite_pos(d["clock_overhead_ns"])
+    names = {m["name"] for m in d["measurements"]}
+    expected = {"model_MCG", "forward_dynamics"}
+    for n in STEP_NODES:
+        expected |= {f"rbf_In8_N{n}", f"rbf_In4_N{n}", f"backstepping_step_N{n}", f"fv_step_N{n}"}
+    assert expected <= names
+    for m in d["measurements"]:
+        _check_stats(m["batch"])
+        if m["group"] == "step":
+            _check_stats(m["single"])
+            assert m["single"]["samples"] == d["single_calls"]
+    assert {lp["controller"] for lp in d["loops"]} == {"backstepping", "fv"}
+    for lp in d["loops"]:
+        assert lp["status"] == "ok"
+        assert _finite_pos(lp["median_ms"])
+
+
+def test_cpp_bench_timed_regions_allocate_nothing(cpp_bench):
+    for m in cpp_bench["measurements"]:
+        assert m["calls"] > 0
+        assert m["allocations"] == 0, m["name"]
+    for lp in cpp_bench["loops"]:
+        assert lp["allocations"] == 0, lp["controller"]
+
+
+# ---------------------------------------------------------------------------------------------
+# The Python benchmark
+# ---------------------------------------------------------------------------------------------
+
+
+def test_python_bench_quick(tmp_path):
+    out = tmp_path / "py.json"
+    env = dict(os.environ)
+    paths = [str(Path(core.__file__).resolve().parent), str(ROOT / "python")]
+    env["PYTHONPATH"] = os.pathsep.join(paths + [env.get("PYTHONPATH", "")])
+    subprocess.run([sys.executable, str(ROOT / "bench" / "bench_python.py"), "--quick",
+                    "--json", str(out)], check=True, env=env, timeout=600,
+                   capture_output=True, text=True)
+    d = json.loads(out.read_text())
+    have_numba = importlib.util.find_spec("numba") is not None
+    assert {(r["controller"], r["nodes"]) for r in d["steps"]} >= {
+        ("backstepping", 7), ("fv", 7), ("backstepping", 64), ("fv", 64)}
+    for r in d["steps"]:
+        for k in ("cpp_ns", "core_call_ns", "reference_ns", "ratio_reference_to_cpp"):
+            assert _finite_pos(r[k]), (k, r)
+        assert r["ratio_reference_to_cpp"] == pytest.approx(r["reference_ns"] / r["cpp_ns"])
+        if have_numba:
+            assert _finite_pos(r["numba_ns"]) and _finite_pos(r["numba_call_ns"])
+    if have_numba:
+        # The Numba kernel computes the same step as the NumPy reference.
+        assert len(d["numba_check"]) == 2
+        for c in d["numba_check"]:
+            assert c["max_rel_diff"] < 1e-10, c
+    for lp in d["loops"]:
+        assert lp["status"] == "ok"
+        assert _finite_pos(lp["median_ms"]) and lp["periods"] == round(lp["duration_s"] / 1e-3)
+
+
+# ---------------------------------------------------------------------------------------------
+# The fast path (fast_math.hpp, RBF layout, RK4 disturbance sharing) keeps the 1e-12 agreement
+# ---------------------------------------------------------------------------------------------
+
+ref = pytest.importorskip("armctl.reference")
+
+
+def _angles():
+    rng = np.random.default_rng(4)
+    special = [0.0, math.pi / 2, -math.pi / 2, math.pi, 3 * math.pi / 2, 1e-300, -0.785398163,
+               0.785398164, 1e4 + 0.3, -9.99e4, 2e5, 1e7, 123456.789]  # beyond 1e5: libm path
+    return special + list(rng.uniform(-20, 20, 200))
+
+
+def test_model_trig_matches_libm_to_1e_15():
+    arm_c, arm_r = core.ArmParams(), ref.ArmParams()
+    qs = _angles()
+    for a, b in zip(qs, reversed(qs)):
+        q = np.array([a, b])
+        qd = np.array([0.7, -1.3])
+        scale_m = np.abs(ref.inertia(arm_r, q)).max()
+        np.testing.assert_allclose(core.inertia(arm_c, q), ref.inertia(arm_r, q),
+                                   rtol=0, atol=4e-16 * scale_m * 4)
+        g_r = ref.gravity(arm_r, q)
+        np.testing.assert_allclose(core.gravity(arm_c, q), g_r, rtol=0,
+                                   atol=1e-15 * np.abs(g_r).max() + 1e-15)
+        c_r = ref.coriolis(arm_r, q, qd)
+        np.testing.assert_allclose(core.coriolis(arm_c, q, qd), c_r, rtol=0,
+                                   atol=1e-15 * np.abs(c_r).max() + 1e-17)
+
+
+@pytest.mark.parametrize("n,inputs", [(7, 8), (7, 4), (16, 8), (128, 4)])
+def test_rbf_fast_exp_matches_reference(n, inputs):
+    net_c = core.RbfNetwork_[(n, inputs)]()
+    net_r = ref.RbfNetwork.default(inputs, n)
+    rng = np.random.default_rng(n)
+    # Ordinary inputs, and inputs far enough out that some exponents leave [-708, 709]
+    # (the libm fallback) or underflow to zero.
+    xs = list(rng.uniform(-3, 3, (100, inputs))) + [np.full(inputs, 60.0), np.full(inputs, 1e3)]
+    for x in xs:
+        s_c, s_r = net_c.evaluate(x), net_r.evaluate(x)
+        # exp(a) inherits the rounding of its argument a = -|x - c|^2/(2b^2) as a relative
+        # error |a| * 2^-53 (|a| up to ~30 here), on top of exp's own 1 ulp.
+        np.testing.assert_allclose(s_c, s_r, rtol=1e-13, atol=0)
+
+
+@pytest.mark.parametrize("kind", ["backstepping", "fv"])
+def test_fast_path_step_and_loop_agree_with_reference(kind):
+    # The core step over the benchmark inputs agrees with the reference to 1e-12 per step.
+    d = core.bench_inputs(300)
+    if kind == "backstepping":
+        c, r = core.BacksteppingController(), ref.BacksteppingController()
+    else:
+        c, r = core.FVController(), ref.FVController()
+    for k in range(300):
+        rs = ref.ReferenceSample(d["xd"][k], d["xd_dot"][k], d["xd_ddot"][k])
+        tr = r.step(float(d["t"][k]), d["q"][k], d["qd"][k], rs, 1e-3)
+        tc = c.step(float(d["t"][k]), d["q"][k], d["qd"][k], (d["xd"][k], d["xd_dot"][k],
+                                                              d["xd_ddot"][k]), 1e-3)
+        np.testing.assert_allclose(tc, tr, rtol=1e-12, atol=1e-12 * np.abs(tr).max())
