@@ -1,3 +1,9 @@
+# test_core (doctest): no allocation in the steps and the simulator loop (Eigen's runtime
+# no-malloc guard plus a counting operator new), non-finite inputs, model values.
+add_executable(test_core test_core.cpp)
+target_link_libraries(test_core PRIVATE armctl::armctl)
+target_compile_definitions(test_core PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+add_test(NAME test_core COMMAND test_core)
 
 # test_safety (real-time layer; doctest). The "scenario" suite (~10 s) is its own CTest entry.
 add_executable(test_safety test_safety.cpp)

@@ -1,0 +1,104 @@
+"""Shared helpers of the test suite: import paths, the two implementations side by side.
+
+The compiled core (``armctl_core``) and the NumPy reference (``armctl.reference``) have
+different Python APIs for the same contract (docs/DESIGN.md); the helpers here build the
+same arm, controller and reference sample for both, so that tests can be parametrized over
+the implementation.  The test modules of the core import ``armctl_core`` themselves, so a
+missing core fails them loudly (it is never skipped); the reference-only tests still run.
+Build the core with ``pip install --no-build-isolation .`` or put a build dir on PYTHONPATH.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+try:
+    import armctl.reference as ref
+except ImportError:  # running from a bare checkout: the package lives in python/
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    import armctl.reference as ref
+
+try:
+    import armctl_core as core
+except ImportError:  # the core's own test modules import it and fail; see above
+    core = None
+
+ARM_FIELDS = ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g")
+
+
+def random_arm(rng: np.random.Generator) -> ref.ArmParams:
+    """A physically valid arm with random parameters (lc inside the link, g > 0)."""
+    l1, l2 = rng.uniform(0.1, 1.0, 2)
+    return ref.ArmParams(
+        m1=rng.uniform(0.1, 5.0),
+        m2=rng.uniform(0.1, 5.0),
+        l1=l1,
+        l2=l2,
+        lc1=rng.uniform(0.05, 1.0) * l1,
+        lc2=rng.uniform(0.05, 1.0) * l2,
+        I1=rng.uniform(1e-3, 0.2),
+        I2=rng.uniform(1e-3, 0.2),
+        g=rng.uniform(1.0, 10.0),
+    )
+
+
+def core_arm(arm: ref.ArmParams) -> core.ArmParams:
+    """The core's ArmParams with the same values as a reference ArmParams."""
+    return core.ArmParams(**{name: getattr(arm, name) for name in ARM_FIELDS})
+
+
+def random_sample(rng: np.random.Generator):
+    """A random reference sample (xd, xd_dot, xd_ddot) for both implementations."""
+    xd, xd_dot, xd_ddot = rng.uniform(-1.5, 1.5, 2), rng.uniform(-2, 2, 2), rng.uniform(-3, 3, 2)
+    return ref.ReferenceSample(xd, xd_dot, xd_ddot), core.ReferenceSample(xd, xd_dot, xd_ddot)
+
+
+def random_network(rng: np.random.Generator, n_inputs: int, n_nodes: int):
+    """Random centres (In, N) and widths (N,) for an RBF network."""
+    return rng.uniform(-2.0, 2.0, (n_inputs, n_nodes)), rng.uniform(0.5, 3.0, n_nodes)
+
+
+class Model:
+    """The model functions of one implementation behind one interface (reference arms in)."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.lib = ref if name == "reference" else core
+
+    def arm(self, arm: ref.ArmParams):
+        return arm if self.name == "reference" else core_arm(arm)
+
+    def inertia(self, arm, q):
+        return np.asarray(self.lib.inertia(self.arm(arm), q))
+
+    def coriolis(self, arm, q, qd):
+        return np.asarray(self.lib.coriolis(self.arm(arm), q, qd))
+
+    def gravity(self, arm, q):
+        return np.asarray(self.lib.gravity(self.arm(arm), q))
+
+    def potential_energy(self, arm, q) -> float:
+        return float(self.lib.potential_energy(self.arm(arm), q))
+
+    def kinetic_energy(self, arm, q, qd) -> float:
+        return float(self.lib.kinetic_energy(self.arm(arm), q, qd))
+
+    def forward_dynamics(self, arm, q, qd, tau, f):
+        return np.asarray(self.lib.forward_dynamics(self.arm(arm), q, qd, tau, f))
+
+    def __repr__(self) -> str:
+        return self.name
+
+
+IMPLEMENTATIONS = ("reference", "core")
+
+
+def rel_diff(a, b) -> float:
+    """max|a - b| / max|b| (normwise relative difference; 0 when both are all zero)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = float(np.max(np.abs(b))) if b.size else 0.0
+    diff = float(np.max(np.abs(a - b))) if b.size else 0.0
+    return diff / scale if scale > 0 else diff
