@@ -8,6 +8,7 @@ runs the C++ benchmark (``<build-dir>/bench/armctl_bench``, configured and built
 cmake + ninja -j2 if missing) and bench/bench_python.py, then writes BENCHMARKS.md. With
 ``--cpp-json`` / ``--py-json`` it reads results saved earlier instead of running a harness.
 ``--quick`` runs both harnesses in quick mode (for trying the script; the report says so).
+``--native-build-dir`` adds the opt-in ``-DARMCTL_NATIVE=ON`` build of the C++ benchmark.
 """
 
 from __future__ import annotations
@@ -42,12 +43,14 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def run_cpp(build_dir: Path, quick: bool) -> dict:
+def run_cpp(build_dir: Path, quick: bool, native: bool = False) -> dict:
     exe = build_dir / "bench" / "armctl_bench"
     if not exe.exists():
         gen = ["-G", "Ninja"] if shutil.which("ninja") else []
         subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build_dir), *gen,
-                        "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_BENCH=ON"], check=True)
+                        "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_BENCH=ON",
+                        "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF",
+                        f"-DARMCTL_NATIVE={'ON' if native else 'OFF'}"], check=True)
         subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_bench", "-j", "2"],
                        check=True)
     out = build_dir / "armctl_bench.json"
@@ -143,7 +146,8 @@ def adaptive_counts() -> list[tuple[int, int, int]]:
         return [(n, 2 * n + 1, 2) for n in NODES]
 
 
-def report(cpp: dict, py: dict, load_before, load_after, command: str) -> str:
+def report(cpp: dict, py: dict, load_before, load_after, command: str,
+           native: dict | None = None) -> str:
     figs = make_figures(cpp, py)
     bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
     rbf = {(m["inputs"], m["nodes"]): m for m in cpp["measurements"] if m["group"] == "rbf"}
@@ -285,6 +289,25 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str) -> str:
       "uncertainty, and 4 RK4 substeps (16 evaluations of the forward dynamics).")
     w("")
 
+    if native:
+        nbs, nfv = step_table(native, "backstepping"), step_table(native, "fv")
+        nloops = {lp["controller"]: lp for lp in native["loops"]}
+        w("### Opt-in `-DARMCTL_NATIVE=ON` (`-march=native`), same run")
+        w("")
+        w(f"Flags `{native.get('flags')}`, SIMD in use: {native.get('simd')}. Not the default "
+          "(the wheel must run on any x86-64); shown for what this CPU allows.")
+        w("")
+        w("| | N | default median (ns) | native median (ns) |")
+        w("|---|---|---|---|")
+        for kind, d, nd in (("backstepping", bs, nbs), ("FV", fv, nfv)):
+            for n in sorted(nd):
+                w(f"| {kind} step | {n} | {fmt(g(d, n))} | {fmt(g(nd, n))} |")
+        for kind, lp in nloops.items():
+            w(f"| {kind} loop, {fmt(lp['duration_s'], 0)} s (ms) | 7 | "
+              f"{fmt(loops[kind]['median_ms'], 2) if kind in loops else '–'} | "
+              f"{fmt(lp['median_ms'], 2)} |")
+        w("")
+
     # ---------------------------------------------------------------- Python
     w("## One step from Python, four implementations (`bench/bench_python.py`)")
     w("")
@@ -363,6 +386,9 @@ def main(argv=None) -> int:
                     help="where armctl_bench is (or is built)")
     ap.add_argument("--cpp-json", help="read the C++ results from this file instead")
     ap.add_argument("--py-json", help="read the Python results from this file instead")
+    ap.add_argument("--native-build-dir",
+                    help="also run armctl_bench built with -DARMCTL_NATIVE=ON here (opt-in)")
+    ap.add_argument("--native-json", help="read the ARMCTL_NATIVE=ON C++ results from here")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
     args = ap.parse_args(argv)
@@ -372,9 +398,16 @@ def main(argv=None) -> int:
         build, args.quick)
     py = json.loads(Path(args.py_json).read_text()) if args.py_json else run_py(
         args.quick, build / "bench_python.json" if build.exists() else Path("bench_python.json"))
+    native = None
+    if args.native_json:
+        native = json.loads(Path(args.native_json).read_text())
+    elif args.native_build_dir:
+        native = run_cpp(Path(args.native_build_dir), args.quick, native=True)
     load_after = os.getloadavg()
     cmd = "PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>"
-    text = report(cpp, py, load_before, load_after, cmd)
+    if args.native_build_dir or args.native_json:
+        cmd += " --native-build-dir build/<dir>-native"
+    text = report(cpp, py, load_before, load_after, cmd, native)
     Path(args.out).write_text(text)
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
