@@ -65,9 +65,10 @@ __all__ = [
 
 
 def _require_positive(name: str, value: float) -> None:
-    """Raise ValueError naming ``name`` unless ``value`` is a finite number > 0."""
+    """Raise ValueError naming ``name`` unless ``value`` is a finite number > 0 (not a bool)."""
     if not (
         isinstance(value, (int, float, np.floating, np.integer))
+        and not isinstance(value, (bool, np.bool_))
         and math.isfinite(value)
         and value > 0
     ):
@@ -75,18 +76,38 @@ def _require_positive(name: str, value: float) -> None:
 
 
 def _require_non_negative(name: str, value: float) -> None:
-    """Raise ValueError naming ``name`` unless ``value`` is a finite number >= 0."""
+    """Raise ValueError naming ``name`` unless ``value`` is a finite number >= 0 (not a bool)."""
     if not (
         isinstance(value, (int, float, np.floating, np.integer))
+        and not isinstance(value, (bool, np.bool_))
         and math.isfinite(value)
         and value >= 0
     ):
         raise ValueError(f"{name} must be a finite non-negative number, got {value!r}")
 
 
+def _real(name: str, value) -> np.ndarray:
+    """``value`` as a float array; TypeError naming ``name`` unless its entries are real
+    numbers (float or integer: not bool, complex, str or object)."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a real (float) array, got dtype {arr.dtype}")
+    return arr.astype(float, copy=False)
+
+
+def _scalar(name: str, value) -> float:
+    """``value`` as a float (NaN/Inf allowed; the callers check them); TypeError naming
+    ``name`` unless it is a real number (not bool, complex, str or an array)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.floating, np.integer)
+    ):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    return float(value)
+
+
 def _as_array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
     """Return ``value`` as a read-only float array of the given shape (ValueError otherwise)."""
-    arr = np.array(value, dtype=float)  # a copy, so the caller's array is never aliased
+    arr = np.array(_real(name, value), dtype=float)  # a copy: the caller's array is not aliased
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -96,8 +117,9 @@ def _as_array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _vec2(name: str, value) -> np.ndarray:
-    """Return ``value`` as a float array of shape (2,) (ValueError otherwise)."""
-    arr = np.asarray(value, dtype=float)
+    """Return ``value`` as a float array of shape (2,) (ValueError otherwise; TypeError for a
+    non-real dtype)."""
+    arr = _real(name, value)
     if arr.shape != (2,):
         raise ValueError(f"{name} must have shape (2,), got {arr.shape}")
     return arr
@@ -667,6 +689,17 @@ def _raw2(name: str, value) -> np.ndarray:
     return _vec2(name, value)
 
 
+def _raw_sample(ref) -> ReferenceSample:
+    """The reference sample with each field a (2,) float array, NaN/Inf allowed (the safety
+    check looks at them); TypeError/ValueError naming the field otherwise."""
+    if not all(hasattr(ref, f) for f in ReferenceSample._fields):
+        raise TypeError(
+            f"reference must be a ReferenceSample (xd, xd_dot, xd_ddot), got {type(ref).__name__}"
+        )
+    return ReferenceSample(*(_raw2(f"reference.{f}", getattr(ref, f))
+                             for f in ReferenceSample._fields))
+
+
 # ----------------------------------------------------------------------------------------
 # Backstepping controller (sec. 3.1, eqs. 5, 7, 9)
 # ----------------------------------------------------------------------------------------
@@ -829,8 +862,8 @@ class BacksteppingController:
             (status, tau [N m], shape (2,)).
         """
         p = self.params
-        q = _raw2("q", q)
-        qd = _raw2("qd", qd)
+        t, dt = _scalar("t", t), _scalar("dt", dt)
+        q, qd, ref = _raw2("q", q), _raw2("qd", qd), _raw_sample(ref)
         fault = self._fault_torque()
         if not (math.isfinite(dt) and dt > 0):
             if raise_on_fault:
@@ -1124,8 +1157,8 @@ class FVController:
             (status, tau [N m], shape (2,)).
         """
         p = self.params
-        q = _raw2("q", q)
-        qd = _raw2("qd", qd)
+        t, dt = _scalar("t", t), _scalar("dt", dt)
+        q, qd, ref = _raw2("q", q), _raw2("qd", qd), _raw_sample(ref)
         fault = self._fault_torque()
         if not (math.isfinite(dt) and dt > 0):
             if raise_on_fault:
@@ -1466,8 +1499,8 @@ class _BaselineController:
 
     def _step(self, t, q, qd, ref, dt, raise_on_fault):
         p = self.params
-        q = _raw2("q", q)
-        qd = _raw2("qd", qd)
+        t, dt = _scalar("t", t), _scalar("dt", dt)
+        q, qd, ref = _raw2("q", q), _raw2("qd", qd), _raw_sample(ref)
         fault = self._fault_torque()
         if not (math.isfinite(dt) and dt > 0):
             if raise_on_fault:
