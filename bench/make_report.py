@@ -181,6 +181,9 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       f"; after: {', '.join(f'{x:.2f}' for x in load_after)}. The machine is shared (other "
       "engineers compile on it): every figure is a median over repeats, which resists the "
       "noise, but absolute times on an idle machine would be lower and tails much shorter.")
+    if py.get("loadavg"):
+        w(f"- Load average at the end of the Python harness: "
+          f"{', '.join(f'{x:.2f}' for x in py['loadavg'])}")
     w(f"- steady_clock overhead (median of an empty bracket): {fmt(cpp['clock_overhead_ns'])} ns")
     w("")
 
@@ -288,6 +291,20 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       "the reference sample, recording 10 signals and the internals, the true lumped "
       "uncertainty, and 4 RK4 substeps (16 evaluations of the forward dynamics).")
     w("")
+    if "backstepping" in loops and 7 in bs:
+        lp = loops["backstepping"]
+        per_period = lp["median_ms"] * 1e6 / lp["periods"]
+        per_stage = (per_period - bs[7]["batch"]["median_ns"]) / 16.0
+        fd = model.get("forward_dynamics", {}).get("batch", {}).get("median_ns")
+        w(f"Per control period that is {fmt(per_period)} ns; without the step, "
+          f"{fmt(per_stage)} ns per RK4 stage (the forward dynamics alone, timed back to back "
+          f"on independent inputs: {fmt(fd)} ns). The 16 stages of a period form one chain of "
+          "dependent computations (stage i + 1 needs stage i's result, and each stage runs "
+          "sin/cos → M, C, G → a 2×2 solve with a division), so the loop is bound by latency, "
+          "not throughput: the 3 ms target would need ~9 ns per stage, less than the latency "
+          "of one sin/cos evaluation plus one division on this CPU. Reaching it would take a "
+          "different integrator (fewer stages), not a faster step.")
+        w("")
 
     if native:
         nbs, nfv = step_table(native, "backstepping"), step_table(native, "fv")
