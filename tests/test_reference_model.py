@@ -30,6 +30,10 @@ except ImportError:  # the other checks do not need it; the Pinocchio one says i
 
 needs_pinocchio = pytest.mark.skipif(pin is None, reason="pinocchio (PyPI: pin) not installed")
 
+# The model checks below run on both implementations: the reference, and the C++ core through
+# the same interface (conftest.Model; a missing armctl_core fails the "core" cases loudly).
+from conftest import IMPLEMENTATIONS, Model  # noqa: E402
+
 N_STATES = 200
 
 
@@ -106,7 +110,9 @@ RTOL, ATOL = 1e-12, 1e-12
 
 @needs_pinocchio
 @pytest.mark.parametrize("random_params", [False, True], ids=["table1_arm", "random_arms"])
-def test_model_matches_pinocchio(random_params):
+@pytest.mark.parametrize("impl", IMPLEMENTATIONS)
+def test_model_matches_pinocchio(random_params, impl):
+    mdl = Model(impl)
     rng = np.random.default_rng(1234)
     arm = ref.ArmParams()
     model, data = pinocchio_arm(arm)
@@ -116,24 +122,24 @@ def test_model_matches_pinocchio(random_params):
             model, data = pinocchio_arm(arm)
         m_pin = pin.crba(model, data, q)
         m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T  # crba fills the upper triangle
-        np.testing.assert_allclose(ref.inertia(arm, q), m_pin, rtol=RTOL, atol=ATOL)
+        np.testing.assert_allclose(mdl.inertia(arm, q), m_pin, rtol=RTOL, atol=ATOL)
 
         g_pin = pin.computeGeneralizedGravity(model, data, q)
-        np.testing.assert_allclose(ref.gravity(arm, q), g_pin, rtol=RTOL, atol=ATOL)
+        np.testing.assert_allclose(mdl.gravity(arm, q), g_pin, rtol=RTOL, atol=ATOL)
 
         # C qd from the recursive Newton-Euler algorithm at zero acceleration
         cqd_pin = pin.rnea(model, data, q, qd, np.zeros(2)) - g_pin
-        np.testing.assert_allclose(ref.coriolis(arm, q, qd) @ qd, cqd_pin, rtol=RTOL, atol=ATOL)
+        np.testing.assert_allclose(mdl.coriolis(arm, q, qd) @ qd, cqd_pin, rtol=RTOL, atol=ATOL)
 
         # Pinocchio's C (the one with Mdot - 2C skew) is the paper's Christoffel form here
         c_pin = pin.computeCoriolisMatrix(model, data, q, qd)
-        np.testing.assert_allclose(ref.coriolis(arm, q, qd), c_pin, rtol=RTOL, atol=ATOL)
+        np.testing.assert_allclose(mdl.coriolis(arm, q, qd), c_pin, rtol=RTOL, atol=ATOL)
 
         # forward dynamics (1) against the articulated-body algorithm
         tau, f = rng.normal(size=2) * 5.0, rng.normal(size=2)
         qdd_pin = pin.aba(model, data, q, qd, tau - f)
         np.testing.assert_allclose(
-            ref.forward_dynamics(arm, q, qd, tau, f), qdd_pin, rtol=1e-10, atol=1e-10
+            mdl.forward_dynamics(arm, q, qd, tau, f), qdd_pin, rtol=1e-10, atol=1e-10
         )
 
 
@@ -142,52 +148,60 @@ def test_model_matches_pinocchio(random_params):
 # ----------------------------------------------------------------------------------------
 
 
-def test_inertia_symmetric_positive_definite():
+@pytest.mark.parametrize("impl", IMPLEMENTATIONS)
+def test_inertia_symmetric_positive_definite(impl):
+    mdl = Model(impl)
     rng = np.random.default_rng(1)
     for q, _ in random_states(rng):
         for arm in (ref.ArmParams(), random_arm(rng)):
-            m = ref.inertia(arm, q)
+            m = mdl.inertia(arm, q)
             assert m[0, 1] == m[1, 0]
             assert np.all(np.linalg.eigvalsh(m) > 0)
 
 
-def test_mdot_minus_2c_is_skew_symmetric():
+@pytest.mark.parametrize("impl", IMPLEMENTATIONS)
+def test_mdot_minus_2c_is_skew_symmetric(impl):
     """Lemma 2. Mdot = dM/dt along qd by a central difference of step eps:
     truncation ~ eps^2 |qd|^3 |d3M/dq3| / 6 (< 1e-12 here) plus rounding ~ 1e-16 |M| / eps
     (~1e-10 at eps = 1e-6), so the tolerance 1e-8 leaves two orders of margin."""
+    mdl = Model(impl)
     rng = np.random.default_rng(2)
     eps = 1e-6
     for q, qd in random_states(rng):
         arm = random_arm(rng)
-        m_dot = (ref.inertia(arm, q + eps * qd) - ref.inertia(arm, q - eps * qd)) / (2 * eps)
-        n = m_dot - 2 * ref.coriolis(arm, q, qd)
+        m_dot = (mdl.inertia(arm, q + eps * qd) - mdl.inertia(arm, q - eps * qd)) / (2 * eps)
+        n = m_dot - 2 * mdl.coriolis(arm, q, qd)
         np.testing.assert_allclose(n + n.T, np.zeros((2, 2)), atol=1e-8)
         x = rng.normal(size=2)
         assert abs(x @ n @ x) < 1e-8 * (x @ x)
 
 
-def test_gravity_is_gradient_of_potential():
+@pytest.mark.parametrize("impl", IMPLEMENTATIONS)
+def test_gravity_is_gradient_of_potential(impl):
     """G = dP/dq by central differences (eps = 1e-6: rounding ~1e-16 |P| / eps ~ 1e-9)."""
+    mdl = Model(impl)
     rng = np.random.default_rng(3)
     eps = 1e-6
     for q, _ in random_states(rng):
         arm = random_arm(rng)
         grad = np.array(
             [
-                (ref.potential_energy(arm, q + eps * e) - ref.potential_energy(arm, q - eps * e))
+                (mdl.potential_energy(arm, q + eps * e) - mdl.potential_energy(arm, q - eps * e))
                 / (2 * eps)
                 for e in np.eye(2)
             ]
         )
-        np.testing.assert_allclose(ref.gravity(arm, q), grad, atol=1e-7)
+        np.testing.assert_allclose(mdl.gravity(arm, q), grad, atol=1e-7)
 
 
-def test_kinetic_energy_is_quadratic_form():
+@pytest.mark.parametrize("impl", IMPLEMENTATIONS)
+def test_kinetic_energy_is_quadratic_form(impl):
+    mdl = Model(impl)
     rng = np.random.default_rng(4)
     for q, qd in random_states(rng, 20):
         arm = random_arm(rng)
-        assert ref.kinetic_energy(arm, q, qd) == pytest.approx(
-            0.5 * qd @ ref.inertia(arm, q) @ qd, rel=1e-14
+        assert mdl.kinetic_energy(arm, q, qd) == pytest.approx(
+            0.5 * qd @ mdl.inertia(arm, q) @ qd, rel=1e-14
         )
 
 
