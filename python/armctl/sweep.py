@@ -534,7 +534,7 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
             if old.get("fingerprint") != meta["fingerprint"]:
                 raise ValueError(f"{out}: holds the journal of a different study; use another "
                                  "output directory or resume=False (--no-resume) to start over")
-        if not resume or not sf.exists():
+        if not resume or not sf.exists() or not jf.exists():
             sf.write_text(json.dumps(meta, indent=2) + "\n")
             jf.write_text(",".join(COLUMNS) + "\n")
         else:
