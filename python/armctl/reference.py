@@ -1449,7 +1449,11 @@ def simulate(
             with np.errstate(all="ignore"):  # a diverging run may overflow; checked at k + 1
                 x = _rk4_period(arm, dist, t, x, tau, dt, substeps)
 
-    result: dict = {name: np.array(values) for name, values in rows.items()}
+    # (n_rows,) for t, (n_rows, 2) for the rest, also when no row was kept
+    result: dict = {
+        name: np.array(values, dtype=float).reshape((len(values),) + (() if name == "t" else (2,)))
+        for name, values in rows.items()
+    }
     result.update({name: np.array(values) for name, values in internal_rows.items()})
     result["status"] = status
     result["failed_step"] = failed_step
