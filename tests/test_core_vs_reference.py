@@ -142,7 +142,13 @@ def test_backstepping_steps_match_reference(n):
                  rel_diff(c_core.theta_hat, c_ref.theta_hat)]
         it_c, it_r = c_core.internals, c_ref.internals
         assert set(it_c) == set(it_r)
-        diffs += [rel_diff(it_c[k], it_r[k]) for k in it_r]
+        diffs += [rel_diff(it_c[k], it_r[k]) for k in it_r if k != "nn_output"]
+        # nn_output = W^T S sums N terms of either sign (random W): its rounding scale is
+        # |W|^T |S|, not |W^T S| (which cancellation can make arbitrarily small)
+        z = np.concatenate([q, qd, it_r["alpha"], it_r["alpha_dot"]])
+        scale = np.max(np.abs(w0).T @ np.abs(c_ref.params.network.evaluate(z)))
+        dnn = float(np.max(np.abs(it_c["nn_output"] - it_r["nn_output"])))
+        diffs.append(dnn / scale if scale > 0 else dnn)  # S underflows to 0 far from the centres
         arm = random_arm(rng)
         mu_ref = c_ref.lumped_uncertainty(arm, t, q, qd, s_ref)
         mu_core = c_core.lumped_uncertainty(core_arm(arm), t, q, qd, s_core)
