@@ -15,9 +15,10 @@
 // Lanes with |x| > kFastTrigMax or non-finite x take std::sin/std::cos (same result as libm,
 // NaN for non-finite input).
 //
-// exp (for the Gaussian nodes, sec. 2.2): fdlibm's e_exp.c algorithm — x = k ln2 + r with ln2
-// split in two (k·ln2_hi exact), the rational kernel of e_exp.c on |r| ≤ ln2/2 (error < 1 ulp),
-// then 2^k applied through the exponent bits. Branch-free over the lanes, so it vectorises
+// exp (for the Gaussian nodes, sec. 2.2): table-driven — x = (64 m + j) ln2/64 + r with ln2
+// split in two (k·ln2_hi exact), |r| ≤ ln2/128, exp x = 2^m · 2^(j/64) · e^r with a 64-entry
+// table of 2^(j/64) and e^r − 1 by a degree-5 polynomial (no division); within 1 ulp of
+// std::exp over [−708, 709] (checked against libm in tests/test_bench.py). Branch-free over the lanes, so it vectorises
 // under plain SSE2, where Eigen 3.4's packet exp is slower than libm (it emulates floor and the
 // 64-bit integer conversions SSE2 lacks). Calls with any lane outside [−708, 709] (where the
 // result would be subnormal or overflow) or NaN take std::exp for every lane.
@@ -98,19 +99,37 @@ inline void sincos_n(const double* x, double* s, double* c) noexcept {
 #endif
 }
 
+/// 2^(j/64), j = 0..63: each the double nearest to the exact value (generated with 80-digit
+/// decimal arithmetic, correctly rounded).
+inline constexpr double kExp2Table64[64] = {
+    0x1.0000000000000p+0, 0x1.02c9a3e778061p+0, 0x1.059b0d3158574p+0, 0x1.0874518759bc8p+0,
+    0x1.0b5586cf9890fp+0, 0x1.0e3ec32d3d1a2p+0, 0x1.11301d0125b51p+0, 0x1.1429aaea92de0p+0,
+    0x1.172b83c7d517bp+0, 0x1.1a35beb6fcb75p+0, 0x1.1d4873168b9aap+0, 0x1.2063b88628cd6p+0,
+    0x1.2387a6e756238p+0, 0x1.26b4565e27cddp+0, 0x1.29e9df51fdee1p+0, 0x1.2d285a6e4030bp+0,
+    0x1.306fe0a31b715p+0, 0x1.33c08b26416ffp+0, 0x1.371a7373aa9cbp+0, 0x1.3a7db34e59ff7p+0,
+    0x1.3dea64c123422p+0, 0x1.4160a21f72e2ap+0, 0x1.44e086061892dp+0, 0x1.486a2b5c13cd0p+0,
+    0x1.4bfdad5362a27p+0, 0x1.4f9b2769d2ca7p+0, 0x1.5342b569d4f82p+0, 0x1.56f4736b527dap+0,
+    0x1.5ab07dd485429p+0, 0x1.5e76f15ad2148p+0, 0x1.6247eb03a5585p+0, 0x1.6623882552225p+0,
+    0x1.6a09e667f3bcdp+0, 0x1.6dfb23c651a2fp+0, 0x1.71f75e8ec5f74p+0, 0x1.75feb564267c9p+0,
+    0x1.7a11473eb0187p+0, 0x1.7e2f336cf4e62p+0, 0x1.82589994cce13p+0, 0x1.868d99b4492edp+0,
+    0x1.8ace5422aa0dbp+0, 0x1.8f1ae99157736p+0, 0x1.93737b0cdc5e5p+0, 0x1.97d829fde4e50p+0,
+    0x1.9c49182a3f090p+0, 0x1.a0c667b5de565p+0, 0x1.a5503b23e255dp+0, 0x1.a9e6b5579fdbfp+0,
+    0x1.ae89f995ad3adp+0, 0x1.b33a2b84f15fbp+0, 0x1.b7f76f2fb5e47p+0, 0x1.bcc1e904bc1d2p+0,
+    0x1.c199bdd85529cp+0, 0x1.c67f12e57d14bp+0, 0x1.cb720dcef9069p+0, 0x1.d072d4a07897cp+0,
+    0x1.d5818dcfba487p+0, 0x1.da9e603db3285p+0, 0x1.dfc97337b9b5fp+0, 0x1.e502ee78b3ff6p+0,
+    0x1.ea4afa2a490dap+0, 0x1.efa1bee615a27p+0, 0x1.f50765b6e4540p+0, 0x1.fa7c1819e90d8p+0,
+};
+
 /// y[i] = exp(x[i]) for i = 0..K−1 (see the header comment for the method and accuracy).
 template <int K>
 inline void exp_n(const double* x, double* y) noexcept {
 #ifdef ARMCTL_LIBM_EXP
   for (int i = 0; i < K; ++i) y[i] = std::exp(x[i]);
 #else
-  constexpr double inv_ln2 = 1.44269504088896338700e+00;
-  constexpr double ln2_hi = 6.93147180369123816490e-01;  // 32 bits: k·ln2_hi exact, |k| < 2^21
-  constexpr double ln2_lo = 1.90821492927058770002e-10;
-  constexpr double round_shift = 6755399441055744.0;     // 1.5·2^52
-  constexpr double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
-                   P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
-                   P5 = 4.13813679705723846039e-08;
+  constexpr double inv_ln2_64 = 64.0 * 1.44269504088896338700e+00;
+  constexpr double ln2_hi_64 = 6.93147180369123816490e-01 / 64.0;  // 32 bits, /64 exact
+  constexpr double ln2_lo_64 = 1.90821492927058770002e-10 / 64.0;
+  constexpr double round_shift = 6755399441055744.0;  // 1.5·2^52
   bool slow = false;
   for (int i = 0; i < K; ++i) slow |= !(x[i] >= -708.0 && x[i] <= 709.0);  // also NaN
   if (slow) {
@@ -121,21 +140,25 @@ inline void exp_n(const double* x, double* y) noexcept {
   std::memcpy(&shift_bits, &round_shift, 8);
   for (int i = 0; i < K; ++i) {
     const double xi = x[i];
-    const double shifted = xi * inv_ln2 + round_shift;
-    const double kd = shifted - round_shift;  // k = nearest integer to x/ln2
-    const double hi = xi - kd * ln2_hi;
-    const double lo = kd * ln2_lo;
-    const double r = hi - lo;
-    const double t = r * r;
-    const double c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
-    const double er = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);  // exp(r), e_exp.c
+    // x = (64 m + j) ln2/64 + r, |r| ≤ ln2/128: k = 64 m + j nearest to 64 x/ln2, read from the
+    // low mantissa bits after the 1.5·2^52 shift (two's complement, so negative k works).
+    const double shifted = xi * inv_ln2_64 + round_shift;
+    const double kd = shifted - round_shift;
+    const double r = (xi - kd * ln2_hi_64) - kd * ln2_lo_64;
+    // exp(r) − 1 by its Taylor series to r^5 (remainder < r^6/720 < 4e-17 relative).
+    const double r2 = r * r;
+    const double em1 =
+        r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 + r * (1.0 / 120.0)));
     std::uint64_t sb;
     std::memcpy(&sb, &shifted, 8);
-    // 2^k: k = bits(shifted) − bits(1.5·2^52) (same binade); added to the exponent field.
-    const std::uint64_t scale = (sb - shift_bits + 1023u) << 52;
-    double two_k;
-    std::memcpy(&two_k, &scale, 8);
-    y[i] = er * two_k;
+    const std::uint64_t k = sb - shift_bits;
+    const double t = kExp2Table64[k & 63u];
+    // 2^m with m = k >> 6: only the low 11 bits of m + 1023 reach the exponent field, so the
+    // logical shift of a negative k gives the same bits as an arithmetic one.
+    const std::uint64_t scale = ((k >> 6) + 1023u) << 52;
+    double two_m;
+    std::memcpy(&two_m, &scale, 8);
+    y[i] = (t + t * em1) * two_m;  // 2^(j/64) e^r 2^m, the 1 of e^r added exactly last
   }
 #endif
 }
