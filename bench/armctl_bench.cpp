@@ -17,6 +17,9 @@
 //           mode): the distribution's tail (p99, p99.99, max) is the honest per-call worst
 //           case. These samples include one clock overhead, reported as `clock_overhead_ns`
 //           (median of empty brackets), and are not corrected for it — an upper bound.
+// Rounds: the whole set of measurements runs 5 times round-robin and each measurement's samples
+// are pooled over the rounds (the per-round medians are reported too), so a burst of load on a
+// shared machine spoils a fifth of every measurement rather than all of one.
 // Warm-up before every measurement (caches, branch predictors, frequency). Results are JSON
 // (stdout, or --json PATH), read by bench/make_report.py.
 #include <algorithm>
@@ -124,12 +127,16 @@ std::string stats_json(const Stats& s) {
          ", \"samples\": " + std::to_string(s.n) + "}";
 }
 
+// Every measurement runs in `rounds` rounds, round-robin over all measurements, and the
+// samples of all rounds are pooled: a burst of load from other processes then hits a part of
+// every measurement's samples instead of the whole of one measurement.
 struct Config {
   bool quick = false;
-  std::size_t batch_samples = 20000;  // batch estimator: samples per measurement
+  int rounds = 5;                     // rounds over the whole set of measurements
+  std::size_t batch_samples = 4000;   // batch estimator: samples per measurement per round
   int batch = 16;                     // calls per batch sample
-  std::size_t single_calls = 1000000; // single estimator (steps): individually timed calls
-  int loop_repeats = 11;              // closed-loop runs
+  std::size_t single_calls = 200000;  // single estimator (steps): timed calls per round
+  int loop_repeats = 3;               // closed-loop runs per round
   double loop_duration = 20.0;
 };
 
@@ -140,7 +147,26 @@ struct Measurement {
   bool has_single = false;
   long long allocations = 0;
   long long calls = 0;
+  std::vector<double> batch_raw, single_raw;  // pooled over rounds
+  std::vector<double> round_medians;          // batch median of each round
 };
+
+// Pools the samples of round `r` (same measurement) into `acc`.
+void pool(Measurement& acc, Measurement&& r) {
+  acc.batch_raw.insert(acc.batch_raw.end(), r.batch_raw.begin(), r.batch_raw.end());
+  acc.single_raw.insert(acc.single_raw.end(), r.single_raw.begin(), r.single_raw.end());
+  acc.round_medians.insert(acc.round_medians.end(), r.round_medians.begin(),
+                           r.round_medians.end());
+  acc.allocations += r.allocations;
+  acc.calls += r.calls;
+}
+
+void finalize(Measurement& m) {
+  m.batch = stats(m.batch_raw);
+  if (m.has_single) m.single = stats(m.single_raw);
+  std::vector<double>().swap(m.batch_raw);
+  std::vector<double>().swap(m.single_raw);
+}
 
 // Times f(i) (i = index of the input) with the batch estimator, then optionally the single one.
 template <class F>
@@ -172,11 +198,10 @@ Measurement measure(const Config& cfg, F&& f, bool single) {
   }
   m.allocations = g_allocs.load() - a0;
   m.calls = (long long)(cfg.batch_samples * cfg.batch + ss.size());
-  m.batch = stats(std::move(bs));
-  if (single) {
-    m.single = stats(std::move(ss));
-    m.has_single = true;
-  }
+  m.round_medians.push_back(stats(bs).median);
+  m.batch_raw = std::move(bs);
+  m.single_raw = std::move(ss);
+  m.has_single = single;
   return m;
 }
 
@@ -246,7 +271,8 @@ Measurement bench_step(const Config& cfg, const std::vector<StepInput>& in, cons
 struct LoopResult {
   std::string controller;
   int nodes;
-  Stats ms;  // whole-loop wall time, in ms (stored in the *_ns fields' slots as ms)
+  std::vector<double> ms_raw;  // whole-loop wall times (ms), pooled over rounds
+  Stats ms;                    // their statistics (in ms, despite the field names)
   long long allocations;
   long long periods;
   std::string status;
@@ -287,7 +313,7 @@ LoopResult bench_loop(const Config& cfg, const char* label) {
       ms.push_back(ns_between(t0, t1) * 1e-6);
     }
   }
-  LoopResult lr{label, Ctrl::kNodes, stats(ms), allocs, (long long)(rows - 1),
+  LoopResult lr{label, Ctrl::kNodes, ms, stats(ms), allocs, (long long)(rows - 1),
                 armctl::status_name(st.status)};
   return lr;
 }
@@ -298,6 +324,10 @@ std::string measurement_json(const Measurement& m) {
   if (m.nodes) s += ", \"nodes\": " + std::to_string(m.nodes);
   if (m.inputs) s += ", \"inputs\": " + std::to_string(m.inputs);
   s += ", \"batch\": " + stats_json(m.batch);
+  s += ", \"round_medians_ns\": [";
+  for (std::size_t i = 0; i < m.round_medians.size(); ++i)
+    s += (i ? ", " : "") + num(m.round_medians[i]);
+  s += "]";
   if (m.has_single) s += ", \"single\": " + stats_json(m.single);
   s += ", \"calls\": " + std::to_string(m.calls) +
        ", \"allocations\": " + std::to_string(m.allocations) +
@@ -322,6 +352,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       cfg.quick = true;
+      cfg.rounds = 1;
       cfg.batch_samples = 2000;
       cfg.single_calls = 20000;
       cfg.loop_repeats = 2;
@@ -334,9 +365,12 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<StepInput> in = armctl_bench::make_inputs(armctl_bench::kRing, 1e-3);
+  const double clk = clock_overhead_ns();
+  std::vector<Measurement> all;
+  std::vector<LoopResult> loops;
+  for (int round = 0; round < cfg.rounds; ++round) {
   std::vector<Measurement> ms;
   ms.reserve(64);
-  const double clk = clock_overhead_ns();
 
   {  // model evaluation: trig + M + C + G of the true arm
     const armctl::ArmParams arm{};
@@ -372,15 +406,32 @@ int main(int argc, char** argv) {
   }
   bench_all_n(cfg, in, ms, std::integer_sequence<int, 7, 16, 32, 64, 128>{});
 
-  std::vector<LoopResult> loops;
-  loops.push_back(bench_loop<armctl::BacksteppingController<7>>(cfg, "backstepping"));
-  loops.push_back(bench_loop<armctl::FVController<7>>(cfg, "fv"));
+  LoopResult lb = bench_loop<armctl::BacksteppingController<7>>(cfg, "backstepping");
+  LoopResult lf = bench_loop<armctl::FVController<7>>(cfg, "fv");
+  if (round == 0) {
+    all = std::move(ms);
+    loops.push_back(std::move(lb));
+    loops.push_back(std::move(lf));
+  } else {
+    for (std::size_t i = 0; i < all.size(); ++i) pool(all[i], std::move(ms[i]));
+    for (LoopResult* l : {&lb, &lf}) {
+      LoopResult& acc = loops[l == &lb ? 0 : 1];
+      acc.ms_raw.insert(acc.ms_raw.end(), l->ms_raw.begin(), l->ms_raw.end());
+      acc.allocations += l->allocations;
+      if (l->status != "ok") acc.status = l->status;
+    }
+  }
+  }  // rounds
+  for (Measurement& m : all) finalize(m);
+  for (LoopResult& l : loops) l.ms = stats(l.ms_raw);
+  std::vector<Measurement>& ms = all;
 
   std::ostringstream js;
   js << "{\n  \"tool\": \"armctl_bench\",\n  \"quick\": " << (cfg.quick ? "true" : "false")
      << ",\n  \"clock\": \"std::chrono::steady_clock\",\n  \"clock_overhead_ns\": " << num(clk)
-     << ",\n  \"batch\": " << cfg.batch << ",\n  \"batch_samples\": " << cfg.batch_samples
-     << ",\n  \"single_calls\": " << cfg.single_calls
+     << ",\n  \"rounds\": " << cfg.rounds << ",\n  \"batch\": " << cfg.batch
+     << ",\n  \"batch_samples\": " << cfg.batch_samples * cfg.rounds
+     << ",\n  \"single_calls\": " << cfg.single_calls * cfg.rounds
 #ifdef ARMCTL_BENCH_COMPILER
      << ",\n  \"compiler\": \"" << ARMCTL_BENCH_COMPILER << "\""
 #endif

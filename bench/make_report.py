@@ -72,6 +72,11 @@ def fmt(x, nd=1) -> str:
     return f"{x:.{nd}f}"
 
 
+def spread(m: dict) -> str:
+    r = m.get("round_medians_ns") or []
+    return f"{fmt(min(r))}–{fmt(max(r))}" if len(r) > 1 else "–"
+
+
 def ok(cond: bool) -> str:
     return "met" if cond else "**not met**"
 
@@ -246,36 +251,39 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     # ---------------------------------------------------------------- C++
     w("## C++ benchmark (`armctl_bench`)")
     w("")
+    w(f"{cpp.get('rounds', 1)} rounds over the whole set of measurements (round-robin), samples "
+      "pooled over the rounds; `rounds` gives the lowest and highest per-round median, a "
+      "direct view of how much the machine's load moved the figure during the run. ")
     w(f"Batch estimator: {cpp['batch_samples']:,} samples of {cpp['batch']} consecutive calls "
       "(two clock reads per sample, divided by the batch: the clock's cost per call is "
       f"~{fmt(cpp['clock_overhead_ns'] / cpp['batch'], 1)} ns). Per-call estimator "
       f"(steps only): {cpp['single_calls']:,} calls, each bracketed by its own clock reads. "
       "Warm-up before each measurement. Times in ns.")
     w("")
-    w("| measurement | median | p99 | p99.99 | allocations |")
-    w("|---|---|---|---|---|")
+    w("| measurement | median | rounds | p99 | p99.99 | allocations |")
+    w("|---|---|---|---|---|---|")
     for name in ("model_MCG", "forward_dynamics"):
         if name in model:
             b = model[name]["batch"]
             label = {"model_MCG": "model: trig + M, C, G",
                      "forward_dynamics": "model: forward dynamics (1) (one RK4 stage)"}[name]
-            w(f"| {label} | {fmt(b['median_ns'])} | {fmt(b['p99_ns'])} | "
+            w(f"| {label} | {fmt(b['median_ns'])} | {spread(model[name])} | {fmt(b['p99_ns'])} | "
               f"{fmt(b['p9999_ns'])} | {model[name]['allocations']} |")
     for inputs in (8, 4):
         for n in NODES:
             m = rbf.get((inputs, n))
             if m:
                 b = m["batch"]
-                w(f"| RBF S(x), In = {inputs}, N = {n} | {fmt(b['median_ns'])} | "
+                w(f"| RBF S(x), In = {inputs}, N = {n} | {fmt(b['median_ns'])} | {spread(m)} | "
                   f"{fmt(b['p99_ns'])} | {fmt(b['p9999_ns'])} | {m['allocations']} |")
     w("")
-    w("| step | N | median (batch) | median (per call) | p99 (per call) | p99.99 (per call) "
-      "| max | allocations |")
-    w("|---|---|---|---|---|---|---|---|")
+    w("| step | N | median (batch) | rounds | median (per call) | p99 (per call) "
+      "| p99.99 (per call) | max | allocations |")
+    w("|---|---|---|---|---|---|---|---|---|")
     for kind, d in (("backstepping", bs), ("FV", fv)):
         for n in sorted(d):
             b, s = d[n]["batch"], d[n]["single"]
-            w(f"| {kind} | {n} | {fmt(b['median_ns'])} | {fmt(s['median_ns'])} | "
+            w(f"| {kind} | {n} | {fmt(b['median_ns'])} | {spread(d[n])} | {fmt(s['median_ns'])} | "
               f"{fmt(s['p99_ns'])} | {fmt(s['p9999_ns'])} | {fmt(s['max_ns'])} | "
               f"{d[n]['allocations']} |")
     w("")
