@@ -43,7 +43,7 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def run_cpp(build_dir: Path, quick: bool, native: bool = False) -> dict:
+def run_cpp(build_dir: Path, quick: bool, native: bool = False, rt: bool = False) -> dict:
     exe = build_dir / "bench" / "armctl_bench"
     if not exe.exists():
         gen = ["-G", "Ninja"] if shutil.which("ninja") else []
@@ -53,8 +53,10 @@ def run_cpp(build_dir: Path, quick: bool, native: bool = False) -> dict:
                         f"-DARMCTL_NATIVE={'ON' if native else 'OFF'}"], check=True)
         subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_bench", "-j", "2"],
                        check=True)
-    out = build_dir / "armctl_bench.json"
-    subprocess.run([str(exe), *(["--quick"] if quick else []), "--json", str(out)], check=True)
+    out = build_dir / ("armctl_bench_rt.json" if rt else "armctl_bench.json")
+    prefix = ["chrt", "-f", "10"] if rt else []
+    subprocess.run([*prefix, str(exe), *(["--quick"] if quick else []), "--json", str(out)],
+                   check=True)
     return json.loads(out.read_text())
 
 
@@ -152,7 +154,7 @@ def adaptive_counts() -> list[tuple[int, int, int]]:
 
 
 def report(cpp: dict, py: dict, load_before, load_after, command: str,
-           native: dict | None = None) -> str:
+           native: dict | None = None, rt: dict | None = None) -> str:
     figs = make_figures(cpp, py)
     bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
     rbf = {(m["inputs"], m["nodes"]): m for m in cpp["measurements"] if m["group"] == "rbf"}
@@ -247,6 +249,22 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     w("The p99.99 figures include one clock overhead per call and every preemption by the "
       "other processes on this shared machine; they bound the step's own tail from above.")
     w("")
+    if rt:
+        rbs, rfv = step_table(rt, "backstepping"), step_table(rt, "fv")
+        w("Tails again with the benchmark at real-time priority (`chrt -f 10`, SCHED_FIFO), so "
+          "other processes cannot preempt it; what remains is interrupts, the hypervisor "
+          "(a virtual machine: generic CPU name, no hardware performance counters) and whatever "
+          "shares the physical core:")
+        w("")
+        w("| step (SCHED_FIFO) | N | median (batch) | p99 | p99.99 | max |")
+        w("|---|---|---|---|---|---|")
+        for kind, d in (("backstepping", rbs), ("FV", rfv)):
+            for n in (7, 64):
+                if n in d:
+                    b, s1 = d[n]["batch"], d[n]["single"]
+                    w(f"| {kind} | {n} | {fmt(b['median_ns'])} | {fmt(s1['p99_ns'])} | "
+                      f"{fmt(s1['p9999_ns'])} | {fmt(s1['max_ns'])} |")
+        w("")
 
     # ---------------------------------------------------------------- C++
     w("## C++ benchmark (`armctl_bench`)")
@@ -414,6 +432,9 @@ def main(argv=None) -> int:
     ap.add_argument("--native-build-dir",
                     help="also run armctl_bench built with -DARMCTL_NATIVE=ON here (opt-in)")
     ap.add_argument("--native-json", help="read the ARMCTL_NATIVE=ON C++ results from here")
+    ap.add_argument("--rt", action="store_true",
+                    help="also run armctl_bench under SCHED_FIFO (chrt -f 10) for the tails")
+    ap.add_argument("--rt-json", help="read the SCHED_FIFO C++ results from here")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
     args = ap.parse_args(argv)
@@ -428,11 +449,18 @@ def main(argv=None) -> int:
         native = json.loads(Path(args.native_json).read_text())
     elif args.native_build_dir:
         native = run_cpp(Path(args.native_build_dir), args.quick, native=True)
+    rt = None
+    if args.rt_json:
+        rt = json.loads(Path(args.rt_json).read_text())
+    elif args.rt:
+        rt = run_cpp(build, args.quick, rt=True)
     load_after = os.getloadavg()
     cmd = "PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>"
     if args.native_build_dir or args.native_json:
         cmd += " --native-build-dir build/<dir>-native"
-    text = report(cpp, py, load_before, load_after, cmd, native)
+    if args.rt or args.rt_json:
+        cmd += " --rt"
+    text = report(cpp, py, load_before, load_after, cmd, native, rt)
     Path(args.out).write_text(text)
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
