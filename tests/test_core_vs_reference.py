@@ -32,7 +32,7 @@ def random_state(rng):
 
 def test_model_matches_reference_at_1000_states():
     rng = np.random.default_rng(2024)
-    worst = {"M": 0.0, "C": 0.0, "G": 0.0, "qdd": 0.0, "mu": 0.0}
+    worst = {"M": 0.0, "C": 0.0, "G": 0.0, "qdd": 0.0}
     for i in range(1000):
         arm = ref.ArmParams() if i % 2 == 0 else random_arm(rng)
         carm = core_arm(arm)
