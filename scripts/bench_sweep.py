@@ -16,6 +16,7 @@ import json
 import os
 import platform
 import resource
+import statistics
 import tempfile
 import time
 
@@ -50,6 +51,9 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--draws", type=int, default=250)
     ap.add_argument("--skip-serial", action="store_true")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="interleave the configurations this many times; report min and median "
+                    "(on a shared machine the minimum is the least disturbed figure)")
     a = ap.parse_args()
     st = study(a.draws)
     n = a.draws * len(st.controllers)
@@ -59,15 +63,21 @@ def main() -> None:
     configs = [("threads", a.workers), ("processes", a.workers)]
     if not a.skip_serial:
         configs.insert(0, ("threads", 1))
-    for backend, w in configs:
-        wall, cpu, table = timed(st, backend=backend, workers=w)
-        tables[(backend, w)] = table
-        key = f"{backend}x{w}"
-        # cpu_share: CPU seconds we got per wall second (2.0 = both cores to ourselves)
-        out[key] = {"wall_s": round(wall, 2), "runs_per_s": round(n / wall, 1),
-                    "cpu_s": round(cpu, 1), "cpu_share": round(cpu / wall, 2),
-                    "load": tuple(round(x, 1) for x in os.getloadavg())}
-        print(key, out[key], flush=True)
+    walls: dict = {}
+    for _ in range(a.repeat):
+        for backend, w in configs:
+            wall, cpu, table = timed(st, backend=backend, workers=w)
+            tables[(backend, w)] = table
+            key = f"{backend}x{w}"
+            walls.setdefault(key, []).append(wall)
+            # cpu_share: CPU seconds we got per wall second (2.0 = both cores to ourselves)
+            rec = {"wall_s": round(wall, 2), "runs_per_s": round(n / wall, 1),
+                   "cpu_s": round(cpu, 1), "cpu_share": round(cpu / wall, 2),
+                   "load": tuple(round(x, 1) for x in os.getloadavg())}
+            print(key, rec, flush=True)
+    for key, ws in walls.items():
+        out[key] = {"wall_s": round(min(ws), 2), "wall_median_s": round(statistics.median(ws), 2),
+                    "runs_per_s": round(n / min(ws), 1), "repeats": len(ws)}
     first = next(iter(tables.values()))
     out["identical_rows"] = all(t.equals(first) for t in tables.values())
     out["statuses"] = first["status"].value_counts().to_dict()
