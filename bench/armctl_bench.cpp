@@ -217,8 +217,14 @@ double clock_overhead_ns() {
 }
 
 template <int N, int In>
-Measurement bench_rbf(const Config& cfg, const std::vector<StepInput>& in) {
-  const armctl::RbfNetwork<N, In> net{};
+Measurement bench_rbf(const Config& cfg, const std::vector<StepInput>& in, bool general = false) {
+  armctl::RbfNetwork<N, In> net{};
+  if (general) {  // centres whose coordinates differ: the general distance path
+    typename armctl::RbfNetwork<N, In>::Centres c = net.centres();
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < In; ++i) c(i, j) += 0.01 * double(i + 1);
+    net.set_centres(c);
+  }
   std::vector<Eigen::Matrix<double, In, 1>> xs(in.size());
   for (std::size_t k = 0; k < in.size(); ++k) {
     // In = 4: x = [q, q̇] (FV); In = 8: Z = [q, q̇, α, α̇] with α from (7) at r1 = 10.
@@ -237,7 +243,8 @@ Measurement bench_rbf(const Config& cfg, const std::vector<StepInput>& in) {
       },
       false);
   m.group = "rbf";
-  m.name = "rbf_In" + std::to_string(In) + "_N" + std::to_string(N);
+  m.name = "rbf_In" + std::to_string(In) + "_N" + std::to_string(N) + (general ? "_general" : "");
+  m.controller = general ? "general" : "uniform";  // centre layout (JSON field "centres")
   m.nodes = N;
   m.inputs = In;
   return m;
@@ -320,7 +327,8 @@ LoopResult bench_loop(const Config& cfg, const char* label) {
 
 std::string measurement_json(const Measurement& m) {
   std::string s = "{\"group\": \"" + m.group + "\", \"name\": \"" + m.name + "\"";
-  if (!m.controller.empty()) s += ", \"controller\": \"" + m.controller + "\"";
+  if (!m.controller.empty())
+    s += (m.group == "rbf" ? ", \"centres\": \"" : ", \"controller\": \"") + m.controller + "\"";
   if (m.nodes) s += ", \"nodes\": " + std::to_string(m.nodes);
   if (m.inputs) s += ", \"inputs\": " + std::to_string(m.inputs);
   s += ", \"batch\": " + stats_json(m.batch);
@@ -340,6 +348,10 @@ void bench_all_n(const Config& cfg, const std::vector<StepInput>& in,
                  std::vector<Measurement>& out, std::integer_sequence<int, Ns...>) {
   (out.push_back(bench_rbf<Ns, 8>(cfg, in)), ...);
   (out.push_back(bench_rbf<Ns, 4>(cfg, in)), ...);
+  out.push_back(bench_rbf<7, 8>(cfg, in, true));
+  out.push_back(bench_rbf<64, 8>(cfg, in, true));
+  out.push_back(bench_rbf<7, 4>(cfg, in, true));
+  out.push_back(bench_rbf<64, 4>(cfg, in, true));
   (out.push_back(bench_step<armctl::BacksteppingController<Ns>>(cfg, in, "backstepping")), ...);
   (out.push_back(bench_step<armctl::FVController<Ns>>(cfg, in, "fv")), ...);
 }

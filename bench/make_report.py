@@ -157,7 +157,8 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
            native: dict | None = None, rt: dict | None = None) -> str:
     figs = make_figures(cpp, py)
     bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
-    rbf = {(m["inputs"], m["nodes"]): m for m in cpp["measurements"] if m["group"] == "rbf"}
+    rbf = {(m["inputs"], m["nodes"], m.get("centres", "uniform")): m
+           for m in cpp["measurements"] if m["group"] == "rbf"}
     model = {m["name"]: m for m in cpp["measurements"] if m["group"] == "model"}
     loops = {lp["controller"]: lp for lp in cpp["loops"]}
     pyrows = {(r["controller"], r["nodes"]): r for r in py["steps"]}
@@ -287,12 +288,14 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
                      "forward_dynamics": "model: forward dynamics (1) (one RK4 stage)"}[name]
             w(f"| {label} | {fmt(b['median_ns'])} | {spread(model[name])} | {fmt(b['p99_ns'])} | "
               f"{fmt(b['p9999_ns'])} | {model[name]['allocations']} |")
-    for inputs in (8, 4):
+    for inputs, centres in ((8, "uniform"), (4, "uniform"), (8, "general"), (4, "general")):
         for n in NODES:
-            m = rbf.get((inputs, n))
+            m = rbf.get((inputs, n, centres))
             if m:
                 b = m["batch"]
-                w(f"| RBF S(x), In = {inputs}, N = {n} | {fmt(b['median_ns'])} | {spread(m)} | "
+                label = "default centres" if centres == "uniform" else "general centres"
+                w(f"| RBF S(x), In = {inputs}, N = {n}, {label} | {fmt(b['median_ns'])} | "
+                  f"{spread(m)} | "
                   f"{fmt(b['p99_ns'])} | {fmt(b['p9999_ns'])} | {m['allocations']} |")
     w("")
     w("| step | N | median (batch) | rounds | median (per call) | p99 (per call) "
@@ -370,6 +373,12 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
           f"{fmt(r.get('numba_call_ns'))} | {fmt(r['reference_ns'])} | "
           f"{fmt(r['ratio_reference_to_cpp'], 0)}× | {fmt(r.get('ratio_numba_to_cpp'), 2)}× |")
     w("")
+    w("The Numba kernel is the reference's algorithm as scalar code (the distance to each "
+      "centre summed over the inputs, libm exp/sin/cos through LLVM); the C++ step also uses "
+      "the uniform-centre distance and the vectorised exp/sin/cos of `fast_math.hpp`, so the "
+      "ratio measures the fast path as a whole. The C++ RBF rows with general centres show "
+      "what the distance shortcut alone is worth.")
+    w("")
     for c in py.get("numba_check", []):
         w(f"- Numba kernel check ({c['controller']}, N = {c['nodes']}): largest relative "
           f"difference of its torques to the NumPy reference {c['max_rel_diff']:.1e}.")
@@ -415,7 +424,11 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     w("- `arm_trig`: cos q1, cos(q1+q2), sin q2, cos q2 once per step, in one call; M, C, G "
       "share them.")
     w("- `RbfNetwork::evaluate`: centres stored node-major and padded to whole packets, so "
-      "‖x − c_j‖² is accumulated for all nodes at once, then one vectorised exp loop.")
+      "‖x − c_j‖² is accumulated for all nodes at once, then one vectorised exp loop. When "
+      "every centre has equal coordinates (c_j = v_j·1, the default spread of NOTES §2 that "
+      "the controllers and these benchmarks use), ‖x − c_j‖² = ‖x‖² + v_j(In v_j − 2Σx_i) "
+      "costs two operations per node; other centres take the general path (the `general "
+      "centres` rows above).")
     w("- `rk4_step`: the time-dependent disturbance f_d is evaluated once per distinct stage "
       "time (stages 2 and 3 share t + h/2), the three times in one sin/cos call.")
     w("- Python call path: float64 contiguous arrays and Python floats are read directly.")

@@ -122,7 +122,7 @@ def test_cpp_bench_reports_every_measurement(cpp_bench):
     assert d["quick"] is True
     assert _finite_pos(d["clock_overhead_ns"])
     names = {m["name"] for m in d["measurements"]}
-    expected = {"model_MCG", "forward_dynamics"}
+    expected = {"model_MCG", "forward_dynamics", "rbf_In8_N7_general", "rbf_In4_N64_general"}
     for n in STEP_NODES:
         expected |= {f"rbf_In8_N{n}", f"rbf_In4_N{n}", f"backstepping_step_N{n}", f"fv_step_N{n}"}
     assert expected <= names
@@ -209,10 +209,16 @@ def test_model_trig_matches_libm_to_1e_15():
                                    atol=1e-15 * np.abs(c_r).max() + 1e-17)
 
 
+@pytest.mark.parametrize("general", [False, True])
 @pytest.mark.parametrize("n,inputs", [(7, 8), (7, 4), (16, 8), (128, 4)])
-def test_rbf_fast_exp_matches_reference(n, inputs):
-    net_c = core.RbfNetwork_[(n, inputs)]()
-    net_r = ref.RbfNetwork.default(inputs, n)
+def test_rbf_fast_exp_matches_reference(n, inputs, general):
+    # Default centres (every coordinate of c_j equal: the uniform-centre distance path) and
+    # centres with distinct coordinates (the general path).
+    centres = ref.default_centres(inputs, n)
+    if general:
+        centres = centres + 0.01 * np.arange(1, inputs + 1)[:, None]
+    net_c = core.RbfNetwork_[(n, inputs)](centres=centres)
+    net_r = ref.RbfNetwork(centres, np.full(n, 2.0))
     rng = np.random.default_rng(n)
     # Ordinary inputs, and inputs far enough out that some exponents leave [-708, 709]
     # (the libm fallback) or underflow to zero.

@@ -51,6 +51,14 @@ class RbfNetwork {
     centres_ = c;
     ct_.setZero();
     ct_.template topRows<N>() = centres_.transpose();
+    // Uniform-coordinate centres c_j = v_j·1 (the default spread, NOTES §2)?
+    uniform_ = true;
+    v_.setZero();
+    for (int j = 0; j < N; ++j) {
+      v_(j) = centres_(0, j);
+      for (int i = 1; i < In; ++i) uniform_ = uniform_ && centres_(i, j) == centres_(0, j);
+    }
+    in_v_ = double(In) * v_;
     return true;
   }
   /// Sets the widths; returns false (and changes nothing) unless all are finite and > 0.
@@ -72,10 +80,22 @@ class RbfNetwork {
   /// at a time, and the exponentials run through one vectorised loop (detail::exp_n of
   /// fast_math.hpp, within 1 ulp of std::exp). Padded nodes have centre 0 and exponent 0 and
   /// are dropped.
+  ///
+  /// When every centre has all its coordinates equal, c_j = v_j·1 (the default network),
+  /// ‖x − c_j‖² = ‖x‖² + v_j (In v_j − 2 Σ_i x_i): two operations per node instead of 3 In.
+  /// Its rounding differs from the direct sum by ~2^-53 (‖x‖² + In v_j²) in the exponent's
+  /// numerator, a relative change of S_j far below 1e-12 (tests/test_bench.py,
+  /// tests/test_core_vs_reference.py); negative round-off is clamped so S_j ≤ 1.
   template <typename Derived>
   Output evaluate(const Eigen::MatrixBase<Derived>& x) const noexcept {
-    Padded d2 = (ct_.col(0).array() - x(0)).square();
-    for (int i = 1; i < In; ++i) d2 += (ct_.col(i).array() - x(i)).square();
+    Padded d2;
+    if (uniform_) {
+      const double xx = x.squaredNorm(), sx2 = 2.0 * x.sum();
+      d2 = (v_ * (in_v_ - sx2) + xx).max(0.0);
+    } else {
+      d2 = (ct_.col(0).array() - x(0)).square();
+      for (int i = 1; i < In; ++i) d2 += (ct_.col(i).array() - x(i)).square();
+    }
     const Padded arg = d2 * nib_;
     Padded e;
     detail::exp_n<NP>(arg.data(), e.data());
@@ -90,6 +110,9 @@ class RbfNetwork {
   Widths widths_;
   Eigen::Matrix<double, NP, In> ct_;  // centres transposed: column i = coordinate i of all nodes
   Padded nib_;                        // −1/(2 b_j²), cached by set_widths (0 on padding)
+  bool uniform_ = false;              // every c_j = v_j·1 (set_centres decides)
+  Padded v_ = Padded::Zero();         // v_j (0 on padding)
+  Padded in_v_ = Padded::Zero();      // In·v_j
 };
 
 }  // namespace armctl
