@@ -88,13 +88,13 @@ def step_table(cpp: dict, kind: str) -> dict:
             if m["group"] == "step" and m["controller"] == kind}
 
 
-def make_figures(cpp: dict, py: dict) -> list[str]:
+def make_figures(cpp: dict, py: dict, fig_dir: Path = FIG_DIR) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    FIG_DIR.mkdir(parents=True, exist_ok=True)
+    fig_dir.mkdir(parents=True, exist_ok=True)
     names = []
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for kind, colour in (("backstepping", "tab:blue"), ("fv", "tab:orange")):
@@ -112,9 +112,9 @@ def make_figures(cpp: dict, py: dict) -> list[str]:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(FIG_DIR / "step_vs_nodes.png", dpi=120)
+    fig.savefig(fig_dir / "step_vs_nodes.png", dpi=120)
     plt.close(fig)
-    names.append("step_vs_nodes.png")
+    names.append(fig_dir / "step_vs_nodes.png")
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     impl = (("cpp_ns", "C++ step (armctl_core.time_step)"),
@@ -137,9 +137,9 @@ def make_figures(cpp: dict, py: dict) -> list[str]:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=6.5, ncol=2)
     fig.tight_layout()
-    fig.savefig(FIG_DIR / "implementations_vs_nodes.png", dpi=120)
+    fig.savefig(fig_dir / "implementations_vs_nodes.png", dpi=120)
     plt.close(fig)
-    names.append("implementations_vs_nodes.png")
+    names.append(fig_dir / "implementations_vs_nodes.png")
     return names
 
 
@@ -154,8 +154,9 @@ def adaptive_counts() -> list[tuple[int, int, int]]:
 
 
 def report(cpp: dict, py: dict, load_before, load_after, command: str,
-           native: dict | None = None, rt: dict | None = None) -> str:
-    figs = make_figures(cpp, py)
+           native: dict | None = None, rt: dict | None = None,
+           out: Path = ROOT / "BENCHMARKS.md", fig_dir: Path = FIG_DIR) -> str:
+    figs = make_figures(cpp, py, fig_dir)
     bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
     rbf = {(m["inputs"], m["nodes"], m.get("centres", "uniform")): m
            for m in cpp["measurements"] if m["group"] == "rbf"}
@@ -409,8 +410,9 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     # ---------------------------------------------------------------- figures
     w("## Figures")
     w("")
-    for name in figs:
-        w(f"![{name}](bench/figures/{name})")
+    for path in figs:
+        rel = os.path.relpath(path, Path(out).resolve().parent)
+        w(f"![{path.name}]({rel})")
         w("")
 
     # ---------------------------------------------------------------- method
@@ -450,6 +452,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rt-json", help="read the SCHED_FIFO C++ results from here")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
+    ap.add_argument("--fig-dir", default=str(FIG_DIR), help="where the PNGs go")
     args = ap.parse_args(argv)
     load_before = os.getloadavg()
     build = Path(args.build_dir)
@@ -473,7 +476,8 @@ def main(argv=None) -> int:
         cmd += " --native-build-dir build/<dir>-native"
     if args.rt or args.rt_json:
         cmd += " --rt"
-    text = report(cpp, py, load_before, load_after, cmd, native, rt)
+    text = report(cpp, py, load_before, load_after, cmd, native, rt, Path(args.out),
+                  Path(args.fig_dir).resolve())
     Path(args.out).write_text(text)
     print(f"wrote {args.out}", file=sys.stderr)
     return 0

@@ -4,6 +4,7 @@ it is measured by the benchmarks and recorded in BENCHMARKS.md."""
 
 from __future__ import annotations
 
+import copy
 import importlib.util
 import json
 import math
@@ -36,7 +37,7 @@ def _finite_pos(x) -> bool:
 def test_time_step_reports_and_leaves_controller_unchanged(kind, n):
     cls = core.BacksteppingController_[n] if kind == "backstepping" else core.FVController_[n]
     c = cls()
-    before = c.state
+    before = copy.copy(c.state)  # c.state is a live view
     r = core.time_step(c, n_steps=2000, repeats=3, dt=1e-3)
     assert r["n_steps"] == 2000
     assert len(r["samples_ns"]) == 3
@@ -150,15 +151,41 @@ def test_cpp_bench_timed_regions_allocate_nothing(cpp_bench):
 # ---------------------------------------------------------------------------------------------
 
 
-def test_python_bench_quick(tmp_path):
-    out = tmp_path / "py.json"
+@pytest.fixture(scope="module")
+def py_bench(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("py_bench") / "py.json"
     env = dict(os.environ)
     paths = [str(Path(core.__file__).resolve().parent), str(ROOT / "python")]
     env["PYTHONPATH"] = os.pathsep.join(paths + [env.get("PYTHONPATH", "")])
     subprocess.run([sys.executable, str(ROOT / "bench" / "bench_python.py"), "--quick",
                     "--json", str(out)], check=True, env=env, timeout=600,
                    capture_output=True, text=True)
-    d = json.loads(out.read_text())
+    return json.loads(out.read_text())
+
+
+def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
+    pytest.importorskip("matplotlib")
+    (tmp_path / "cpp.json").write_text(json.dumps(cpp_bench))
+    (tmp_path / "py.json").write_text(json.dumps(py_bench))
+    out, figs = tmp_path / "BENCHMARKS.md", tmp_path / "figures"
+    subprocess.run([sys.executable, str(ROOT / "bench" / "make_report.py"),
+                    "--cpp-json", str(tmp_path / "cpp.json"),
+                    "--py-json", str(tmp_path / "py.json"),
+                    "--out", str(out), "--fig-dir", str(figs)], check=True, timeout=300,
+                   capture_output=True, text=True)
+    text = out.read_text()
+    assert "Quick mode" in text
+    for section in ("## Machine", "## Targets", "## C++ benchmark", "## Adaptive parameters",
+                    "## Figures"):
+        assert section in text
+    assert "| 64 | 129 | 2 |" in text  # 2N + 1 against 2 adaptive parameters
+    for png in ("step_vs_nodes.png", "implementations_vs_nodes.png"):
+        assert (figs / png).stat().st_size > 1000
+        assert f"(figures/{png})" in text
+
+
+def test_python_bench_quick(py_bench):
+    d = py_bench
     have_numba = importlib.util.find_spec("numba") is not None
     assert {(r["controller"], r["nodes"]) for r in d["steps"]} >= {
         ("backstepping", 7), ("fv", 7), ("backstepping", 64), ("fv", 64)}
