@@ -69,17 +69,6 @@ def load_inputs(n: int) -> dict:
     return d
 
 
-def median_time_per_step(fn, n_steps: int, repeats: int) -> tuple[float, list[float]]:
-    """Runs ``fn(n_steps)`` `repeats` times (after one warm-up); median ns per step."""
-    fn(min(n_steps, 200))
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter_ns()
-        fn(n_steps)
-        samples.append((time.perf_counter_ns() - t0) / n_steps)
-    return statistics.median(samples), samples
-
-
 # ---------------------------------------------------------------------------------------------
 # Numba kernels: the reference step written as scalar code (DESIGN.md equations)
 # ---------------------------------------------------------------------------------------------
@@ -307,10 +296,11 @@ def run(quick: bool) -> dict:
     K = core.BENCH_RING
     inp = load_inputs(K)
     nodes = (7, 64) if quick else NODES
-    cpp_steps, cpp_rep = (20000, 3) if quick else (200000, 9)
-    call_steps, call_rep = (2000, 3) if quick else (K, 9)
-    numba_steps, numba_rep = (20000, 3) if quick else (200000, 9)
-    ref_steps, ref_rep = (100, 3) if quick else (K, 5)
+    rounds = 3 if quick else 15
+    cpp_steps = 20000 if quick else 50000  # per round
+    call_steps = 2000 if quick else K
+    numba_steps = 20000 if quick else 50000
+    ref_steps = 50 if quick else 200
 
     out: dict = {
         "tool": "bench_python",
@@ -329,14 +319,9 @@ def run(quick: bool) -> dict:
     for kind in ("backstepping", "fv"):
         for n in nodes:
             row: dict = {"controller": kind, "nodes": n}
-            # C++ step, C++ loop
-            r = core.time_step(core_controller(kind, n), n_steps=cpp_steps, repeats=cpp_rep, dt=DT)
-            row["cpp_ns"] = r["median_ns"]
-            row["cpp_samples_ns"] = r["samples_ns"]
-
-            # armctl_core, one call per step from Python
             cc = core_controller(kind, n)
 
+            # armctl_core, one call per step from Python
             def core_calls(m, c=cc):
                 step = c.step
                 ts, qs, qds, rs = inp["t_list"], inp["q_rows"], inp["qd_rows"], inp["core_refs"]
@@ -351,22 +336,6 @@ def run(quick: bool) -> dict:
                     k = i % K
                     (ts[k], qs[k], qds[k], rs[k], DT)
 
-            row["core_call_ns"], _ = median_time_per_step(core_calls, call_steps, call_rep)
-            row["python_loop_ns"], _ = median_time_per_step(empty_calls, call_steps, call_rep)
-            row["call_overhead_ns"] = row["core_call_ns"] - row["python_loop_ns"] - row["cpp_ns"]
-
-            if numba is not None:
-                case = NumbaCase(kind, n)
-                row["numba_ns"], _ = median_time_per_step(
-                    lambda m, c=case: c.loop(inp, m), numba_steps, numba_rep)
-                case2 = NumbaCase(kind, n)
-
-                def numba_calls(m, c=case2):
-                    for i in range(m):
-                        c.call(inp, i % K)
-
-                row["numba_call_ns"], _ = median_time_per_step(numba_calls, call_steps, call_rep)
-
             rctl = reference_controller(kind, n)
 
             def ref_calls(m, rc=rctl):
@@ -375,7 +344,46 @@ def run(quick: bool) -> dict:
                     k = i % K
                     rc.step(ts[k], qs[k], qds[k], rs[k], DT)
 
-            row["reference_ns"], _ = median_time_per_step(ref_calls, ref_steps, ref_rep)
+            # Interleaved rounds: every implementation is timed once per round, so all of them
+            # see the same load of the shared machine; each figure is the median over rounds.
+            impls = {
+                "cpp_ns": lambda m: None,  # placeholder, timed by armctl_core.time_step below
+                "core_call_ns": core_calls,
+                "python_loop_ns": empty_calls,
+                "reference_ns": ref_calls,
+            }
+            steps_of = {"core_call_ns": call_steps, "python_loop_ns": call_steps,
+                        "reference_ns": ref_steps}
+            if numba is not None:
+                case, case2 = NumbaCase(kind, n), NumbaCase(kind, n)
+
+                def numba_calls(m, c=case2):
+                    for i in range(m):
+                        c.call(inp, i % K)
+
+                impls["numba_ns"] = lambda m, c=case: c.loop(inp, m)
+                impls["numba_call_ns"] = numba_calls
+                steps_of["numba_ns"] = numba_steps
+                steps_of["numba_call_ns"] = call_steps
+            samples: dict = {key: [] for key in impls}
+            for key, fn in impls.items():  # warm-up (and Numba's compilation)
+                if key != "cpp_ns":
+                    fn(min(steps_of[key], 200))
+            for _ in range(rounds):
+                r = core.time_step(cc, n_steps=cpp_steps, repeats=1, dt=DT)
+                samples["cpp_ns"].append(r["median_ns"])
+                for key, fn in impls.items():
+                    if key == "cpp_ns":
+                        continue
+                    m = steps_of[key]
+                    t0 = time.perf_counter_ns()
+                    fn(m)
+                    samples[key].append((time.perf_counter_ns() - t0) / m)
+            for key, v in samples.items():
+                row[key] = statistics.median(v)
+            row["cpp_samples_ns"] = samples["cpp_ns"]
+            row["rounds"] = rounds
+            row["call_overhead_ns"] = row["core_call_ns"] - row["python_loop_ns"] - row["cpp_ns"]
             cpp = row["cpp_ns"]
             row["ratio_reference_to_cpp"] = row["reference_ns"] / cpp
             if "numba_ns" in row:
