@@ -342,7 +342,9 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
         w("### Opt-in `-DARMCTL_NATIVE=ON` (`-march=native`), same run")
         w("")
         w(f"Flags `{native.get('flags')}`, SIMD in use: {native.get('simd')}. Not the default "
-          "(the wheel must run on any x86-64); shown for what this CPU allows.")
+          "(the wheel must run on any x86-64); shown for what this CPU allows. Wider vectors "
+          "pay off at large N; at small N the native build can be slower (seen here, not "
+          "investigated further): measure before opting in.")
         w("")
         w("| | N | default median (ns) | native median (ns) |")
         w("|---|---|---|---|")
