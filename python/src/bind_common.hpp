@@ -185,11 +185,23 @@ py::array to_numpy_ro(const Eigen::MatrixBase<Derived>& m, bool vector) {
 
 inline py::array vec_ro(const Vec2& v) { return to_numpy_ro(v, true); }
 
+// A new writable float64 array of shape (2,) holding v: the return path of every step, so it
+// calls NumPy's PyArray_NewFromDescr directly with a cached descriptor (no shape/stride
+// vectors on the heap, no dtype lookup per call).
 inline py::array vec_rw(const Vec2& v) {
-  py::array_t<double> a(2);
-  a.mutable_data()[0] = v(0);
-  a.mutable_data()[1] = v(1);
-  return std::move(a);
+  auto& api = py::detail::npy_api::get();
+  // Intentionally leaked, like `asarray` above: must outlive the interpreter's teardown.
+  static PyObject* const descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
+  if (descr == nullptr) throw py::error_already_set();
+  Py_INCREF(descr);  // PyArray_NewFromDescr steals a reference
+  const Py_intptr_t dims[1] = {2};
+  PyObject* arr =
+      api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, 1, dims, nullptr, nullptr, 0, nullptr);
+  if (arr == nullptr) throw py::error_already_set();
+  double* d = reinterpret_cast<double*>(py::detail::array_proxy(arr)->data);
+  d[0] = v(0);
+  d[1] = v(1);
+  return py::reinterpret_steal<py::array>(arr);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -450,12 +462,25 @@ void bind_common_controller(Cls& cls, const char* pname) {
       "one forward-Euler step of dt. Bad input raises ValueError/TypeError and leaves the "
       "adaptive state unchanged.");
   cls.def("reset", &Ctrl::reset, "Back to the initial estimates of the parameters.");
-  cls.def_property_readonly("params", [](const Ctrl& c) { return c.params(); },
-                            "A copy of the constant parameters.");
+  // Live views, not copies: a write through them (every field setter validates) takes effect at
+  // the next step, so no write is ever silently lost. Snapshot with copy.copy(ctrl.state).
   cls.def_property(
-      "state", [](const Ctrl& c) { return c.state(); },
+      "params",
+      py::cpp_function([](Ctrl& c) -> Params& { return c.mutable_params(); },
+                       py::return_value_policy::reference_internal),
+      [pname](Ctrl& c, const Params& p) {
+        check_or_throw(p, pname, "", "");
+        c.mutable_params() = p;
+      },
+      "The controller's parameters (a live view: validated writes take effect at the next "
+      "step; assign a whole params object to replace them).");
+  cls.def_property(
+      "state",
+      py::cpp_function([](Ctrl& c) -> typename Ctrl::State& { return c.mutable_state(); },
+                       py::return_value_policy::reference_internal),
       [](Ctrl& c, const typename Ctrl::State& s) { c.mutable_state() = s; },
-      "A copy of the adaptive state; assign a state object to restore one.");
+      "The adaptive state (a live view; copy.copy(ctrl.state) takes a snapshot, and assigning a "
+      "state object restores one).");
   cls.def(
       "lumped_uncertainty",
       [](const Ctrl& c, const armctl::ArmParams& arm, py::handle t, py::handle q, py::handle qd,

@@ -144,6 +144,9 @@ class PDController {
     out_ = Output{};
   }
   const Params& params() const noexcept { return params_; }
+  /// The parameters for retuning between steps (never while step() runs on another thread);
+  /// the caller keeps them valid (invalid_field() == nullptr).
+  Params& mutable_params() noexcept { return params_; }
   const State& state() const noexcept { return state_; }
   State& mutable_state() noexcept { return state_; }
   const Output& output() const noexcept { return out_; }
