@@ -376,6 +376,7 @@ def run(quick: bool) -> dict:
                     if key == "cpp_ns":
                         continue
                     m = steps_of[key]
+                    fn(max(1, m // 5))  # re-warm caches and predictors after the other impls
                     t0 = time.perf_counter_ns()
                     fn(m)
                     samples[key].append((time.perf_counter_ns() - t0) / m)
