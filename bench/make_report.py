@@ -200,19 +200,29 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     def g(d, n, key="median_ns", est="batch"):
         return d[n][est][key] if n in d else None
 
+    def best(d, n):  # lowest per-round median: the figure with the least interference
+        r = d[n].get("round_medians_ns") if n in d else None
+        return min(r) if r else g(d, n)
+
     bs7, fv7, bs64, fv64 = g(bs, 7), g(fv, 7), g(bs, 64), g(fv, 64)
     slope_bs = (bs64 - bs7) / 57.0 if bs64 and bs7 else None
     slope_fv = (fv64 - fv7) / 57.0 if fv64 and fv7 else None
+    bbs7, bfv7 = best(bs, 7), best(fv, 7)
+    bslope_bs = (best(bs, 64) - bbs7) / 57.0 if 64 in bs and 7 in bs else None
+    bslope_fv = (best(fv, 64) - bfv7) / 57.0 if 64 in fv and 7 in fv else None
     r7 = {k: pyrows.get((k, 7), {}) for k in ("backstepping", "fv")}
     w("## Targets of issue 4 and what was reached")
     w("")
     w("| target | reached | |")
     w("|---|---|---|")
-    w(f"| FV step, N = 7: ≤ {T_FV7:.0f} ns | {fmt(fv7)} ns | {ok(fv7 <= T_FV7)} |")
-    w(f"| backstepping step, N = 7: ≤ {T_BS7:.0f} ns | {fmt(bs7)} ns | {ok(bs7 <= T_BS7)} |")
+    w(f"| FV step, N = 7: ≤ {T_FV7:.0f} ns | {fmt(fv7)} ns (best round {fmt(bfv7)}) | "
+      f"{ok(fv7 <= T_FV7)} |")
+    w(f"| backstepping step, N = 7: ≤ {T_BS7:.0f} ns | {fmt(bs7)} ns (best round {fmt(bbs7)}) | "
+      f"{ok(bs7 <= T_BS7)} |")
     if slope_bs is not None and slope_fv is not None:
         w(f"| N = 64 vs 7: ≤ {T_PER_NODE:.0f} ns per extra node | backstepping "
-          f"{fmt(slope_bs, 2)}, FV {fmt(slope_fv, 2)} ns/node | "
+          f"{fmt(slope_bs, 2)}, FV {fmt(slope_fv, 2)} ns/node (best rounds: "
+          f"{fmt(bslope_bs, 2)}, {fmt(bslope_fv, 2)}) | "
           f"{ok(max(slope_bs, slope_fv) <= T_PER_NODE)} |")
     for kind in ("backstepping", "fv"):
         r = r7[kind]
@@ -247,6 +257,11 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     calls = sum(m["calls"] for m in cpp["measurements"])
     w(f"| zero heap allocations per step | {allocs} allocations in {calls:,} timed calls and "
       f"{sum(lp['repeats'] for lp in cpp['loops'])} whole loops | {ok(allocs == 0)} |")
+    w("")
+    w("Step figures are the median of all samples pooled over the rounds; \"best round\" is "
+      "the lowest per-round median, i.e. the step when nothing else shared the core (the "
+      "per-round medians are often bimodal on this VM, consistent with another process sharing "
+      "the physical core in some rounds). The verdict uses the pooled median.")
     w("")
     w("The p99.99 figures include one clock overhead per call and every preemption by the "
       "other processes on this shared machine; they bound the step's own tail from above.")
