@@ -205,6 +205,14 @@ Measurement measure(const Config& cfg, F&& f, bool single) {
   return m;
 }
 
+// The 1, 5 and 15 min load averages as a JSON array (from /proc/loadavg; empty elsewhere).
+std::string loadavg_json() {
+  std::ifstream f("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  if (!(f >> a >> b >> c)) return "[]";
+  return "[" + num(a) + ", " + num(b) + ", " + num(c) + "]";
+}
+
 double clock_overhead_ns() {
   std::vector<double> v(200000);
   for (auto& x : v) {
@@ -377,6 +385,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<StepInput> in = armctl_bench::make_inputs(armctl_bench::kRing, 1e-3);
+  const std::string load_start = loadavg_json();
   const double clk = clock_overhead_ns();
   std::vector<Measurement> all;
   std::vector<LoopResult> loops;
@@ -441,7 +450,8 @@ int main(int argc, char** argv) {
   std::ostringstream js;
   js << "{\n  \"tool\": \"armctl_bench\",\n  \"quick\": " << (cfg.quick ? "true" : "false")
      << ",\n  \"clock\": \"std::chrono::steady_clock\",\n  \"clock_overhead_ns\": " << num(clk)
-     << ",\n  \"rounds\": " << cfg.rounds << ",\n  \"batch\": " << cfg.batch
+     << ",\n  \"loadavg_start\": " << load_start << ",\n  \"loadavg_end\": "
+     << loadavg_json() << ",\n  \"rounds\": " << cfg.rounds << ",\n  \"batch\": " << cfg.batch
      << ",\n  \"batch_samples\": " << cfg.batch_samples * cfg.rounds
      << ",\n  \"single_calls\": " << cfg.single_calls * cfg.rounds
 #ifdef ARMCTL_BENCH_COMPILER

@@ -488,6 +488,9 @@ def main(argv=None) -> int:
     elif args.rt:
         rt = run_cpp(build, args.quick, rt=True)
     load_after = os.getloadavg()
+    if args.cpp_json and cpp.get("loadavg_start"):  # report the loads of the run, not of now
+        load_before = cpp["loadavg_start"]
+        load_after = py.get("loadavg") or cpp.get("loadavg_end") or load_after
     cmd = "PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>"
     if args.native_build_dir or args.native_json:
         cmd += " --native-build-dir build/<dir>-native"
