@@ -45,6 +45,9 @@ if(ARMCTL_BUILD_PYTHON)
   target_link_libraries(armctl_core PRIVATE armctl::armctl)
   target_compile_options(armctl_core PRIVATE ${ARMCTL_OPT_FLAGS})
   target_compile_definitions(armctl_core PRIVATE ARMCTL_VERSION="${PROJECT_VERSION}")
+  set(ARMCTL_PY_NODE_COUNTS "3,5,7,9,11,16,32,64,128" CACHE STRING
+    "RBF node counts N bound to Python (comma-separated; must include 7)")
+  target_compile_definitions(armctl_core PRIVATE "ARMCTL_PY_NODE_COUNTS=${ARMCTL_PY_NODE_COUNTS}")
   install(TARGETS armctl_core LIBRARY DESTINATION .)
 endif()
 

@@ -20,7 +20,10 @@ SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-poin
 LOG_DIR="$BUILD_DIR/sanitizer-logs"
 
 echo "== configure ($BUILD_DIR)"
+# -O1 -g1 (line tables for the reports) and only N = 7 bound: the instrumented build of the
+# pybind11 module is the slowest compile of the project, and the checked pytest subset uses N = 7.
 cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DARMCTL_PY_NODE_COUNTS="${ARMCTL_PY_NODE_COUNTS:-7}" \
   -DARMCTL_BUILD_PYTHON=ON -DARMCTL_BUILD_TESTS=ON -DARMCTL_BUILD_BENCH=OFF \
   -Dpybind11_DIR="$(python3 -m pybind11 --cmakedir)" \
   -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" \

@@ -19,8 +19,12 @@ namespace py = pybind11;
 using armctl::Mat2;
 using armctl::Vec2;
 
-/// The node counts N bound to Python (one class per N).
-using kNodeCounts = std::integer_sequence<int, 3, 5, 7, 9, 11, 16, 32, 64, 128>;
+/// The node counts N bound to Python (one class per N). A build may bind fewer (the sanitizer
+/// build binds only N = 7 to keep its compile time short); 7, the default, must be among them.
+#ifndef ARMCTL_PY_NODE_COUNTS
+#define ARMCTL_PY_NODE_COUNTS 3, 5, 7, 9, 11, 16, 32, 64, 128
+#endif
+using kNodeCounts = std::integer_sequence<int, ARMCTL_PY_NODE_COUNTS>;
 
 // ---------------------------------------------------------------------------------------------
 // Conversion helpers
