@@ -155,7 +155,8 @@ def adaptive_counts() -> list[tuple[int, int, int]]:
 
 def report(cpp: dict, py: dict, load_before, load_after, command: str,
            native: dict | None = None, rt: dict | None = None,
-           out: Path = ROOT / "BENCHMARKS.md", fig_dir: Path = FIG_DIR) -> str:
+           out: Path = ROOT / "BENCHMARKS.md", fig_dir: Path = FIG_DIR,
+           notes: list[str] | None = None) -> str:
     figs = make_figures(cpp, py, fig_dir)
     bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
     rbf = {(m["inputs"], m["nodes"], m.get("centres", "uniform")): m
@@ -194,6 +195,8 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
         w(f"- Load average at the end of the Python harness: "
           f"{', '.join(f'{x:.2f}' for x in py['loadavg'])}")
     w(f"- steady_clock overhead (median of an empty bracket): {fmt(cpp['clock_overhead_ns'])} ns")
+    for note in notes or []:
+        w(f"- {note}")
     w("")
 
     # ---------------------------------------------------------------- targets
@@ -470,6 +473,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
     ap.add_argument("--fig-dir", default=str(FIG_DIR), help="where the PNGs go")
+    ap.add_argument("--note", action="append", default=[],
+                    help="a line added under Machine (repeatable), e.g. what other runs showed")
     args = ap.parse_args(argv)
     load_before = os.getloadavg()
     build = Path(args.build_dir)
@@ -497,7 +502,7 @@ def main(argv=None) -> int:
     if args.rt or args.rt_json:
         cmd += " --rt"
     text = report(cpp, py, load_before, load_after, cmd, native, rt, Path(args.out),
-                  Path(args.fig_dir).resolve())
+                  Path(args.fig_dir).resolve(), args.note)
     Path(args.out).write_text(text)
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
