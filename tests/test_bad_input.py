@@ -157,6 +157,18 @@ def test_arm_non_positive(impl, field, value):
         lib.ArmParams(**{field: value})
 
 
+@pytest.mark.parametrize("field", ["lc1", "lc2", "g"])
+@pytest.mark.parametrize("impl", IMPLS)
+def test_arm_zero_allowed_negative_rejected(impl, field):
+    # Both implementations accept the same ranges: a centre of mass on the joint axis and no
+    # gravity are physical; negative values and NaN are not.
+    lib = core if impl == "core" else ref
+    assert getattr(lib.ArmParams(**{field: 0.0}), field) == 0.0
+    for bad in (-1e-3, NAN, INF):
+        with pytest.raises(ValueError, match=names(field)):
+            lib.ArmParams(**{field: bad})
+
+
 @pytest.mark.parametrize("value", [True, 1j, "2.0"])
 @pytest.mark.parametrize("impl", IMPLS)
 def test_arm_non_real(impl, value):

@@ -487,7 +487,8 @@ def test_zero_controller():
 # ----------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2"])
+# lc1, lc2 (and g) may be zero: see test_bad_input.test_arm_zero_allowed_negative_rejected.
+@pytest.mark.parametrize("name", ["m1", "m2", "l1", "l2", "I1", "I2"])
 @pytest.mark.parametrize("value", [0.0, -1.0, float("nan")])
 def test_arm_params_reject_non_physical(name, value):
     with pytest.raises(ValueError, match=name):

@@ -156,9 +156,12 @@ class ArmParams:
     g: float = 9.8
 
     def __post_init__(self) -> None:
-        for name in ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2"):
+        for name in ("m1", "m2", "l1", "l2", "I1", "I2"):
             _require_positive(name, getattr(self, name))
-        _require_non_negative("g", self.g)  # g = 0 (no gravity) is allowed for tests
+        # A centre of mass on the joint axis (lc = 0) and no gravity (g = 0, an arm moving in a
+        # horizontal plane) are physical; the C++ core accepts the same ranges.
+        for name in ("lc1", "lc2", "g"):
+            _require_non_negative(name, getattr(self, name))
 
 
 def inertia(arm: ArmParams, q) -> np.ndarray:

@@ -61,7 +61,7 @@ PYBIND11_MODULE(armctl_core, m) {
                           "Inertia of link 1 about its COM (kg m^2); 61.25e-3.");
   scalar_field<ArmParams>(arm, "ArmParams", "I2", &ArmParams::I2, kPos,
                           "Inertia of link 2 about its COM (kg m^2); 20.42e-3.");
-  scalar_field<ArmParams>(arm, "ArmParams", "g", &ArmParams::g, kPos, "Gravity (m/s^2); 9.8.");
+  scalar_field<ArmParams>(arm, "ArmParams", "g", &ArmParams::g, kNonNeg, "Gravity (m/s^2); 9.8.");
   arm.def("__repr__", [](const ArmParams& a) {
     return "ArmParams(m1=" + std::to_string(a.m1) + ", m2=" + std::to_string(a.m2) +
            ", l1=" + std::to_string(a.l1) + ", l2=" + std::to_string(a.l2) +

@@ -28,8 +28,8 @@ struct ArmParams {
   double g = 9.8;         ///< gravitational acceleration (Table 1)
 };
 
-/// Name of the first non-physical field of `p` (masses, lengths, inertias, g must be finite
-/// and positive; lc_i may be zero), or nullptr when all are valid. Never allocates.
+/// Name of the first non-physical field of `p` (masses, lengths, inertias must be finite
+/// and positive; lc_i and g may be zero), or nullptr when all are valid. Never allocates.
 inline const char* invalid_field(const ArmParams& p) noexcept {
   auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
@@ -41,7 +41,7 @@ inline const char* invalid_field(const ArmParams& p) noexcept {
   if (!nonneg(p.lc2)) return "lc2";
   if (!pos(p.I1)) return "I1";
   if (!pos(p.I2)) return "I2";
-  if (!pos(p.g)) return "g";
+  if (!nonneg(p.g)) return "g";  // g = 0: an arm moving in a horizontal plane
   return nullptr;
 }
 
