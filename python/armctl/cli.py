@@ -293,7 +293,7 @@ def scenario_from_args(args) -> dict:
     raw = scenario.load(args.scenario) if args.scenario else {}
     raw = dict(raw)
     for key in ("controller", "implementation", "duration", "known_fraction", "omega0", "q0",
-                "qd0", "nodes", "width", "substeps"):
+                "qd0", "nodes", "width", "substeps", "hardened"):
         value = getattr(args, key)
         if value is not None:
             raw[key] = value
@@ -406,6 +406,8 @@ def _add_simulate(sub) -> None:
     p.add_argument("--adaptive-law", choices=("consistent", "printed"),
                    help="FV adaptive laws: consistent with the proof (NOTES sec. 1) or as "
                    "printed in (19) [default: consistent]")
+    p.add_argument("--hardened", action="store_true", default=None,
+                   help=f"{scenario.DESCRIPTIONS['hardened']} [default: off, the paper's FV]")
     p.add_argument("--out", default="armctl-simulate", metavar="DIR",
                    help="output folder (created): figures/, data/ (NPZ, CSV), summary.json")
     p.add_argument("--pdf", action="store_true", help="also write every figure as PDF")

@@ -55,6 +55,7 @@ DEFAULTS: dict[str, Any] = {
     "nodes": 7,
     "width": 2.0,
     "substeps": 4,
+    "hardened": False,
 }
 
 DESCRIPTIONS: dict[str, str] = {
@@ -71,6 +72,7 @@ DESCRIPTIONS: dict[str, str] = {
     "nodes": "RBF node count N",
     "width": "RBF Gaussian width b of every node (NOTES sec. 2)",
     "substeps": "RK4 steps of the plant per control period",
+    "hardened": "FV only: the 1 kHz-safe preset FVParams.hardened(dt) (docs/REALTIME.md)",
 }
 
 KEYS = (*DEFAULTS, "dt", "gains")
@@ -133,6 +135,12 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
     out["nodes"] = _number("nodes", sc["nodes"], positive=True, integer=True)
     out["width"] = _number("width", sc["width"], positive=True)
     out["substeps"] = _number("substeps", sc["substeps"], positive=True, integer=True)
+    if not isinstance(sc["hardened"], bool):
+        raise ScenarioError(f"hardened: expected true or false, got {sc['hardened']!r}")
+    if sc["hardened"] and out["controller"] != "fv":
+        raise ScenarioError(f"hardened: only the fv controller has a hardened preset, "
+                            f"not {out['controller']}")
+    out["hardened"] = sc["hardened"]
     gains = sc.get("gains") or {}
     if not isinstance(gains, dict):
         raise ScenarioError(f"gains: expected a table of name = value, got {gains!r}")
@@ -193,4 +201,5 @@ def to_simulate_kwargs(sc: dict[str, Any]) -> dict[str, Any]:
         "q0": tuple(sc["q0"]),
         "qd0": tuple(sc["qd0"]),
         "width": sc["width"],
+        "hardened": sc["hardened"],
     }

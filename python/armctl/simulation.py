@@ -190,6 +190,7 @@ def simulate(
     width: float = 2.0,
     centres=None,
     widths=None,
+    hardened: bool = False,
 ) -> SimulationResult:
     """Runs one closed loop of the paper's scenario (sec. 4) or a variation of it.
 
@@ -206,9 +207,15 @@ def simulate(
         dt: control period (s); substeps: RK4 steps per period; duration: simulated time (s).
         q0, qd0: initial joint angles and velocities.
         width, centres, widths: the RBF network (default centres spread over [−1.5, 1.5]).
+        hardened: FV only: the 1 kHz-safe preset ``FVParams.hardened(dt)`` of docs/REALTIME.md
+            (robust gain capped inside the one-period bound, bounded estimates, disturbance
+            observer) applied on top of ``gains``; the paper's design when False.
     """
     _check_choice("controller", controller, CONTROLLERS)
     _check_choice("implementation", implementation, IMPLEMENTATIONS)
+    if hardened and controller != "fv":
+        raise ValueError(
+            f"hardened: only the FV controller has a hardened preset, not {controller!r}")
     gains_v = _merge("gains", DEFAULT_GAINS[controller], gains)
     init_fields = dict(DEFAULT_INITIAL[controller])
     if controller == "backstepping":
@@ -227,7 +234,7 @@ def simulate(
         "known_fraction": float(known_fraction), "arm": arm_v, "disturbance": dist_v,
         "reference": ref_v, "dt": float(dt), "substeps": int(substeps),
         "duration": float(duration), "q0": list(map(float, q0)), "qd0": list(map(float, qd0)),
-        "width": float(width),
+        "width": float(width), "hardened": bool(hardened),
     }
     runner = _run_core if implementation == "core" else _run_reference
     start = time.perf_counter()
@@ -291,6 +298,8 @@ def _run_core(controller, cfg, centres, widths, init):
     params.nominal = core.nominal(arm, cfg["known_fraction"])
     net_cls = core.RbfNetwork_[(n, 8 if controller == "backstepping" else 4)]
     params.network = net_cls(centres=centres, widths=widths, width=cfg["width"])
+    if cfg["hardened"]:
+        params = table[n].hardened(cfg["dt"], params)
     ctrl_table = core.BacksteppingController_ if controller == "backstepping" \
         else core.FVController_
     ctrl = ctrl_table[n](params)
@@ -326,7 +335,9 @@ def _run_reference(controller, cfg, centres, widths, init):
         ctrl = R.BacksteppingController(params, W_hat0=init.get("W_hat0"),
                                         theta_hat0=init["theta_hat0"])
     else:
-        params = R.FVParams(nominal=nom, network=net, **cfg["gains"])
+        make = R.FVParams.hardened if cfg["hardened"] else None
+        params = (make(cfg["dt"], nominal=nom, network=net, **cfg["gains"]) if make
+                  else R.FVParams(nominal=nom, network=net, **cfg["gains"]))
         ctrl = R.FVController(params, a_hat0=init["a_hat0"], theta_hat0=init["theta_hat0"])
     return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), \
         ctrl.n_adaptive_parameters

@@ -59,14 +59,18 @@ void bind_fv(py::module_& m, py::dict& preg, py::dict& creg, py::dict& nreg) {
                   "SafetyParams: torque limits and accepted measurement ranges (off).");
   p.def_static(
       "hardened",
-      [](double dt) {
+      [](double dt, py::object base) {
         if (!(std::isfinite(dt) && dt > 0.0)) throw py::value_error("dt: must be finite and > 0");
-        return P::hardened(dt);
+        if (base.is_none()) return P::hardened(dt);
+        const P& b = base.cast<const P&>();
+        check_or_throw(b, pname.c_str(), "", "");
+        return P::hardened(dt, b);
       },
-      py::arg("dt"),
+      py::arg("dt"), py::arg("base") = py::none(),
       "The hardened preset for control period dt (docs/REALTIME.md): robust gain capped inside "
       "the one-period bound, o floored, a_hat and theta_hat projected onto [0, 10] with leakage "
-      "0.01, the disturbance observer on (50 rad/s). No torque limits (set params.safety).");
+      "0.01, the disturbance observer on (50 rad/s). No torque limits (set params.safety). "
+      "base: params whose gains, nominal model and network to keep (default FVParams()).");
 
   static const std::string cname = "FVController" + sfx;
   py::class_<Ctrl> c(m, cname.c_str(), "Filtered-variable adaptive robust controller (sec. 3.2, eq. 19).");

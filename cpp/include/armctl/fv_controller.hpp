@@ -85,7 +85,7 @@ struct FVParams {
   SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
 
   /// The hardened preset for control period `dt` (docs/REALTIME.md, "Hardened preset").
-  static FVParams hardened(double dt) noexcept;
+  static FVParams hardened(double dt, const FVParams& base = FVParams{}) noexcept;
 };
 
 /// Mutable state: the adaptive estimates, the observer state and the last good torque.
@@ -264,8 +264,8 @@ inline double max_loop_gain(const ArmParams& nominal, double dt, double factor =
 }
 
 template <int N>
-inline FVParams<N> FVParams<N>::hardened(double dt) noexcept {
-  FVParams<N> p;
+inline FVParams<N> FVParams<N>::hardened(double dt, const FVParams<N>& base) noexcept {
+  FVParams<N> p = base;  // gains, nominal model and network from `base`; the cap uses them
   // Keep the small-‖s‖ loop gain r1 + (2θ̂² + â²φ²)/o inside the one-period bound with factor 1
   // (dead-beat on the nominal inertia; the true inertia gives a further margin of 1/0.6).
   const double k_total = max_loop_gain(p.nominal, dt, kHardenedGainFactor);
