@@ -220,15 +220,8 @@ PYBIND11_MODULE(armctl_core, m) {
     return vec_rw(tau);
   }, py::arg("t"), py::arg("q"), py::arg("qd"), py::arg("reference"), py::arg("dt"));
   zc.def("reset", &armctl::ZeroController::reset);
-  m.def(
-      "simulate",
-      [](armctl::ZeroController& ctrl, const armctl::ArmParams& arm,
-         const armctl::DisturbanceParams& dist, const armctl::SinusoidReference& ref,
-         const armctl::SimSettings& set) { return simulate_py(ctrl, arm, dist, ref, set); },
-      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
-      py::arg("disturbance") = armctl::DisturbanceParams{},
-      py::arg("reference") = armctl::SinusoidReference{},
-      py::arg("settings") = armctl::SimSettings{},
+  def_simulate<armctl::ZeroController>(
+      m,
       "Runs the closed loop (controller used as it is: reset() it for a fresh run) with the GIL "
       "released. Returns a dict of float64 arrays: t (n+1,), q, qd, omega, xd, xd_dot, xd_ddot, "
       "tau, f, mu (n+1, 2), the controller's internals by name, 'status' and 'failed_step'.");

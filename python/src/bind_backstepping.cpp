@@ -87,16 +87,7 @@ void bind_backstepping(py::module_& m, py::dict& preg, py::dict& sreg, py::dict&
   c.def_property_readonly("W_hat", [](const Ctrl& v) { return to_numpy_ro(v.state().W_hat, false); },
                           "Current W_hat (N, 2) (read-only copy).");
   c.def_property_readonly("theta_hat", [](const Ctrl& v) { return v.state().theta_hat; });
-  m.def(
-      "simulate",
-      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
-         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-        return simulate_py(ctrl, arm, dist, ref, set);
-      },
-      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
-      py::arg("disturbance") = armctl::DisturbanceParams{},
-      py::arg("reference") = armctl::SinusoidReference{},
-      py::arg("settings") = armctl::SimSettings{});
+  def_simulate<Ctrl>(m);
   preg[py::int_(N)] = p;
   sreg[py::int_(N)] = s;
   creg[py::int_(N)] = c;

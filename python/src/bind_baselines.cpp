@@ -43,16 +43,7 @@ void bind_baseline(py::module_& m, const char* pname, const char* sname, const c
   py::class_<Ctrl> c(m, cname, cdoc);
   bind_common_controller<Ctrl>(c, pname);
   bind_realtime_controller<Ctrl>(c);  // step naming the bad field, try_step, saturated
-  m.def(
-      "simulate",
-      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
-         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-        return simulate_py(ctrl, arm, dist, ref, set);
-      },
-      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
-      py::arg("disturbance") = armctl::DisturbanceParams{},
-      py::arg("reference") = armctl::SinusoidReference{},
-      py::arg("settings") = armctl::SimSettings{});
+  def_simulate<Ctrl>(m);
 }
 
 }  // namespace

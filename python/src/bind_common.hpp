@@ -440,6 +440,21 @@ py::dict simulate_py(Ctrl& ctrl, const armctl::ArmParams& arm,
   return out;
 }
 
+/// Registers the `simulate` overload for controller type Ctrl (one overload per bound type).
+template <class Ctrl>
+void def_simulate(py::module_& m, const char* doc = "") {
+  m.def(
+      "simulate",
+      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
+         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
+        return simulate_py(ctrl, arm, dist, ref, set);
+      },
+      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
+      py::arg("disturbance") = armctl::DisturbanceParams{},
+      py::arg("reference") = armctl::SinusoidReference{},
+      py::arg("settings") = armctl::SimSettings{}, doc);
+}
+
 template <class Ctrl, class Cls>
 void bind_common_controller(Cls& cls, const char* pname) {
   using Params = typename Ctrl::Params;

@@ -78,16 +78,7 @@ void bind_fv(py::module_& m, py::dict& preg, py::dict& creg, py::dict& nreg) {
   bind_realtime_controller<Ctrl>(c);
   c.def_property_readonly("a_hat", [](const Ctrl& v) { return v.state().a_hat; });
   c.def_property_readonly("theta_hat", [](const Ctrl& v) { return v.state().theta_hat; });
-  m.def(
-      "simulate",
-      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
-         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-        return simulate_py(ctrl, arm, dist, ref, set);
-      },
-      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
-      py::arg("disturbance") = armctl::DisturbanceParams{},
-      py::arg("reference") = armctl::SinusoidReference{},
-      py::arg("settings") = armctl::SimSettings{});
+  def_simulate<Ctrl>(m);
   preg[py::int_(N)] = p;
   creg[py::int_(N)] = c;
 }
