@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import json
 
+import armctl
 import numpy as np
 import pytest
-
-import armctl
 from armctl import cli
 
 
