@@ -176,7 +176,12 @@ inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, 
       if (nrm > p.W_bound) W_new *= p.W_bound / nrm;
     }
   }
-  if (!(all_finite(tau_applied) && all_finite(W_new) && std::isfinite(theta_new) &&
+  // A NaN or ±Inf entry makes the sum of squares non-finite, so a finite ‖Ŵ‖² proves every
+  // entry finite; only a non-finite one (or an overflow of finite entries) needs the
+  // entrywise check. ‖Ŵ‖² is also the W_norm output (Eigen's norm() is sqrt(squaredNorm())).
+  const double W_sq = W_new.squaredNorm();
+  const bool W_finite = std::isfinite(W_sq) || all_finite(W_new);
+  if (!(all_finite(tau_applied) && W_finite && std::isfinite(theta_new) &&
         (!p.observer.enabled || all_finite(obs_next)))) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return Status::non_finite_output;
@@ -197,7 +202,7 @@ inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, 
   out.alpha_dot = alpha_dot;
   out.nn_output = nn;
   out.theta_hat = theta_new;
-  out.W_norm = W_new.norm();
+  out.W_norm = std::sqrt(W_sq);
   return Status::ok;
 }
 
