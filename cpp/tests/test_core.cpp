@@ -33,32 +33,8 @@ static std::atomic<long> g_eigen_assert_failures{0};
 #error "test_core must be compiled with EIGEN_RUNTIME_NO_MALLOC"
 #endif
 
-// ---------------------------------------------------------------------------------------------
-// Allocation counter: every global operator new of this program goes through here.
-// ---------------------------------------------------------------------------------------------
-static std::atomic<long> g_news{0};
-void* operator new(std::size_t n) {
-  ++g_news;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_news;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_news;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_news;
-  return std::malloc(n ? n : 1);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Allocation counter (g_allocations): every global operator new of this program goes through it.
+#include "counting_new.hpp"
 
 namespace {
 
@@ -85,11 +61,11 @@ bool same_bits_m(const Eigen::MatrixBase<D>& a, const Eigen::MatrixBase<D>& b) {
 // Heap use of a region: operator new calls plus Eigen allocations refused by its no-malloc guard.
 struct NoAllocRegion {
   long before, eigen_before;
-  NoAllocRegion() : before(g_news.load()), eigen_before(g_eigen_assert_failures.load()) {
+  NoAllocRegion() : before(g_allocations.load()), eigen_before(g_eigen_assert_failures.load()) {
     Eigen::internal::set_is_malloc_allowed(false);
   }
   long count() const {
-    return (g_news.load() - before) + (g_eigen_assert_failures.load() - eigen_before);
+    return (g_allocations.load() - before) + (g_eigen_assert_failures.load() - eigen_before);
   }
   ~NoAllocRegion() { Eigen::internal::set_is_malloc_allowed(true); }
 };
@@ -189,10 +165,10 @@ void check_simulate_allocations(Ctrl& ctrl, double dt, double duration) {
 
 // ---------------------------------------------------------------------------------------------
 TEST_CASE("the allocation hook and Eigen's no-malloc guard are live") {
-  const long before = g_news.load();
+  const long before = g_allocations.load();
   std::vector<int>* v = new std::vector<int>(100);
   delete v;
-  CHECK(g_news.load() - before >= 1);  // the counter sees operator new
+  CHECK(g_allocations.load() - before >= 1);  // the counter sees operator new
   Eigen::VectorXd x(10);               // allowed outside a region
   CHECK(x.size() == 10);
   CHECK(Eigen::internal::is_malloc_allowed());
