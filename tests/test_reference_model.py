@@ -32,30 +32,14 @@ needs_pinocchio = pytest.mark.skipif(pin is None, reason="pinocchio (PyPI: pin) 
 
 # The model checks below run on both implementations: the reference, and the C++ core through
 # the same interface (conftest.Model; a missing armctl_core fails the "core" cases loudly).
-from conftest import IMPLEMENTATIONS, Model  # noqa: E402
+from conftest import IMPLEMENTATIONS, Model, random_arm  # noqa: E402
 
 N_STATES = 200
 
 
 # ----------------------------------------------------------------------------------------
-# helpers
+# helpers (random_arm comes from conftest)
 # ----------------------------------------------------------------------------------------
-
-
-def random_arm(rng: np.random.Generator) -> ref.ArmParams:
-    """A physically valid arm with random parameters (lc inside the link)."""
-    l1, l2 = rng.uniform(0.1, 1.0, 2)
-    return ref.ArmParams(
-        m1=rng.uniform(0.1, 5.0),
-        m2=rng.uniform(0.1, 5.0),
-        l1=l1,
-        l2=l2,
-        lc1=rng.uniform(0.05, 1.0) * l1,
-        lc2=rng.uniform(0.05, 1.0) * l2,
-        I1=rng.uniform(1e-3, 0.2),
-        I2=rng.uniform(1e-3, 0.2),
-        g=rng.uniform(1.0, 10.0),
-    )
 
 
 def random_states(rng: np.random.Generator, n: int = N_STATES):
