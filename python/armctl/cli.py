@@ -244,9 +244,30 @@ def _json_default(x):
     raise TypeError(f"not JSON-serialisable: {type(x).__name__}")
 
 
+def _check_docs_dir(path: str) -> Path:
+    """--docs of --report, checked before anything runs: a folder (or one that can be made)."""
+    if str(path).strip() == "":
+        raise CliError("--docs: an empty path")
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise CliError(f"--docs: {p} exists and is not a folder")
+    parent = next((q for q in (p, *p.parents) if q.exists()), Path("."))
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise CliError(f"--docs: {p} cannot be written ({parent} is not a writable folder)")
+    return p
+
+
 def cmd_paper(args) -> int:
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise CliError(f"--duration: must be a positive number of seconds, got {args.duration}")
+    if str(args.out).strip() == "":
+        raise CliError("--out: an empty path")
+    if args.duration / min(PAPER_DTS) > scenario.MAX_PERIODS:
+        raise CliError(f"--duration: {args.duration:g} s at {1 / min(PAPER_DTS):g} Hz is more "
+                       f"than the {scenario.MAX_PERIODS:.0e} control periods a run may have")
+    scenario.check_memory(args.duration, min(PAPER_DTS), key="--duration")
+    if args.report:
+        _check_docs_dir(args.docs)
     run_paper(Path(args.out), duration=args.duration, pdf=args.pdf,
               implementation=args.implementation,
               report_docs=Path(args.docs) if args.report else None)
@@ -265,9 +286,14 @@ def cmd_report(args) -> int:
         raise CliError(f"{path}: cannot read ({exc})") from None
     except json.JSONDecodeError as exc:
         raise CliError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(summary, dict) or "runs" not in summary:
-        raise CliError(f"{path}: not an armctl paper summary (no 'runs')")
-    doc = report.write_report(summary, path.parent, Path(args.docs))
+    except RecursionError:
+        raise CliError(f"{path}: JSON nested too deeply") from None
+    if not isinstance(summary, dict):
+        raise CliError(f"{path}: not an armctl paper summary (not a JSON object)")
+    for key in ("runs", "files"):
+        if not isinstance(summary.get(key), dict):
+            raise CliError(f"{path}: not an armctl paper summary (no '{key}' table)")
+    doc = report.write_report(summary, path.parent, _check_docs_dir(args.docs))
     print(f"report:   {doc}")
     return 0
 
@@ -322,6 +348,8 @@ def scenario_from_args(args) -> dict:
 
 
 def cmd_simulate(args) -> int:
+    if str(args.out).strip() == "":
+        raise CliError("--out: an empty path")
     sc = scenario_from_args(args)
     if sc["implementation"] == "core" and sc["controller"] in ("backstepping", "fv"):
         import armctl_core
@@ -330,6 +358,11 @@ def cmd_simulate(args) -> int:
             raise scenario.ScenarioError(
                 f"nodes: the compiled core is built for N in {armctl_core.NODE_COUNTS}, got "
                 f"{sc['nodes']} (implementation = \"reference\" takes any N)")
+    where = f"{args.scenario}: " if args.scenario and args.duration is None else ""
+    try:
+        scenario.check_memory(sc["duration"], sc["dt"])
+    except scenario.ScenarioError as exc:
+        raise scenario.ScenarioError(f"{where}{exc}") from None
     out = _writable_dir(args.out)
     data_dir = _writable_dir(out / "data")
     fig_dir = None if args.no_figures else _writable_dir(out / "figures")
@@ -473,29 +506,58 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Environment variable that makes :func:`main` show the traceback of an unexpected error
+#: (``ARMCTL_DEBUG=1 armctl ...``) instead of its one-line summary.
+DEBUG_ENV = "ARMCTL_DEBUG"
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``armctl`` console script; returns the exit status."""
-    parser = build_parser()
+    """Entry point of the ``armctl`` console script; returns the exit status.
+
+    Every failure ends in one line on stderr and a non-zero status, never a traceback: 2 for
+    bad input (options, files), 1 for an unwritable output, a failed run, out of memory or an
+    unexpected error, 130 for Ctrl-C. Set ``ARMCTL_DEBUG=1`` to see the traceback of an
+    unexpected error instead."""
+    command = "armctl"
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help, --version, or a usage error (already printed)
-        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
-    if not getattr(args, "func", None):
-        parser.print_help(sys.stderr)
-        return 2
-    try:
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help, --version, or a usage error (already printed)
+            return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+        if not getattr(args, "func", None):
+            parser.print_help(sys.stderr)
+            return 2
+        command = f"armctl {args.command}"
+        args.argv = list(sys.argv[1:] if argv is None else argv)
         status = args.func(args)
-    except (CliError, scenario.ScenarioError, ValueError) as exc:
-        msg = " ".join(str(exc).split())
-        print(f"armctl {args.command}: error: {msg}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted", file=sys.stderr)
+        return 130
+    except MemoryError:
+        print(f"{command}: error: out of memory (try a shorter --duration or a lower rate)",
+              file=sys.stderr)
+        return 1
+    except RecursionError:
+        print(f"{command}: error: input nested too deeply", file=sys.stderr)
+        return 2
+    except (CliError, scenario.ScenarioError, ValueError, TypeError) as exc:
+        print(f"{command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"armctl {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"{command}: error: {where}{exc.strerror or _one_line(exc)}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"armctl {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except Exception as exc:  # noqa: BLE001 - one line, never a traceback (unless asked)
+        if os.environ.get(DEBUG_ENV):
+            raise
+        print(f"{command}: error: unexpected {type(exc).__name__}: {_one_line(exc)} "
+              f"(set {DEBUG_ENV}=1 for the traceback)", file=sys.stderr)
+        return 1
     return int(status or 0)
 
 

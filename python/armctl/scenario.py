@@ -20,11 +20,20 @@ A scenario is a flat table (plus an optional ``[gains]`` table)::
 
 Every value is checked here, so a bad file fails with :class:`ScenarioError` naming the field,
 before anything runs. :func:`to_simulate_kwargs` maps a scenario onto :func:`armctl.simulate`.
+
+Nothing is coerced: an integer field (``nodes``, ``substeps``) takes a TOML integer only
+(``7.9``, ``7.0`` and ``"7"`` are refused), ``hardened`` and boolean gains take ``true`` or
+``false`` only, a number field takes an integer or a float (never a string or a boolean).
+
+Files are read by :func:`read_toml_file` (also used for study files): at most
+:data:`MAX_FILE_BYTES` bytes, tables and arrays nested at most :data:`MAX_DEPTH` deep, UTF-8
+text; anything else is one :class:`ScenarioError` naming the file.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -39,6 +48,63 @@ from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, IMPLEMENTATIONS
 
 class ScenarioError(ValueError):
     """A scenario (file or options) that cannot run; the message names the field."""
+
+
+#: Largest scenario or study file read (bytes): the real ones are a few hundred bytes.
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of tables and arrays accepted in a scenario or study file (the deepest
+#: real one, ``[gains.fv]`` or ``{low, high, num}`` under ``[parameters]``, is 3).
+MAX_DEPTH = 8
+
+
+def _depth(value: Any) -> int:
+    """Nesting depth of a parsed TOML value (a scalar is 0), without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict):
+            children = v.values()
+        elif isinstance(v, list):
+            children = v
+        else:
+            continue
+        d += 1
+        deepest = max(deepest, d)
+        if deepest > MAX_DEPTH:
+            return deepest
+        stack.extend((c, d) for c in children)
+    return deepest
+
+
+def read_toml_file(path: str | Path, what: str = "scenario") -> dict[str, Any]:
+    """The table of a TOML file, or :class:`ScenarioError` naming the file: missing,
+    unreadable, larger than :data:`MAX_FILE_BYTES`, not UTF-8, not TOML, or nested deeper
+    than :data:`MAX_DEPTH` (a deeply nested array is refused, never a ``RecursionError``)."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such {what} file") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the {what} file "
+                            f"({exc.strerror or exc})") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: {what} file larger than {MAX_FILE_BYTES} bytes")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: not a TOML {what} file (not UTF-8 text)") from None
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: tables or arrays nested deeper than {MAX_DEPTH} "
+                            "levels") from None
+    if _depth(table) > MAX_DEPTH:
+        raise ScenarioError(f"{path}: tables or arrays nested deeper than {MAX_DEPTH} levels")
+    return table
 
 
 #: The scenario keys, their defaults and a one-line description (also the ``--help`` text).
@@ -77,13 +143,64 @@ DESCRIPTIONS: dict[str, str] = {
 
 KEYS = (*DEFAULTS, "dt", "gains")
 
+#: Upper limits of the integer fields and of the run length, checked here so a bad value is
+#: refused before anything is allocated. ``MAX_PERIODS`` is the simulator's own cap on
+#: duration / dt (``SimSettings`` in simulator.hpp); ``MAX_SUBSTEPS`` the core's cap on RK4
+#: steps per period; ``MAX_NODES`` bounds the reference's network (the core has its own list).
+MAX_PERIODS = 1e9
+MAX_SUBSTEPS = 1_000_000
+MAX_NODES = 10_000
+
+
+#: Bytes one control period of a run occupies in memory at most: the result's columns (t,
+#: nine 2-vectors, up to 16 internals) in float64, twice (the arrays and one copy while the
+#: data files are written).
+BYTES_PER_PERIOD = (19 + 16) * 8 * 2
+
+
+def memory_budget() -> int:
+    """Bytes a run may use: the physical memory of this machine, or the process's
+    address-space limit (RLIMIT_AS) when that is lower."""
+    budget = 1 << 62
+    try:
+        budget = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        pass
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            budget = min(budget, soft)
+    except (ImportError, ValueError, OSError):  # pragma: no cover - not POSIX
+        pass
+    return budget
+
+
+def check_memory(duration: float, dt: float, key: str = "duration") -> None:
+    """ScenarioError naming ``key`` when a run of ``duration`` s at period ``dt`` needs more
+    memory than :func:`memory_budget` (estimated as ``BYTES_PER_PERIOD`` per period), so
+    it is refused before anything is allocated."""
+    need = (duration / dt + 1) * BYTES_PER_PERIOD
+    budget = memory_budget()
+    if need > budget:
+        raise ScenarioError(
+            f"{key}: {duration:g} s at {1 / dt:g} Hz ({duration / dt:.3g} control periods) "
+            f"needs about {need / 2**30:.3g} GiB of memory, more than the "
+            f"{budget / 2**30:.3g} GiB available; shorten the run or lower the rate")
+
 
 def _number(key: str, value: Any, *, positive: bool = False, integer: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if integer:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{key}: expected an integer, got {value!r}")
+    elif isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(f"{key}: expected a number, got {value!r}")
-    if integer and (not float(value).is_integer()):
-        raise ScenarioError(f"{key}: expected an integer, got {value!r}")
-    if not math.isfinite(value):
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:  # an integer beyond float range
+        finite = False
+    if not finite:
         raise ScenarioError(f"{key}: must be finite, got {value!r}")
     if positive and value <= 0:
         raise ScenarioError(f"{key}: must be > 0, got {value!r}")
@@ -91,13 +208,13 @@ def _number(key: str, value: Any, *, positive: bool = False, integer: bool = Fal
 
 
 def _pair(key: str, value: Any) -> list[float]:
-    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 2:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ScenarioError(f"{key}: expected two numbers, got {value!r}")
     return [_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
 
 
 def _choice(key: str, value: Any, allowed) -> str:
-    if value not in allowed:
+    if not isinstance(value, str) or value not in allowed:
         raise ScenarioError(f"{key}: expected one of {', '.join(allowed)}, got {value!r}")
     return value
 
@@ -108,6 +225,8 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
     The result has every key of :data:`DEFAULTS` plus ``dt`` (s) and ``gains`` (a dict of
     overrides of :data:`armctl.simulation.DEFAULT_GAINS` for the controller).
     """
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"scenario: expected a table of key = value, got {raw!r}")
     unknown = [k for k in raw if k not in KEYS]
     if unknown:
         raise ScenarioError(f"{unknown[0]}: unknown key (known: {', '.join(KEYS)})")
@@ -120,66 +239,80 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
         raise ScenarioError("dt: give either dt or rate, not both")
     if raw.get("dt") is not None:
         out["dt"] = _number("dt", raw["dt"], positive=True)
+        if out["dt"] < 1e-300:  # 1/dt would overflow; the period cap refuses it anyway
+            raise ScenarioError(f"dt: must be >= 1e-300 s, got {out['dt']!r}")
         out["rate"] = 1.0 / out["dt"]
     else:
         out["rate"] = _number("rate", sc["rate"], positive=True)
+        if out["rate"] > 1e300:
+            raise ScenarioError(f"rate: must be <= 1e300 Hz, got {out['rate']!r}")
         out["dt"] = 1.0 / out["rate"]
     out["duration"] = _number("duration", sc["duration"], positive=True)
     if out["duration"] < out["dt"]:
         raise ScenarioError(f"duration: {out['duration']} s is shorter than dt = {out['dt']} s")
     out["known_fraction"] = _number("known_fraction", sc["known_fraction"])
-    if not 0.0 <= out["known_fraction"] <= 1.0:
-        raise ScenarioError(f"known_fraction: must be in [0, 1], got {out['known_fraction']}")
+    # > 0 as the nominal model requires (a zero-mass model), <= 1: a fraction of the arm
+    if not 0.0 < out["known_fraction"] <= 1.0:
+        raise ScenarioError(f"known_fraction: must be in (0, 1], got {out['known_fraction']}")
     for key in ("omega0", "q0", "qd0"):
         out[key] = _pair(key, sc[key])
     out["nodes"] = _number("nodes", sc["nodes"], positive=True, integer=True)
     out["width"] = _number("width", sc["width"], positive=True)
     out["substeps"] = _number("substeps", sc["substeps"], positive=True, integer=True)
+    if out["substeps"] > MAX_SUBSTEPS:
+        raise ScenarioError(f"substeps: at most {MAX_SUBSTEPS}, got {out['substeps']}")
+    if out["nodes"] > MAX_NODES:
+        raise ScenarioError(f"nodes: at most {MAX_NODES}, got {out['nodes']}")
+    if out["duration"] / out["dt"] > MAX_PERIODS:
+        raise ScenarioError(
+            f"duration: {out['duration']:g} s at dt = {out['dt']:g} s is "
+            f"{out['duration'] / out['dt']:.3g} control periods, more than the "
+            f"{MAX_PERIODS:.0e} a run may have")
     if not isinstance(sc["hardened"], bool):
         raise ScenarioError(f"hardened: expected true or false, got {sc['hardened']!r}")
     if sc["hardened"] and out["controller"] != "fv":
         raise ScenarioError(f"hardened: only the fv controller has a hardened preset, "
                             f"not {out['controller']}")
     out["hardened"] = sc["hardened"]
-    gains = sc.get("gains") or {}
+    out["gains"] = check_gains(out["controller"], sc.get("gains"))
+    return out
+
+
+def check_gains(controller: str, gains: Any, key: str = "gains") -> dict[str, Any]:
+    """Checks a table of gain overrides for ``controller`` (names of
+    :data:`armctl.simulation.DEFAULT_GAINS`, each of its default's type: a number, true or
+    false, or ``adaptive_law`` = "consistent" | "printed"); returns a checked copy.
+    :class:`ScenarioError` names ``<key>.<gain>``."""
+    gains = {} if gains is None else gains
     if not isinstance(gains, dict):
-        raise ScenarioError(f"gains: expected a table of name = value, got {gains!r}")
-    known = DEFAULT_GAINS[out["controller"]]
+        raise ScenarioError(f"{key}: expected a table of name = value, got {gains!r}")
+    known = DEFAULT_GAINS[controller]
     checked: dict[str, Any] = {}
     for name, value in gains.items():
         if name not in known:
             raise ScenarioError(
-                f"gains.{name}: unknown gain for {out['controller']} "
+                f"{key}.{name}: unknown gain for {controller} "
                 f"(known: {', '.join(known) or 'none'})")
         default = known[name]
         if name == "adaptive_law":
-            checked[name] = _choice("gains.adaptive_law", value, ("consistent", "printed"))
+            checked[name] = _choice(f"{key}.adaptive_law", value, ("consistent", "printed"))
         elif isinstance(default, bool):
             if not isinstance(value, bool):
-                raise ScenarioError(f"gains.{name}: expected true or false, got {value!r}")
+                raise ScenarioError(f"{key}.{name}: expected true or false, got {value!r}")
             checked[name] = value
         elif isinstance(default, str):
             if not isinstance(value, str):
-                raise ScenarioError(f"gains.{name}: expected a string, got {value!r}")
+                raise ScenarioError(f"{key}.{name}: expected a string, got {value!r}")
             checked[name] = value
         else:
-            checked[name] = _number(f"gains.{name}", value)
-    out["gains"] = checked
-    return out
+            checked[name] = _number(f"{key}.{name}", value)
+    return checked
 
 
 def load(path: str | Path) -> dict[str, Any]:
     """Reads a TOML scenario file; returns its raw table (validate it with :func:`validate`)."""
     path = Path(path)
-    try:
-        with path.open("rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+    data = read_toml_file(path, "scenario")
     unknown = [k for k in data if k not in KEYS]
     if unknown:
         raise ScenarioError(f"{path}: {unknown[0]}: unknown key (known: {', '.join(KEYS)})")

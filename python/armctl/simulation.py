@@ -91,13 +91,35 @@ class SimulationResult:
         out.update(self.internals)
         return out
 
-    def to_dataframe(self, signals=None, include_internals: bool = True):
-        """The run as a pandas DataFrame in long form, columns ``time, signal, value``
+    def to_pandas(self, signals=None, include_internals: bool = True):
+        """The run as a wide pandas DataFrame, as python-control's
+        ``TimeResponseData.to_pandas()``: a ``time`` column, then one column per signal and
+        joint (``q[0], q[1], ..., tau[1]``, then the internals). See
+        :func:`armctl.dataframe.to_pandas`."""
+        from armctl.dataframe import to_pandas
+
+        return to_pandas(self, signals=signals, include_internals=include_internals)
+
+    def to_pandas_long(self, signals=None, include_internals: bool = True):
+        """The run as a long ("tidy") pandas DataFrame, columns ``time, signal, value``
         (one row per sample and scalar signal; 2-vectors become ``q1, q2``...). See
-        :func:`armctl.dataframe.to_dataframe`."""
+        :func:`armctl.dataframe.to_pandas_long`."""
+        from armctl.dataframe import to_pandas_long
+
+        return to_pandas_long(self, signals=signals, include_internals=include_internals)
+
+    def to_dataframe(self, signals=None, include_internals: bool = True):
+        """Deprecated: the former name of :meth:`to_pandas_long` (the long form)."""
         from armctl.dataframe import to_dataframe
 
         return to_dataframe(self, signals=signals, include_internals=include_internals)
+
+    def plot(self, *, t_from: float | None = None, figsize=(8.0, 5.5)):
+        """Tracking error and torque of each joint against time; returns the matplotlib
+        Figure. See :func:`armctl.dataframe.plot`."""
+        from armctl.dataframe import plot
+
+        return plot(self, t_from=t_from, figsize=figsize)
 
     def save_npz(self, path: str | Path) -> Path:
         """Writes every array plus the metadata (JSON) to an ``.npz`` file; see :meth:`load_npz`."""

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import contextlib
 import csv
 import hashlib
 import io
@@ -47,14 +48,16 @@ import itertools
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, IMPLEMENTATIONS
+from armctl.simulation import CONTROLLERS, IMPLEMENTATIONS
 
 #: Sweepable parameters and their sec. 4 values, in the order random draws use.
 PARAMETERS: dict[str, float] = {
@@ -89,6 +92,13 @@ COLUMNS = _ID_COLUMNS + tuple(PARAMETERS) + _STATUS_COLUMNS + METRICS + ("bounde
 JOURNAL = "journal.csv"
 STUDY_FILE = "study.json"
 
+#: Most runs (draws x controllers) one study may have, and most values one grid range
+#: (``num``) may give: larger studies are refused up front, before any list is built (a study
+#: of this size already needs hours on a cluster and a journal of tens of MB).
+MAX_RUNS = 100_000
+#: Most workers a local pool may start.
+MAX_WORKERS = 1024
+
 
 # ---------------------------------------------------------------------------------------------
 # Study specification
@@ -122,13 +132,32 @@ class Study:
     bound: float = 1e6
 
     def __post_init__(self) -> None:
-        self.parameters = dict(self.parameters or {})
-        self.gains = {k: dict(v) for k, v in (self.gains or {}).items()}
+        if self.parameters is None:
+            self.parameters = {}
+        if not isinstance(self.parameters, dict):
+            raise ValueError(f"parameters: expected a table of parameter = spec, got "
+                             f"{self.parameters!r}")
+        self.parameters = dict(self.parameters)
+        if self.gains is None:
+            self.gains = {}
+        if not isinstance(self.gains, dict):
+            raise ValueError(f"gains: expected a table of [gains.<controller>] tables, got "
+                             f"{self.gains!r}")
+        for c, g in self.gains.items():
+            if not isinstance(g, dict):
+                raise ValueError(f"gains.{c}: expected a table of name = value, got {g!r}")
+        self.gains = {k: dict(v) for k, v in self.gains.items()}
+        if isinstance(self.controllers, str) or not isinstance(self.controllers,
+                                                                 (list, tuple)):
+            raise ValueError(f"controllers: expected a list of names, got {self.controllers!r}")
         self.controllers = tuple(self.controllers)
         self.validate()
 
     def validate(self) -> None:
         """ValueError naming the first bad field."""
+        for c in self.controllers:
+            if not isinstance(c, str):
+                raise ValueError(f"controllers: expected names, got {c!r}")
         if not self.controllers:
             raise ValueError("controllers: at least one controller is needed")
         for c in self.controllers:
@@ -137,42 +166,61 @@ class Study:
                                  f"(known: {', '.join(CONTROLLERS)})")
         if len(set(self.controllers)) != len(self.controllers):
             raise ValueError("controllers: listed twice")
-        if self.mode not in ("grid", "random"):
+        if not isinstance(self.mode, str) or self.mode not in ("grid", "random"):
             raise ValueError(f"mode: expected 'grid' or 'random', got {self.mode!r}")
-        if isinstance(self.runs, bool) or int(self.runs) != self.runs or self.runs < 1:
-            raise ValueError(f"runs: expected an integer >= 1, got {self.runs!r}")
-        self.runs = int(self.runs)
-        if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
-            raise ValueError(f"seed: expected an integer >= 0, got {self.seed!r}")
-        self.seed = int(self.seed)
-        if self.t_from is None and isinstance(self.duration, (int, float)):
-            self.t_from = min(10.0, 0.5 * float(self.duration))
+        self.runs = _integer("runs", self.runs, 1, MAX_RUNS)
+        self.seed = _integer("seed", self.seed, 0, 2**128 - 1)
         for name, value in (("duration", self.duration), ("t_from", self.t_from),
                             ("bound", self.bound)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            if value is None and name == "t_from":
+                continue
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and _finite(value) and value >= 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
+        if self.t_from is None:
+            self.t_from = min(10.0, 0.5 * float(self.duration))
         if self.duration <= 0:
             raise ValueError("duration: must be > 0")
         if not self.t_from < self.duration:
             raise ValueError(f"t_from: must be < duration ({self.duration:g} s), got "
                              f"{self.t_from:g}: the metrics window t >= t_from would be empty")
-        if isinstance(self.substeps, bool) or int(self.substeps) != self.substeps \
-                or self.substeps < 1:
-            raise ValueError(f"substeps: expected an integer >= 1, got {self.substeps!r}")
-        if self.implementation not in IMPLEMENTATIONS:
-            raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}")
+        from armctl.scenario import MAX_SUBSTEPS, check_gains
+
+        self.substeps = _integer("substeps", self.substeps, 1, MAX_SUBSTEPS)
+        if not isinstance(self.implementation, str) \
+                or self.implementation not in IMPLEMENTATIONS:
+            raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}, "
+                             f"got {self.implementation!r}")
         for c, g in self.gains.items():
             if c not in CONTROLLERS:
-                raise ValueError(f"gains.{c}: unknown controller")
-            for k in g:
-                if k not in DEFAULT_GAINS[c]:
-                    raise ValueError(f"gains.{c}.{k}: unknown gain "
-                                     f"(known: {', '.join(DEFAULT_GAINS[c]) or 'none'})")
+                raise ValueError(f"gains.{c}: unknown controller "
+                                 f"(known: {', '.join(CONTROLLERS)})")
+            self.gains[c] = check_gains(c, g, key=f"gains.{c}")
         for name, spec in self.parameters.items():
             if name not in PARAMETERS:
                 raise ValueError(f"parameters.{name}: unknown parameter "
                                  f"(known: {', '.join(PARAMETERS)})")
             self.parameters[name] = _normalise_spec(name, spec, self.mode)
+        n_runs = self.n_runs()
+        if n_runs > MAX_RUNS:
+            raise ValueError(f"{self._size_key()}: the study would have {n_runs:.3g} runs, more "
+                             f"than the {MAX_RUNS} a study may have (MAX_RUNS)")
+        _check_periods(self)
+
+    def n_draws(self) -> int:
+        """Number of parameter sets: the grid's size, or ``runs`` in random mode."""
+        if self.mode != "grid":
+            return self.runs
+        return math.prod(len(self.parameters[p]) for p in self.swept)
+
+    def n_runs(self) -> int:
+        """Number of closed loops: draws x controllers (computed without building them)."""
+        return self.n_draws() * len(self.controllers)
+
+    def _size_key(self) -> str:
+        if self.mode != "grid":
+            return "runs"
+        return "parameters." + ",".join(self.swept) if self.swept else "controllers"
 
     @property
     def swept(self) -> list[str]:
@@ -196,6 +244,8 @@ class Study:
     def from_dict(cls, d: dict) -> Study:
         known = {"controllers", "mode", "runs", "seed", "parameters", "gains", "duration",
                  "substeps", "implementation", "t_from", "bound"}
+        if not isinstance(d, dict):
+            raise ValueError(f"study: expected a table of options, got {d!r}")
         for k in d:
             if k not in known:
                 raise ValueError(f"study: unknown field {k!r} (known: {', '.join(sorted(known))})")
@@ -209,21 +259,77 @@ class Study:
 
 
 def read_toml(path: str | Path) -> dict:
-    """The raw study dict of a TOML file (an optional ``[study]`` table merged in)."""
-    try:
-        import tomllib
-    except ImportError:  # Python < 3.11
-        import tomli as tomllib  # type: ignore[no-redef]
-    with open(path, "rb") as fh:
-        d = dict(tomllib.load(fh))
-    d.update(d.pop("study", {}))
+    """The raw study dict of a TOML file (an optional ``[study]`` table merged in).
+    ValueError names the file: missing, unreadable, not TOML, too large or nested too deep
+    (the limits of :func:`armctl.scenario.read_toml_file`), or ``study`` not a table."""
+    from armctl.scenario import read_toml_file
+
+    d = dict(read_toml_file(path, "study"))
+    extra = d.pop("study", {})
+    if not isinstance(extra, dict):
+        raise ValueError(f"{path}: study: expected a [study] table of options, got {extra!r}")
+    twice = sorted(set(extra) & set(d))
+    if twice:
+        raise ValueError(f"{path}: study.{twice[0]}: given both in [study] and at the top")
+    d.update(extra)
     return d
 
 
+def _finite(v) -> bool:
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # an integer beyond float range
+        return False
+
+
+def _integer(name: str, v, low: int, high: int) -> int:
+    """An integer field: a Python or NumPy integer (never a float, a string or a bool) in
+    [low, high]."""
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+        raise ValueError(f"{name}: expected an integer, got {v!r}")
+    if not low <= v <= high:
+        raise ValueError(f"{name}: expected an integer in [{low}, {high}], got {v!r}")
+    return int(v)
+
+
+def _check_periods(study) -> None:
+    """Every run's duration x rate_hz within the simulator's cap on control periods."""
+    from armctl.scenario import MAX_PERIODS
+
+    spec = study.parameters.get("rate_hz", PARAMETERS["rate_hz"])
+    if isinstance(spec, dict):
+        rate = spec["high"]
+    elif isinstance(spec, list):
+        rate = max(spec)
+    else:
+        rate = spec
+    if study.duration * rate > MAX_PERIODS:
+        raise ValueError(f"parameters.rate_hz: {rate:g} Hz over duration = "
+                         f"{study.duration:g} s is {study.duration * rate:.3g} control periods, "
+                         f"more than the {MAX_PERIODS:.0e} a run may have")
+
+
+#: What each parameter accepts beyond "a finite number": (test, text of the rule).
+_PARAMETER_RULES = {
+    # > 0 as the nominal model requires, <= 1 as in a scenario: a fraction of the arm
+    "known_fraction": (lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
+    "disturbance_scale": (lambda v: v >= 0.0, ">= 0"),
+    "rate_hz": (lambda v: 0.0 < v <= 1e300, "> 0 Hz"),
+    "n_nodes": (lambda v: 1 <= v <= 10_000, "an integer in [1, 10000]"),
+}
+
+
 def _number(name: str, v):
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(v):
+    if name in INT_PARAMETERS:
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise ValueError(f"parameters.{name}: expected integers, got {v!r}")
+    elif isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
         raise ValueError(f"parameters.{name}: expected finite numbers, got {v!r}")
+    if not _finite(v):
+        raise ValueError(f"parameters.{name}: expected finite numbers, got {v!r}")
+    rule = _PARAMETER_RULES.get(name)
+    if rule is not None and not rule[0](v):
+        raise ValueError(f"parameters.{name}: must be {rule[1]}, got {v!r}")
     return int(v) if name in INT_PARAMETERS else float(v)
 
 
@@ -243,11 +349,14 @@ def _normalise_spec(name: str, spec, mode: str):
         if "num" in spec or mode == "grid":
             if "num" not in spec:
                 raise ValueError(f"parameters.{name}: a grid range needs 'num' (low:high:num)")
-            num = spec["num"]
-            if isinstance(num, bool) or int(num) != num or num < 1:
-                raise ValueError(f"parameters.{name}.num: expected an integer >= 1")
+            num = _integer(f"parameters.{name}.num", spec["num"], 1, MAX_RUNS)
             # 12 significant digits: 0.2:1.0:5 gives 0.6, not linspace's 0.6000000000000001
-            values = [float(f"{v:.12g}") for v in np.linspace(low, high, int(num))]
+            values = [float(f"{v:.12g}") for v in np.linspace(low, high, num)]
+            if name in INT_PARAMETERS:
+                if not all(v.is_integer() for v in values):
+                    raise ValueError(f"parameters.{name}: low:high:num = {low}:{high}:{num} "
+                                     "gives values that are not integers")
+                values = [int(v) for v in values]
             return _normalise_spec(name, values, mode)
         if name in INT_PARAMETERS:
             raise ValueError(f"parameters.{name}: an integer parameter takes a list of values")
@@ -255,6 +364,9 @@ def _normalise_spec(name: str, spec, mode: str):
     if isinstance(spec, (list, tuple)):
         if not spec:
             raise ValueError(f"parameters.{name}: empty list")
+        if len(spec) > MAX_RUNS:
+            raise ValueError(f"parameters.{name}: {len(spec)} values, more than the "
+                             f"{MAX_RUNS} a study may have (MAX_RUNS)")
         values = [_number(name, v) for v in spec]
         return values[0] if len(values) == 1 else values
     return _number(name, spec)
@@ -434,7 +546,11 @@ def read_journal(path: str | Path):
     import pandas as pd
 
     path = Path(path)
-    text = path.read_text() if path.exists() else ""
+    try:
+        text = path.read_text(encoding="utf-8") if path.exists() else ""
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: unreadable journal ({type(exc).__name__}); use another "
+                         "output folder or --no-resume to start over") from None
     if text and not text.endswith("\n"):
         text = text[: text.rfind("\n") + 1]
     lines = text.splitlines()
@@ -442,12 +558,18 @@ def read_journal(path: str | Path):
         return pd.DataFrame({c: pd.Series(dtype=t) for c, t in _dtypes().items()})[list(COLUMNS)]
     if lines[0].split(",") != list(COLUMNS):
         raise ValueError(f"{path}: not a journal of this armctl version (columns differ)")
-    body = [ln for ln in lines[1:] if len(next(csv.reader([ln]))) == len(COLUMNS)]
+    body = [ln for ln in lines[1:]
+            if ln.strip() and len(next(csv.reader([ln]), [])) == len(COLUMNS)]
     # exact float parsing: pandas >= 3 does it by default (and deprecates the option)
     exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
-    df = pd.read_csv(io.StringIO("\n".join([lines[0]] + body) + "\n"), dtype=_dtypes(),
-                     keep_default_na=False, na_values={c: ["nan"] for c in
-                                                       METRICS + ("failed_time",)}, **exact)
+    try:
+        df = pd.read_csv(io.StringIO("\n".join([lines[0]] + body) + "\n"), dtype=_dtypes(),
+                         keep_default_na=False, na_values={c: ["nan"] for c in
+                                                           METRICS + ("failed_time",)}, **exact)
+    except (ValueError, TypeError, OverflowError, csv.Error) as exc:
+        msg = " ".join(str(exc).split())[:200]
+        raise ValueError(f"{path}: corrupt journal ({msg}); use another output folder or "
+                         "--no-resume to start over") from None
     df["message"] = df["message"].fillna("")
     return df
 
@@ -521,24 +643,34 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
     import pandas as pd
 
     study = study if isinstance(study, Study) else Study.from_dict(study)
+    if executor is None:
+        if backend not in ("threads", "processes"):
+            raise ValueError(f"backend: expected 'threads' or 'processes', got {backend!r}")
+        if workers is not None:
+            _integer("workers", workers, 1, MAX_WORKERS)
+    out = None
+    if out_dir is not None:
+        if str(out_dir).strip() == "":
+            raise ValueError("out_dir: an empty path (give a folder, e.g. sweep_out)")
+        out = Path(out_dir)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"{out}: exists and is not a folder")
     runs = build_runs(study)
     sdict = study.as_dict()
-    out = Path(out_dir) if out_dir is not None else None
     done_ids: set = set()
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
         meta = {"fingerprint": study.fingerprint(), "study": sdict, "n_runs": len(runs)}
         sf, jf = out / STUDY_FILE, out / JOURNAL
-        if resume and sf.exists():
-            old = json.loads(sf.read_text())
-            if old.get("fingerprint") != meta["fingerprint"]:
-                raise ValueError(f"{out}: holds the journal of a different study; use another "
-                                 "output directory or resume=False (--no-resume) to start over")
-        if not resume or not sf.exists() or not jf.exists():
+        fresh = not resume or not (sf.exists() or jf.exists())
+        if not fresh:
+            done_ids = _check_resume(out, meta, runs)
+        out.mkdir(parents=True, exist_ok=True)
+        if fresh:
             sf.write_text(json.dumps(meta, indent=2) + "\n")
             jf.write_text(",".join(COLUMNS) + "\n")
+        elif not jf.exists():
+            jf.write_text(",".join(COLUMNS) + "\n")
         else:
-            done_ids = set(read_journal(jf)["run_id"].tolist())
             text = jf.read_text()
             if text and not text.endswith("\n"):  # drop a line cut short by an interrupt
                 jf.write_text(text[: text.rfind("\n") + 1])
@@ -567,26 +699,93 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
                 on_row(row)
     except KeyboardInterrupt:
         interrupted = True
-        for f in futures:
-            f.cancel()
-    finally:
-        if bar is not None:
-            bar.close()
-        if jfh is not None:
-            jfh.close()
-        if own:
-            ex.shutdown(wait=True, cancel_futures=True)
-    elapsed = time.perf_counter() - start
-    if out is not None:
-        table = table_from_journal(out / JOURNAL)
-        write_tables(table, out)
-        if plots and not interrupted and len(table):
-            plot_summary(table, study, out)
-    else:
-        table = pd.DataFrame(rows, columns=list(COLUMNS)).astype(_dtypes())
-        table = table.sort_values("run_id", kind="stable").reset_index(drop=True)
+    # From here on a further Ctrl-C (a second SIGINT, even 50 ms after the first) is noted
+    # but does not interrupt the clean-up: the finished rows are always journaled and the
+    # tables written; the result is marked interrupted.
+    with _deferred_sigint() as late:
+        try:
+            for f in futures:
+                f.cancel()
+            if bar is not None:
+                bar.close()
+        finally:
+            if jfh is not None:
+                jfh.close()
+            if own:
+                ex.shutdown(wait=True, cancel_futures=True)
+        elapsed = time.perf_counter() - start
+        interrupted = interrupted or late.count > 0
+        if out is not None:
+            table = table_from_journal(out / JOURNAL)
+            write_tables(table, out)
+            if plots and not interrupted and len(table):
+                plot_summary(table, study, out)
+        else:
+            table = pd.DataFrame(rows, columns=list(COLUMNS)).astype(_dtypes())
+            table = table.sort_values("run_id", kind="stable").reset_index(drop=True)
     return SweepResult(table=table, out_dir=out, reused=len(runs) - len(pending),
                        ran=len(rows), elapsed=elapsed, interrupted=interrupted)
+
+
+class _SigintCounter:
+    count = 0
+
+
+@contextlib.contextmanager
+def _deferred_sigint():
+    """Within the block SIGINT only counts (main thread only; elsewhere a no-op)."""
+    counter = _SigintCounter()
+    if threading.current_thread() is not threading.main_thread():
+        yield counter
+        return
+
+    def note(signum, frame):
+        counter.count += 1
+
+    previous = signal.signal(signal.SIGINT, note)
+    try:
+        yield counter
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _check_resume(out: Path, meta: dict, runs: list[dict]) -> set:
+    """The run ids an existing journal in ``out`` holds for this study; ValueError naming
+    the file when ``study.json`` is missing or corrupt, belongs to another study, or the
+    journal is corrupt or holds a row the study does not have (foreign run id, or a row
+    whose controller or seed differs from that run's)."""
+    sf, jf = out / STUDY_FILE, out / JOURNAL
+    if not sf.exists():
+        # Rebuilding study.json from the study given now could silently attach the rows of
+        # another study (other duration, gains, ...) to it: refuse instead.
+        raise ValueError(f"{sf}: missing, but {jf.name} is there: cannot tell which study "
+                         "its rows belong to; restore the file, use another output folder, "
+                         "or --no-resume (resume=False) to start over")
+    try:
+        old = json.loads(sf.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+        raise ValueError(f"{sf}: corrupt ({type(exc).__name__}); use another output folder "
+                         "or --no-resume (resume=False) to start over") from None
+    if not isinstance(old, dict) or "fingerprint" not in old:
+        raise ValueError(f"{sf}: not a study file of armctl sweep (no fingerprint)")
+    if old.get("fingerprint") != meta["fingerprint"]:
+        raise ValueError(f"{out}: holds the journal of a different study; use another "
+                         "output directory or resume=False (--no-resume) to start over")
+    if not jf.exists():
+        return set()
+    journal = read_journal(jf)
+    by_id = {r["run_id"]: r for r in runs}
+    for rec in journal[["run_id", "controller", "seed"]].itertuples(index=False):
+        run = by_id.get(int(rec.run_id))
+        if run is None:
+            raise ValueError(f"{jf}: run_id {rec.run_id} is not a run of this study "
+                             f"(it has run ids 0..{len(runs) - 1}); the journal is not this "
+                             "study's: use another output folder or --no-resume")
+        if run["controller"] != rec.controller or run["seed"] != rec.seed:
+            raise ValueError(f"{jf}: the row of run_id {rec.run_id} ({rec.controller}, seed "
+                             f"{rec.seed}) is not that run of this study ({run['controller']}, "
+                             f"seed {run['seed']}); use another output folder or --no-resume")
+    return set(int(i) for i in journal["run_id"].tolist())
 
 
 # ---------------------------------------------------------------------------------------------
@@ -676,15 +875,17 @@ _CLI_PARAMS = {p: "--" + p.replace("_", "-") for p in PARAMETERS}
 
 def _parse_values(name: str, text: str):
     """``v`` fixed; ``a,b,c`` values; ``lo:hi`` uniform range (random); ``lo:hi:num`` grid."""
+    # an integer parameter (n_nodes) takes integers only: "7.9" is refused, never truncated
+    num = int if name in INT_PARAMETERS else float
     try:
         if ":" in text:
             parts = text.split(":")
             if len(parts) == 2:
-                return {"low": float(parts[0]), "high": float(parts[1])}
+                return {"low": num(parts[0]), "high": num(parts[1])}
             if len(parts) == 3:
-                return {"low": float(parts[0]), "high": float(parts[1]), "num": int(parts[2])}
+                return {"low": num(parts[0]), "high": num(parts[1]), "num": int(parts[2])}
             raise ValueError
-        vals = [float(v) for v in text.split(",")]
+        vals = [num(v) for v in text.split(",")]
         return vals[0] if len(vals) == 1 else vals
     except ValueError:
         raise argparse.ArgumentTypeError(
@@ -724,10 +925,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def study_from_args(args) -> Study:
-    """The study of the command line: the TOML file (if any), overridden by options."""
+    """The study of the command line: the TOML file (if any), overridden by options.
+    ValueError names the study file when the file alone is already invalid."""
     d: dict = {}
     if args.study:
         d = read_toml(args.study)
+        try:
+            Study.from_dict(dict(d))
+        except ValueError as exc:
+            if not _overridden(args, str(exc)):
+                raise ValueError(f"{args.study}: {exc}") from None
     for k in ("mode", "runs", "seed", "duration", "substeps", "implementation", "t_from"):
         if getattr(args, k) is not None:
             d[k] = getattr(args, k)
@@ -742,13 +949,50 @@ def study_from_args(args) -> Study:
     return Study.from_dict(d)
 
 
+def _overridden(args, message: str) -> bool:
+    """Whether an option given on the command line replaces the field an error names (then
+    the error is not the file's)."""
+    field = message.split(":", 1)[0].strip()
+    top = field.split(".")[0]
+    if top == "parameters":
+        name = field.split(".")[1] if "." in field else ""
+        return getattr(args, f"p_{name}", None) is not None
+    if top not in ("mode", "runs", "seed", "duration", "substeps", "implementation", "t_from",
+                   "controllers"):
+        return False
+    return getattr(args, top, None) is not None
+
+
+def check_cli_args(args) -> None:
+    """The options that need no study: ValueError before anything is created."""
+    if args.out is None or str(args.out).strip() == "":
+        raise ValueError("--out: an empty path (give a folder, e.g. sweep_out)")
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise ValueError(f"--workers: expected an integer in [1, {MAX_WORKERS}], got "
+                         f"{args.workers}")
+    if args.dask is not None and args.dask.strip() == "":
+        raise ValueError("--dask: an empty scheduler address")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out: {out} exists and is not a folder")
+
+
+def resume_command(argv) -> str:
+    """The command that resumes an interrupted sweep: the same options without
+    ``--no-resume`` (which would start over)."""
+    import shlex
+
+    return "armctl " + shlex.join([a for a in argv if a != "--no-resume"])
+
+
 def handler(args) -> int:
     """``armctl sweep``: returns 0 when every run has a row, 130 when interrupted, 2 on bad
     input."""
     try:
+        check_cli_args(args)
         study = study_from_args(args)
     except (ValueError, OSError, argparse.ArgumentTypeError) as exc:
-        print(f"armctl sweep: {exc}", file=sys.stderr)
+        print(f"armctl sweep: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     client = executor = None
     try:
@@ -762,7 +1006,7 @@ def handler(args) -> int:
                         workers=args.workers, resume=not args.no_resume,
                         progress=not args.no_progress, plots=not args.no_plots)
     except ValueError as exc:
-        print(f"armctl sweep: {exc}", file=sys.stderr)
+        print(f"armctl sweep: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     finally:
         if client is not None:
@@ -777,7 +1021,11 @@ def handler(args) -> int:
             median_max_abs_e2=("max_abs_e2", "median"))
         print(summary.to_string())
     if res.interrupted:
-        print("interrupted: rerun the same command to resume", file=sys.stderr)
+        argv = getattr(args, "argv", None)
+        if argv is None:
+            argv = ["sweep", *sys.argv[1:]]
+        print(f"interrupted: {len(t)} finished rows written; to resume: "
+              f"{resume_command(argv)}", file=sys.stderr)
         return 130
     return 0
 
@@ -796,7 +1044,9 @@ def main(argv=None) -> int:
     """``python -m armctl.sweep [options]``: the same as ``armctl sweep``."""
     parser = argparse.ArgumentParser(prog="armctl sweep", description=__doc__.split("\n\n")[0])
     add_arguments(parser)
-    return handler(parser.parse_args(argv))
+    args = parser.parse_args(argv)
+    args.argv = ["sweep", *(sys.argv[1:] if argv is None else argv)]
+    return handler(args)
 
 
 if __name__ == "__main__":
