@@ -518,10 +518,23 @@ def _one_line(exc: BaseException) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``armctl`` console script; returns the exit status.
 
+    Run as the console script (``argv=None``), an interrupted command ignores any further
+    Ctrl-C while the process exits, so a repeated Ctrl-C cannot turn the clean exit (status
+    130, one line) into a traceback.
+
     Every failure ends in one line on stderr and a non-zero status, never a traceback: 2 for
     bad input (options, files), 1 for an unwritable output, a failed run, out of memory or an
     unexpected error, 130 for Ctrl-C. Set ``ARMCTL_DEBUG=1`` to see the traceback of an
     unexpected error instead."""
+    status = _main(argv)
+    if status == 130 and argv is None:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the process is ending
+    return status
+
+
+def _main(argv: list[str] | None) -> int:
     command = "armctl"
     try:
         parser = build_parser()

@@ -7,11 +7,11 @@ A scenario is a flat table (plus an optional ``[gains]`` table)::
     rate = 10000.0               # control rate in Hz (or dt = 1e-4; not both)
     duration = 20.0              # s
     known_fraction = 0.6         # fraction of M, C, G the controller knows (sec. 4)
-    omega0 = [1.0, 1.0]          # exosystem state ω(0) (NOTES §2; the paper is silent)
+    omega0 = [1.0, 1.0]          # exosystem state ω(0) (the paper gives none; our choice)
     q0 = [0.3, 0.7]              # rad (sec. 4.1)
     qd0 = [0.0, 0.0]             # rad/s (sec. 4.1)
     nodes = 7                    # RBF node count N
-    width = 2.0                  # RBF width b (NOTES §2)
+    width = 2.0                  # RBF width b (the paper gives none; our choice)
     substeps = 4                 # RK4 steps per control period
 
     [gains]

@@ -683,26 +683,29 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
     bar = None
     jfh = open(out / JOURNAL, "a", newline="") if out is not None else None
     futures = []
-    try:
-        from tqdm.auto import tqdm
+    with _sigint_once() as sigint:
+        # Ctrl-C interrupts the loop (KeyboardInterrupt). From then on, and during the
+        # clean-up, a further SIGINT (a second one, even 50 ms after the first) only counts:
+        # the finished rows are always journaled and the tables written.
+        sigint.armed = True
+        try:
+            from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(runs), initial=len(runs) - len(pending), unit="run",
-                   disable=not progress, desc="sweep")
-        futures = [ex.submit(run_one, r, sdict) for r in pending]
-        for fut in cf.as_completed(futures):
-            row = fut.result()
-            rows.append(row)
-            if jfh is not None:
-                _append_row(jfh, row)
-            bar.update(1)
-            if on_row is not None:
-                on_row(row)
-    except KeyboardInterrupt:
-        interrupted = True
-    # From here on a further Ctrl-C (a second SIGINT, even 50 ms after the first) is noted
-    # but does not interrupt the clean-up: the finished rows are always journaled and the
-    # tables written; the result is marked interrupted.
-    with _deferred_sigint() as late:
+            bar = tqdm(total=len(runs), initial=len(runs) - len(pending), unit="run",
+                       disable=not progress, desc="sweep")
+            futures = [ex.submit(run_one, r, sdict) for r in pending]
+            for fut in cf.as_completed(futures):
+                row = fut.result()
+                rows.append(row)
+                if jfh is not None:
+                    _append_row(jfh, row)
+                bar.update(1)
+                if on_row is not None:
+                    on_row(row)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            sigint.armed = False
         try:
             for f in futures:
                 f.cancel()
@@ -714,7 +717,7 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
             if own:
                 ex.shutdown(wait=True, cancel_futures=True)
         elapsed = time.perf_counter() - start
-        interrupted = interrupted or late.count > 0
+        interrupted = interrupted or sigint.count > 0
         if out is not None:
             table = table_from_journal(out / JOURNAL)
             write_tables(table, out)
@@ -727,26 +730,41 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
                        ran=len(rows), elapsed=elapsed, interrupted=interrupted)
 
 
-class _SigintCounter:
-    count = 0
+class _SigintOnce:
+    """SIGINT handler: raises KeyboardInterrupt while ``armed`` (and only for the first
+    signal), otherwise only counts the signal."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.armed = False
+
+    def __call__(self, signum, frame) -> None:
+        self.count += 1
+        if self.armed and self.count == 1:
+            raise KeyboardInterrupt
 
 
 @contextlib.contextmanager
-def _deferred_sigint():
-    """Within the block SIGINT only counts (main thread only; elsewhere a no-op)."""
-    counter = _SigintCounter()
+def _sigint_once():
+    """Installs a :class:`_SigintOnce` for the block (or reuses the one installed by an
+    enclosing block). Only in the main thread and only over Python's default handler; a
+    handler of the caller's (or SIG_IGN) is left alone."""
     if threading.current_thread() is not threading.main_thread():
-        yield counter
+        yield _SigintOnce()
         return
-
-    def note(signum, frame):
-        counter.count += 1
-
-    previous = signal.signal(signal.SIGINT, note)
+    current = signal.getsignal(signal.SIGINT)
+    if isinstance(current, _SigintOnce):
+        yield current
+        return
+    if current is not signal.default_int_handler:
+        yield _SigintOnce()
+        return
+    handler = _SigintOnce()
+    signal.signal(signal.SIGINT, handler)
     try:
-        yield counter
+        yield handler
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.signal(signal.SIGINT, current)
 
 
 def _check_resume(out: Path, meta: dict, runs: list[dict]) -> set:
@@ -994,6 +1012,12 @@ def handler(args) -> int:
     except (ValueError, OSError, argparse.ArgumentTypeError) as exc:
         print(f"armctl sweep: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
+    with _sigint_once() as sigint:  # kept until the resume command is printed
+        sigint.armed = True
+        return _run_and_report(args, study)
+
+
+def _run_and_report(args, study) -> int:
     client = executor = None
     try:
         if args.dask:
