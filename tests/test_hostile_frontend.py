@@ -230,6 +230,12 @@ def test_absurd_study_sizes_refused_up_front(capsys, tmp_path, text, key, limit)
     assert not (tmp_path / "o").exists()
 
 
+def test_report_on_an_incomplete_summary(capsys, tmp_path):
+    f = tmp_path / "summary.json"
+    f.write_text(json.dumps({"runs": {"fv_1kHz": 5}, "files": {}}))
+    one_line(capsys, "report", str(f), "--docs", str(tmp_path / "d"), expect=(str(f),))
+
+
 def test_report_on_json_without_files(capsys, tmp_path):
     f = tmp_path / "summary.json"
     f.write_text(json.dumps({"runs": {}}))
@@ -319,6 +325,9 @@ def test_journal_row_of_a_foreign_run_is_refused(capsys, tmp_path):
     (["--duration", "1e7"], ("parameters.rate_hz", "1e+09")),
     (["--t-from", "nan"], ("t_from",)),
     (["--seed", "-3"], ("seed",)),
+    (["--rate-hz", "1e-3"], ("parameters.rate_hz", "one control period")),
+    (["--workers", "100000"], ("--workers",)),
+    (["--dask", ""], ("--dask",)),
 ])
 def test_bad_sweep_options_refused_before_anything_is_created(capsys, tmp_path, args,
                                                               expect):

@@ -293,7 +293,12 @@ def cmd_report(args) -> int:
     for key in ("runs", "files"):
         if not isinstance(summary.get(key), dict):
             raise CliError(f"{path}: not an armctl paper summary (no '{key}' table)")
-    doc = report.write_report(summary, path.parent, _check_docs_dir(args.docs))
+    docs = _check_docs_dir(args.docs)
+    try:
+        doc = report.write_report(summary, path.parent, docs)
+    except (KeyError, TypeError, AttributeError, IndexError) as exc:
+        raise CliError(f"{path}: not a complete armctl paper summary ({type(exc).__name__}: "
+                       f"{_one_line(exc)})") from None
     print(f"report:   {doc}")
     return 0
 

@@ -292,21 +292,32 @@ def _integer(name: str, v, low: int, high: int) -> int:
     return int(v)
 
 
-def _check_periods(study) -> None:
-    """Every run's duration x rate_hz within the simulator's cap on control periods."""
-    from armctl.scenario import MAX_PERIODS
-
-    spec = study.parameters.get("rate_hz", PARAMETERS["rate_hz"])
+def _spec_range(spec) -> tuple[float, float]:
     if isinstance(spec, dict):
-        rate = spec["high"]
-    elif isinstance(spec, list):
-        rate = max(spec)
-    else:
-        rate = spec
+        return spec["low"], spec["high"]
+    if isinstance(spec, list):
+        return min(spec), max(spec)
+    return spec, spec
+
+
+def _check_periods(study) -> None:
+    """Every run at least one control period long (duration >= dt), within the simulator's
+    cap on control periods and within the memory budget (as ``armctl simulate``). A node
+    count the core is not built for stays a run-time error row, as any failing run."""
+    from armctl.scenario import MAX_PERIODS, ScenarioError, check_memory
+
+    low, rate = _spec_range(study.parameters.get("rate_hz", PARAMETERS["rate_hz"]))
+    if study.duration * low < 1.0:
+        raise ValueError(f"parameters.rate_hz: {low:g} Hz over duration = {study.duration:g} s "
+                         "is less than one control period (the run needs duration >= 1/rate)")
     if study.duration * rate > MAX_PERIODS:
         raise ValueError(f"parameters.rate_hz: {rate:g} Hz over duration = "
                          f"{study.duration:g} s is {study.duration * rate:.3g} control periods, "
                          f"more than the {MAX_PERIODS:.0e} a run may have")
+    try:
+        check_memory(study.duration, 1.0 / rate, key="parameters.rate_hz")
+    except ScenarioError as exc:
+        raise ValueError(str(exc)) from None
 
 
 #: What each parameter accepts beyond "a finite number": (test, text of the rule).
