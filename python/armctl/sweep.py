@@ -694,6 +694,7 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
     bar = None
     jfh = open(out / JOURNAL, "a", newline="") if out is not None else None
     futures = []
+    failure = None
     with _sigint_once() as sigint:
         # Ctrl-C interrupts the loop (KeyboardInterrupt). From then on, and during the
         # clean-up, a further SIGINT (a second one, even 50 ms after the first) only counts:
@@ -715,6 +716,8 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
                     on_row(row)
         except KeyboardInterrupt:
             interrupted = True
+        except BaseException as exc:  # noqa: BLE001 - re-raised once the rows are safe
+            failure = exc
         finally:
             sigint.armed = False
         try:
@@ -732,9 +735,13 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
         if out is not None:
             table = table_from_journal(out / JOURNAL)
             write_tables(table, out)
+            if failure is not None:  # e.g. a broken process pool or an on_row callback
+                raise failure
             if plots and not interrupted and len(table):
                 plot_summary(table, study, out)
         else:
+            if failure is not None:
+                raise failure
             table = pd.DataFrame(rows, columns=list(COLUMNS)).astype(_dtypes())
             table = table.sort_values("run_id", kind="stable").reset_index(drop=True)
     return SweepResult(table=table, out_dir=out, reused=len(runs) - len(pending),
