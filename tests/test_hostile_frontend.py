@@ -385,8 +385,9 @@ def _wait_for_rows(path: Path, n: int, proc, timeout: float = 120.0) -> None:
     raise AssertionError("no journal rows in time")
 
 
-@pytest.mark.parametrize("n_signals", [1, 2, 3])
-def test_sigints_keep_finished_rows_and_print_the_resume_command(tmp_path, n_signals):
+@pytest.mark.parametrize("n_signals, pool", [(1, "threads"), (2, "threads"), (3, "threads"),
+                                             (2, "processes")])
+def test_sigints_keep_finished_rows_and_print_the_resume_command(tmp_path, n_signals, pool):
     """Ctrl-C (and a second, and a third, 50 ms apart) during a sweep: exit 130, one
     'interrupted' line with the resume command, runs.csv/parquet hold every journaled row;
     the printed command resumes and completes the study."""
@@ -394,11 +395,16 @@ def test_sigints_keep_finished_rows_and_print_the_resume_command(tmp_path, n_sig
     args = ["sweep", "--controllers", "pd,computed_torque", "--rate-hz", "10000",
             "--q0-1", ",".join(f"{0.01 * i:.2f}" for i in range(30)), "--duration", "4",
             "--workers", "1", "--no-progress", "--no-plots", "--no-resume", "--out", str(out)]
+    if pool == "processes":
+        args.append("--processes")
+    # a session of its own, so the signal goes to the whole process group (workers too) as
+    # a terminal's Ctrl-C does
     proc = subprocess.Popen([sys.executable, "-m", "armctl.cli", *args], env=_env(),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     _wait_for_rows(out / S.JOURNAL, 1, proc)
     for _ in range(n_signals):
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)
         time.sleep(0.05)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
@@ -419,6 +425,23 @@ def test_sigints_keep_finished_rows_and_print_the_resume_command(tmp_path, n_sig
     assert p.returncode == 0, p.stderr
     assert f"({len(journal)} reused" in p.stdout
     assert len(pd.read_parquet(out / "runs.parquet")) == 60
+
+
+def test_an_exception_in_the_loop_still_writes_the_tables(tmp_path):
+    study = S.study_from_args(_sweep_args(SMALL))
+    seen = []
+
+    def stop(row):
+        seen.append(row["run_id"])
+        if len(seen) == 2:
+            raise RuntimeError("caller's callback failed")
+
+    with pytest.raises(RuntimeError, match="callback"):
+        S.run_sweep(study, tmp_path / "o", workers=1, progress=False, plots=False, on_row=stop)
+    import pandas as pd
+
+    table = pd.read_parquet(tmp_path / "o" / "runs.parquet")
+    assert sorted(table["run_id"]) == sorted(seen)
 
 
 # ------------------------------------------------------------------------------------------
