@@ -195,7 +195,8 @@ class Study:
             if c not in CONTROLLERS:
                 raise ValueError(f"gains.{c}: unknown controller "
                                  f"(known: {', '.join(CONTROLLERS)})")
-            self.gains[c] = check_gains(c, g, key=f"gains.{c}")
+            check_gains(c, g, key=f"gains.{c}")  # types and names; values kept as given,
+            # so the fingerprint of a study does not change with this check
         for name, spec in self.parameters.items():
             if name not in PARAMETERS:
                 raise ValueError(f"parameters.{name}: unknown parameter "
