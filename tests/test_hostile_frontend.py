@@ -518,3 +518,13 @@ def test_api_refuses_what_the_files_refuse():
     with pytest.raises(ValueError, match="parameters.n_nodes"):
         S.Study(parameters={"n_nodes": 7.9})
     assert armctl.SimulationResult is not None
+
+
+def test_python_m_armctl_sweep_has_the_same_error_handling(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert S.main(["--controllers", "pd", "--out", str(blocker / "sub")]) == 1
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("armctl sweep: error:"), lines
+    assert S.main(["--workers", "-1", "--out", str(tmp_path / "o")]) == 2
+    assert not (tmp_path / "o").exists()

@@ -1084,12 +1084,11 @@ def add_subparser(subparsers) -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """``python -m armctl.sweep [options]``: the same as ``armctl sweep``."""
-    parser = argparse.ArgumentParser(prog="armctl sweep", description=__doc__.split("\n\n")[0])
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    args.argv = ["sweep", *(sys.argv[1:] if argv is None else argv)]
-    return handler(args)
+    """``python -m armctl.sweep [options]``: the same as ``armctl sweep`` (through
+    :func:`armctl.cli.main`, so every failure is one line and an exit status there too)."""
+    from armctl import cli
+
+    return cli.main(["sweep", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
