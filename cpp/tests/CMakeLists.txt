@@ -10,3 +10,9 @@ add_executable(test_safety test_safety.cpp)
 target_link_libraries(test_safety PRIVATE armctl::armctl)
 add_test(NAME test_safety COMMAND test_safety --test-suite-exclude=scenario)
 add_test(NAME test_safety_scenario COMMAND test_safety --test-suite=scenario)
+
+# test_semantics (doctest): every law and option checked against the paper's equations written
+# out in the test (no second implementation), properties of the theory, closed-loop bounds.
+add_executable(test_semantics test_semantics.cpp)
+target_link_libraries(test_semantics PRIVATE armctl::armctl)
+add_test(NAME test_semantics COMMAND test_semantics)
