@@ -6,10 +6,18 @@ same arm, controller and reference sample for both, so that tests can be paramet
 the implementation.  The test modules of the core import ``armctl_core`` themselves, so a
 missing core fails them loudly (it is never skipped); the reference-only tests still run.
 Build the core with ``pip install --no-build-isolation .`` or put a build dir on PYTHONPATH.
+
+Skip policy: no test skips on the core or on Pinocchio (the model oracle); both are required
+test dependencies (the ``[test]`` extra). When ``CI=true`` the run stops before any test if a
+required dependency (:data:`REQUIRED_MODULES`, :data:`REQUIRED_TOOLS`) is missing, so no test
+that needs one can pass by being skipped.
 """
 
 from __future__ import annotations
 
+import importlib.util
+import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -25,6 +33,30 @@ try:
     import armctl_core as core
 except ImportError:  # the core's own test modules import it and fail; see above
     core = None
+
+#: Python modules the suite needs (the core, the Pinocchio oracle, the study and plot stacks).
+REQUIRED_MODULES = ("armctl_core", "pinocchio", "pandas", "pyarrow", "distributed",
+                    "matplotlib")
+#: Programs the C++ and embedding tests need.
+REQUIRED_TOOLS = ("cmake", "ninja")
+
+
+def missing_dependencies() -> list[str]:
+    """Required modules and tools that are not available."""
+    out = [m for m in REQUIRED_MODULES if importlib.util.find_spec(m) is None]
+    return out + [t for t in REQUIRED_TOOLS if shutil.which(t) is None]
+
+
+def pytest_sessionstart(session) -> None:
+    """Under CI (``CI=true``) a missing required dependency fails the run up front."""
+    if os.environ.get("CI", "").lower() in ("true", "1", "yes"):
+        missing = missing_dependencies()
+        if missing:
+            import pytest
+
+            pytest.exit(f"CI=true: required test dependencies missing: {', '.join(missing)} "
+                        "(pip install '.[test]'; cmake and ninja on PATH)", returncode=3)
+
 
 ARM_FIELDS = ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g")
 

@@ -24,8 +24,7 @@ except ImportError:  # a bare checkout: the package lives in python/
     import armctl
 
 import armctl.reference as R
-
-core = pytest.importorskip("armctl_core")
+import armctl_core as core  # noqa: E402  (required: never skipped, see conftest.py)
 
 BASELINES = ("pd", "computed_torque")
 

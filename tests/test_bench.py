@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-core = pytest.importorskip("armctl_core")
+import armctl_core as core  # noqa: E402  (required: never skipped, see conftest.py)
 
 STEP_NODES = (7, 16, 32, 64, 128)
 
@@ -209,7 +209,7 @@ def test_python_bench_quick(py_bench):
 # The fast path (fast_math.hpp, RBF layout, RK4 disturbance sharing) keeps the 1e-12 agreement
 # ---------------------------------------------------------------------------------------------
 
-ref = pytest.importorskip("armctl.reference")
+import armctl.reference as ref  # noqa: E402
 
 
 def _angles():

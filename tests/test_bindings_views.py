@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import copy
 
+import armctl_core as core  # required: never skipped (conftest.py)
 import numpy as np
 import pytest
-
-core = pytest.importorskip("armctl_core")
 
 REF = (np.array([0.1, 0.9]), np.array([1.0, 0.0]), np.array([0.0, -1.0]))
 Q, QD = np.array([0.3, 0.7]), np.array([0.0, 0.0])

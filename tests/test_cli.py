@@ -21,9 +21,8 @@ except ImportError:  # a bare checkout: the package lives in python/
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
     import armctl.cli as cli
 
+import armctl_core as core  # noqa: E402  (required: never skipped, see conftest.py)
 from armctl import SimulationResult
-
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
 
 
 def _run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:

@@ -6,11 +6,10 @@ from __future__ import annotations
 
 import math
 
+import armctl_core as core  # required: never skipped (conftest.py)
 import numpy as np
 import pytest
 from armctl import reference as R
-
-core = pytest.importorskip("armctl_core")
 
 DT = 1e-3
 

@@ -25,10 +25,22 @@ except ImportError:  # running from a bare checkout: the package lives in python
 
 try:
     import pinocchio as pin
-except ImportError:  # the other checks do not need it; the Pinocchio one says it was skipped
+except ImportError:  # the other checks do not need it; the Pinocchio one FAILS (never skips)
     pin = None
 
-needs_pinocchio = pytest.mark.skipif(pin is None, reason="pinocchio (PyPI: pin) not installed")
+
+def needs_pinocchio(fn):
+    """The Pinocchio oracle is a required test dependency (PyPI: pin, in the [test] extra):
+    without it the test fails, it is never skipped (conftest.py stops a CI run up front)."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*a, **kw):
+        assert pin is not None, "pinocchio (PyPI: pin) is a required test dependency"
+        return fn(*a, **kw)
+
+    return wrapper
+
 
 # The model checks below run on both implementations: the reference, and the C++ core through
 # the same interface (conftest.Model; a missing armctl_core fails the "core" cases loudly).

@@ -23,8 +23,7 @@ except ImportError:  # a bare checkout: the package lives in python/
 
 pd = pytest.importorskip("pandas")
 pytest.importorskip("pyarrow")
-pytest.importorskip("armctl_core")
-
+import armctl_core  # noqa: E402, F401  (required: never skipped, see conftest.py)
 from armctl import sweep as S  # noqa: E402
 
 
