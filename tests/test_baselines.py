@@ -172,12 +172,14 @@ def test_core_step_failure_sets_tau_zero(name):
 
 @pytest.mark.parametrize("name", BASELINES)
 def test_baselines_track_the_paper_scenario(name):
-    """Sec. 4 scenario at 1 kHz: both baselines complete and stay bounded (the error level is
-    what docs/STUDIES.md reports, not asserted here beyond being below 1 rad)."""
+    """Sec. 4 scenario at 1 kHz: both baselines complete, and their steady error is within 1.5x
+    of what they measure today (PD 0.100, 0.0247 rad; computed torque 0.119, 0.0943 rad)."""
     res = armctl.simulate(name)
     assert res.ok and np.all(np.isfinite(res.tau))
     steady = res.t >= 10.0
-    assert np.max(np.abs(res.error[steady])) < 1.0
+    e = np.max(np.abs(res.error[steady]), axis=0)
+    measured = {"pd": [0.100, 0.0247], "computed_torque": [0.119, 0.0943]}[name]
+    assert np.all(e <= 1.5 * np.array(measured)) and np.all(e >= np.array(measured) / 1.5), e
 
 
 # ---------------------------------------------------------------------------------------------

@@ -31,13 +31,16 @@ def test_backstepping_1khz_scenario_core():
     print(f"backstepping 1 kHz: max|z1| over t >= 10 s = {z1}, "
           f"max|tau| = {np.max(np.abs(r.tau[late]), axis=0)}, theta_hat(20) = "
           f"{r.internals['theta_hat'][-1]:.3f}, |W|(20) = {r.internals['W_norm'][-1]:.3f}")
-    assert np.all(z1 <= 0.05)
-    # every signal bounded, over the whole run (bounds ~4x what the run shows; NOTES §3)
-    assert np.max(np.abs(r.q)) < 5.0 and np.max(np.abs(r.qd)) < 20.0
-    assert np.max(np.abs(r.tau[late])) < 50.0
-    assert np.max(np.abs(r.internals["nn_output"])) < 50.0
-    assert 0.0 < r.internals["theta_hat"][-1] and np.max(r.internals["theta_hat"]) < 10.0
-    assert np.max(r.internals["W_norm"]) < 30.0
+    assert np.all(z1 <= 0.05)  # the must-hold
+    # Within 1.5x of what the run measures today (measured value in each comment), both sides:
+    assert np.all(z1 <= [0.034, 0.009]) and np.all(z1 >= [0.015, 0.004])  # 0.0230, 0.0060
+    assert np.max(np.abs(r.q)) < 1.6 and np.max(np.abs(r.qd)) < 4.9  # 1.076, 3.26
+    assert 8.8 < np.max(np.abs(r.tau[late])) < 19.7  # 13.15
+    assert np.max(np.abs(r.internals["nn_output"])) < 10.7  # 7.12
+    assert 1.06 <= r.internals["theta_hat"][-1] <= 2.4  # 1.594
+    assert np.max(r.internals["theta_hat"]) < 9.2  # 6.12
+    assert np.max(r.internals["W_norm"]) < 11.0  # 7.35
+    assert r.internals["W_norm"][-1] >= 4.5  # 6.78
 
 
 def test_fv_10khz_scenario_core():
@@ -49,10 +52,14 @@ def test_fv_10khz_scenario_core():
     print(f"FV 10 kHz: max|e| over t >= 10 s = {e}, max|tau| = "
           f"{np.max(np.abs(r.tau[late]), axis=0)}, a_hat(20) = {r.internals['a_hat'][-1]:.2f}, "
           f"theta_hat(20) = {r.internals['theta_hat'][-1]:.2f}")
-    assert np.all(e <= 0.005)
+    assert np.all(e <= 0.005)  # the must-hold
+    # Within 1.5x of what the run measures today (measured value in each comment), both sides;
+    # the lower bounds on the estimates catch a wrong-signed adaptive law, which still tracks.
+    assert np.all(e <= [0.0034, 0.0026]) and np.all(e >= [0.0015, 0.0011])  # 0.00228, 0.00170
     np.testing.assert_array_equal(r.internals["e"], r.error)  # e is q - x_d as recorded
-    assert np.max(np.abs(r.q)) < 5.0 and np.max(np.abs(r.tau[late])) < 200.0
-    assert r.internals["a_hat"][-1] < 100.0 and r.internals["theta_hat"][-1] < 100.0
+    assert np.max(np.abs(r.q)) < 1.5 and np.max(np.abs(r.tau[late])) < 58.0  # 1.004, 38.5
+    assert 6.0 <= r.internals["a_hat"][-1] <= 13.7  # 9.09
+    assert 4.9 <= r.internals["theta_hat"][-1] <= 11.0  # 7.34
 
 
 # ----------------------------------------------------------------------------------------

@@ -30,6 +30,12 @@ def test_hardened_at_1khz_beats_the_paper_design_and_backstepping():
     assert np.all(e_hard <= np.abs(paper.error[late]).max(axis=0))
     assert np.abs(hard.tau[hard.t >= 1.0]).max() <= 50.0
     assert hard.internals["a_hat"].max() <= 10.0 and hard.internals["theta_hat"].max() <= 10.0
+    # within 1.5x of what the run measures today (0.00037, 0.00012 rad; 28.4 N m; â 0.690,
+    # θ̂ 0.667 at most)
+    assert np.all(e_hard <= [0.00056, 0.00018]) and np.all(e_hard >= [0.00025, 0.00008])
+    assert 19.0 <= np.abs(hard.tau[hard.t >= 1.0]).max() <= 42.6
+    assert 0.46 <= hard.internals["a_hat"].max() <= 1.04
+    assert 0.44 <= hard.internals["theta_hat"].max() <= 1.0
     assert hard.config["hardened"] is True
 
 

@@ -225,3 +225,7 @@ def test_paper_scenario_1khz_120s_hardened_fv():
     assert tau_max <= 50.0
     assert np.all(e <= e_bs)
     assert np.all(e <= 0.005)
+    # within 1.5x of what the run measures today (0.00037, 0.00012 rad; 28.4 N m; 0.690)
+    assert np.all(e <= [0.00056, 0.00018]) and np.all(e >= [0.00025, 0.00008])
+    assert 19.0 <= tau_max <= 42.6
+    assert 0.46 <= est_max <= 1.04

@@ -233,8 +233,11 @@ def test_summarize_gathers_the_same_numbers():
 # evaluate_claims on constructed summaries: a held and a not-held case for each claim
 # ============================================================================================
 def run(controller, *, e=(0.01, 0.01), rms=(0.005, 0.005), bounded=True, windows=(4, 3, 2, 1),
-        changes=None, frac=1.0, nn=((1.0, 1.0), (2.0, 2.0)), rate=1000.0, n_adapt=2):
-    r = {"controller": controller, "rate_hz": rate, "status": "ok" if bounded else "diverged",
+        changes=None, frac=1.0, nn=((1.0, 1.0), (2.0, 2.0)), rate=1000.0, n_adapt=2,
+        status=None):
+    if status is None:
+        status = "ok" if bounded else "diverged"
+    r = {"controller": controller, "rate_hz": rate, "status": status,
          "t_from": 10.0, "max_abs_e": list(e), "rms_e": list(rms), "max_abs_tau": [1.0, 1.0],
          "max_abs_tau_steady": [1.0, 1.0], "tau_variation_per_s": [1.0, 1.0],
          "max_abs_signal": 10.0 if bounded else 1e9, "bounded": bounded,
@@ -272,6 +275,7 @@ def test_claims_all_held_on_a_good_summary():
 
 @pytest.mark.parametrize("claim, bs_kw, fv_kw, tm", [
     ("theorem1", {"bounded": False}, {}, None),
+    ("theorem1", {"bounded": False, "status": "ok"}, {}, None),  # completed, signals > 1e6
     ("fig6", {"nn": ((2.0, 1.0), (2.0, 2.0))}, {}, None),  # error RMS not below μ RMS, joint 1
     ("theorem2", {}, {"windows": (4, 3, 3.5, 1)}, None),  # the error rises from 10 to 15 s
     ("theorem2", {}, {"bounded": False}, None),

@@ -432,3 +432,29 @@ def test_baselines_by_hand(impl):
     assert np.linalg.norm(cq) > 1e-3  # the C̄q̇ term matters at this state
     np.testing.assert_allclose(tau, M_of(NOM, Q) @ v + cq + G_of(NOM, Q), rtol=1e-12,
                                atol=1e-12)
+
+
+# ============================================================================================
+@pytest.mark.parametrize("impl", IMPLS)
+def test_disturbance_of_sec_4(impl):
+    lib = core if impl == "core" else R
+    d = lib.DisturbanceParams()
+    for t, om in ((0.0, [1.0, 1.0]), (0.9, [0.7, -1.2]), (2.5, [-0.3, 0.4])):
+        om = np.array(om)
+        expect = np.array([[10, 20], [5, 6]]) @ om + [0.1 * math.sin(t), 0.1 * math.cos(t)]
+        np.testing.assert_allclose(lib.disturbance(d, t, om), expect, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(R.exo_rate(R.DisturbanceParams(), [2.0, 3.0]), [-1.0, -0.3])
+
+
+def test_reference_rk4_period_is_fourth_order():
+    # one RK4 step of h against 64 steps of h/64: the local error of a fourth-order method
+    # falls by 2^5 = 32 when h halves (Euler: 4, a mis-weighted RK4: about 8 or 16)
+    arm, dist = R.ArmParams(), R.DisturbanceParams()
+    x0 = np.array([0.3, 0.7, 0.5, -0.4, 1.0, 1.0])
+    tau = np.array([3.0, -1.0])
+    err = []
+    for h in (0.02, 0.01):
+        one = R._rk4_period(arm, dist, 0.0, x0, tau, h, 1)
+        fine = R._rk4_period(arm, dist, 0.0, x0, tau, h, 64)
+        err.append(np.linalg.norm(one - fine))
+    assert 20 < err[0] / err[1] < 45
