@@ -476,6 +476,16 @@ TEST_SUITE("scenario") {
     CHECK(mh.e_max[1] <= mb.e_max[1]);
     CHECK(mh.e_max[0] <= 0.005);  // the stretch goal
     CHECK(mh.e_max[1] <= 0.005);
+    // Within 1.5x of what this run measures today, both sides (measured: max|e| 0.00037,
+    // 0.00012 rad; max|tau| 28.4 N m; largest estimate 0.690).
+    CHECK(mh.e_max[0] <= 0.00056);
+    CHECK(mh.e_max[0] >= 0.00025);
+    CHECK(mh.e_max[1] <= 0.00018);
+    CHECK(mh.e_max[1] >= 0.00008);
+    CHECK(mh.tau_max <= 42.6);
+    CHECK(mh.tau_max >= 19.0);
+    CHECK(mh.est_max <= 1.04);
+    CHECK(mh.est_max >= 0.46);
     // Without the observer the estimates stay bounded too (the precision does not: REALTIME.md).
     CHECK(mn.status == Status::ok);
     CHECK(mn.est_max <= armctl::kHardenedEstimateMax);
@@ -497,5 +507,15 @@ TEST_SUITE("scenario") {
     CHECK(mh.e_max[0] <= 2.0 * 0.0023);
     CHECK(mh.e_max[1] <= 2.0 * 0.0017);
     CHECK(mh.tau_max <= 50.0);
+    // Within 1.5x of what this run measures today, both sides (measured: max|e| 0.00011,
+    // 0.00002 rad, printed to 5 decimals; max|tau| 28.4 N m; largest estimate 0.654).
+    CHECK(mh.e_max[0] <= 0.00017);
+    CHECK(mh.e_max[0] >= 0.00007);
+    CHECK(mh.e_max[1] <= 0.0000375);
+    CHECK(mh.e_max[1] >= 0.00001);
+    CHECK(mh.tau_max <= 42.6);
+    CHECK(mh.tau_max >= 19.0);
+    CHECK(mh.est_max <= 0.98);
+    CHECK(mh.est_max >= 0.44);
   }
 }
