@@ -63,6 +63,10 @@ def test_example_builds_against_the_install_and_runs(installed):
         p50, p99, p999, mx = map(float, m.groups())
         assert 0.0 <= p50 <= p99 <= p999 <= mx  # ordered quantiles, not wall-clock limits
     m = re.search(r"max \|e\| over the second half \(rad\): ([\d.]+) ([\d.]+)", out)
-    assert m and max(map(float, m.groups())) < 0.01, out  # the hardened FV tracks at 1 kHz
+    assert m, out
+    # the hardened FV tracks at 1 kHz (the plant is simulated in the loop, so the numbers do not
+    # depend on timing): within 1.5x of today's 0.00115, 0.00039 rad, both sides
+    e1, e2 = map(float, m.groups())
+    assert 0.00077 <= e1 <= 0.0017 and 0.00026 <= e2 <= 0.00059, out
     assert "failed steps: 0" in out
     assert out.rstrip().endswith("result: ok")

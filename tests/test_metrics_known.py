@@ -339,3 +339,10 @@ def test_sweep_row_columns_recomputed_independently(controller):
         assert row[k] == pytest.approx(v, rel=1e-12), k
     assert row["bounded"] is True and row["status"] == "ok"
     assert set(expect) == set(SW.METRICS)
+    # the other columns: identity, the run's parameters, the status fields
+    assert (row["run_id"], row["draw"], row["controller"]) == (0, 0, controller)
+    assert row["seed"] == runs[0]["seed"]
+    for name, default in SW.PARAMETERS.items():
+        assert row[name] == default, name  # nothing swept but the rate, which is its default
+    assert row["failed_step"] == -1 and math.isnan(row["failed_time"]) and row["message"] == ""
+    assert set(row) == set(SW.COLUMNS)
