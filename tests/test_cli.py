@@ -88,6 +88,15 @@ def test_paper_metrics_meet_the_core_issue_bounds(paper):
     fv10 = runs["fv_10kHz"]
     assert fv10["status"] == "ok" and fv10["bounded"]
     assert max(fv10["max_abs_e"]) <= 0.005
+    # within 1.5x of what the runs measure today, both sides (backstepping 1 kHz 0.0230,
+    # 0.0060 rad; FV 10 kHz 0.00228, 0.00170 rad; final theta_hat 1.59 and 7.34, a_hat 9.09)
+    assert np.all(np.array(bs1["max_abs_e"]) <= [0.034, 0.009])
+    assert np.all(np.array(bs1["max_abs_e"]) >= [0.015, 0.004])
+    assert np.all(np.array(fv10["max_abs_e"]) <= [0.0034, 0.0026])
+    assert np.all(np.array(fv10["max_abs_e"]) >= [0.0015, 0.0011])
+    assert 1.06 <= bs1["final_estimates"]["theta_hat"] <= 2.4
+    assert 4.9 <= fv10["final_estimates"]["theta_hat"] <= 11.0
+    assert 6.0 <= fv10["final_estimates"]["a_hat"] <= 13.7
     assert bs1["n_adaptive_parameters"] == 2 * 7 + 1 and fv10["n_adaptive_parameters"] == 2
     for run in runs.values():
         assert run["t_from"] == 10.0 and run["duration"] == 20.0

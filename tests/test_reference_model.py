@@ -627,9 +627,12 @@ def test_backstepping_closed_loop_1khz():
     for key in ("q", "qd", "tau", "nn_output", "theta_hat", "W_norm"):
         assert np.all(np.isfinite(r[key])), key
     late = r["t"] >= 10.0
-    assert np.max(np.abs(r["z1"][late])) <= 0.05
-    assert np.max(np.abs(r["tau"][late])) < 50.0
-    assert 0.0 < r["theta_hat"][-1] < 10.0
+    assert np.max(np.abs(r["z1"][late])) <= 0.05  # the must-hold
+    # within 1.5x of the values of this run quoted above, both sides
+    z1 = np.max(np.abs(r["z1"][late]), axis=0)
+    assert np.all(z1 <= [0.034, 0.009]) and np.all(z1 >= [0.015, 0.004])
+    assert 8.8 < np.max(np.abs(r["tau"][late])) < 19.7
+    assert 1.06 <= r["theta_hat"][-1] <= 2.4
 
 
 @pytest.mark.slow
@@ -641,4 +644,9 @@ def test_fv_closed_loop_10khz():
     for key in ("q", "qd", "tau", "a_hat", "theta_hat"):
         assert np.all(np.isfinite(r[key])), key
     late = r["t"] >= 10.0
-    assert np.max(np.abs(r["e"][late])) <= 0.005
+    assert np.max(np.abs(r["e"][late])) <= 0.005  # the must-hold
+    # within 1.5x of what the run measures today (0.00228, 0.00170 rad; a_hat 9.09, theta_hat
+    # 7.34 at 20 s), both sides
+    e = np.max(np.abs(r["e"][late]), axis=0)
+    assert np.all(e <= [0.0034, 0.0026]) and np.all(e >= [0.0015, 0.0011])
+    assert 6.0 <= r["a_hat"][-1] <= 13.7 and 4.9 <= r["theta_hat"][-1] <= 11.0
