@@ -25,10 +25,22 @@ except ImportError:  # running from a bare checkout: the package lives in python
 
 try:
     import pinocchio as pin
-except ImportError:  # the other checks do not need it; the Pinocchio one says it was skipped
+except ImportError:  # the other checks do not need it; the Pinocchio one FAILS (never skips)
     pin = None
 
-needs_pinocchio = pytest.mark.skipif(pin is None, reason="pinocchio (PyPI: pin) not installed")
+
+def needs_pinocchio(fn):
+    """The Pinocchio oracle is a required test dependency (PyPI: pin, in the [test] extra):
+    without it the test fails, it is never skipped (conftest.py stops a CI run up front)."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*a, **kw):
+        assert pin is not None, "pinocchio (PyPI: pin) is a required test dependency"
+        return fn(*a, **kw)
+
+    return wrapper
+
 
 # The model checks below run on both implementations: the reference, and the C++ core through
 # the same interface (conftest.Model; a missing armctl_core fails the "core" cases loudly).
@@ -615,9 +627,12 @@ def test_backstepping_closed_loop_1khz():
     for key in ("q", "qd", "tau", "nn_output", "theta_hat", "W_norm"):
         assert np.all(np.isfinite(r[key])), key
     late = r["t"] >= 10.0
-    assert np.max(np.abs(r["z1"][late])) <= 0.05
-    assert np.max(np.abs(r["tau"][late])) < 50.0
-    assert 0.0 < r["theta_hat"][-1] < 10.0
+    assert np.max(np.abs(r["z1"][late])) <= 0.05  # the must-hold
+    # within 1.5x of the values of this run quoted above, both sides
+    z1 = np.max(np.abs(r["z1"][late]), axis=0)
+    assert np.all(z1 <= [0.034, 0.009]) and np.all(z1 >= [0.015, 0.004])
+    assert 8.8 < np.max(np.abs(r["tau"][late])) < 19.7
+    assert 1.06 <= r["theta_hat"][-1] <= 2.4
 
 
 @pytest.mark.slow
@@ -629,4 +644,9 @@ def test_fv_closed_loop_10khz():
     for key in ("q", "qd", "tau", "a_hat", "theta_hat"):
         assert np.all(np.isfinite(r[key])), key
     late = r["t"] >= 10.0
-    assert np.max(np.abs(r["e"][late])) <= 0.005
+    assert np.max(np.abs(r["e"][late])) <= 0.005  # the must-hold
+    # within 1.5x of what the run measures today (0.00228, 0.00170 rad; a_hat 9.09, theta_hat
+    # 7.34 at 20 s), both sides
+    e = np.max(np.abs(r["e"][late]), axis=0)
+    assert np.all(e <= [0.0034, 0.0026]) and np.all(e >= [0.0015, 0.0011])
+    assert 6.0 <= r["a_hat"][-1] <= 13.7 and 4.9 <= r["theta_hat"][-1] <= 11.0
