@@ -173,15 +173,54 @@ def paper_scenario(duration: float, implementation: str = "core") -> dict:
             "gains": {c: DEFAULT_GAINS[c] for c in PAPER_CONTROLLERS}}
 
 
+def _start_long_study(long_horizon: float):
+    """Starts the long-horizon study (armctl.longrun) on two worker threads beside the
+    paper's runs (its loops release the GIL); returns (executor, future) or (None, None)."""
+    if not long_horizon:
+        return None, None
+    from concurrent.futures import ThreadPoolExecutor
+
+    from armctl import longrun
+
+    pool = ThreadPoolExecutor(max_workers=1)
+    return pool, pool.submit(longrun.run_study, long_horizon, 2, progress=_progress)
+
+
+def _short_runs(duration: float, implementation: str) -> dict:
+    """The paper-horizon runs the long-horizon table compares with, beyond summary["runs"]:
+    hardened FV and baselines in the paper's case, every run in the persistent case. Each
+    is summarised and dropped at once (only one run's arrays are alive at a time)."""
+    from armctl import longrun
+
+    out: dict[str, dict] = {}
+    t_from = min(metrics.T_FROM, duration / 2)
+    for case, (_, dist) in longrun.CASES.items():
+        out[case] = {}
+        for name, controller, dt, hardened in longrun.RUNS:
+            if case == "paper" and not hardened and controller in PAPER_CONTROLLERS:
+                continue  # the paper's own runs, in summary["runs"]
+            r = simulate(controller, implementation=implementation, dt=dt, duration=duration,
+                         hardened=hardened, disturbance=dist or None)
+            out[case][name] = metrics.summarize(r, t_from=t_from)
+            del r
+    return out
+
+
 def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
-              implementation: str = "core", report_docs: Path | None = None) -> dict:
-    """Runs the paper's scenario; writes everything under ``out``; returns the summary."""
+              implementation: str = "core", report_docs: Path | None = None,
+              long_horizon: float = 0.0) -> dict:
+    """Runs the paper's scenario; writes everything under ``out``; returns the summary.
+
+    ``long_horizon`` (s, 0 for none): also every claim over that horizon, for both
+    disturbance cases of :mod:`armctl.longrun`, summarised per window.
+    """
     from armctl import report
 
     out = _writable_dir(out)
     data_dir, fig_dir = _writable_dir(out / "data"), _writable_dir(out / "figures")
     formats = ("png", "pdf") if pdf else ("png",)
     runs, files, results = {}, {}, []
+    long_pool, long_future = _start_long_study(long_horizon)
     total = len(PAPER_CONTROLLERS) * len(PAPER_DTS)
     t_start = time.perf_counter()
     i = 0
@@ -204,6 +243,23 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
     fig = plots.error_comparison(results)
     files["comparison"] = {"figures": [_rel(p, out) for p in plots.save(
         fig, fig_dir, "fig14_error_comparison", formats)]}
+    del results, result  # the 20 s arrays are written; keep only one run alive from here
+    long = None
+    if long_future is not None:
+        from armctl import longrun
+
+        _progress(f"paper-horizon runs for the long-horizon table ({duration:g} s) ...")
+        short = _short_runs(duration, implementation)
+        study = long_future.result()
+        long_pool.shutdown()
+        long = {"horizon": float(long_horizon), "window": longrun.WINDOW,
+                "envelope_bin": longrun.ENVELOPE_BIN,
+                "cases": {case: {"description": longrun.CASES[case][0],
+                                 "disturbance": longrun.CASES[case][1],
+                                 "runs": study[case], "short": short.get(case, {})}
+                          for case in study}}
+        files["long_horizon"] = {"figures": [_rel(p, out) for p in longrun.save_figure(
+            study, long_horizon, fig_dir, formats=formats)]}
     _progress("timing one control step of each controller ...")
     timing = measure_step_times(PAPER_CONTROLLERS)
     summary = {
@@ -215,6 +271,8 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
         "timing": timing,
         "files": files,
     }
+    if long is not None:
+        summary["long"] = long
     summary["claims"] = report.evaluate_claims(summary)
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
@@ -247,9 +305,24 @@ def _json_default(x):
 def cmd_paper(args) -> int:
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise CliError(f"--duration: must be a positive number of seconds, got {args.duration}")
+    from armctl import longrun
+
+    lh = args.long_horizon
+    if lh is None:  # the default: a long horizon beyond the paper's, on the compiled core
+        lh = longrun.LONG_HORIZON if (args.duration < longrun.LONG_HORIZON
+                                      and args.implementation == "core") else 0.0
+    if not (math.isfinite(lh) and (lh == 0 or lh >= longrun.MIN_LONG_HORIZON)):
+        raise CliError(f"--long-horizon: must be 0 (none) or at least "
+                       f"{longrun.MIN_LONG_HORIZON:g} s, got {lh:g}")
+    if lh and lh <= args.duration:
+        raise CliError(f"--long-horizon: must be longer than --duration ({args.duration:g} s), "
+                       f"got {lh:g}")
+    if lh and args.implementation != "core":
+        raise CliError("--long-horizon: runs on the compiled core only; use "
+                       "--long-horizon 0 with --implementation reference")
     run_paper(Path(args.out), duration=args.duration, pdf=args.pdf,
               implementation=args.implementation,
-              report_docs=Path(args.docs) if args.report else None)
+              report_docs=Path(args.docs) if args.report else None, long_horizon=lh)
     return 0
 
 
@@ -429,6 +502,12 @@ def _add_paper(sub) -> None:
                    help="simulated time per run in s (the claims use t >= 10 s)")
     p.add_argument("--implementation", choices=("core", "reference"), default="core",
                    help="core (compiled C++) or reference (NumPy, much slower)")
+    p.add_argument("--long-horizon", type=float, default=None, metavar="S",
+                   help="also rule every claim over this horizon in s (both controllers at "
+                   "both rates, the hardened FV and the baselines, with the paper's and a "
+                   "persistent disturbance; compiled core, summaries per window only); 0 for "
+                   "none [default: 120 when --duration is shorter and --implementation is "
+                   "core, else none]")
     p.add_argument("--report", action="store_true",
                    help="also regenerate REPRODUCTION.md and figures/ in --docs")
     p.add_argument("--docs", default="docs", metavar="DIR",

@@ -207,3 +207,101 @@ def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
     if result.controller == "fv":
         out["mu_bar_le_a_phi_fraction"] = bound_fraction(result, t_from)
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Trends over a long horizon (armctl.longrun): is the error growing, settling or decaying?
+
+#: Fitted change of max |e| over the last half of the horizon above which the error is
+#: "growing" (+25 %), and below which it is "decaying" (−20 %, the same factor inverted).
+TREND_GROWING = 1.25
+TREND_DECAYING = 1.0 / TREND_GROWING
+#: Windows in the last half the trend fit needs at least.
+TREND_MIN_WINDOWS = 3
+
+
+def log_linear_rate(times, values) -> float:
+    """Least-squares slope r (1/s) of log(values) against times: values ≈ c·exp(r t)."""
+    t = np.asarray(times, dtype=float)
+    y = np.log(np.maximum(np.asarray(values, dtype=float), 1e-300))
+    if len(t) < 2 or np.ptp(t) == 0:
+        return math.nan
+    tc = t - t.mean()
+    return float(np.dot(tc, y - y.mean()) / np.dot(tc, tc))
+
+
+def _last_half(windows: list[dict], horizon: float) -> list[dict]:
+    return [w for w in windows if w["from"] >= horizon / 2 - 1e-9]
+
+
+def _diverged_at(windows: list[dict], status: str, failed_time, bound: float):
+    if status != "ok":
+        return failed_time if failed_time is not None else (
+            windows[-1]["to"] if windows else 0.0)
+    for w in windows:
+        if not (w["max_abs_signal"] < bound):
+            return w["from"]
+    return None
+
+
+def error_trend(windows: list[dict], horizon: float, status: str = "ok", failed_time=None,
+                bound: float = BOUND) -> dict:
+    """Trend verdict of the tracking error over the last half of the horizon.
+
+    ``windows``: per-window summaries with ``from``, ``to`` (s), ``max_abs_e`` (per joint) and
+    ``max_abs_signal`` (see :class:`armctl.longrun.WindowAccumulator`). The run is
+    **diverged** (with the time) when it stopped (``status`` not ok, at ``failed_time``) or a
+    window's largest signal reached ``bound``. Otherwise, for each joint, a least-squares fit
+    of log(max |e|) against the windows' mid times over the windows starting at or after
+    horizon/2 gives a rate r, and the fitted change over the last half is
+    g = exp(r · horizon/2): **growing** when some joint has g > :data:`TREND_GROWING`,
+    **decaying** when every joint has g < :data:`TREND_DECAYING`, **settling** otherwise;
+    **undetermined** with fewer than :data:`TREND_MIN_WINDOWS` windows in the last half.
+    """
+    t_div = _diverged_at(windows, status, failed_time, bound)
+    if t_div is not None:
+        return {"verdict": "diverged", "t": float(t_div), "change": None, "windows": 0}
+    last = _last_half(windows, horizon)
+    if len(last) < TREND_MIN_WINDOWS:
+        return {"verdict": "undetermined", "t": None, "change": None, "windows": len(last)}
+    mid = [0.5 * (w["from"] + w["to"]) for w in last]
+    change = [math.exp(log_linear_rate(mid, [w["max_abs_e"][j] for w in last]) * horizon / 2)
+              for j in range(2)]
+    if max(change) > TREND_GROWING:
+        verdict = "growing"
+    elif max(change) < TREND_DECAYING:
+        verdict = "decaying"
+    else:
+        verdict = "settling"
+    return {"verdict": verdict, "t": None, "change": change, "windows": len(last),
+            "first": last[0]["max_abs_e"], "last": last[-1]["max_abs_e"],
+            "first_window": [last[0]["from"], last[0]["to"]],
+            "last_window": [last[-1]["from"], last[-1]["to"]]}
+
+
+def estimate_trend(windows: list[dict], horizon: float, status: str = "ok", failed_time=None,
+                   bound: float = BOUND) -> dict:
+    """Whether each adaptive estimate is bounded or growing over the last half.
+
+    Compares |x| at the end of the last window with |x| at the end of the last window that ends
+    at or before horizon/2: **growing** when the ratio exceeds :data:`TREND_GROWING`, else
+    **bounded**; **diverged** as in :func:`error_trend`. ``verdict`` is growing when any
+    estimate grows; ``{}`` estimates (a baseline adapts nothing) give ``"none"``.
+    """
+    names = list(windows[0]["estimates"]) if windows else []
+    if not names:
+        return {"verdict": "none", "estimates": {}}
+    t_div = _diverged_at(windows, status, failed_time, bound)
+    if t_div is not None:
+        return {"verdict": "diverged", "t": float(t_div), "estimates": {}}
+    before = [w for w in windows if w["to"] <= horizon / 2 + 1e-9]
+    if not before or len(_last_half(windows, horizon)) < TREND_MIN_WINDOWS:
+        return {"verdict": "undetermined", "estimates": {}}
+    out = {}
+    for name in names:
+        a, b = before[-1]["estimates"][name], windows[-1]["estimates"][name]
+        ratio = abs(b) / abs(a) if abs(a) > 1e-12 else (1.0 if abs(b) <= 1e-12 else math.inf)
+        out[name] = {"half": a, "end": b, "ratio": ratio,
+                     "verdict": "growing" if ratio > TREND_GROWING else "bounded"}
+    verdict = "growing" if any(v["verdict"] == "growing" for v in out.values()) else "bounded"
+    return {"verdict": verdict, "t_half": before[-1]["to"], "estimates": out}

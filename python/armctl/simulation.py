@@ -265,6 +265,16 @@ def _jsonable(x):
 def _run_core(controller, cfg, centres, widths, init):
     import armctl_core as core
 
+    ctrl, arm, dist, ref, settings, n_params = core_objects(controller, cfg, centres, widths,
+                                                            init)
+    return core.simulate(ctrl, arm, dist, ref, settings), n_params
+
+
+def core_objects(controller, cfg, centres, widths, init):
+    """The compiled controller, models and settings of a validated config (``result.config``
+    of :func:`simulate`): ``(ctrl, arm, disturbance, reference, settings, n_adaptive)``."""
+    import armctl_core as core
+
     arm = core.ArmParams(**cfg["arm"])
     dist = core.DisturbanceParams(**cfg["disturbance"])
     ref = core.SinusoidReference(**cfg["reference"])
@@ -272,15 +282,14 @@ def _run_core(controller, cfg, centres, widths, init):
                                 duration=cfg["duration"], q0=cfg["q0"], qd0=cfg["qd0"])
     n = cfg["n_nodes"]
     if controller == "zero":
-        ctrl = core.ZeroController()
-        return core.simulate(ctrl, arm, dist, ref, settings), 0
+        return core.ZeroController(), arm, dist, ref, settings, 0
     if controller in BASELINES:
         params = (core.PDParams if controller == "pd" else core.ComputedTorqueParams)(
             **cfg["gains"])
         params.nominal = core.nominal(arm, cfg["known_fraction"])
         ctrl = (core.PDController if controller == "pd" else core.ComputedTorqueController)(
             params)
-        return core.simulate(ctrl, arm, dist, ref, settings), 0
+        return ctrl, arm, dist, ref, settings, 0
     table = core.BacksteppingParams_ if controller == "backstepping" else core.FVParams_
     if n not in table:
         raise ValueError(f"n_nodes: the core is built for N in {core.NODE_COUNTS}, got {n}")
@@ -303,7 +312,7 @@ def _run_core(controller, cfg, centres, widths, init):
     ctrl_table = core.BacksteppingController_ if controller == "backstepping" \
         else core.FVController_
     ctrl = ctrl_table[n](params)
-    return core.simulate(ctrl, arm, dist, ref, settings), ctrl.n_adaptive_parameters
+    return ctrl, arm, dist, ref, settings, ctrl.n_adaptive_parameters
 
 
 def _run_reference(controller, cfg, centres, widths, init):

@@ -20,6 +20,7 @@
 
 namespace armctl_py {
 void bind_baselines_all(py::module_& m);  // bind_baselines.cpp
+void bind_longrun_all(py::module_& m);    // bind_longrun.cpp: SimCursor, simulate_segment
 }  // namespace armctl_py
 
 using namespace armctl_py;  // NOLINT: this translation unit only
@@ -226,4 +227,5 @@ PYBIND11_MODULE(armctl_core, m) {
       "released. Returns a dict of float64 arrays: t (n+1,), q, qd, omega, xd, xd_dot, xd_ddot, "
       "tau, f, mu (n+1, 2), the controller's internals by name, 'status' and 'failed_step'.");
   m.def("status_name", [](armctl::Status s) { return armctl::status_name(s); });
+  bind_longrun_all(m);  // after every controller class is bound
 }

@@ -175,6 +175,118 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
   return st;
 }
 
+/// Where a run continued segment by segment stands: the next sample index k and the plant
+/// state (q, q̇, ω) at t_k. The controller's adaptive state lives in the controller itself.
+/// A run cut into segments with the overload below is bit-identical to one simulate_into()
+/// over the whole duration: each segment performs the same operations in the same order (the
+/// sampled loop of sec. 4 with τ held over the period and RK4 substeps), it only records the
+/// rows of its own range.
+struct SimCursor {
+  std::int64_t k = 0;          ///< next sample to compute (0 before the first segment)
+  Vec2 q = Vec2::Zero(), qd = Vec2::Zero(), omega = Vec2::Zero();  ///< plant state at t_k
+  bool started = false;        ///< false: the first segment starts from set.q0, set.qd0, dist.omega0
+  bool done = false;           ///< the last sample k = n was computed, or the run stopped
+  SimStatus status;            ///< ok, or why the run stopped (failed_step is the sample index)
+};
+
+/// Runs the next at most `max_rows` samples of the closed loop from `cur` (samples k .. k + rows
+/// − 1, clipped at n), writing them to rows 0 .. rows − 1 of `out` (which needs ≥ max_rows rows,
+/// see SimOutputView), then advances `cur`. Returns the status of this segment; `rows` is the
+/// number of rows written. A stopped or finished cursor writes nothing. Never allocates, never
+/// throws: the long-horizon runs keep only per-window summaries of these rows.
+template <class Controller, class Reference>
+inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& dist,
+                               const Reference& reference, Controller& ctrl,
+                               const SimSettings& set, SimCursor& cur, std::int64_t max_rows,
+                               SimOutputView& out) noexcept {
+  SimStatus st;
+  if (invalid_field(set) || invalid_field(arm) || invalid_field(dist) || max_rows < 1) {
+    st.status = Status::invalid_parameter;
+    return st;
+  }
+  const bool sized = out.t.size() >= max_rows && out.q.rows() >= max_rows &&
+                     out.qd.rows() >= max_rows && out.omega.rows() >= max_rows &&
+                     out.xd.rows() >= max_rows && out.xd_dot.rows() >= max_rows &&
+                     out.xd_ddot.rows() >= max_rows && out.tau.rows() >= max_rows &&
+                     out.f.rows() >= max_rows && out.mu.rows() >= max_rows &&
+                     (out.internals.cols() == 0 ||
+                      (out.internals.rows() >= max_rows &&
+                       out.internals.cols() == Controller::Output::kInternals));
+  if (!sized) {
+    st.status = Status::invalid_parameter;
+    return st;
+  }
+  if (cur.done) {  // nothing more to run: the run's status, no rows
+    st.status = cur.status.status;
+    st.failed_step = cur.status.failed_step;
+    return st;
+  }
+  if (!cur.started) {
+    cur.k = 0;
+    cur.q = set.q0;
+    cur.qd = set.qd0;
+    cur.omega = dist.omega0;
+    cur.started = true;
+  }
+  const std::int64_t n = n_periods(set);
+  const std::int64_t k0 = cur.k;
+  const std::int64_t k_last = (n - k0 < max_rows - 1) ? n : k0 + max_rows - 1;
+  const bool internals = out.internals.cols() > 0;
+  Vec2 q = cur.q, qd = cur.qd, omega = cur.omega, tau;
+  const double h = set.dt / set.substeps;
+  std::int64_t k = k0;
+  bool finished = false;  // sample n computed
+  for (; k <= k_last; ++k) {
+    const double t = double(k) * set.dt;  // the same t_k as simulate_into() above
+    if (!(all_finite(q) && all_finite(qd) && all_finite(omega))) {
+      st.status = Status::diverged;
+      st.failed_step = k;
+      break;
+    }
+    const ReferenceSample ref = reference.sample(t);
+    const Status s = ctrl.step(t, q, qd, ref, set.dt, tau);
+    if (s != Status::ok) {
+      st.status = s;
+      st.failed_step = k;
+      break;
+    }
+    const std::int64_t r = k - k0;
+    out.t(r) = t;
+    out.q.row(r) = q.transpose();
+    out.qd.row(r) = qd.transpose();
+    out.omega.row(r) = omega.transpose();
+    out.xd.row(r) = ref.xd.transpose();
+    out.xd_dot.row(r) = ref.xd_dot.transpose();
+    out.xd_ddot.row(r) = ref.xd_ddot.transpose();
+    out.tau.row(r) = tau.transpose();
+    out.f.row(r) = disturbance(dist, t, omega).transpose();
+    out.mu.row(r) = ctrl.lumped_uncertainty(arm, t, q, qd, ref).transpose();
+    if (internals) ctrl.write_internals(out.internals.row(r).data());
+    st.rows = r + 1;
+    if (k == n) {
+      finished = true;
+      break;
+    }
+    for (int i = 0; i < set.substeps; ++i) {
+      rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
+    }
+  }
+  cur.q = q;
+  cur.qd = qd;
+  cur.omega = omega;
+  if (st.status != Status::ok) {
+    cur.k = k;
+    cur.done = true;
+    cur.status = st;
+  } else if (finished) {
+    cur.k = n + 1;
+    cur.done = true;
+  } else {
+    cur.k = k;  // k_last + 1: the loop ran to its end
+  }
+  return st;
+}
+
 /// Owned results of a run: the same arrays as SimOutputView, allocated once before the loop.
 struct SimResult {
   SimStatus status;

@@ -1,0 +1,384 @@
+"""Long-horizon runs: every controller over minutes of simulated time, summarised per window.
+
+A closed loop at 10 kHz over 120 s has 1.2 M samples of some 30 signals; the verdicts and the
+figure need only a few numbers per window. :func:`run_long` therefore runs the compiled core
+segment by segment (``armctl_core.simulate_segment`` with a ``SimCursor``; the rows of all
+segments are bit-identical to one ``simulate`` over the whole horizon) and folds each segment
+into a :class:`WindowAccumulator` before the next one is computed, so memory stays at one
+segment (:data:`SEGMENT_ROWS` samples) whatever the horizon.
+
+Per window of :data:`WINDOW` seconds it keeps: the sample count, max |e| and Σe² per joint
+(RMS e), max |τ| per joint, min and max ‖ω‖ (the exosystem state), the largest magnitude of any
+recorded signal, the adaptive estimates at the window's last sample, and the sums behind the
+paper's Fig. 6 (RMS of μ and of μ − ŴᵀS) and Fig. 12 (fraction of samples with ‖μ̄‖ ≤ âφ).
+Per :data:`ENVELOPE_BIN` seconds it keeps max |e| per joint: the envelope the figure draws.
+The trend verdicts over these windows are :func:`armctl.metrics.error_trend` and
+:func:`armctl.metrics.estimate_trend`.
+
+Two disturbance cases are run: the paper's exosystem (eigenvalues −0.5, −0.1, so F ω decays
+and only f_d persists) and a persistent one, M_exo = [[0, ω], [−ω, 0]] with ω =
+:data:`PERSISTENT_OMEGA`, the paper's F and ω(0): ω(t) rotates with constant norm, and F ω keeps
+the paper's initial amplitude (F ω(0) = [30, 11] N·m) for ever.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from armctl import metrics
+
+#: Width of the verdict windows (s). At least one period (2π s) of everything that drives the
+#: loop periodically (x_d, f_d and the persistent exosystem all at 1 rad/s), so a periodic
+#: steady state gives the same max |e| in every window instead of a beat.
+WINDOW = 10.0
+#: Width of the envelope bins of the figure (s).
+ENVELOPE_BIN = 0.5
+#: Samples per segment: bounds the memory of a run (about 1 MB of rows), whatever the rate.
+SEGMENT_ROWS = 4096
+#: Default long horizon (s) of ``armctl paper``.
+LONG_HORIZON = 120.0
+#: Shortest long horizon (s): the trend fit needs at least 3 windows in the last half.
+MIN_LONG_HORIZON = 6 * WINDOW
+#: Frequency (rad/s) of the persistent exosystem M_exo = [[0, ω], [−ω, 0]]: the frequency of the
+#: paper's x_d and f_d, so the persistent disturbance acts on the same time scale as everything
+#: else in the scenario, and its period 2π s fits inside every verdict window.
+PERSISTENT_OMEGA = 1.0
+
+#: The two disturbance cases: name -> (description, overrides of ``armctl.simulate``'s
+#: ``disturbance``).
+CASES = {
+    "paper": ("the paper's exosystem M_exo = diag(−0.5, −0.1): F ω decays, only f_d persists",
+              {}),
+    "persistent": (f"a persistent exosystem M_exo = [[0, {PERSISTENT_OMEGA:g}], "
+                   f"[−{PERSISTENT_OMEGA:g}, 0]] (eigenvalues ±{PERSISTENT_OMEGA:g}i): F ω "
+                   "oscillates with constant amplitude, with the paper's F and ω(0)",
+                   {"Mexo": [[0.0, PERSISTENT_OMEGA], [-PERSISTENT_OMEGA, 0.0]]}),
+}
+
+#: The runs of the long-horizon study: (name, controller, dt, hardened).
+RUNS = (
+    ("backstepping_10kHz", "backstepping", 1e-4, False),
+    ("backstepping_1kHz", "backstepping", 1e-3, False),
+    ("fv_10kHz", "fv", 1e-4, False),
+    ("fv_1kHz", "fv", 1e-3, False),
+    ("fv_hardened_1kHz", "fv", 1e-3, True),
+    ("pd_1kHz", "pd", 1e-3, False),
+    ("computed_torque_1kHz", "computed_torque", 1e-3, False),
+)
+
+#: Adaptive estimates tracked per controller (the names of the controllers' internals).
+ESTIMATES = {"backstepping": ("theta_hat", "W_norm"), "fv": ("a_hat", "theta_hat")}
+
+
+class WindowAccumulator:
+    """Folds consecutive segments of one run into per-window summaries.
+
+    Windows are [0, w), [w, 2w), ... with the run's final sample t = duration counted in the
+    last window (as :func:`armctl.metrics.window_max_error` does); envelope bins likewise with
+    width ``bin``. Segments must come in time order; they may split windows anywhere. Feeding
+    a run in one piece or in any number of segments gives the same summaries.
+    """
+
+    def __init__(self, duration: float, window: float = WINDOW, bin: float = ENVELOPE_BIN,
+                 estimates=()):
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration: must be > 0, got {duration}")
+        if not (math.isfinite(window) and window > 0):
+            raise ValueError(f"window: must be > 0, got {window}")
+        if not (math.isfinite(bin) and bin > 0):
+            raise ValueError(f"bin: must be > 0, got {bin}")
+        self.duration, self.window, self.bin = float(duration), float(window), float(bin)
+        self.estimates = tuple(estimates)
+        self.n_windows = max(1, math.ceil(duration / window - 1e-9))
+        self.n_bins = max(1, math.ceil(duration / bin - 1e-9))
+        nw, nb = self.n_windows, self.n_bins
+        self.count = np.zeros(nw, dtype=np.int64)
+        self.max_e = np.zeros((nw, 2))
+        self.sum_e2 = np.zeros((nw, 2))
+        self.max_tau = np.zeros((nw, 2))
+        self.omega_min = np.full(nw, np.inf)
+        self.omega_max = np.zeros(nw)
+        self.max_signal = np.zeros(nw)
+        self.finite = np.ones(nw, dtype=bool)
+        self.est = {name: np.full(nw, np.nan) for name in self.estimates}
+        self.sum_mu2 = np.zeros((nw, 2))
+        self.sum_nn_err2 = np.zeros((nw, 2))
+        self.n_bound_ok = np.zeros(nw, dtype=np.int64)
+        self.has_nn = self.has_bound = False
+        self.env_count = np.zeros(nb, dtype=np.int64)
+        self.env_max_e = np.zeros((nb, 2))
+        self.last_t = -math.inf
+
+    def _index(self, t: np.ndarray, width: float, n: int) -> np.ndarray:
+        return np.minimum(np.floor(t / width + 1e-9).astype(np.int64), n - 1)
+
+    def add(self, t, error, tau, omega=None, signals=None, internals=None, mu=None) -> None:
+        """Folds one segment: ``t`` (m,), ``error`` = q − x_d and ``tau`` (m, 2), ``omega``
+        (m, 2) or None; ``signals``: every recorded array of the segment (for the largest
+        magnitude; default error and tau); ``internals``: the controller's internals by name
+        (estimates, ``nn_output``, ``a_phi``); ``mu``: the true lumped uncertainty (m, 2)."""
+        t = np.asarray(t, dtype=float)
+        if not len(t):
+            return
+        if t[0] <= self.last_t:
+            raise ValueError("segments must come in time order")
+        self.last_t = float(t[-1])
+        e = np.abs(np.asarray(error, dtype=float))
+        tau = np.abs(np.asarray(tau, dtype=float))
+        idx = self._index(t, self.window, self.n_windows)
+        starts = np.flatnonzero(np.r_[True, idx[1:] != idx[:-1]])
+        w = idx[starts]
+        self.count[w] += np.diff(np.r_[starts, len(t)])
+        self.max_e[w] = np.maximum(self.max_e[w], np.maximum.reduceat(e, starts, axis=0))
+        self.sum_e2[w] += np.add.reduceat(e * e, starts, axis=0)
+        self.max_tau[w] = np.maximum(self.max_tau[w], np.maximum.reduceat(tau, starts, axis=0))
+        if omega is not None:
+            norm = np.linalg.norm(np.asarray(omega, dtype=float), axis=1)
+            self.omega_min[w] = np.minimum(self.omega_min[w], np.minimum.reduceat(norm, starts))
+            self.omega_max[w] = np.maximum(self.omega_max[w], np.maximum.reduceat(norm, starts))
+        # largest |signal| per window: max and −min (no temporaries); NaN propagates into
+        # the peak and marks the window non-finite
+        arrays = [np.asarray(a, dtype=float) for a in (signals or {"e": e, "tau": tau}).values()]
+        bounds = np.r_[starts, len(t)]
+        for j, wi in enumerate(w):
+            lo, hi = bounds[j], bounds[j + 1]
+            peak = max(max(float(a[lo:hi].max()), -float(a[lo:hi].min())) for a in arrays)
+            if math.isnan(peak) or math.isinf(peak):
+                self.finite[wi] = False
+            else:
+                self.max_signal[wi] = max(self.max_signal[wi], peak)
+        internals = internals or {}
+        ends = np.r_[starts[1:], len(t)] - 1
+        for name in self.estimates:
+            if name in internals:
+                self.est[name][w] = np.asarray(internals[name], dtype=float)[ends]
+        if mu is not None:
+            mu = np.asarray(mu, dtype=float)
+            if "nn_output" in internals:
+                self.has_nn = True
+                err = mu - np.asarray(internals["nn_output"], dtype=float)
+                self.sum_mu2[w] += np.add.reduceat(mu * mu, starts, axis=0)
+                self.sum_nn_err2[w] += np.add.reduceat(err * err, starts, axis=0)
+            if "a_phi" in internals:
+                self.has_bound = True
+                ok = np.linalg.norm(mu, axis=1) <= np.asarray(internals["a_phi"], dtype=float)
+                self.n_bound_ok[w] += np.add.reduceat(ok.astype(np.int64), starts)
+        b = self._index(t, self.bin, self.n_bins)
+        bstarts = np.flatnonzero(np.r_[True, b[1:] != b[:-1]])
+        bw = b[bstarts]
+        self.env_count[bw] += np.diff(np.r_[bstarts, len(t)])
+        self.env_max_e[bw] = np.maximum(self.env_max_e[bw],
+                                        np.maximum.reduceat(e, bstarts, axis=0))
+
+    def windows(self) -> list[dict]:
+        """The windows holding samples, in time order, as JSON-able dicts."""
+        out = []
+        for i in np.flatnonzero(self.count):
+            n = int(self.count[i])
+            w = {"from": float(i * self.window),
+                 "to": float(min((i + 1) * self.window, self.duration)),
+                 "n": n,
+                 "max_abs_e": [float(x) for x in self.max_e[i]],
+                 "rms_e": [float(x) for x in np.sqrt(self.sum_e2[i] / n)],
+                 "sum_e2": [float(x) for x in self.sum_e2[i]],
+                 "max_abs_tau": [float(x) for x in self.max_tau[i]],
+                 "max_abs_signal": float(self.max_signal[i]) if self.finite[i] else math.inf,
+                 "estimates": {k: float(v[i]) for k, v in self.est.items()}}
+            if np.isfinite(self.omega_min[i]):
+                w["omega_norm"] = [float(self.omega_min[i]), float(self.omega_max[i])]
+            if self.has_nn:
+                w["sum_mu2"] = [float(x) for x in self.sum_mu2[i]]
+                w["sum_nn_err2"] = [float(x) for x in self.sum_nn_err2[i]]
+            if self.has_bound:
+                w["n_bound_ok"] = int(self.n_bound_ok[i])
+            out.append(w)
+        return out
+
+    def envelope(self) -> dict:
+        """max |e| per joint per envelope bin: bin start times (s) and values (rad)."""
+        keep = np.flatnonzero(self.env_count)
+        return {"bin": self.bin, "t": [float(i * self.bin) for i in keep],
+                "max_abs_e": [[float(x) for x in self.env_max_e[i]] for i in keep]}
+
+
+def span(windows: list[dict], t_from: float) -> dict:
+    """Aggregates of the windows starting at or after ``t_from``: max |e|, RMS e, max |τ| per
+    joint, and (when recorded) the RMS of μ and of μ − ŴᵀS, and the fraction of samples with
+    ‖μ̄‖ ≤ âφ."""
+    ws = [w for w in windows if w["from"] >= t_from - 1e-9]
+    if not ws:
+        return {}
+    n = sum(w["n"] for w in ws)
+    out = {"from": ws[0]["from"], "to": ws[-1]["to"], "n": n,
+           "max_abs_e": [max(w["max_abs_e"][j] for w in ws) for j in range(2)],
+           "rms_e": [math.sqrt(sum(w["sum_e2"][j] for w in ws) / n) for j in range(2)],
+           "max_abs_tau": [max(w["max_abs_tau"][j] for w in ws) for j in range(2)]}
+    if all("sum_mu2" in w for w in ws):
+        out["mu_rms"] = [math.sqrt(sum(w["sum_mu2"][j] for w in ws) / n) for j in range(2)]
+        out["nn_error_rms"] = [math.sqrt(sum(w["sum_nn_err2"][j] for w in ws) / n)
+                               for j in range(2)]
+    if all("n_bound_ok" in w for w in ws):
+        out["bound_fraction"] = sum(w["n_bound_ok"] for w in ws) / n
+    return out
+
+
+def _core_setup(controller: str, dt: float, duration: float, hardened: bool,
+                disturbance: dict | None):
+    """The core objects of ``armctl.simulate``'s run with these options (validated by it)."""
+    import armctl_core as core
+
+    from armctl.simulation import core_objects, simulate
+
+    # simulate() validates and merges the options; a one-period probe gives its config.
+    probe = simulate(controller, dt=dt, duration=dt, hardened=hardened,
+                     disturbance=disturbance)
+    cfg = dict(probe.config)
+    cfg["duration"] = float(duration)
+    ctrl, arm, dist, ref, _, n_params = core_objects(controller, cfg, None, None,
+                                                     cfg["initial"])
+    settings = core.SimSettings(dt=cfg["dt"], substeps=cfg["substeps"], duration=duration,
+                                q0=cfg["q0"], qd0=cfg["qd0"])
+    return ctrl, arm, dist, ref, settings, n_params
+
+
+def run_long(controller: str, dt: float, duration: float = LONG_HORIZON, *,
+             hardened: bool = False, disturbance: dict | None = None, window: float = WINDOW,
+             bin: float = ENVELOPE_BIN, segment_rows: int = SEGMENT_ROWS) -> dict:
+    """One closed loop over ``duration`` s on the compiled core, kept as window summaries.
+
+    Returns a JSON-able dict: the run's settings, ``status`` and ``failed_time`` (s, or None),
+    ``windows`` (see :class:`WindowAccumulator`), ``envelope``, ``error_trend`` and
+    ``estimate_trend`` (:mod:`armctl.metrics`), and the wall time.
+    """
+    import armctl_core as core
+
+    ctrl, arm, dist, ref, settings, n_params = _core_setup(controller, dt, duration, hardened,
+                                                           disturbance)
+    names = ESTIMATES.get(controller, ())
+    acc = WindowAccumulator(duration, window, bin, names)
+    cursor = core.SimCursor()
+    max_rows = int(segment_rows)
+    status, failed_step = "ok", -1
+    start = time.perf_counter()
+    while not cursor.done:
+        seg = core.simulate_segment(ctrl, cursor, max_rows, arm, dist, ref, settings)
+        if len(seg["t"]):
+            signals = {k: v for k, v in seg.items() if k not in ("status", "failed_step")}
+            acc.add(seg["t"], seg["q"] - seg["xd"], seg["tau"], seg["omega"], signals,
+                    seg, seg["mu"])
+        if seg["status"] != "ok":
+            status, failed_step = seg["status"], int(seg["failed_step"])
+            break
+    wall = time.perf_counter() - start
+    windows = acc.windows()
+    failed_time = failed_step * dt if failed_step >= 0 else None
+    return {
+        "controller": controller, "dt": dt, "rate_hz": 1.0 / dt, "hardened": hardened,
+        "duration": duration, "window": window, "n_adaptive_parameters": n_params,
+        "status": status, "failed_step": failed_step, "failed_time": failed_time,
+        "windows": windows, "envelope": acc.envelope(),
+        "error_trend": metrics.error_trend(windows, duration, status, failed_time),
+        "estimate_trend": metrics.estimate_trend(windows, duration, status, failed_time),
+        "wall_time_s": wall,
+    }
+
+
+def run_study(duration: float = LONG_HORIZON, workers: int = 2, runs=RUNS,
+              cases=tuple(CASES), progress=None) -> dict:
+    """Every run of :data:`RUNS` in every case of :data:`CASES` over ``duration`` s, on
+    ``workers`` threads (the core releases the GIL in its loop). Returns
+    ``{case: {run name: run_long(...)}}``."""
+    jobs = [(case, name, controller, dt, hardened) for case in cases
+            for name, controller, dt, hardened in runs]
+    # longest first, so the two workers finish together
+    jobs.sort(key=lambda j: -1.0 / j[3])
+
+    def one(job):
+        case, name, controller, dt, hardened = job
+        r = run_long(controller, dt, duration, hardened=hardened,
+                     disturbance=CASES[case][1] or None)
+        if progress:
+            progress(f"      long run {case}/{name}: {r['status']}, "
+                     f"{r['error_trend']['verdict']} ({r['wall_time_s']:.2f} s)")
+        return job, r
+
+    out: dict[str, dict] = {case: {} for case in cases}
+    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+        for (case, name, *_), r in pool.map(one, jobs):
+            out[case][name] = r
+    return {case: {name: out[case][name] for name, *_ in runs if name in out[case]}
+            for case in cases}
+
+
+# --------------------------------------------------------------------------------------------
+# the figure
+
+LABELS = {"backstepping_10kHz": "backstepping, 10 kHz", "backstepping_1kHz":
+          "backstepping, 1 kHz", "fv_10kHz": "FV, 10 kHz", "fv_1kHz": "FV, 1 kHz",
+          "fv_hardened_1kHz": "hardened FV, 1 kHz", "pd_1kHz": "PD + gravity, 1 kHz",
+          "computed_torque_1kHz": "computed torque, 1 kHz"}
+_STYLE = {"backstepping_10kHz": ("C0", "-"), "backstepping_1kHz": ("C0", "--"),
+          "fv_10kHz": ("C3", "-"), "fv_1kHz": ("C3", "--"), "fv_hardened_1kHz": ("C2", "-"),
+          "pd_1kHz": ("C7", ":"), "computed_torque_1kHz": ("C4", ":")}
+
+
+def figure(study: dict, duration: float):
+    """Log-scale envelopes of max |e| (worse joint) per bin, every run, one panel per case."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = list(study)
+    fig, axes = plt.subplots(len(cases), 1, figsize=(10, 3.4 * len(cases)), sharex=True,
+                             squeeze=False)
+    for ax, case in zip(axes[:, 0], cases):
+        for name, r in study[case].items():
+            env = r["envelope"]
+            if not env["t"]:
+                continue
+            t = np.asarray(env["t"]) + env["bin"]
+            y = np.max(np.asarray(env["max_abs_e"]), axis=1)
+            colour, ls = _STYLE.get(name, (None, "-"))
+            label = LABELS.get(name, name)
+            if r["failed_time"] is not None:
+                label += f" (diverged at {r['failed_time']:.1f} s)"
+            ax.step(t, np.clip(y, 1e-7, None), where="pre", color=colour, linestyle=ls,
+                    linewidth=1.1, label=label)
+            if r["failed_time"] is not None:
+                ax.plot([r["failed_time"]], [np.clip(y[-1], 1e-7, None)], "x", color=colour,
+                        markersize=8)
+        ax.set_yscale("log")
+        ax.axvline(20.0, color="k", linewidth=0.6, linestyle="-.")
+        ax.set_ylabel(f"max |e| per {study[case][next(iter(study[case]))]['envelope']['bin']:g}"
+                      " s (rad)")
+        ax.set_title({"paper": "paper's disturbance (decaying exosystem)",
+                      "persistent": f"persistent disturbance (M_exo = [[0, {PERSISTENT_OMEGA:g}],"
+                      f" [−{PERSISTENT_OMEGA:g}, 0]])"}.get(case, case), fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    axes[-1, 0].set_xlabel("time t (s); dash-dot line: the paper's 20 s horizon")
+    axes[-1, 0].set_xlim(0.0, duration)
+    fig.tight_layout()
+    return fig
+
+
+def save_figure(study: dict, duration: float, folder, stem: str = "fig15_long_horizon",
+                formats=("png",)) -> list:
+    """Writes :func:`figure` as ``folder/stem.png`` (150 dpi) and other formats; returns paths."""
+    from pathlib import Path
+
+    import matplotlib.pyplot as plt
+
+    fig = figure(study, duration)
+    paths = []
+    for fmt in formats:
+        p = Path(folder) / f"{stem}.{fmt}"
+        fig.savefig(p, dpi=150, bbox_inches="tight")
+        paths.append(p)
+    plt.close(fig)
+    return paths

@@ -1,0 +1,149 @@
+// bind_longrun.cpp — the resumable closed loop: SimCursor and simulate_segment().
+//
+// A long-horizon run (minutes of simulated time at 10 kHz) is cut into segments of at most
+// `max_rows` samples; each call runs the next segment with the GIL released into NumPy arrays
+// of max_rows rows allocated before the loop, and advances the cursor. Python keeps only
+// per-window summaries of each segment (armctl.longrun), so memory stays at one segment
+// whatever the horizon. Segments continued with the same controller, models and settings are
+// bit-identical to one simulate() call over the whole duration (simulator.hpp).
+#include "bind_common.hpp"
+
+namespace armctl_py {
+namespace {
+
+template <class Ctrl>
+py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
+                    const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
+                    const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
+  check_or_throw(arm, "ArmParams", "", "");
+  check_or_throw(dist, "DisturbanceParams", "", "");
+  check_or_throw(ref, "SinusoidReference", "", "");
+  if (const char* bad = armctl::invalid_field(set)) {
+    throw py::value_error(std::string("SimSettings.") + bad + ": invalid value");
+  }
+  if (PyBool_Check(max_rows_obj.ptr()) || !PyLong_Check(max_rows_obj.ptr()))
+    throw py::type_error("max_rows: expected an int");
+  const long long max_rows = max_rows_obj.cast<long long>();
+  if (max_rows < 1 || max_rows > 100000000LL)
+    throw py::value_error("max_rows: must be an int in [1, 1e8]");
+  if (cur.started && cur.k > armctl::n_periods(set) + 1)
+    throw py::value_error("cursor: its sample index is beyond these settings' duration");
+  const auto rows = py::ssize_t(max_rows);
+  constexpr int K = Ctrl::Output::kInternals;
+  auto make2 = [rows]() { return py::array_t<double>({rows, py::ssize_t(2)}); };
+  py::array_t<double> t({rows});
+  py::array_t<double> q = make2(), qd = make2(), omega = make2(), xd = make2(), xd_dot = make2(),
+                      xd_ddot = make2(), tau = make2(), f = make2(), mu = make2();
+  py::array_t<double> internals({rows, py::ssize_t(K)});
+  armctl::SimOutputView v;
+  using M2 = armctl::SimOutputView::Map2;
+  new (&v.t) armctl::SimOutputView::MapV(t.mutable_data(), rows);
+  new (&v.q) M2(q.mutable_data(), rows, 2);
+  new (&v.qd) M2(qd.mutable_data(), rows, 2);
+  new (&v.omega) M2(omega.mutable_data(), rows, 2);
+  new (&v.xd) M2(xd.mutable_data(), rows, 2);
+  new (&v.xd_dot) M2(xd_dot.mutable_data(), rows, 2);
+  new (&v.xd_ddot) M2(xd_ddot.mutable_data(), rows, 2);
+  new (&v.tau) M2(tau.mutable_data(), rows, 2);
+  new (&v.f) M2(f.mutable_data(), rows, 2);
+  new (&v.mu) M2(mu.mutable_data(), rows, 2);
+  new (&v.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  armctl::SimStatus st;
+  {
+    py::gil_scoped_release release;
+    st = armctl::simulate_into(arm, dist, ref, ctrl, set, cur, std::int64_t(max_rows), v);
+  }
+  py::dict out;
+  py::slice keep(0, st.rows, 1);
+  auto put = [&](const char* key, py::array_t<double>& a) { out[key] = a[keep]; };
+  put("t", t);
+  put("q", q);
+  put("qd", qd);
+  put("omega", omega);
+  put("xd", xd);
+  put("xd_dot", xd_dot);
+  put("xd_ddot", xd_ddot);
+  put("tau", tau);
+  put("f", f);
+  put("mu", mu);
+  py::object inter = internals[keep];
+  const py::slice all{py::none(), py::none(), py::none()};
+  int col = 0;
+  for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
+    const int w = Ctrl::internal_width(g);
+    if (w == 1) {
+      out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, col)];
+    } else {
+      out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, py::slice(col, col + w, 1))];
+    }
+    col += w;
+  }
+  out["status"] = armctl::status_name(st.status);
+  out["failed_step"] = st.failed_step;
+  return out;
+}
+
+const char* const kSegmentDoc =
+    "Runs the next segment (at most max_rows samples) of the closed loop from `cursor`, with "
+    "the GIL released, and advances the cursor. Returns the dict of simulate() for the rows of "
+    "this segment only ('status', 'failed_step' of this segment). Pass the same controller, "
+    "models and settings to every segment of a run: the rows of all segments are then "
+    "bit-identical to one simulate() over settings.duration.";
+
+template <class Ctrl>
+void def_segment(py::module_& m) {
+  m.def(
+      "simulate_segment",
+      [](Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows,
+         const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
+         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
+        return segment_py(ctrl, cur, max_rows, arm, dist, ref, set);
+      },
+      py::arg("controller"), py::arg("cursor"), py::arg("max_rows"),
+      py::arg("arm") = armctl::ArmParams{},
+      py::arg("disturbance") = armctl::DisturbanceParams{},
+      py::arg("reference") = armctl::SinusoidReference{},
+      py::arg("settings") = armctl::SimSettings{}, kSegmentDoc);
+}
+
+template <int... Ns>
+void def_segments_n(py::module_& m, std::integer_sequence<int, Ns...>) {
+  (def_segment<armctl::BacksteppingController<Ns>>(m), ...);
+  (def_segment<armctl::FVController<Ns>>(m), ...);
+}
+
+}  // namespace
+
+void bind_longrun_all(py::module_& m) {
+  using armctl::SimCursor;
+  py::class_<SimCursor> c(
+      m, "SimCursor",
+      "Where a run continued segment by segment stands (simulate_segment): the next sample "
+      "index k and the plant state q, qd, omega at t_k. A new cursor starts at k = 0 from "
+      "settings.q0, qd0 and disturbance.omega0.");
+  c.def(py::init<>());
+  c.def_property_readonly("k", [](const SimCursor& s) { return s.k; },
+                          "The next sample index to compute.");
+  c.def_property_readonly("q", [](const SimCursor& s) { return vec_ro(s.q); }, "q at t_k.");
+  c.def_property_readonly("qd", [](const SimCursor& s) { return vec_ro(s.qd); }, "qd at t_k.");
+  c.def_property_readonly("omega", [](const SimCursor& s) { return vec_ro(s.omega); },
+                          "omega at t_k.");
+  c.def_property_readonly("started", [](const SimCursor& s) { return s.started; });
+  c.def_property_readonly("done", [](const SimCursor& s) { return s.done; },
+                          "True once the last sample was computed or the run stopped.");
+  c.def_property_readonly("status", [](const SimCursor& s) {
+    return std::string(armctl::status_name(s.status.status));
+  }, "'ok', or why the run stopped.");
+  c.def_property_readonly("failed_step", [](const SimCursor& s) { return s.status.failed_step; },
+                          "The sample index where the run stopped, -1 when it did not.");
+  c.def("__copy__", [](const SimCursor& v) { return SimCursor(v); });
+  c.def("__deepcopy__", [](const SimCursor& v, py::dict) { return SimCursor(v); },
+        py::arg("memo"));
+
+  def_segments_n(m, kNodeCounts{});
+  def_segment<armctl::PDController>(m);
+  def_segment<armctl::ComputedTorqueController>(m);
+  def_segment<armctl::ZeroController>(m);
+}
+
+}  // namespace armctl_py
