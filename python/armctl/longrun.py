@@ -37,8 +37,8 @@ from armctl import metrics
 WINDOW = 10.0
 #: Width of the envelope bins of the figure (s).
 ENVELOPE_BIN = 0.5
-#: Samples per segment: bounds the memory of a run (about 1 MB of rows), whatever the rate.
-SEGMENT_ROWS = 4096
+#: Samples per segment: bounds the memory of a run (about 0.5 MB of rows), whatever the rate.
+SEGMENT_ROWS = 2048
 #: Default long horizon (s) of ``armctl paper``.
 LONG_HORIZON = 120.0
 #: Shortest long horizon (s): the trend fit needs at least 3 windows in the last half.
