@@ -350,3 +350,13 @@ def test_bad_long_horizon_gives_one_line(value, reason, tmp_path):
     lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "--long-horizon" in lines[0] and reason in lines[0], p.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_a_set_stop_event_ends_a_long_run_within_a_segment():
+    import threading
+
+    stop = threading.Event()
+    stop.set()
+    r = longrun.run_long("fv", 1e-4, 120.0, stop=stop)
+    assert r["status"] == "interrupted" and r["windows"] == []
+    assert r["error_trend"]["verdict"] == r["estimate_trend"]["verdict"] == "interrupted"

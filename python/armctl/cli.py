@@ -173,9 +173,10 @@ def paper_scenario(duration: float, implementation: str = "core") -> dict:
             "gains": {c: DEFAULT_GAINS[c] for c in PAPER_CONTROLLERS}}
 
 
-def _start_long_study(long_horizon: float):
+def _start_long_study(long_horizon: float, stop):
     """Starts the long-horizon study (armctl.longrun) on two worker threads beside the
-    paper's runs (its loops release the GIL); returns (executor, future) or (None, None)."""
+    paper's runs (its loops release the GIL); returns (executor, future) or (None, None).
+    Setting ``stop`` ends it after the current segments (on an error or Ctrl-C)."""
     if not long_horizon:
         return None, None
     from concurrent.futures import ThreadPoolExecutor
@@ -183,7 +184,8 @@ def _start_long_study(long_horizon: float):
     from armctl import longrun
 
     pool = ThreadPoolExecutor(max_workers=1)
-    return pool, pool.submit(longrun.run_study, long_horizon, 2, progress=_progress)
+    return pool, pool.submit(longrun.run_study, long_horizon, 2, progress=_progress,
+                             stop=stop)
 
 
 def _short_runs(duration: float, implementation: str) -> dict:
@@ -214,13 +216,23 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
     ``long_horizon`` (s, 0 for none): also every claim over that horizon, for both
     disturbance cases of :mod:`armctl.longrun`, summarised per window.
     """
+    import threading
+
+    stop = threading.Event()
+    try:
+        return _run_paper(out, duration, pdf, implementation, report_docs, long_horizon, stop)
+    finally:
+        stop.set()  # on an error or Ctrl-C, the long-horizon threads end within a segment
+
+
+def _run_paper(out, duration, pdf, implementation, report_docs, long_horizon, stop) -> dict:
     from armctl import report
 
     out = _writable_dir(out)
     data_dir, fig_dir = _writable_dir(out / "data"), _writable_dir(out / "figures")
     formats = ("png", "pdf") if pdf else ("png",)
     runs, files, results = {}, {}, []
-    long_pool, long_future = _start_long_study(long_horizon)
+    long_pool, long_future = _start_long_study(long_horizon, stop)
     total = len(PAPER_CONTROLLERS) * len(PAPER_DTS)
     t_start = time.perf_counter()
     i = 0

@@ -247,12 +247,15 @@ def _core_setup(controller: str, dt: float, duration: float, hardened: bool,
 
 def run_long(controller: str, dt: float, duration: float = LONG_HORIZON, *,
              hardened: bool = False, disturbance: dict | None = None, window: float = WINDOW,
-             bin: float = ENVELOPE_BIN, segment_rows: int = SEGMENT_ROWS) -> dict:
+             bin: float = ENVELOPE_BIN, segment_rows: int = SEGMENT_ROWS,
+             stop=None) -> dict:
     """One closed loop over ``duration`` s on the compiled core, kept as window summaries.
 
     Returns a JSON-able dict: the run's settings, ``status`` and ``failed_time`` (s, or None),
     ``windows`` (see :class:`WindowAccumulator`), ``envelope``, ``error_trend`` and
-    ``estimate_trend`` (:mod:`armctl.metrics`), and the wall time.
+    ``estimate_trend`` (:mod:`armctl.metrics`), and the wall time. ``stop``: an optional
+    ``threading.Event``; when set, the run ends after the current segment with status
+    ``"interrupted"``.
     """
     import armctl_core as core
 
@@ -265,6 +268,9 @@ def run_long(controller: str, dt: float, duration: float = LONG_HORIZON, *,
     status, failed_step = "ok", -1
     start = time.perf_counter()
     while not cursor.done:
+        if stop is not None and stop.is_set():
+            status = "interrupted"
+            break
         seg = core.simulate_segment(ctrl, cursor, max_rows, arm, dist, ref, settings)
         if len(seg["t"]):
             signals = {k: v for k, v in seg.items() if k not in ("status", "failed_step")}
@@ -288,10 +294,11 @@ def run_long(controller: str, dt: float, duration: float = LONG_HORIZON, *,
 
 
 def run_study(duration: float = LONG_HORIZON, workers: int = 2, runs=RUNS,
-              cases=tuple(CASES), progress=None) -> dict:
+              cases=tuple(CASES), progress=None, stop=None) -> dict:
     """Every run of :data:`RUNS` in every case of :data:`CASES` over ``duration`` s, on
     ``workers`` threads (the core releases the GIL in its loop). Returns
-    ``{case: {run name: run_long(...)}}``."""
+    ``{case: {run name: run_long(...)}}``. ``stop`` (a ``threading.Event``) ends every run
+    after its current segment."""
     jobs = [(case, name, controller, dt, hardened) for case in cases
             for name, controller, dt, hardened in runs]
     # longest first, so the two workers finish together
@@ -300,7 +307,7 @@ def run_study(duration: float = LONG_HORIZON, workers: int = 2, runs=RUNS,
     def one(job):
         case, name, controller, dt, hardened = job
         r = run_long(controller, dt, duration, hardened=hardened,
-                     disturbance=CASES[case][1] or None)
+                     disturbance=CASES[case][1] or None, stop=stop)
         if progress:
             progress(f"      long run {case}/{name}: {r['status']}, "
                      f"{r['error_trend']['verdict']} ({r['wall_time_s']:.2f} s)")

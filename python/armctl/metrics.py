@@ -256,8 +256,11 @@ def error_trend(windows: list[dict], horizon: float, status: str = "ok", failed_
     horizon/2 gives a rate r, and the fitted change over the last half is
     g = exp(r · horizon/2): **growing** when some joint has g > :data:`TREND_GROWING`,
     **decaying** when every joint has g < :data:`TREND_DECAYING`, **settling** otherwise;
-    **undetermined** with fewer than :data:`TREND_MIN_WINDOWS` windows in the last half.
+    **undetermined** with fewer than :data:`TREND_MIN_WINDOWS` windows in the last half;
+    **interrupted** when the run was stopped from outside (``status == "interrupted"``).
     """
+    if status == "interrupted":  # stopped from outside: no verdict
+        return {"verdict": "interrupted", "t": None, "change": None, "windows": 0}
     t_div = _diverged_at(windows, status, failed_time, bound)
     if t_div is not None:
         return {"verdict": "diverged", "t": float(t_div), "change": None, "windows": 0}
@@ -289,6 +292,8 @@ def estimate_trend(windows: list[dict], horizon: float, status: str = "ok", fail
     estimate grows; ``{}`` estimates (a baseline adapts nothing) give ``"none"``.
     """
     names = list(windows[0]["estimates"]) if windows else []
+    if status == "interrupted":
+        return {"verdict": "interrupted", "estimates": {}}
     if not names:
         return {"verdict": "none", "estimates": {}}
     t_div = _diverged_at(windows, status, failed_time, bound)

@@ -492,6 +492,8 @@ def _trend_text(r: dict) -> str:
                 f"{_g(peak)} N·m)")
     if tr["verdict"] == "undetermined":
         return f"trend undetermined ({tr['windows']} windows in the last half)"
+    if tr["verdict"] == "interrupted":
+        return "run interrupted: no trend"
     a, b = tr["first_window"], tr["last_window"]
     return (f"error {tr['verdict']}: max|e| {_pair(tr['first'])} rad over {a[0]:g}-{a[1]:g} s "
             f"→ {_pair(tr['last'])} over {b[0]:g}-{b[1]:g} s (fitted change over the last "
@@ -500,7 +502,7 @@ def _trend_text(r: dict) -> str:
 
 def _estimates_text(r: dict) -> str:
     et = r["estimate_trend"]
-    if et["verdict"] in ("none", "undetermined"):
+    if et["verdict"] in ("none", "undetermined", "interrupted"):
         return f"estimates: {et['verdict']}"
     if et["verdict"] == "diverged":
         return f"estimates: diverged at t = {et['t']:.1f} s"
