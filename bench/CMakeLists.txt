@@ -1,4 +1,4 @@
-# bench/ — the C++ benchmark of the armctl core (issue 4). Not part of the Python wheel
+# bench/ — the C++ benchmark of the armctl core. Not part of the Python wheel
 # (pyproject sets ARMCTL_BUILD_BENCH=OFF). Run: <build>/bench/armctl_bench [--quick] [--json P]
 add_executable(armctl_bench armctl_bench.cpp)
 target_link_libraries(armctl_bench PRIVATE armctl::armctl)

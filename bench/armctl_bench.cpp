@@ -1,4 +1,4 @@
-// armctl_bench — the C++ benchmark of the armctl core (issue 4).
+// armctl_bench — the C++ benchmark of the armctl core.
 //
 //   armctl_bench [--quick] [--json PATH]
 //

@@ -6,7 +6,7 @@
 //
 // Sample k (k = 0..K−1) is taken at t_k = k dt on the paper's reference x_d = [sin t, cos t]
 // (sec. 4): the arm state is the reference plus a small deterministic perturbation (a few
-// milliradians, of the size of the tracking errors of NOTES §3), so the controllers see the
+// milliradians, of the size of the tracking errors of DESIGN.md first runs), so the controllers see the
 // errors they see in a closed loop, not exact zeros. No randomness: the sequence is a pure
 // function of (K, dt) and identical on every machine.
 #pragma once

@@ -1,4 +1,4 @@
-"""Generate BENCHMARKS.md and bench/figures/*.png from the two benchmark harnesses (issue 4).
+"""Generate BENCHMARKS.md and bench/figures/*.png from the two benchmark harnesses.
 
 One command, from the repository root, with armctl_core importable:
 
@@ -185,7 +185,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       f"(no `-march=native`: ARMCTL_NATIVE=OFF); Eigen {cpp.get('eigen')}, "
       f"SIMD in use: {cpp.get('simd')}")
     w(f"- Python {py.get('python')}, NumPy {py.get('numpy')}, Numba {py.get('numba')}; "
-      f"armctl_core from `{py.get('armctl_core_file')}`")
+      f"armctl_core from `{Path(str(py.get('armctl_core_file'))).name}` (the installed build)")
     w(f"- Date (UTC): {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M')}")
     w(f"- Load average (1, 5, 15 min) before the run: {', '.join(f'{x:.2f}' for x in load_before)}"
       f"; after: {', '.join(f'{x:.2f}' for x in load_after)}. The machine is shared (other "
@@ -214,7 +214,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     bslope_bs = (best(bs, 64) - bbs7) / 57.0 if 64 in bs and 7 in bs else None
     bslope_fv = (best(fv, 64) - bfv7) / 57.0 if 64 in fv and 7 in fv else None
     r7 = {k: pyrows.get((k, 7), {}) for k in ("backstepping", "fv")}
-    w("## Targets of issue 4 and what was reached")
+    w("## Speed targets and what was reached")
     w("")
     w("| target | reached | |")
     w("|---|---|---|")
@@ -447,7 +447,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       "share them.")
     w("- `RbfNetwork::evaluate`: centres stored node-major and padded to whole packets, so "
       "‖x − c_j‖² is accumulated for all nodes at once, then one vectorised exp loop. When "
-      "every centre has equal coordinates (c_j = v_j·1, the default spread of NOTES §2 that "
+      "every centre has equal coordinates (c_j = v_j·1, the default spread that "
       "the controllers and these benchmarks use), ‖x − c_j‖² = ‖x‖² + v_j(In v_j − 2Σx_i) "
       "costs two operations per node; other centres take the general path (the `general "
       "centres` rows above).")

@@ -1,4 +1,4 @@
-"""Bad input, for the core (armctl_core) and the reference (armctl.reference), issue 2.
+"""Bad input, for the core (armctl_core) and the reference (armctl.reference).
 
 Every case is its own test: the error is a ValueError or TypeError whose message names the
 field at fault, and a rejected step leaves the adaptive estimates exactly as they were.

@@ -1,4 +1,4 @@
-"""The benchmark harnesses keep working (issue 4): they run in quick mode and report
+"""The benchmark harnesses keep working: they run in quick mode and report
 well-formed results, and the timed C++ regions allocate nothing. Speed is never asserted here;
 it is measured by the benchmarks and recorded in BENCHMARKS.md."""
 

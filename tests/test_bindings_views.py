@@ -1,6 +1,6 @@
 """The core's params and state are live views: a write through them is never silently lost.
 
-Issue 2: "never a crash or a silent copy that loses writes". ``ctrl.params`` and ``ctrl.state``
+The promise: "never a crash or a silent copy that loses writes". ``ctrl.params`` and ``ctrl.state``
 return views into the controller; every field write is validated, takes effect at the next step,
 and an invalid write is rejected with the controller unchanged.
 """

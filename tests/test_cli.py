@@ -1,4 +1,4 @@
-"""The ``armctl`` command line (issue 3): ``paper``, ``simulate``, ``report`` and their errors.
+"""The ``armctl`` command line: ``paper``, ``simulate``, ``report`` and their errors.
 
 The CLI is called through ``armctl.cli.main([...])`` (same process) or ``python -m armctl.cli``
 (a subprocess, for what a user sees on stderr), so the tests run against the installed package.
@@ -38,7 +38,8 @@ def paper(tmp_path_factory):
     """One full `armctl paper` run (20 s, both controllers, 10 kHz and 1 kHz)."""
     out = tmp_path_factory.mktemp("paper")
     docs = tmp_path_factory.mktemp("docs")
-    assert cli.main(["paper", "--out", str(out), "--report", "--docs", str(docs)]) == 0
+    assert cli.main(["paper", "--out", str(out), "--report", "--docs", str(docs),
+                     "--data-rate", "0"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     return out, docs, summary
 
@@ -58,19 +59,16 @@ def test_paper_writes_every_promised_file(paper):
         stems = BS_FIGS if name.startswith("backstepping") else FV_FIGS
         expected = {f"figures/{s}_{tag}.png" for s in stems}
         assert set(summary["files"][name]["figures"]) == expected
-        for rel in (*expected, f"data/{name}.npz", f"data/{name}.csv"):
+        for rel in (*expected, f"data/{name}.npz"):
             path = out / rel
             assert path.is_file() and path.stat().st_size > 0, rel
         assert all((out / rel).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for rel in expected)
     assert (out / "figures/fig14_error_comparison.png").is_file()
-    # the data files hold the run: NPZ round-trips, CSV has a header t, q1, q2, ... and n rows
+    # the data files hold the run at full resolution (--data-rate 0); no CSV unless asked
     r = SimulationResult.load_npz(out / "data/fv_1kHz.npz")
     assert r.controller == "fv" and r.config["dt"] == pytest.approx(1e-3)
-    csv = np.genfromtxt(out / "data/fv_1kHz.csv", delimiter=",", names=True)
-    assert csv.dtype.names[:3] == ("t", "q1", "q2")
-    assert len(csv) == len(r.t)
-    np.testing.assert_allclose(csv["q2"], r.q[:, 1], rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(csv["a_phi"], r.internals["a_phi"], rtol=1e-9, atol=1e-12)
+    assert len(SimulationResult.load_npz(out / "data/fv_10kHz.npz").t) == 200001
+    assert not list(out.glob("data/*.csv"))
     # the report: the document and every PNG it embeds
     doc = (docs / "REPRODUCTION.md").read_text()
     for name in RUNS:
@@ -80,7 +78,7 @@ def test_paper_writes_every_promised_file(paper):
     assert "(figures/fig14_error_comparison.png)" in doc
 
 
-def test_paper_metrics_meet_the_core_issue_bounds(paper):
+def test_paper_metrics_meet_the_tracking_bounds(paper):
     _, _, summary = paper
     runs = summary["runs"]
     bs1 = runs["backstepping_1kHz"]
@@ -244,8 +242,8 @@ def test_help_documents_every_option_and_default():
                 "--known-fraction", "--omega0", "--q0", "--qd0", "--nodes", "--width",
                 "--substeps", "--gain", "--adaptive-law", "--out", "--pdf"):
         assert opt in text, opt
-    for default in ("[default: backstepping]", "[default: 1000]", "[default: 20]",
-                    "[default: 0.6]", "[default: 1 1]", "[default: 0.3 0.7]", "[default: 7]",
+    for default in ("(default: backstepping)", "(default: 1000)", "(default: 20)",
+                    "(default: 0.6)", "(default: 1 1)", "(default: 0.3 0.7)", "(default: 7)",
                     "r1=10.0", "kappa=0.3", "o_rate=0.2"):
         assert default in text, default
 

@@ -1,10 +1,11 @@
 """Closed loops through the C++ core on the paper's scenario (sec. 4, 20 s), and the simulator's
 stopping rule on diverging runs for both implementations (DESIGN.md "Closed-loop simulator").
 
-NOTES §3 measured (independent NumPy simulation): backstepping at 1 kHz max|e| over t >= 10 s
-of 0.023, 0.006 rad; FV at 10 kHz 0.0023, 0.0017 rad. The must-holds (issue 2) are 0.05 rad
-and 0.005 rad. The reference's own FV 10 kHz run (tests/test_reference_model.py) is slow;
-these go through the core and take a fraction of a second each.
+The first runs of DESIGN.md (an independent NumPy simulation): backstepping at 1 kHz
+max|e| over t >= 10 s of 0.023, 0.006 rad; FV at 10 kHz 0.0023, 0.0017 rad. The required
+bounds are 0.05 rad and 0.005 rad. The reference's own FV 10 kHz run
+(tests/test_reference_model.py) is slow; these go through the
+core and take a fraction of a second each.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ def test_backstepping_1khz_scenario_core():
           f"max|tau| = {np.max(np.abs(r.tau[late]), axis=0)}, theta_hat(20) = "
           f"{r.internals['theta_hat'][-1]:.3f}, |W|(20) = {r.internals['W_norm'][-1]:.3f}")
     assert np.all(z1 <= 0.05)
-    # every signal bounded, over the whole run (bounds ~4x what the run shows; NOTES §3)
+    # every signal bounded, over the whole run (bounds ~4x what the run shows; DESIGN.md first runs)
     assert np.max(np.abs(r.q)) < 5.0 and np.max(np.abs(r.qd)) < 20.0
     assert np.max(np.abs(r.tau[late])) < 50.0
     assert np.max(np.abs(r.internals["nn_output"])) < 50.0

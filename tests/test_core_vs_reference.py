@@ -1,4 +1,4 @@
-"""The C++ core (armctl_core) against the NumPy reference (armctl.reference), issue 2:
+"""The C++ core (armctl_core) against the NumPy reference (armctl.reference):
 
 * M, C, G at 1,000 random states (random arms too) agree to 1e-12 relative;
 * controller steps (backstepping; FV with both adaptive laws; every bound node count) from
@@ -248,7 +248,7 @@ def test_backstepping_closed_loop_agrees(record_property):
 def test_fv_closed_loop_agrees(record_property):
     """5 s of the paper's scenario under FV: q agrees to 1e-9, at a 20 kHz control rate.
 
-    Why 20 kHz (measured on the core, NOTES §3): the sampled FV loop has an onset of
+    Why 20 kHz (measured on the core, DESIGN.md first runs): the sampled FV loop has an onset of
     chattering, when the effective gain of its near-switching robust terms, growing with
     theta_hat and a_hat as o(t) decays, passes what one sampling period allows. Before the
     onset the loop is insensitive (a 1e-13 change of q1(0) stays ~1e-13 in q); at the onset a

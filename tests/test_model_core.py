@@ -1,4 +1,4 @@
-"""The arm model of the C++ core (armctl_core), issue 2, beyond the Pinocchio comparison and the
+"""The arm model of the C++ core (armctl_core), beyond the Pinocchio comparison and the
 identities that tests/test_reference_model.py runs on both implementations:
 
 * model values at known configurations, hand-computed from Table 1 (lc = l/2); the C++ test
@@ -27,7 +27,7 @@ KNOWN = [
     ("inertia", ((0.4, HALF_PI),), [[0.26746625, 0.04084125], [0.04084125, 0.04084125]]),
     # C at q2 = pi/2, qd = (1, 2): [[-h qd2, -h (qd1 + qd2)], [h qd1, 0]]
     ("coriolis", ((0.4, HALF_PI), (1.0, 2.0)), [[-0.092225, -0.1383375], [0.0461125, 0.0]]),
-    # G(0) = [(m1 lc1 + m2 l1 + m2 lc2) g, m2 lc2 g] (G1 corrected: m1 lc1, NOTES §1)
+    # G(0) = [(m1 lc1 + m2 l1 + m2 lc2) g, m2 lc2 g] (G1 corrected: m1 lc1, DESIGN.md errata)
     ("gravity", ((0.0, 0.0),), [7.63665, 1.29115]),
     # both links vertical: G = 0 up to cos(pi/2) ~ 6e-17
     ("gravity", ((HALF_PI, 0.0),), [0.0, 0.0]),

@@ -6,7 +6,7 @@
 * the lumped uncertainties against the identities that define them, (5) and (17);
 * the controllers' sampling semantics (tau with current estimates, then Euler);
 * the simulator's loop (sample times, RK4 order, divergence);
-* closed-loop sanity runs against NOTES §3.
+* closed-loop sanity runs against DESIGN.md first runs.
 """
 
 from __future__ import annotations
@@ -245,7 +245,7 @@ def test_nominal_is_fraction_of_the_model():
 
 
 def test_table1_inertias_are_m_l2_over_4():
-    """NOTES §2: Table 1's inertias are m l^2 / 4 of Ge, Lee & Harris, with lc = l / 2."""
+    """DESIGN.md defaults: Table 1's inertias are m l^2 / 4 of Ge, Lee & Harris, with lc = l / 2."""
     arm = ref.ArmParams()
     assert arm.I1 == pytest.approx(arm.m1 * arm.l1**2 / 4, rel=1e-12)
     assert arm.I2 == pytest.approx(arm.m2 * arm.l2**2 / 4, rel=1e-3)  # printed rounded: 20.42e-3
@@ -603,12 +603,12 @@ def test_simulate_stops_on_failed_step():
 
 
 # ----------------------------------------------------------------------------------------
-# closed loop: sanity against NOTES §3
+# closed loop: sanity against DESIGN.md first runs
 # ----------------------------------------------------------------------------------------
 
 
 def test_backstepping_closed_loop_1khz():
-    """NOTES §3: max|z1| over t >= 10 s = 0.023, 0.006 rad; max|tau| 13, 3.3 N m;
+    """DESIGN.md first runs: max|z1| over t >= 10 s = 0.023, 0.006 rad; max|tau| 13, 3.3 N m;
     theta_hat(20) = 1.6. This run: 0.0229, 0.0060; 13.1, 3.27; 1.59 (~8 s)."""
     r = ref.simulate(ref.BacksteppingController(), dt=1e-3, duration=20.0)
     assert r["status"] == "ok"
@@ -622,7 +622,7 @@ def test_backstepping_closed_loop_1khz():
 
 @pytest.mark.slow
 def test_fv_closed_loop_10khz():
-    """NOTES §3: max|e| over t >= 10 s = 0.0023, 0.0017 rad at 10 kHz. 200,000 control
+    """DESIGN.md first runs: max|e| over t >= 10 s = 0.0023, 0.0017 rad at 10 kHz. 200,000 control
     periods in plain Python: ~75 s, hence the slow mark (it still runs in CI)."""
     r = ref.simulate(ref.FVController(), dt=1e-4, duration=20.0)
     assert r["status"] == "ok"

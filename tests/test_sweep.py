@@ -220,7 +220,7 @@ def test_study_toml_and_command_line(tmp_path):
     t = pd.read_parquet(out / "runs.parquet")
     assert len(t) == 3 * 2 * 2 and set(t["q0_1"]) == {0.1, 0.5}
     assert (out / "error_vs_known_fraction.png").exists()
-    assert (out / "bounded_region.png").exists()
+    assert (out / "tracking_region.png").exists()
     assert S.main(["--controllers", "pd,nope", "--out", str(tmp_path / "x"),
                    "--no-progress"]) == 2
     with pytest.raises(ValueError, match="parameters.rate_hz"):

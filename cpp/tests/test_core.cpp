@@ -1,4 +1,4 @@
-// test_core.cpp — doctest tests of the core (issue 2): the step functions and the simulator loop
+// test_core.cpp — doctest tests of the core: the step functions and the simulator loop
 // allocate nothing (Eigen's EIGEN_RUNTIME_NO_MALLOC with set_is_malloc_allowed(false), plus a
 // counting global operator new); non-finite inputs return the right Status, set τ = 0 and leave
 // the adaptive state bit for bit unchanged; model values that tests/test_model_core.py checks

@@ -493,7 +493,7 @@ TEST_SUITE("scenario") {
     REQUIRE(mh.status == Status::ok);
     CHECK(mh.e_max[0] <= 2.0 * mp.e_max[0]);
     CHECK(mh.e_max[1] <= 2.0 * mp.e_max[1]);
-    // Against the 20 s numbers NOTES §3 quotes for the unhardened FV at 10 kHz, too.
+    // Against the 20 s numbers DESIGN.md's first runs quote for the unhardened FV at 10 kHz, too.
     CHECK(mh.e_max[0] <= 2.0 * 0.0023);
     CHECK(mh.e_max[1] <= 2.0 * 0.0017);
     CHECK(mh.tau_max <= 50.0);

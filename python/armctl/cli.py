@@ -1,11 +1,13 @@
 """The ``armctl`` command line: reproduce the paper's simulation study with one command.
 
-    armctl paper [--out DIR] [--pdf] [--duration S] [--report [--docs DIR]]
+    armctl paper [--out DIR] [--data npz|parquet|csv|none] [--report [--docs DIR]] ...
     armctl simulate [--scenario FILE.toml] [--controller fv] [--rate 10000] ... [--out DIR]
     armctl report SUMMARY.json [--docs DIR]
 
 ``paper`` runs sec. 4 (both controllers at 10 kHz, the regime of the continuous-time proofs,
-and at 1 kHz, the real-time loop) and writes figures, data (NPZ + CSV) and ``summary.json``;
+and at 1 kHz, the real-time loop, plus the hardened FV and the baselines at 1 kHz for the
+comparison figure) and writes figures, one data file per run (:mod:`armctl.output`),
+``summary.json`` and ``manifest.json``, then prints the claims and their verdicts;
 ``--report`` also regenerates ``docs/REPRODUCTION.md`` and ``docs/figures``. Bad options, bad
 TOML and unwritable folders end with a one-line message and a non-zero exit, no traceback.
 
@@ -26,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from armctl import metrics, plots, scenario
+from armctl import metrics, output, plots, scenario
 from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, SimulationResult, simulate
 
 #: Modules that add a subcommand; a module is skipped only when it does not exist.
@@ -65,29 +67,9 @@ def _writable_dir(path: str | Path) -> Path:
     return path
 
 
-def csv_columns(result: SimulationResult) -> tuple[list[str], np.ndarray]:
-    """The CSV layout of a run: t, q1, q2, qd1, qd2, ... then the internals (scalars unsuffixed)."""
-    names, cols = [], []
-    for key, value in result.signals().items():
-        a = np.asarray(value, dtype=float)
-        if a.ndim == 1:
-            names.append(key)
-            cols.append(a)
-        else:
-            for j in range(a.shape[1]):
-                names.append(f"{key}{j + 1}")
-                cols.append(a[:, j])
-    return names, np.column_stack(cols) if cols else np.empty((0, 0))
-
-
-def write_csv(result: SimulationResult, path: Path) -> Path:
-    names, data = csv_columns(result)
-    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
-    return path
-
-
-def _run_name(controller: str, dt: float) -> str:
-    return f"{controller}_{plots.rate_tag(dt)}"
+def _run_name(controller: str, dt: float, hardened: bool = False) -> str:
+    """File stem of a run: ``fv_1kHz``, ``fv_hardened_1kHz`` (the rate always in the name)."""
+    return f"{controller}{'_hardened' if hardened else ''}_{plots.rate_tag(dt)}"
 
 
 def _progress(msg: str) -> None:
@@ -98,17 +80,138 @@ def _rel(path: Path, root: Path) -> str:
     return Path(os.path.relpath(path, root)).as_posix()
 
 
-def _write_run(result: SimulationResult, out: Path, data_dir: Path, fig_dir: Path | None,
-               formats, suffix: str) -> dict:
-    """Writes a run's NPZ, CSV and figures; returns their paths relative to ``out``."""
-    name = _run_name(result.controller, result.config["dt"])
-    files = {"npz": _rel(result.save_npz(data_dir / f"{name}.npz"), out),
-             "csv": _rel(write_csv(result, data_dir / f"{name}.csv"), out), "figures": []}
-    if fig_dir is not None:
-        for stem, fig in plots.figures_for(result):
-            for p in plots.save(fig, fig_dir, f"{stem}{suffix}", formats):
-                files["figures"].append(_rel(p, out))
-    return files
+def thin(result: SimulationResult, every: int) -> SimulationResult:
+    """``result`` with every ``every``-th sample only (the config records ``stored_every``)."""
+    if every <= 1:
+        return result
+    from dataclasses import replace
+
+    from armctl.simulation import SIGNALS
+
+    arrays = {name: np.asarray(getattr(result, name))[::every] for name in SIGNALS}
+    internals = {k: np.asarray(v)[::every] for k, v in result.internals.items()}
+    return replace(result, config={**result.config, "stored_every": int(every)},
+                   internals=internals, **arrays)
+
+
+def _store_every(dt: float, data_rate: float | None) -> int:
+    """Sample stride that stores a run of period ``dt`` at ``data_rate`` Hz (1 = all)."""
+    if not data_rate or data_rate * dt >= 1.0:
+        return 1
+    return max(1, int(round(1.0 / (data_rate * dt))))
+
+
+def _write_data(result: SimulationResult, out: Path, data_dir: Path, name: str, fmt: str,
+                csv_every: int, every: int = 1) -> dict:
+    """Writes a run's data file; returns ``{"data": rel path or None, "stored_every": K}``."""
+    path = output.write_data(thin(result, every), data_dir, name, fmt, csv_every)
+    return {"data": _rel(path, out) if path is not None else None,
+            "stored_every": every * (csv_every if fmt == "csv" else 1)}
+
+
+# figures are drawn in worker processes (fork) that read the runs from this module global
+_FIG_RESULTS: list = []
+
+
+def _draw_task(task) -> tuple[list[str], float]:
+    kind, index, stem, fig_dir, formats = task
+    t0 = time.perf_counter()
+    if kind == "comparison":
+        fig = plots.error_comparison([_FIG_RESULTS[i] for i in index])
+    else:
+        result = _FIG_RESULTS[index]
+        draw = dict(plots.figure_specs(result))[stem.rsplit("_", 1)[0] if kind == "rated"
+                                                else stem]
+        fig = draw(result)
+    paths = [str(p) for p in plots.save(fig, Path(fig_dir), stem, formats)]
+    return paths, time.perf_counter() - t0
+
+
+def _draw_child(tasks: list, conn) -> None:
+    """Body of a forked figure process: draws ``tasks``, sends back the results (or the
+    error's text)."""
+    try:
+        conn.send(("ok", [_draw_task(t) for t in tasks]))
+    except BaseException as exc:  # noqa: BLE001 - reported by the parent, in one line
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+class FigureDrawer:
+    """Draws batches of figure tasks in up to ``jobs`` forked processes while the caller goes
+    on (simulating the next run); in this process when ``jobs`` is 1 or the platform has no
+    fork. A forked process sees :data:`_FIG_RESULTS` as it was when the batch was submitted.
+    """
+
+    def __init__(self, jobs: int):
+        import multiprocessing as mp
+
+        self.ctx = mp.get_context("fork") if jobs > 1 and \
+            "fork" in mp.get_all_start_methods() else None
+        self.jobs = jobs
+        self.active: list = []  # (process, connection, batch number)
+        self.results: dict[int, list] = {}
+        self.n = 0
+
+    def submit(self, tasks: list) -> None:
+        number, self.n = self.n, self.n + 1
+        if self.ctx is None:
+            self.results[number] = [_draw_task(t) for t in tasks]
+            return
+        while len(self.active) >= self.jobs:
+            self._collect(self.active.pop(0))
+        recv, send = self.ctx.Pipe(duplex=False)
+        proc = self.ctx.Process(target=_draw_child, args=(tasks, send), daemon=True)
+        proc.start()
+        send.close()
+        self.active.append((proc, recv, number))
+
+    def _collect(self, entry) -> None:
+        proc, recv, number = entry
+        try:
+            status, payload = recv.recv()
+        except EOFError:
+            status, payload = "error", f"figure process exited with code {proc.exitcode}"
+        proc.join()
+        if status != "ok":
+            raise CliError(f"drawing figures failed: {payload}")
+        self.results[number] = payload
+
+    def finish(self) -> list:
+        """Waits for every batch; returns every task's (paths, seconds) in submission order."""
+        try:
+            while self.active:
+                self._collect(self.active.pop(0))
+        finally:
+            for proc, _, _ in self.active:
+                proc.kill()
+        return [r for k in sorted(self.results) for r in self.results[k]]
+
+
+def _draw_all(tasks: list, jobs: int) -> list[tuple[list[str], float]]:
+    """Draws every figure task (see :class:`FigureDrawer`)."""
+    drawer = FigureDrawer(jobs)
+    drawer.submit(tasks)
+    return drawer.finish()
+
+
+def _figure_tasks(results: list, fig_dir: Path, formats, rated: bool) -> list:
+    """One task per figure of each run; stems carry the rate when ``rated``."""
+    tasks = []
+    for i, r in enumerate(results):
+        for stem, _ in plots.figure_specs(r):
+            if rated:
+                tasks.append(("rated", i, f"{stem}_{plots.rate_tag(r.config['dt'])}",
+                              str(fig_dir), formats))
+            else:
+                tasks.append(("plain", i, stem, str(fig_dir), formats))
+    return tasks
+
+
+def default_jobs() -> int:
+    """Figure-drawing processes by default: 2, or 1 on a single-CPU machine."""
+    return max(1, min(2, os.cpu_count() or 1))
 
 
 # --------------------------------------------------------------------------------------------
@@ -173,59 +276,146 @@ def paper_scenario(duration: float, implementation: str = "core") -> dict:
             "gains": {c: DEFAULT_GAINS[c] for c in PAPER_CONTROLLERS}}
 
 
+#: Extra 20 s runs at 1 kHz drawn in the comparison figure beside the paper's controllers:
+#: the hardened FV (docs/REALTIME.md) and the two baselines (docs/STUDIES.md).
+COMPARISON_RUNS = ({"controller": "fv", "hardened": True}, {"controller": "pd"},
+                   {"controller": "computed_torque"})
+COMPARISON_DT = 1e-3
+#: Default sample rate (Hz) of the data files of ``armctl paper``: the 10 kHz runs are stored
+#: every 10th sample, which keeps the whole output near 30 MB (at full resolution the two
+#: 10 kHz runs alone are about 100 MB of float64). ``--data-rate 0`` stores every sample.
+PAPER_DATA_RATE = 1000.0
+
+
 def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
-              implementation: str = "core", report_docs: Path | None = None) -> dict:
-    """Runs the paper's scenario; writes everything under ``out``; returns the summary."""
+              implementation: str = "core", report_docs: Path | None = None,
+              data: str = "npz", csv_every: int = 1, data_rate: float | None = PAPER_DATA_RATE,
+              jobs: int | None = None) -> dict:
+    """Runs the paper's scenario; writes everything under ``out``; returns the summary.
+
+    Metrics and figures always use every sample; ``data_rate`` (Hz, None or 0 for full
+    resolution) only thins what the data files store."""
     from armctl import report
 
     out = _writable_dir(out)
-    data_dir, fig_dir = _writable_dir(out / "data"), _writable_dir(out / "figures")
+    output.clear_previous(out)
+    data_dir = _writable_dir(out / "data") if data != "none" else None
+    fig_dir = _writable_dir(out / "figures")
     formats = ("png", "pdf") if pdf else ("png",)
-    runs, files, results = {}, {}, []
-    total = len(PAPER_CONTROLLERS) * len(PAPER_DTS)
+    jobs = default_jobs() if jobs is None else jobs
+    runs, files, results, times = {}, {}, [], {}
     t_start = time.perf_counter()
-    i = 0
-    for controller in PAPER_CONTROLLERS:
-        for dt in PAPER_DTS:
-            i += 1
-            name = _run_name(controller, dt)
-            _progress(f"[{i}/{total}] {controller} at {plots.rate_label(dt)}, "
-                      f"{duration:g} s simulated ...")
-            t0 = time.perf_counter()
-            result = simulate(controller, implementation=implementation, dt=dt,
-                              duration=duration)
-            sim_s = time.perf_counter() - t0
-            runs[name] = metrics.summarize(result, t_from=min(metrics.T_FROM, duration / 2))
-            files[name] = _write_run(result, out, data_dir, fig_dir, formats,
-                                     f"_{plots.rate_tag(dt)}")
-            results.append(result)
-            _progress(f"      {result.status}; simulated in {sim_s:.2f} s, written in "
-                      f"{time.perf_counter() - t0 - sim_s:.2f} s")
-    fig = plots.error_comparison(results)
-    files["comparison"] = {"figures": [_rel(p, out) for p in plots.save(
-        fig, fig_dir, "fig14_error_comparison", formats)]}
+    # timed first, alone: the figure processes below would disturb it
     _progress("timing one control step of each controller ...")
     timing = measure_step_times(PAPER_CONTROLLERS)
+    plan = [({"controller": c}, dt) for c in PAPER_CONTROLLERS for dt in PAPER_DTS]
+    n_paper = len(plan)
+    plan += [(dict(kw), COMPARISON_DT) for kw in COMPARISON_RUNS]
+    comparison_runs = {}
+    drawer = FigureDrawer(jobs)
+    tasks: list = []
+    try:
+        for i, (kw, dt) in enumerate(plan, 1):
+            name = _run_name(kw["controller"], dt, kw.get("hardened", False))
+            _progress(f"[{i}/{len(plan)}] {name}: {duration:g} s simulated ...")
+            t0 = time.perf_counter()
+            result = simulate(implementation=implementation, dt=dt, duration=duration, **kw)
+            sim_s = time.perf_counter() - t0
+            m = metrics.summarize(result, t_from=min(metrics.T_FROM, duration / 2))
+            (runs if i <= n_paper else comparison_runs)[name] = m
+            t1 = time.perf_counter()
+            files[name] = {"figures": []}
+            if data_dir is not None:
+                files[name].update(_write_data(result, out, data_dir, name, data, csv_every,
+                                               _store_every(dt, data_rate)))
+            times[name] = {"simulate_s": sim_s, "write_s": time.perf_counter() - t1,
+                           "plot_s": 0.0}
+            results.append(result)
+            _FIG_RESULTS[:] = results
+            batch = []
+            if i <= n_paper:  # the paper's figures of this run, drawn while the next runs
+                batch = _figure_tasks([result], fig_dir, formats, rated=True)
+                batch = [(k, i - 1, *rest) for k, _, *rest in batch]
+            if i == len(plan):
+                batch.append(("comparison", tuple(range(len(results))),
+                              "fig14_error_comparison", str(fig_dir), formats))
+            if batch:
+                drawer.submit(batch)
+                tasks += batch
+        _progress(f"drawing {len(tasks)} figures ({jobs} process{'es' if jobs > 1 else ''}) "
+                  "...")
+        t_plot = time.perf_counter()
+        drawn = drawer.finish()
+    finally:
+        _FIG_RESULTS.clear()
+    plot_wait = time.perf_counter() - t_plot
+    names = list(times)
+    files["comparison"] = {"figures": []}
+    for task, (paths, secs) in zip(tasks, drawn):
+        key = "comparison" if task[0] == "comparison" else names[task[1]]
+        files[key]["figures"] += [_rel(Path(p), out) for p in paths]
+        if key != "comparison":
+            times[key]["plot_s"] += secs
+        else:
+            times.setdefault("comparison", {"plot_s": 0.0})["plot_s"] += secs
     summary = {
         "generated_by": "armctl paper",
         "armctl_version": _version(),
         "created_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
         "scenario": paper_scenario(duration, implementation),
         "runs": runs,
+        "comparison_runs": comparison_runs,
         "timing": timing,
         "files": files,
+        "output_timing_s": {"runs": times, "plot_wait_s": plot_wait, "jobs": jobs,
+                            "data": data, "data_rate_hz": data_rate or None},
     }
     summary["claims"] = report.evaluate_claims(summary)
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
-    _progress(f"done in {time.perf_counter() - t_start:.1f} s")
+    written = ["summary.json"] + [f for v in files.values() for f in v.get("figures", [])]
+    written += [v["data"] for v in files.values() if v.get("data")]
+    output.write_manifest(out, "armctl paper", written)
+    summary["output_timing_s"]["total_s"] = time.perf_counter() - t_start
+    _progress(f"done in {summary['output_timing_s']['total_s']:.1f} s")
     print(f"figures:  {fig_dir}/ ({sum(len(f['figures']) for f in files.values())} files)")
-    print(f"data:     {data_dir}/ (NPZ and CSV, one of each per run)")
+    if data_dir is not None:
+        print(f"data:     {data_dir}/ ({data}, one per run)")
     print(f"summary:  {summary_path}")
     if report_docs is not None:
         doc = report.write_report(summary, out, report_docs)
         print(f"report:   {doc} (figures in {Path(report_docs) / 'figures'}/)")
+    print()
+    print(claims_table(summary["claims"]))
     return summary
+
+
+def claims_table(claims) -> str:
+    """The paper's claims and their verdicts as a plain-text table (whatever the verdict
+    keys are: control rates, horizons ...)."""
+    if not isinstance(claims, list) or not claims:
+        return "claims: none evaluated"
+    keys: list[str] = []
+    for c in claims:
+        for k in (c.get("verdicts") or {}) if isinstance(c, dict) else ():
+            if k not in keys:
+                keys.append(k)
+
+    def word(v) -> str:
+        held = v.get("held") if isinstance(v, dict) else v
+        return {True: "held", False: "NOT held", None: "no data"}.get(held, str(held))
+
+    rows = [["claim"] + keys]
+    for c in claims:
+        if not isinstance(c, dict):
+            continue
+        label = str(c.get("id", c.get("claim", "?")))
+        v = c.get("verdicts") or {}
+        rows.append([label] + [word(v[k]) if k in v else "-" for k in keys])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "the paper's claims (details in summary.json):\n" + "\n".join(lines)
 
 
 def _version() -> str:
@@ -247,10 +437,25 @@ def _json_default(x):
 def cmd_paper(args) -> int:
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise CliError(f"--duration: must be a positive number of seconds, got {args.duration}")
+    _check_data_options(args)
+    if args.data_rate is not None and not (math.isfinite(args.data_rate)
+                                           and args.data_rate >= 0):
+        raise CliError(f"--data-rate: must be 0 (every sample) or a positive rate in Hz, got "
+                       f"{args.data_rate}")
+    if args.jobs is not None and args.jobs < 1:
+        raise CliError(f"--jobs: must be at least 1, got {args.jobs}")
     run_paper(Path(args.out), duration=args.duration, pdf=args.pdf,
               implementation=args.implementation,
-              report_docs=Path(args.docs) if args.report else None)
+              report_docs=Path(args.docs) if args.report else None, data=args.data,
+              csv_every=args.csv_every, data_rate=args.data_rate, jobs=args.jobs)
     return 0
+
+
+def _check_data_options(args) -> None:
+    if args.csv_every < 1:
+        raise CliError(f"--csv-every: must be at least 1, got {args.csv_every}")
+    if args.csv_every > 1 and args.data != "csv":
+        raise CliError("--csv-every: only applies with --data csv")
 
 
 def cmd_report(args) -> int:
@@ -330,8 +535,10 @@ def cmd_simulate(args) -> int:
             raise scenario.ScenarioError(
                 f"nodes: the compiled core is built for N in {armctl_core.NODE_COUNTS}, got "
                 f"{sc['nodes']} (implementation = \"reference\" takes any N)")
+    _check_data_options(args)
     out = _writable_dir(args.out)
-    data_dir = _writable_dir(out / "data")
+    output.clear_previous(out)
+    data_dir = _writable_dir(out / "data") if args.data != "none" else None
     fig_dir = None if args.no_figures else _writable_dir(out / "figures")
     _progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
               f"({sc['implementation']}), {sc['duration']:g} s simulated ...")
@@ -339,20 +546,38 @@ def cmd_simulate(args) -> int:
     result = simulate(**scenario.to_simulate_kwargs(sc))
     _progress(f"      {result.status}; simulated in {time.perf_counter() - t0:.2f} s")
     formats = ("png", "pdf") if args.pdf else ("png",)
-    files = _write_run(result, out, data_dir, fig_dir, formats, "")
+    name = _run_name(result.controller, result.config["dt"], bool(sc.get("hardened")))
+    files: dict = {"figures": []}
+    if data_dir is not None:
+        files.update(_write_data(result, out, data_dir, name, args.data, args.csv_every))
+    if fig_dir is not None:
+        _FIG_RESULTS[:] = [result]
+        try:
+            drawn = _draw_all(_figure_tasks([result], fig_dir, formats, rated=True), 1)
+        finally:
+            _FIG_RESULTS.clear()
+        files["figures"] = [_rel(Path(p), out) for paths, _ in drawn for p in paths]
     # steady window t >= 10 s as in the paper run; for runs of 20 s or less, the second half
     t_from = min(metrics.T_FROM, sc["duration"] / 2)
     summary = {"generated_by": "armctl simulate", "armctl_version": _version(),
                "scenario": sc, "metrics": metrics.summarize(result, t_from=t_from),
+               "tracks": metrics.tracks_report(result, t_from=t_from),
                "files": files}
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    written = ["summary.json", *files["figures"]] + ([files["data"]] if files.get("data")
+                                                      else [])
+    output.write_manifest(out, "armctl simulate", written)
     m = summary["metrics"]
+    tr = summary["tracks"]
     print(f"status:   {result.status}; max|e| over t >= {m['t_from']:g} s = "
-          f"{m['max_abs_e'][0]:.3g}, {m['max_abs_e'][1]:.3g} rad")
+          f"{m['max_abs_e'][0]:.3g}, {m['max_abs_e'][1]:.3g} rad; tracks: "
+          f"{'yes' if tr['tracks'] else 'no'} (|e| <= {tr['e_tol']:g} rad, "
+          f"|tau| <= {tr['tau_limit']:g} N·m)")
     if fig_dir is not None:
         print(f"figures:  {fig_dir}/ ({len(files['figures'])} files)")
-    print(f"data:     {out / files['npz']}, {out / files['csv']}")
+    if files.get("data"):
+        print(f"data:     {out / files['data']}")
     print(f"summary:  {summary_path}")
     return 0 if result.ok else 1
 
@@ -365,53 +590,67 @@ def _gain_help() -> str:
     return "; ".join(parts)
 
 
+def _add_data_options(p, default_note: str = "") -> None:
+    p.add_argument("--data", choices=output.DATA_FORMATS, default="npz",
+                   help="data file per run: npz (uncompressed, float64, reads back with "
+                   "SimulationResult.load_npz), parquet or csv (a wide table: t, q1, q2, ... "
+                   f"one column per signal), or none{default_note} (default: npz)")
+    p.add_argument("--csv-every", type=int, default=1, metavar="K",
+                   help="with --data csv, write every K-th sample only (default: 1, every "
+                   "sample)")
+
+
 def _add_simulate(sub) -> None:
     d = scenario.DEFAULTS
     p = sub.add_parser(
         "simulate", help="run one closed loop and write its figures, data and metrics",
         description="Run one closed loop of the sec. 4 scenario (or a variation of it). "
         "Options override the values of --scenario FILE.toml, whose keys are the option names "
-        "with '_' for '-' (and a [gains] table).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "with '_' for '-' (and a [gains] table). The output folder gets figures/, data/, "
+        "summary.json and manifest.json; a rerun into the same folder first deletes what the "
+        "previous run listed in its manifest.")
     p.add_argument("--scenario", metavar="FILE.toml", help="TOML scenario file (same keys as "
                    "the options; options given here override it)")
     p.add_argument("--controller", choices=CONTROLLERS,
-                   help=f"{scenario.DESCRIPTIONS['controller']} [default: {d['controller']}]")
+                   help=f"{scenario.DESCRIPTIONS['controller']} (default: {d['controller']})")
     p.add_argument("--implementation", choices=("core", "reference"),
                    help=f"{scenario.DESCRIPTIONS['implementation']} "
-                   f"[default: {d['implementation']}]")
+                   f"(default: {d['implementation']})")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--rate", type=float, metavar="HZ",
-                   help=f"{scenario.DESCRIPTIONS['rate']} [default: {d['rate']:g}]")
+                   help=f"{scenario.DESCRIPTIONS['rate']} (default: {d['rate']:g})")
     g.add_argument("--dt", type=float, metavar="S",
-                   help=f"{scenario.DESCRIPTIONS['dt']} [default: 1/rate = {1 / d['rate']:g}]")
+                   help=f"{scenario.DESCRIPTIONS['dt']} (default: 1/rate = {1 / d['rate']:g})")
     p.add_argument("--duration", type=float, metavar="S",
-                   help=f"{scenario.DESCRIPTIONS['duration']} [default: {d['duration']:g}]")
+                   help=f"{scenario.DESCRIPTIONS['duration']} (default: {d['duration']:g})")
     p.add_argument("--known-fraction", type=float, metavar="F",
                    help=f"{scenario.DESCRIPTIONS['known_fraction']} "
-                   f"[default: {d['known_fraction']}]")
+                   f"(default: {d['known_fraction']})")
     for key in ("omega0", "q0", "qd0"):
         p.add_argument(f"--{key}", type=float, nargs=2, metavar=("X1", "X2"),
-                       help=f"{scenario.DESCRIPTIONS[key]} [default: {d[key][0]:g} "
-                       f"{d[key][1]:g}]")
+                       help=f"{scenario.DESCRIPTIONS[key]} (default: {d[key][0]:g} "
+                       f"{d[key][1]:g})")
     p.add_argument("--nodes", type=int, metavar="N",
-                   help=f"{scenario.DESCRIPTIONS['nodes']} [default: {d['nodes']}]")
+                   help=f"{scenario.DESCRIPTIONS['nodes']} (default: {d['nodes']})")
     p.add_argument("--width", type=float, metavar="B",
-                   help=f"{scenario.DESCRIPTIONS['width']} [default: {d['width']:g}]")
+                   help=f"{scenario.DESCRIPTIONS['width']} (default: {d['width']:g})")
     p.add_argument("--substeps", type=int, metavar="K",
-                   help=f"{scenario.DESCRIPTIONS['substeps']} [default: {d['substeps']}]")
+                   help=f"{scenario.DESCRIPTIONS['substeps']} (default: {d['substeps']})")
     p.add_argument("--gain", action="append", metavar="NAME=VALUE",
                    help="override one controller gain (repeatable); defaults (sec. 4.1, 4.2): "
                    + _gain_help())
     p.add_argument("--adaptive-law", choices=("consistent", "printed"),
-                   help="FV adaptive laws: consistent with the proof (NOTES sec. 1) or as "
-                   "printed in (19) [default: consistent]")
+                   help="FV adaptive laws: consistent with the paper's proof (the printed "
+                   "(19) swaps the rates of a and theta) or as printed (default: consistent)")
     p.add_argument("--hardened", action="store_true", default=None,
-                   help=f"{scenario.DESCRIPTIONS['hardened']} [default: off, the paper's FV]")
+                   help=f"{scenario.DESCRIPTIONS['hardened']} (default: off, the paper's FV)")
     p.add_argument("--out", default="armctl-simulate", metavar="DIR",
-                   help="output folder (created): figures/, data/ (NPZ, CSV), summary.json")
-    p.add_argument("--pdf", action="store_true", help="also write every figure as PDF")
-    p.add_argument("--no-figures", action="store_true", help="write data and metrics only")
+                   help="output folder, created if needed (default: armctl-simulate)")
+    _add_data_options(p)
+    p.add_argument("--pdf", action="store_true",
+                   help="also write every figure as PDF (default: PNG only)")
+    p.add_argument("--no-figures", action="store_true",
+                   help="write data and metrics only (default: figures too)")
     p.set_defaults(func=cmd_simulate)
 
 
@@ -419,31 +658,45 @@ def _add_paper(sub) -> None:
     p = sub.add_parser(
         "paper", help="reproduce the paper's simulation study (sec. 4)",
         description="Run sec. 4 for both controllers at 10 kHz (dt = 1e-4 s, the regime of the "
-        "continuous-time proofs) and 1 kHz (dt = 1e-3 s, the real-time loop); write the "
-        "figures (Figs. 3-13 per rate, plus a log-scale error comparison), the data (NPZ and "
-        "CSV per run) and summary.json with the metrics and the paper's claims checked.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--out", default="armctl-paper", metavar="DIR", help="output folder")
-    p.add_argument("--pdf", action="store_true", help="also write every figure as PDF")
+        "continuous-time proofs) and 1 kHz (dt = 1e-3 s, the real-time loop), plus the "
+        "hardened FV and the two baselines at 1 kHz for the comparison figure; write the "
+        "figures (Figs. 3-13 per rate and the comparison), one data file per run, "
+        "summary.json with the metrics and the paper's claims checked, and manifest.json; "
+        "print the claims and their verdicts.")
+    p.add_argument("--out", default="armctl-paper", metavar="DIR",
+                   help="output folder, created if needed (default: armctl-paper)")
+    p.add_argument("--pdf", action="store_true",
+                   help="also write every figure as PDF (default: PNG only)")
     p.add_argument("--duration", type=float, default=20.0, metavar="S",
-                   help="simulated time per run in s (the claims use t >= 10 s)")
+                   help="simulated time per run in s; the claims use t >= 10 s (default: 20)")
     p.add_argument("--implementation", choices=("core", "reference"), default="core",
-                   help="core (compiled C++) or reference (NumPy, much slower)")
+                   help="core (compiled C++) or reference (NumPy, much slower) "
+                   "(default: core)")
+    _add_data_options(p)
+    p.add_argument("--data-rate", type=float, default=PAPER_DATA_RATE, metavar="HZ",
+                   help="sample rate of the stored data: faster runs keep every k-th sample "
+                   "(metrics and figures always use every sample); 0 stores every sample, "
+                   "about 110 MB (default: 1000)")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help=f"processes drawing the figures (default: {default_jobs()}, "
+                   "up to 2 CPUs)")
     p.add_argument("--report", action="store_true",
-                   help="also regenerate REPRODUCTION.md and figures/ in --docs")
+                   help="also regenerate REPRODUCTION.md and figures/ in --docs "
+                   "(default: off)")
     p.add_argument("--docs", default="docs", metavar="DIR",
-                   help="where --report writes REPRODUCTION.md and figures/")
+                   help="where --report writes REPRODUCTION.md and figures/ (default: docs)")
     p.set_defaults(func=cmd_paper)
 
 
 def _add_report(sub) -> None:
     p = sub.add_parser(
         "report", help="regenerate REPRODUCTION.md from a summary.json of 'armctl paper'",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        description="Regenerate REPRODUCTION.md and its figures from the summary.json (and "
+        "the figures/ beside it) of an earlier 'armctl paper' run, without simulating.")
     p.add_argument("summary", metavar="SUMMARY.json",
                    help="summary.json written by 'armctl paper' (its figures/ beside it)")
     p.add_argument("--docs", default="docs", metavar="DIR",
-                   help="where to write REPRODUCTION.md and figures/")
+                   help="where to write REPRODUCTION.md and figures/ (default: docs)")
     p.set_defaults(func=cmd_report)
 
 

@@ -10,6 +10,8 @@ They turn the paper's qualitative claims (sec. 4; Theorems 1-2, Remarks 1-2) int
   a switching τ has one of the order of its amplitude times the control rate);
 * boundedness (Theorem 1, Theorem 2 objective Q1) — the run completed and every recorded
   signal is finite and below :data:`BOUND` in magnitude;
+* tracking (:func:`tracks`) — late max |e| within :data:`TRACK_E_TOL` and max |τ| within
+  :data:`TRACK_TAU_LIMIT`: what a reader means by "the controller works";
 * convergence (Theorem 2) — max |e| over successive windows;
 * the bound of Fig. 12 — the fraction of samples with ‖μ̄‖ ≤ â φ.
 
@@ -22,7 +24,7 @@ import math
 
 import numpy as np
 
-#: Steady-state window start (s): the core issue's bounds and NOTES §3 use t ≥ 10 s.
+#: Steady-state window start (s): the tracking bounds and reported metrics use t ≥ 10 s.
 T_FROM = 10.0
 #: Magnitude below which a signal counts as bounded (rad, rad/s, N·m, estimates): a loop whose
 #: torque or estimates pass 1e6 has, for a 2 kg arm, left any physical meaning behind.
@@ -198,6 +200,7 @@ def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
         "bound": float(bound),
         "max_abs_signal": max_abs_signal(result),
         "bounded": is_bounded(result, bound),
+        "tracks": tracks(result, t_from),
         "windows": windows,
         "error_decreasing": error_decreasing(windows),
         "estimate_changes": estimate_changes(result),
@@ -207,3 +210,54 @@ def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
     if result.controller == "fv":
         out["mu_bar_le_a_phi_fraction"] = bound_fraction(result, t_from)
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# "tracks": what a user reads as "the controller does its job" (not the theorems' "bounded")
+
+#: Default tolerance (rad) on the late tracking error for :func:`tracks`: max |e_i| over
+#: t ≥ t_from at most 0.2 rad (about 11°) on both joints. The paper's controllers at 1 and
+#: 10 kHz stay below 0.14 rad, the PD and computed-torque baselines near 0.1 rad; a loop past
+#: 0.2 rad has lost the trajectory.
+TRACK_E_TOL = 0.2
+#: Default torque limit (N·m) for :func:`tracks`: max |τ_i| over the whole run at most
+#: 100 N·m on both joints, about twice the largest transient torque (47 N·m) of the paper's
+#: controllers at 10 kHz on the sec. 4 scenario, for an arm of 2 kg and 0.85 kg links.
+TRACK_TAU_LIMIT = 100.0
+
+
+def tracks(result, t_from: float | None = T_FROM, e_tol: float = TRACK_E_TOL,
+           tau_limit: float = TRACK_TAU_LIMIT) -> bool:
+    """True when the run completed, max |e_i| over t ≥ t_from is at most ``e_tol`` (rad)
+    and max |τ_i| over the whole run at most ``tau_limit`` (N·m), on both joints.
+
+    "Bounded" (:func:`is_bounded`) is the theorems' notion — nothing escapes to infinity —
+    and holds for loops that miss the trajectory by radians with kilo-newton-metre torques;
+    "tracks" is the engineering one.
+    """
+    return bool(tracks_report(result, t_from, e_tol, tau_limit)["tracks"])
+
+
+def tracks_report(result, t_from: float | None = T_FROM, e_tol: float = TRACK_E_TOL,
+                  tau_limit: float = TRACK_TAU_LIMIT) -> dict:
+    """:func:`tracks` with its evidence: the late max |e| and max |τ| per joint, the limits,
+    and why it failed (empty when it tracks)."""
+    e = max_abs_error(result, t_from) if result.ok else [math.nan] * 2
+    tau = max_abs_torque(result, None) if len(result.t) else [math.nan] * 2
+    why = []
+    if not result.ok:
+        why.append(f"run stopped: {result.status}")
+    elif not all(math.isfinite(v) and v <= e_tol for v in e):
+        why.append(f"max |e| {max(e):.3g} rad > {e_tol:g} rad")
+    if result.ok and not all(math.isfinite(v) and v <= tau_limit for v in tau):
+        why.append(f"max |tau| {max(tau):.3g} N·m > {tau_limit:g} N·m")
+    return {"tracks": not why, "max_abs_e": e, "max_abs_tau": tau, "e_tol": float(e_tol),
+            "tau_limit": float(tau_limit), "why_not": "; ".join(why)}
+
+
+def tracks_row(max_abs_e, max_abs_tau, ok: bool = True, e_tol: float = TRACK_E_TOL,
+               tau_limit: float = TRACK_TAU_LIMIT) -> bool:
+    """:func:`tracks` from already computed per-joint metrics (a sweep table's row)."""
+    vals = [float(v) for v in max_abs_e], [float(v) for v in max_abs_tau]
+    return bool(ok and all(math.isfinite(v) and v <= e_tol for v in vals[0])
+                and all(math.isfinite(v) and v <= tau_limit for v in vals[1]))

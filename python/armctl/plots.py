@@ -2,9 +2,19 @@
 
 Each figure is a bare :class:`matplotlib.figure.Figure` rendered by the Agg canvas, so nothing
 here touches pyplot's global backend or needs a display. One function per paper figure, in the
-paper's order; :func:`paper_figures` draws the whole set for one control rate, and
-:func:`error_comparison` the figure the paper lacks (‖e‖ of both controllers at both rates on
-one log axis).
+paper's order; :func:`figures_for` draws the whole set for one run, and
+:func:`error_comparison` the figure the paper lacks (‖e‖ of every run on log axes).
+
+One style for all of them (:data:`DPI`, :data:`FIGSIZE`): every axis carries a label with its
+SI unit in parentheses ("(1)" for a dimensionless quantity), every joint gets its own panel
+where one joint's signal would hide the other's, tracking errors get a log-scale panel of
+|e| so a steady-state error of millirad stays visible next to the initial 0.3 rad, and
+legends sit outside the data area.
+
+A 10 kHz, 20 s run has 200,001 samples per signal, far more than a figure has pixel columns.
+Every curve goes through :func:`minmax_envelope` first: per pixel column it keeps the smallest
+and the largest sample, in time order, so the drawn line covers exactly the band the full
+signal would cover (chattering stays visible as a band) at a fraction of the drawing cost.
 
 The paper's own numbering repeats "Fig. 11" for the FV adaptive parameters; here that figure
 is "Fig. 12b" (between Fig. 12 and Fig. 13, where the paper places it).
@@ -18,10 +28,16 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-FIGSIZE = (7.0, 4.2)
-DPI = 90
+#: Resolution of every written figure (dots per inch).
+DPI = 150
+#: Default figure size (inches): 1080 x 690 px at :data:`DPI`.
+FIGSIZE = (7.2, 4.6)
 JOINT_COLOURS = ("tab:blue", "tab:orange")
 REF_STYLE = {"color": "k", "ls": "--", "lw": 1.0}
+LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8,
+          "borderaxespad": 0.0, "frameon": False}
+#: Floor of log-scale error panels (rad): values below are drawn at the floor.
+LOG_FLOOR = 1e-7
 
 
 def rate_label(dt: float) -> str:
@@ -38,18 +54,92 @@ def rate_tag(dt: float) -> str:
     return rate_label(dt).replace(" ", "")
 
 
+# --------------------------------------------------------------------------------------------
+# decimation
+
+
+def minmax_envelope(t, x, n_columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """Reduces the samples ``(t, x)`` to at most about ``2 * n_columns`` points: the samples
+    are cut into ``n_columns`` consecutive blocks of equal length (equal time spans for the
+    uniformly sampled runs here) and each block keeps its smallest and its largest sample,
+    each at its own sample time and in time order.
+
+    A line through the result covers, in every block, the same vertical band as a line
+    through all samples, so spikes and chattering survive as a band; the first and last
+    samples are kept. ``x`` is (n,) or (n, k) (each column reduced on its own, then the
+    union of kept indices used so all columns share the returned times). A non-finite
+    sample is kept (matplotlib breaks the line there). Signals with at most
+    ``2 * n_columns`` samples are returned unchanged.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    n = len(t)
+    if n_columns < 1:
+        raise ValueError(f"n_columns: must be at least 1, got {n_columns}")
+    if x.shape[0] != n:
+        raise ValueError(f"x: expected {n} samples like t, got {x.shape[0]}")
+    if n <= 2 * n_columns:
+        return t, x
+    k = -(-n // n_columns)  # block length
+    n_blocks = -(-n // k)
+    pad = n_blocks * k - n
+    x2 = x.reshape(n, -1)
+    base = np.arange(n_blocks) * k
+    keep = [np.array([0, n - 1])]
+    for j in range(x2.shape[1]):
+        xj = x2[:, j]
+        finite = np.isfinite(xj)
+        lo = np.concatenate([np.where(finite, xj, np.inf), np.full(pad, np.inf)])
+        hi = np.concatenate([np.where(finite, xj, -np.inf), np.full(pad, -np.inf)])
+        keep.append(base + np.argmin(lo.reshape(n_blocks, k), axis=1))
+        keep.append(base + np.argmax(hi.reshape(n_blocks, k), axis=1))
+        if not finite.all():
+            keep.append(np.flatnonzero(~finite))
+    idx = np.unique(np.concatenate(keep))
+    idx = idx[idx < n]
+    return t[idx], x[idx]
+
+
+def _columns(fig: Figure) -> int:
+    """Pixel columns of a full-width axis of ``fig``."""
+    return int(fig.get_figwidth() * fig.dpi)
+
+
+def _plot(ax, t, x, **kw):
+    """``ax.plot`` of the min/max envelope of (t, x) at the figure's pixel columns."""
+    td, xd = minmax_envelope(t, x, _columns(ax.figure))
+    return ax.plot(td, xd, **kw)
+
+
+# --------------------------------------------------------------------------------------------
+# layout
+
+
+CONTROLLER_NAMES = {"backstepping": "backstepping (sec. 3.1)", "fv": "FV (sec. 3.2)",
+                    "pd": "PD + gravity", "computed_torque": "computed torque",
+                    "zero": "zero torque"}
+
+
 def _title(fig: Figure, number: str, what: str, result) -> None:
-    name = {"backstepping": "backstepping (sec. 3.1)", "fv": "FV (sec. 3.2)"}.get(
-        result.controller, result.controller)
+    name = CONTROLLER_NAMES.get(result.controller, result.controller)
+    if result.config.get("hardened"):
+        name += ", hardened"
     status = "" if result.ok else f" — run stopped: {result.status} at t = {result.t[-1]:.3g} s"
     prefix = f"Fig. {number}: " if number else ""
     fig.suptitle(f"{prefix}{what} — {name}, {rate_label(result.config['dt'])}{status}",
                  fontsize=10)
 
 
-def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE):
-    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
-    axes = fig.subplots(nrows, ncols, sharex=True, squeeze=False)
+#: Fixed margins (figure fractions) for every figure: room on the right for the legends.
+#: Fixed rather than matplotlib's constrained layout, which draws each figure twice.
+MARGINS = {"left": 0.1, "right": 0.8, "bottom": 0.09, "top": 0.9, "hspace": 0.3,
+           "wspace": 0.3}
+
+
+def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE, sharex: bool = True):
+    fig = Figure(figsize=figsize, dpi=DPI)
+    fig.subplots_adjust(**MARGINS)
+    axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
     for ax in axes.flat:
         ax.grid(True, lw=0.4, alpha=0.5)
     for ax in axes[-1]:
@@ -57,38 +147,76 @@ def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE):
     return fig, axes
 
 
-def _two_joint_lines(ax, t, x, symbol: str, unit: str) -> None:
+def _sub(symbol: str, index) -> str:
+    """TeX of ``symbol`` with a joint index: 'e' -> 'e_{1}', 'z_2' -> 'z_{2,1}'."""
+    if "_" in symbol:
+        base, sub = symbol.split("_", 1)
+        return f"{base}_{{{sub.strip('{}')},{index}}}"
+    return f"{symbol}_{{{index}}}"
+
+
+def _per_joint(axes, t, x, symbol: str, unit: str) -> None:
+    """One panel per joint (own y-scale), the joint named in the axis label."""
     for i in range(2):
-        ax.plot(t, x[:, i], color=JOINT_COLOURS[i], lw=1.0, label=f"${{{symbol}}}_{{{i + 1}}}$")
-    ax.set_ylabel(f"${symbol}$ ({unit})")
-    ax.legend(loc="upper right", fontsize=8)
+        ax = axes[i]
+        _plot(ax, t, x[:, i], color=JOINT_COLOURS[i], lw=0.8)
+        ax.set_ylabel(f"${_sub(symbol, i + 1)}$ ({unit})")
+
+
+def _log_abs(ax, t, x, symbol: str, unit: str) -> None:
+    """|x_i| of both joints on a log axis (floor :data:`LOG_FLOOR`), joints by line style."""
+    for i, ls in enumerate(("-", "--")):
+        _plot(ax, t, np.maximum(np.abs(x[:, i]), LOG_FLOOR), color=JOINT_COLOURS[i], lw=0.8,
+              ls=ls, label=f"$|{_sub(symbol, i + 1)}|$")
+    ax.set_yscale("log")
+    ax.set_ylabel(f"$|{_sub(symbol, 'i')}|$ ({unit}, log)")
+    ax.legend(**LEGEND)
+
+
+# --------------------------------------------------------------------------------------------
+# the paper's figures
 
 
 def states(result, number: str) -> Figure:
     """Figs. 3 and 9: q against x_d and q̇ against ẋ_d, per joint."""
-    fig, axes = _new(2, 2, figsize=(8.0, 5.0))
+    fig, axes = _new(2, 2, figsize=(8.4, 5.0))
+    fig.subplots_adjust(right=0.97)  # no legend: solid and dashed are named in the title
     t = result.t
     for i in range(2):
         ax = axes[0, i]
-        ax.plot(t, result.q[:, i], color=JOINT_COLOURS[i], lw=1.2, label=f"$q_{i + 1}$")
-        ax.plot(t, result.xd[:, i], label=f"$x_{{d,{i + 1}}}$", **REF_STYLE)
-        ax.set_ylabel(f"$q_{i + 1}$ (rad)")
-        ax.legend(loc="upper right", fontsize=8)
+        _plot(ax, t, result.q[:, i], color=JOINT_COLOURS[i], lw=1.2, label=f"$q_{i + 1}$")
+        _plot(ax, t, result.xd[:, i], label=f"$x_{{d,{i + 1}}}$", **REF_STYLE)
+        ax.set_ylabel(f"$q_{i + 1}$, $x_{{d,{i + 1}}}$ (rad)")
+        ax.set_title(f"joint {i + 1}", fontsize=9)
         ax = axes[1, i]
-        ax.plot(t, result.qd[:, i], color=JOINT_COLOURS[i], lw=1.2,
-                label=f"$\\dot q_{i + 1}$")
-        ax.plot(t, result.xd_dot[:, i], label=f"$\\dot x_{{d,{i + 1}}}$", **REF_STYLE)
-        ax.set_ylabel(f"$\\dot q_{i + 1}$ (rad/s)")
-        ax.legend(loc="upper right", fontsize=8)
-    _title(fig, number, "states against the reference", result)
+        _plot(ax, t, result.qd[:, i], color=JOINT_COLOURS[i], lw=1.2,
+              label=f"$\\dot q_{i + 1}$")
+        _plot(ax, t, result.xd_dot[:, i], label=f"$\\dot x_{{d,{i + 1}}}$", **REF_STYLE)
+        ax.set_ylabel(f"$\\dot q_{i + 1}$, $\\dot x_{{d,{i + 1}}}$ (rad/s)")
+    _title(fig, number, "states (solid) against the reference (dashed)", result)
     return fig
 
 
+def _two_joint_signal(result, key: str):
+    return result.tau if key == "tau" else np.asarray(result.internals[key])
+
+
 def signal(result, number: str, key: str, symbol: str, unit: str, what: str) -> Figure:
-    """Figs. 4, 5, 10, 11 (and 8, 13 with key 'tau'): one two-joint signal."""
-    fig, axes = _new()
-    x = result.tau if key == "tau" else np.asarray(result.internals[key])
-    _two_joint_lines(axes[0, 0], result.t, x, symbol, unit)
+    """Figs. 5, 8, 11, 13: one two-joint signal, one panel per joint (so one joint's
+    chattering band cannot hide the other joint)."""
+    fig, axes = _new(2, 1)
+    _per_joint(axes[:, 0], result.t, _two_joint_signal(result, key), symbol, unit)
+    _title(fig, number, what, result)
+    return fig
+
+
+def error_signal(result, number: str, key: str, symbol: str, unit: str, what: str) -> Figure:
+    """Figs. 4 and 10: a tracking error per joint (linear), and |error| of both joints on a
+    log axis so the steady-state error stays readable beside the initial transient."""
+    fig, axes = _new(3, 1, figsize=(7.2, 5.8))
+    x = _two_joint_signal(result, key)
+    _per_joint(axes[:2, 0], result.t, x, symbol, unit)
+    _log_abs(axes[2, 0], result.t, x, symbol, unit)
     _title(fig, number, what, result)
     return fig
 
@@ -99,22 +227,25 @@ def mu_estimate(result, number: str = "6") -> Figure:
     est = np.asarray(result.internals["nn_output"])
     for i in range(2):
         ax = axes[i, 0]
-        ax.plot(result.t, result.mu[:, i], color=JOINT_COLOURS[i], lw=1.2,
-                label=f"$\\mu_{i + 1}$")
-        ax.plot(result.t, est[:, i], label=f"$(\\hat W^T S)_{i + 1}$", **REF_STYLE)
-        ax.set_ylabel(f"$\\mu_{i + 1}$ (N·m)")
-        ax.legend(loc="upper right", fontsize=8)
+        _plot(ax, result.t, result.mu[:, i], color=JOINT_COLOURS[i], lw=1.2,
+              label=f"$\\mu_{i + 1}$")
+        _plot(ax, result.t, est[:, i], label=f"$(\\hat W^T S)_{i + 1}$", **REF_STYLE)
+        ax.set_ylabel(f"$\\mu_{i + 1}$, $(\\hat W^T S)_{i + 1}$ (N·m)")
+        ax.legend(**LEGEND)
     _title(fig, number, "μ and its RBF estimate", result)
     return fig
 
 
 def bs_adaptive(result, number: str = "7") -> Figure:
-    """Fig. 7: the adaptive parameters ‖Ŵ‖_F and θ̂ of the backstepping controller."""
+    """Fig. 7: the adaptive parameters ‖Ŵ‖_F and θ̂ of the backstepping controller.
+
+    Ŵᵀ S estimates μ (N·m) with S dimensionless, so Ŵ is in N·m; θ̂ enters τ as
+    2 κ (θ̂ + ½) z2, beside a pure number, so it is dimensionless."""
     fig, axes = _new(2, 1)
-    axes[0, 0].plot(result.t, result.internals["W_norm"], color="tab:green", lw=1.2)
-    axes[0, 0].set_ylabel("$\\|\\hat W\\|_F$ (–)")
-    axes[1, 0].plot(result.t, result.internals["theta_hat"], color="tab:purple", lw=1.2)
-    axes[1, 0].set_ylabel("$\\hat\\theta$ (–)")
+    _plot(axes[0, 0], result.t, result.internals["W_norm"], color="tab:green", lw=1.2)
+    axes[0, 0].set_ylabel("$\\|\\hat W\\|_F$ (N·m)")
+    _plot(axes[1, 0], result.t, result.internals["theta_hat"], color="tab:purple", lw=1.2)
+    axes[1, 0].set_ylabel("$\\hat\\theta$ (1)")
     _title(fig, number, "adaptive parameters", result)
     return fig
 
@@ -123,72 +254,128 @@ def fv_bound(result, number: str = "12") -> Figure:
     """Fig. 12: ‖μ̄‖ (eq. 17) against its adaptive bound â φ."""
     fig, axes = _new()
     ax = axes[0, 0]
-    ax.plot(result.t, np.linalg.norm(result.mu, axis=1), color="tab:red", lw=1.0,
-            label="$\\|\\bar\\mu\\|$")
-    ax.plot(result.t, result.internals["a_phi"], color="tab:blue", lw=1.2,
-            label="$\\hat a\\,\\varphi$")
+    _plot(ax, result.t, np.linalg.norm(result.mu, axis=1), color="tab:red", lw=0.8,
+          label="$\\|\\bar\\mu\\|$")
+    _plot(ax, result.t, result.internals["a_phi"], color="tab:blue", lw=1.2, ls="--",
+          label="$\\hat a\\,\\varphi$")
     ax.set_ylabel("$\\|\\bar\\mu\\|$, $\\hat a\\,\\varphi$ (N·m)")
-    ax.legend(loc="center right", fontsize=8)
+    ax.legend(**LEGEND)
     _title(fig, number, "$\\|\\bar\\mu\\|$ against $\\hat a\\varphi$", result)
     return fig
 
 
 def fv_adaptive(result, number: str = "12b") -> Figure:
-    """The FV adaptive parameters â and θ̂ (the paper's second "Fig. 11")."""
+    """The FV adaptive parameters â and θ̂ (the paper's second "Fig. 11").
+
+    â φ bounds ‖μ̄‖ (N·m) with φ a pure number, and θ̂ bounds a disturbance term of τ, so both
+    are in N·m."""
     fig, axes = _new()
     ax = axes[0, 0]
-    ax.plot(result.t, result.internals["a_hat"], color="tab:blue", lw=1.2, label="$\\hat a$")
-    ax.plot(result.t, result.internals["theta_hat"], color="tab:purple", lw=1.2,
-            label="$\\hat\\theta$")
-    ax.set_ylabel("estimate (–)")
-    ax.legend(loc="upper left", fontsize=8)
+    _plot(ax, result.t, result.internals["a_hat"], color="tab:blue", lw=1.2, label="$\\hat a$")
+    _plot(ax, result.t, result.internals["theta_hat"], color="tab:purple", lw=1.2, ls="--",
+          label="$\\hat\\theta$")
+    ax.set_ylabel("$\\hat a$, $\\hat\\theta$ (N·m)")
+    ax.legend(**LEGEND)
     _title(fig, number, "adaptive parameters", result)
     return fig
 
 
-def figures_for(result) -> list[tuple[str, Figure]]:
-    """The paper's figures for one run, in the paper's order, as (stem, figure)."""
+def figure_specs(result) -> list[tuple[str, object]]:
+    """The paper's figures for one run, in the paper's order, as (stem, draw) where
+    ``draw(result)`` returns the figure (so each can be drawn on its own, e.g. in a worker)."""
+    from functools import partial as p
+
     if result.controller == "backstepping":
         return [
-            ("fig03_bs_states", states(result, "3")),
-            ("fig04_bs_z1", signal(result, "4", "z1", "z_1", "rad", "tracking error $z_1$")),
-            ("fig05_bs_z2", signal(result, "5", "z2", "z_2", "rad/s", "error $z_2$")),
-            ("fig06_bs_mu", mu_estimate(result, "6")),
-            ("fig07_bs_adaptive", bs_adaptive(result, "7")),
-            ("fig08_bs_tau", signal(result, "8", "tau", "\\tau", "N·m", "control torque")),
+            ("fig03_bs_states", p(states, number="3")),
+            ("fig04_bs_z1", p(error_signal, number="4", key="z1", symbol="z_1", unit="rad",
+                              what="tracking error $z_1$")),
+            ("fig05_bs_z2", p(signal, number="5", key="z2", symbol="z_2", unit="rad/s",
+                              what="error $z_2$")),
+            ("fig06_bs_mu", p(mu_estimate, number="6")),
+            ("fig07_bs_adaptive", p(bs_adaptive, number="7")),
+            ("fig08_bs_tau", p(signal, number="8", key="tau", symbol="\\tau", unit="N·m",
+                               what="control torque")),
         ]
     if result.controller == "fv":
         return [
-            ("fig09_fv_states", states(result, "9")),
-            ("fig10_fv_e", signal(result, "10", "e", "e", "rad", "tracking error $e$")),
-            ("fig11_fv_edot", signal(result, "11", "edot", "\\dot e", "rad/s",
-                                     "tracking error $\\dot e$")),
-            ("fig12_fv_mu_bound", fv_bound(result, "12")),
-            ("fig12b_fv_adaptive", fv_adaptive(result, "12b")),
-            ("fig13_fv_tau", signal(result, "13", "tau", "\\tau", "N·m", "control torque")),
+            ("fig09_fv_states", p(states, number="9")),
+            ("fig10_fv_e", p(error_signal, number="10", key="e", symbol="e", unit="rad",
+                             what="tracking error $e$")),
+            ("fig11_fv_edot", p(signal, number="11", key="edot", symbol="\\dot e",
+                                unit="rad/s", what="tracking error $\\dot e$")),
+            ("fig12_fv_mu_bound", p(fv_bound, number="12")),
+            ("fig12b_fv_adaptive", p(fv_adaptive, number="12b")),
+            ("fig13_fv_tau", p(signal, number="13", key="tau", symbol="\\tau", unit="N·m",
+                               what="control torque")),
         ]
     # controllers the paper does not have (baselines): states and torque, unnumbered
     c = result.controller
-    return [(f"{c}_states", states(result, "")),
-            (f"{c}_tau", signal(result, "", "tau", "\\tau", "N·m", "control torque"))]
+    return [(f"{c}_states", p(states, number="")),
+            (f"{c}_tau", p(signal, number="", key="tau", symbol="\\tau", unit="N·m",
+                           what="control torque"))]
+
+
+def figures_for(result) -> list[tuple[str, Figure]]:
+    """The paper's figures for one run, in the paper's order, as (stem, figure)."""
+    return [(stem, draw(result)) for stem, draw in figure_specs(result)]
+
+
+# --------------------------------------------------------------------------------------------
+# the comparison figure
+
+
+def run_label(r) -> str:
+    """'FV, 1 kHz', 'FV hardened, 1 kHz', 'PD + gravity, 1 kHz' ..."""
+    name = {"backstepping": "backstepping", "fv": "FV", "pd": "PD + gravity",
+            "computed_torque": "computed torque", "zero": "zero torque"}.get(r.controller,
+                                                                             r.controller)
+    if r.config.get("hardened"):
+        name += " hardened"
+    return f"{name}, {rate_label(r.config['dt'])}"
+
+
+_COMPARISON_COLOURS = {"backstepping": "tab:blue", "fv": "tab:red", "fv_hardened": "tab:green",
+                       "pd": "tab:gray", "computed_torque": "tab:brown", "zero": "k"}
+
+
+def _comparison_key(r) -> str:
+    return "fv_hardened" if r.controller == "fv" and r.config.get("hardened") else r.controller
 
 
 def error_comparison(results: Iterable) -> Figure:
-    """‖e‖ = ‖q − x_d‖ of every run on one log axis (the figure the paper lacks)."""
-    fig, axes = _new(figsize=(7.5, 4.5))
-    ax = axes[0, 0]
-    colours = {"backstepping": "tab:blue", "fv": "tab:red"}
-    for r in results:
-        fast = r.config["dt"] < 5e-4
-        name = {"backstepping": "backstepping", "fv": "FV"}.get(r.controller, r.controller)
-        norm = np.linalg.norm(r.error, axis=1)
-        ax.semilogy(r.t, np.maximum(norm, 1e-12), color=colours.get(r.controller, "k"),
-                    ls="-" if fast else ":", lw=1.0 if fast else 1.3,
-                    label=f"{name}, {rate_label(r.config['dt'])}")
-    ax.set_ylabel("$\\|e\\| = \\|q - x_d\\|$ (rad)")
-    ax.legend(loc="upper right", fontsize=8)
-    fig.suptitle("Tracking error of both controllers at both control rates (not in the paper)",
-                 fontsize=10)
+    """‖e‖ = ‖q − x_d‖ of every run on log axes (the figure the paper lacks).
+
+    Top: the paper's two controllers at each of their rates (the rate by line style: the
+    fastest rate a wide pale line, slower rates thin dark lines on top, so coincident curves
+    stay visible). Bottom: every run at the slowest rate present — the rate real loops run —
+    including the hardened FV and the baselines when given.
+    """
+    results = list(results)
+    fig, axes = _new(2, 1, figsize=(8.4, 6.2))
+    paper = [r for r in results if r.controller in ("backstepping", "fv")
+             and not r.config.get("hardened")]
+    slow_dt = max(r.config["dt"] for r in results) if results else 1e-3
+    fast_dt = min((r.config["dt"] for r in paper), default=slow_dt)
+    top, bottom = axes[0, 0], axes[1, 0]
+    for r in paper:
+        fast = r.config["dt"] == fast_dt and fast_dt != slow_dt
+        norm = np.maximum(np.linalg.norm(r.error, axis=1), LOG_FLOOR)
+        _plot(top, r.t, norm, color=_COMPARISON_COLOURS[r.controller],
+              lw=3.0 if fast else 0.9, alpha=0.35 if fast else 1.0, ls="-" if fast else "--",
+              label=run_label(r), zorder=1 if fast else 2)
+    styles = ("-", "--", "-.", ":")
+    for k, r in enumerate(r for r in results if r.config["dt"] == slow_dt):
+        norm = np.maximum(np.linalg.norm(r.error, axis=1), LOG_FLOOR)
+        _plot(bottom, r.t, norm, color=_COMPARISON_COLOURS.get(_comparison_key(r), "k"),
+              lw=1.0, ls=styles[k % len(styles)], label=run_label(r))
+    top.set_title("the paper's controllers at each control rate", fontsize=9)
+    bottom.set_title(f"every controller at {rate_label(slow_dt)}", fontsize=9)
+    for ax in (top, bottom):
+        ax.set_yscale("log")
+        ax.set_ylabel("$\\|e\\| = \\|q - x_d\\|$ (rad, log)")
+        ax.legend(**LEGEND)
+    fig.suptitle("Tracking error of the paper's scenario (not in the paper)", fontsize=10)
     return fig
 
 
@@ -197,6 +384,9 @@ def save(fig: Figure, out_dir: Path, stem: str, formats=("png",)) -> list[Path]:
     paths = []
     for fmt in formats:
         path = Path(out_dir) / f"{stem}.{fmt}"
-        fig.savefig(path, format=fmt)
+        # zlib level 1: a third of the encoding time of the default level for PNGs about
+        # 1.5 times larger (line plots compress well either way)
+        extra = {"pil_kwargs": {"compress_level": 1}} if fmt == "png" else {}
+        fig.savefig(path, format=fmt, dpi=DPI, **extra)
         paths.append(path)
     return paths

@@ -9,7 +9,7 @@ closed-loop simulator.  The C++ core implements the same contract and is compare
 this module to 1e-12.
 
 Equation numbers are the paper's.  Where the code departs from the print it says so
-("erratum") and why; the errata are collected in ``shared/NOTES.md`` §1.
+("erratum") and why; the errata are collected in docs/DESIGN.md.
 
 Conventions
 -----------
@@ -139,7 +139,7 @@ class ArmParams:
         l1, l2: link lengths [m] (Table 1).  ``l2`` does not enter the dynamics.
         lc1, lc2: distances from each joint to its link's centre of mass [m].  The paper
             is silent; ``l_i / 2`` as in Ge, Lee & Harris (1998), the source of Table 1
-            (NOTES §2).
+            (DESIGN.md defaults).
         I1, I2: link moments of inertia about their centres of mass [kg m^2]
             (Table 1; equal to ``m_i l_i^2 / 4``).
         g: gravitational acceleration [m/s^2] (Table 1).
@@ -217,7 +217,7 @@ def gravity(arm: ArmParams, q) -> np.ndarray:
     """Gravity torque G(q) of (1), sec. 2.1.
 
     Erratum: the print has ``(m1 lc2 + m2 l1) g cos q1`` in G1; the Lagrangian of the arm
-    (and ``G = dP/dq``) gives ``m1 lc1`` (NOTES §1).
+    (and ``G = dP/dq``) gives ``m1 lc1`` (DESIGN.md errata).
 
     Args:
         arm: the arm parameters.
@@ -325,7 +325,7 @@ class DisturbanceParams:
     Attributes:
         F: gain of the exogenous state, shape (2, 2) (sec. 4).
         Mexo: the paper's script-M, dynamics of the exogenous state, shape (2, 2) (sec. 4).
-        omega0: initial exogenous state, shape (2,).  Paper silent; [1, 1] (NOTES §2).
+        omega0: initial exogenous state, shape (2,).  Paper silent; [1, 1] (DESIGN.md defaults).
         fd_amplitude: amplitudes of ``f_d = [a1 sin(w t), a2 cos(w t)]`` [N m], shape (2,).
         fd_frequency: the frequency ``w`` of ``f_d`` [rad/s].
     All arrays are stored as read-only float copies.
@@ -436,7 +436,7 @@ class SinusoidReference:
 
 
 def default_centres(n_inputs: int, n_nodes: int) -> np.ndarray:
-    """Default RBF centres (NOTES §2): evenly spread over [-1.5, 1.5] in every input.
+    """Default RBF centres (DESIGN.md defaults): evenly spread over [-1.5, 1.5] in every input.
 
     Column j (j = 0..N-1) has every coordinate equal to ``-1.5 + 3 j / (N - 1)``.
 
@@ -463,7 +463,7 @@ class RbfNetwork:
     ``S_j(x) = exp(-||x - c_j||^2 / (2 b_j^2))``, j = 1..N.
 
     Erratum: the print has ``exp(-||x - iota_j|| / lambda_j)``, which the text calls
-    Gaussian but is not (the norm is not squared); we use the usual Gaussian (NOTES §1).
+    Gaussian but is not (the norm is not squared); we use the usual Gaussian (DESIGN.md errata).
 
     Args:
         centres: c_j as columns, shape (In, N).
@@ -488,7 +488,7 @@ class RbfNetwork:
 
     @classmethod
     def default(cls, n_inputs: int, n_nodes: int, width: float = 2.0) -> RbfNetwork:
-        """Network with :func:`default_centres` and every width equal to ``width`` (NOTES §2)."""
+        """Network with :func:`default_centres` and every width ``width`` (DESIGN.md defaults)."""
         _require_positive("width", width)
         return cls(default_centres(n_inputs, n_nodes), np.full(int(n_nodes), float(width)))
 
@@ -720,7 +720,7 @@ class BacksteppingParams:
         r1: design gain of the virtual control (7); ``k1 = (1 + 2 r1) / 2``.
         r2: design gain of (9); ``k2 = (1 + 2 r2) / 2``.
         kappa: robust gain of (9).  The paper calls it ``l1``, a clash with the link
-            length; renamed (NOTES §1).
+            length; renamed (DESIGN.md errata).
         sigma1: leakage of the NN weight law (9).
         sigma2: leakage of the disturbance-bound law (9).
         nominal: the known part of the model (``Cbar``, ``Gbar``); default: the true arm
@@ -880,7 +880,7 @@ class BacksteppingController:
         k2 = (1.0 + 2.0 * p.r2) / 2.0
 
         z1, z2, alpha, alpha_dot = self._errors(q, qd, ref)
-        Z = np.concatenate([q, qd, alpha, alpha_dot])  # NN input (8-vector), NOTES §2
+        Z = np.concatenate([q, qd, alpha, alpha_dot])  # NN input (8-vector), DESIGN.md defaults
         S = p.network.evaluate(Z)
         nn_output = self.W_hat.T @ S  # estimate of mu (5)
 
@@ -1174,7 +1174,7 @@ class FVController:
             return bad[0], fault
 
         e, edot, s, L = self._filtered(q, qd, ref)
-        S = p.network.evaluate(np.concatenate([q, qd]))  # x = (q, qd), NOTES §2
+        S = p.network.evaluate(np.concatenate([q, qd]))  # x = (q, qd), DESIGN.md defaults
         phi = math.sqrt(float(S @ S)) + 1.0  # Lemma 4: phi = ||S(x)|| + 1
         o = p.o0 * math.exp(-p.o_rate * t)  # sec. 4.2: o(t) = exp(-0.2 t)
         o = max(o, p.o_min)  # floor (REALTIME.md; off: o_min = 0)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from armctl.metrics import T_FROM as metrics_T_FROM
 
-#: NOTES §1: the printed equations against their own derivations.
+#: DESIGN.md errata: the printed equations against their own derivations.
 ERRATA = [
     ("G1, sec. 2.1", "`(m1*lc2 + m2*l1)*g*cos(q1) + ...`",
      "`(m1*lc1 + m2*l1)*g*cos(q1) + m2*lc2*g*cos(q1+q2)`",
@@ -36,27 +36,28 @@ ERRATA = [
 #: Choices the project made where the paper is silent, and where each is recorded.
 DEFAULTS = [
     ("centre-of-mass distances", "`lc_i = l_i/2`",
-     "NOTES §2 (Ge, Lee & Harris 1998, whose `I_i = m_i l_i²/4` gives Table 1's inertias); "
+     "DESIGN.md defaults (Ge, Lee & Harris 1998, whose `I_i = m_i l_i²/4` gives Table 1's "
+     "inertias); "
      "DESIGN.md, arm model"),
     ("inertias `I1`, `I2`", "about the centre of mass (M11 contains `I1 + I2`)",
-     "NOTES §2; DESIGN.md"),
-    ("angle convention", "from the horizontal (G ∝ cos q1)", "NOTES §2; DESIGN.md"),
+     "DESIGN.md"),
+    ("angle convention", "from the horizontal (G ∝ cos q1)", "DESIGN.md"),
     ("\"only 60 % of C, G, M known\"", "`M̄ = 0.6 M`, `C̄ = 0.6 C`, `Ḡ = 0.6 G` (masses and "
-     "inertias scaled); `known_fraction` is a parameter", "NOTES §2; DESIGN.md, nominal model"),
+     "inertias scaled); `known_fraction` is a parameter", "DESIGN.md, nominal model"),
     ("exosystem state ω(0)", "`[1, 1]` (so `Fω(0) = [30, 11]` N·m)",
-     "NOTES §2; DESIGN.md, disturbance"),
+     "DESIGN.md, disturbance"),
     ("RBF inputs", "backstepping `Z = [q, q̇, α, α̇]` (8), FV `x = [q, q̇]` (4)",
-     "NOTES §2 (μ of (5) depends on `q, q̇, α, α̇`; the FV bound uses the state); DESIGN.md"),
+     "DESIGN.md defaults (μ of (5) depends on `q, q̇, α, α̇`; the FV bound uses the state)"),
     ("RBF nodes, centres, widths", "N = 7; centres evenly over [−1.5, 1.5] in every input; "
-     "widths b = 2", "NOTES §2 (the common textbook choice); DESIGN.md, RBF network"),
+     "widths b = 2", "DESIGN.md defaults (the common textbook choice); DESIGN.md, RBF network"),
     ("sampling", "controller at a fixed rate, τ held between samples, adaptive laws by one "
      "forward-Euler step per sample; plant by RK4, 4 steps per period",
-     "NOTES §2; DESIGN.md, simulator"),
+     "DESIGN.md, simulator"),
     ("control rates", "10 kHz (regime of the continuous-time proofs) and 1 kHz (a real-time "
-     "loop)", "issue 3; NOTES §3"),
-    ("FV adaptive laws", "the consistent (un-swapped) form", "NOTES §1; DESIGN.md, FV"),
+     "loop)", "DESIGN.md first runs"),
+    ("FV adaptive laws", "the consistent (un-swapped) form", "DESIGN.md, FV"),
     ("`o(t)`", "`o0 exp(−o_rate t)`, o0 = 1, o_rate = 0.2", "sec. 4.2 (`exp(−0.2t)`)"),
-    ("duration, steady window", "20 s; metrics over t ≥ 10 s", "NOTES §3; the core issue"),
+    ("duration, steady window", "20 s; metrics over t ≥ 10 s", "DESIGN.md first runs"),
     ("\"bounded\"", "run completed, every recorded signal finite and below 1e6 in magnitude",
      "this project (`armctl.metrics.BOUND`)"),
 ]
@@ -389,7 +390,7 @@ def render(summary: dict, fig_prefix: str = "figures") -> str:
     for run in summary["runs"].values():
         out.append(f"- {CONTROLLER_NAMES.get(run['controller'], run['controller'])}, "
                    f"{_rate_label(run['rate_hz'])}: {_windows_text(run)}")
-    out += ["", "## Errata (NOTES §1)", "",
+    out += ["", "## Errata", "",
             "The implementation follows the corrected column (docs/DESIGN.md).", "",
             "| where | printed | corrected | why |", "|---|---|---|---|"]
     out += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in ERRATA]

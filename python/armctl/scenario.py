@@ -7,11 +7,11 @@ A scenario is a flat table (plus an optional ``[gains]`` table)::
     rate = 10000.0               # control rate in Hz (or dt = 1e-4; not both)
     duration = 20.0              # s
     known_fraction = 0.6         # fraction of M, C, G the controller knows (sec. 4)
-    omega0 = [1.0, 1.0]          # exosystem state ω(0) (NOTES §2; the paper is silent)
+    omega0 = [1.0, 1.0]          # exosystem state ω(0) (the paper is silent; docs/DESIGN.md)
     q0 = [0.3, 0.7]              # rad (sec. 4.1)
     qd0 = [0.0, 0.0]             # rad/s (sec. 4.1)
     nodes = 7                    # RBF node count N
-    width = 2.0                  # RBF width b (NOTES §2)
+    width = 2.0                  # RBF width b (DESIGN.md defaults)
     substeps = 4                 # RK4 steps per control period
 
     [gains]
@@ -66,11 +66,11 @@ DESCRIPTIONS: dict[str, str] = {
     "dt": "control period in s (alternative to rate)",
     "duration": "simulated time in s",
     "known_fraction": "fraction of M, C, G the controller knows (sec. 4: 0.6)",
-    "omega0": "exosystem state omega(0), two numbers (NOTES sec. 2; paper silent)",
+    "omega0": "exosystem state omega(0), two numbers (paper silent; docs/DESIGN.md)",
     "q0": "initial joint angles in rad, two numbers (sec. 4.1)",
     "qd0": "initial joint velocities in rad/s, two numbers (sec. 4.1)",
     "nodes": "RBF node count N",
-    "width": "RBF Gaussian width b of every node (NOTES sec. 2)",
+    "width": "RBF Gaussian width b of every node (paper silent; docs/DESIGN.md)",
     "substeps": "RK4 steps of the plant per control period",
     "hardened": "FV only: the 1 kHz-safe preset FVParams.hardened(dt) (docs/REALTIME.md)",
 }

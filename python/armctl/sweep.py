@@ -8,10 +8,10 @@ parameter              what it changes                                 sec. 4 va
 =====================  ==============================================  ==================
 ``known_fraction``     fraction of M, C, G the controller knows        0.6
 ``disturbance_scale``  multiplies F and fd_amplitude of f = Fω + f_d   1
-``omega0_1, omega0_2`` exosystem state ω(0)                            1, 1 (NOTES §2)
+``omega0_1, omega0_2`` exosystem state ω(0)                            1, 1 (paper silent)
 ``q0_1, q0_2``         q(0) (rad)                                      0.3, 0.7 (sec. 4.1)
 ``qd0_1, qd0_2``       q̇(0) (rad/s)                                    0, 0
-``rate_hz``            control rate 1/dt (Hz)                          1000 (NOTES §2)
+``rate_hz``            control rate 1/dt (Hz)                          1000 (paper silent)
 ``n_nodes``            RBF node count N (adaptive controllers only)    7
 =====================  ==============================================  ==================
 
@@ -76,7 +76,9 @@ DEFAULT_CONTROLLERS = ("pd", "computed_torque", "backstepping", "fv")
 #: Metrics columns of a row (NaN when the run did not complete). Per joint j = 1, 2:
 #: max |e_j| and RMS e_j over t ≥ t_from; max |τ_j| over the run and over t ≥ t_from;
 #: total variation of τ_j per second over t ≥ t_from (chattering); ``bounded`` as
-#: :func:`armctl.metrics.is_bounded`.
+#: :func:`armctl.metrics.is_bounded` (the theorems' notion); ``tracks`` as
+#: :func:`armctl.metrics.tracks` with the study's ``track_tol`` and ``track_tau`` (late
+#: max |e| and max |τ| within limits: what the green region of the plots shows).
 METRICS = (
     "max_abs_e1", "max_abs_e2", "rms_e1", "rms_e2",
     "max_abs_tau1", "max_abs_tau2", "max_abs_tau_steady1", "max_abs_tau_steady2",
@@ -84,7 +86,7 @@ METRICS = (
 )
 _ID_COLUMNS = ("run_id", "draw", "controller", "seed")
 _STATUS_COLUMNS = ("status", "failed_step", "failed_time", "message")
-COLUMNS = _ID_COLUMNS + tuple(PARAMETERS) + _STATUS_COLUMNS + METRICS + ("bounded",)
+COLUMNS = _ID_COLUMNS + tuple(PARAMETERS) + _STATUS_COLUMNS + METRICS + ("bounded", "tracks")
 
 JOURNAL = "journal.csv"
 STUDY_FILE = "study.json"
@@ -120,6 +122,8 @@ class Study:
     implementation: str = "core"
     t_from: float | None = None
     bound: float = 1e6
+    track_tol: float = 0.2
+    track_tau: float = 100.0
 
     def __post_init__(self) -> None:
         self.parameters = dict(self.parameters or {})
@@ -148,7 +152,8 @@ class Study:
         if self.t_from is None and isinstance(self.duration, (int, float)):
             self.t_from = min(10.0, 0.5 * float(self.duration))
         for name, value in (("duration", self.duration), ("t_from", self.t_from),
-                            ("bound", self.bound)):
+                            ("bound", self.bound), ("track_tol", self.track_tol),
+                            ("track_tau", self.track_tau)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
         if self.duration <= 0:
@@ -185,7 +190,8 @@ class Study:
                 "seed": self.seed, "parameters": self.parameters, "gains": self.gains,
                 "duration": float(self.duration), "substeps": int(self.substeps),
                 "implementation": self.implementation, "t_from": float(self.t_from),
-                "bound": float(self.bound)}
+                "bound": float(self.bound), "track_tol": float(self.track_tol),
+                "track_tau": float(self.track_tau)}
 
     def fingerprint(self) -> str:
         """SHA-256 of the canonical JSON of the study: a resumed sweep must match it."""
@@ -195,7 +201,7 @@ class Study:
     @classmethod
     def from_dict(cls, d: dict) -> Study:
         known = {"controllers", "mode", "runs", "seed", "parameters", "gains", "duration",
-                 "substeps", "implementation", "t_from", "bound"}
+                 "substeps", "implementation", "t_from", "bound", "track_tol", "track_tau"}
         for k in d:
             if k not in known:
                 raise ValueError(f"study: unknown field {k!r} (known: {', '.join(sorted(known))})")
@@ -377,6 +383,7 @@ def run_one(run: dict, study: dict) -> dict:
     row.update(status="ok", failed_step=-1, failed_time=math.nan, message="")
     row.update({m: math.nan for m in METRICS})
     row["bounded"] = False
+    row["tracks"] = False
     try:
         kw = _simulate_kwargs(run, study)
         with np.errstate(all="ignore"):
@@ -388,6 +395,9 @@ def run_one(run: dict, study: dict) -> dict:
     row["failed_step"] = int(result.failed_step)
     if result.failed_step >= 0:
         row["failed_time"] = float(result.failed_step * kw["dt"])
+    if not result.ok:
+        row["message"] = f"run stopped: {result.status}" + (
+            f" at t = {row['failed_time']:.4g} s" if result.failed_step >= 0 else "")
     if result.ok:
         t_from = study["t_from"]
         with np.errstate(all="ignore"):
@@ -396,7 +406,16 @@ def run_one(run: dict, study: dict) -> dict:
                       + torque_variation_rate(result, t_from))
         row.update({m: float(v) for m, v in zip(METRICS, values)})
         row["bounded"] = bool(is_bounded(result, study["bound"]))
+        row["tracks"] = bool(_tracks_row(
+            [row["max_abs_e1"], row["max_abs_e2"]], [row["max_abs_tau1"], row["max_abs_tau2"]],
+            True, study.get("track_tol", 0.2), study.get("track_tau", 100.0)))
     return row
+
+
+def _tracks_row(e, tau, ok, e_tol, tau_limit) -> bool:
+    from armctl.metrics import tracks_row
+
+    return tracks_row(e, tau, ok, e_tol, tau_limit)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -424,7 +443,7 @@ def _dtypes() -> dict:
     d.update({c: "float64" for c in METRICS})
     d.update(run_id="int64", draw="int64", seed="int64", n_nodes="int64", failed_step="int64",
              failed_time="float64", controller="str", status="str", message="str",
-             bounded="bool")
+             bounded="bool", tracks="bool")
     return d
 
 
@@ -594,75 +613,117 @@ def run_sweep(study: Study | dict, out_dir: str | Path | None = None, *, executo
 # ---------------------------------------------------------------------------------------------
 
 
+#: Axis labels (with units) of the parameters in plots.
+PARAMETER_LABELS = {
+    "known_fraction": "known fraction of M, C, G (1)",
+    "disturbance_scale": "disturbance scale (1)",
+    "omega0_1": "exosystem state $\\omega_1(0)$ (1)",
+    "omega0_2": "exosystem state $\\omega_2(0)$ (1)",
+    "q0_1": "initial angle $q_1(0)$ (rad)",
+    "q0_2": "initial angle $q_2(0)$ (rad)",
+    "qd0_1": "initial velocity $\\dot q_1(0)$ (rad/s)",
+    "qd0_2": "initial velocity $\\dot q_2(0)$ (rad/s)",
+    "rate_hz": "control rate (Hz)",
+    "n_nodes": "RBF node count N (1)",
+}
+CONTROLLER_LABELS = {"pd": "PD + gravity", "computed_torque": "computed torque",
+                     "backstepping": "backstepping", "fv": "FV", "zero": "zero torque"}
+
+
+def _param_axis(ax, which: str, p: str, values) -> None:
+    """Label, scale and ticks of a parameter axis: the swept values as ticks when few."""
+    set_label = ax.set_xlabel if which == "x" else ax.set_ylabel
+    set_label(PARAMETER_LABELS.get(p, p))
+    axis = ax.xaxis if which == "x" else ax.yaxis
+    vals = np.unique(np.asarray(values, dtype=float))
+    if p == "rate_hz":
+        (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+    if 1 < len(vals) <= 8:
+        from matplotlib.ticker import FixedLocator, NullLocator
+
+        axis.set_major_locator(FixedLocator(vals))
+        axis.set_minor_locator(NullLocator())
+        axis.set_major_formatter(lambda v, _pos: f"{v:g}")
+
+
 def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
     """Error against each swept parameter per controller (``error_vs_<p>.png``), and where
-    each controller stays bounded (``bounded_region.png``). Returns the files written."""
-    import matplotlib
+    each controller tracks (``tracking_region.png``: green where
+    :func:`armctl.metrics.tracks` holds, red where it does not, with the reason in the
+    legend). Returns the files written."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    dpi = 150
     out = Path(out)
     files = []
     swept = [p for p in study.swept if table[p].nunique() > 1]
     err = table[["max_abs_e1", "max_abs_e2"]].max(axis=1)
-    colours = dict(zip(study.controllers, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
+    palette = ("tab:gray", "tab:brown", "tab:blue", "tab:red", "k")
+    colours = dict(zip(study.controllers, palette))
+    markers = dict(zip(study.controllers, "osD^v"))
+    tol = f"{study.track_tol:g} rad, {study.track_tau:g} N·m"
     for p in swept:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig = Figure(figsize=(8.0, 4.8), dpi=dpi)
+        fig.subplots_adjust(left=0.11, right=0.7, bottom=0.12, top=0.9)
+        ax = fig.subplots()
+        ax.grid(True, lw=0.4, alpha=0.5)
         for c in study.controllers:
-            sel = (table["controller"] == c) & table["bounded"]
-            ax.scatter(table.loc[sel, p], err[sel], s=12, label=c, color=colours[c], alpha=0.7)
-            bad = (table["controller"] == c) & ~table["bounded"]
-            if bad.any():
-                ax.scatter(table.loc[bad, p], np.full(int(bad.sum()), np.nan), marker="x",
-                           color=colours[c])
-                ax.plot([], [], "x", color=colours[c], label=f"{c}: {int(bad.sum())} unbounded")
+            name = CONTROLLER_LABELS.get(c, c)
+            sel = (table["controller"] == c) & table["tracks"]
+            ax.scatter(table.loc[sel, p], err[sel], s=16, label=f"{name}: tracks",
+                       color=colours[c], marker=markers[c], alpha=0.8)
+            lost = (table["controller"] == c) & ~table["tracks"] & np.isfinite(err)
+            if lost.any():
+                ax.scatter(table.loc[lost, p], err[lost], s=22, marker="x", color=colours[c],
+                           label=f"{name}: does not track ({int(lost.sum())})")
+            failed = (table["controller"] == c) & ~np.isfinite(err)
+            if failed.any():
+                ax.plot([], [], " ", label=f"{name}: {int(failed.sum())} run(s) stopped")
         if np.any(np.isfinite(err) & (err > 0)):
             ax.set_yscale("log")
-        if p == "rate_hz":
-            ax.set_xscale("log")
-        ax.set_xlabel(p)
+        ax.axhline(study.track_tol, color="k", lw=0.8, ls=":", label="tracking tolerance")
+        _param_axis(ax, "x", p, table[p])
         ax.set_ylabel(f"max |e| over t ≥ {study.t_from:g} s, worse joint (rad)")
-        ax.set_title(f"tracking error against {p}")
-        ax.legend(fontsize=8)
-        fig.tight_layout()
+        ax.set_title(f"tracking error against {PARAMETER_LABELS.get(p, p).split(' (')[0]}",
+                     fontsize=10)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
         path = out / f"error_vs_{p}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        fig.savefig(path, dpi=dpi)
         files.append(path)
 
     n = len(study.controllers)
-    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False, sharex=True,
-                             sharey=True)
+    fig = Figure(figsize=(max(3.0 * n, 6.0), 3.8), dpi=dpi)
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.2, top=0.8, wspace=0.35)
+    axes = fig.subplots(1, n, squeeze=False, sharex=True, sharey=True)
     for ax, c in zip(axes[0], study.controllers):
+        ax.grid(True, lw=0.4, alpha=0.5)
         sub = table[table["controller"] == c]
-        ok = sub["bounded"].to_numpy(bool)
+        ok = sub["tracks"].to_numpy(bool)
         if len(swept) >= 2:
             x, y = sub[swept[0]].to_numpy(), sub[swept[1]].to_numpy()
-            ax.scatter(x[ok], y[ok], s=14, color="tab:green", label="bounded")
-            ax.scatter(x[~ok], y[~ok], s=18, marker="x", color="tab:red", label="not bounded")
-            ax.set_xlabel(swept[0])
-            ax.set_ylabel(swept[1])
-            if swept[0] == "rate_hz":
-                ax.set_xscale("log")
-            if swept[1] == "rate_hz":
-                ax.set_yscale("log")
+            ax.scatter(x[ok], y[ok], s=18, color="tab:green", label="tracks")
+            ax.scatter(x[~ok], y[~ok], s=22, marker="x", color="tab:red",
+                       label="does not track")
+            _param_axis(ax, "x", swept[0], table[swept[0]])
+            _param_axis(ax, "y", swept[1], table[swept[1]])
         elif len(swept) == 1:
-            g = sub.groupby(swept[0])["bounded"].mean()
-            ax.plot(g.index, g.to_numpy(), "o-")
-            ax.set_xlabel(swept[0])
-            ax.set_ylabel("fraction of runs bounded")
+            g = sub.groupby(swept[0])["tracks"].mean()
+            ax.plot(g.index, g.to_numpy(), "o-", color="tab:green")
+            _param_axis(ax, "x", swept[0], table[swept[0]])
+            ax.set_ylabel("fraction of runs that track (1)")
             ax.set_ylim(-0.05, 1.05)
         else:
-            ax.bar(["bounded", "not"], [ok.sum(), (~ok).sum()], color=["tab:green", "tab:red"])
-        ax.set_title(c)
+            ax.bar(["tracks", "does not"], [ok.sum(), (~ok).sum()],
+                   color=["tab:green", "tab:red"])
+            ax.set_ylabel("runs (1)")
+        ax.set_title(CONTROLLER_LABELS.get(c, c), fontsize=9)
     if len(swept) >= 2:
-        axes[0][0].legend(fontsize=7)
-    fig.suptitle("where each controller stays bounded")
-    fig.tight_layout()
-    path = out / "bounded_region.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+        axes[0][0].legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.12),
+                          ncols=2, frameon=False)
+    fig.suptitle(f"where each controller tracks (late max |e| and max |τ| within {tol})",
+                 fontsize=10)
+    path = out / "tracking_region.png"
+    fig.savefig(path, dpi=dpi)
     files.append(path)
     return files
 
@@ -693,34 +754,58 @@ def _parse_values(name: str, text: str):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``armctl sweep``."""
+    """The options of ``armctl sweep``; each help gives the real default once."""
     parser.add_argument("--study", metavar="FILE.toml",
-                        help="TOML study file; options given here override it")
+                        help="TOML study file with the same keys as these options and a "
+                        "[parameters] table; options given here override it")
     parser.add_argument("--controllers", metavar="A,B",
                         help=f"comma-separated subset of {', '.join(CONTROLLERS)} "
-                        f"(default {','.join(DEFAULT_CONTROLLERS)})")
-    parser.add_argument("--mode", choices=("grid", "random"))
-    parser.add_argument("--runs", type=int, help="random mode: number of draws")
-    parser.add_argument("--seed", type=int, help="root seed of SeedSequence (default 0)")
-    parser.add_argument("--duration", type=float, help="simulated time per run (s; 20)")
-    parser.add_argument("--substeps", type=int, help="RK4 steps per control period (4)")
-    parser.add_argument("--implementation", choices=IMPLEMENTATIONS)
-    parser.add_argument("--t-from", type=float, dest="t_from",
-                        help="start of the metrics window (s; 10, or duration/2 if shorter)")
+                        f"(default: {','.join(DEFAULT_CONTROLLERS)})")
+    parser.add_argument("--mode", choices=("grid", "random"),
+                        help="grid: every combination of the listed values; random: --runs "
+                        "independent draws (default: grid)")
+    parser.add_argument("--runs", type=int, metavar="N",
+                        help="random mode: number of draws, required there; grid mode: "
+                        "not used")
+    parser.add_argument("--seed", type=int,
+                        help="root seed of numpy's SeedSequence (default: 0)")
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help="simulated time per run in s (default: 20)")
+    parser.add_argument("--substeps", type=int, metavar="K",
+                        help="RK4 steps of the plant per control period (default: 4)")
+    parser.add_argument("--implementation", choices=IMPLEMENTATIONS,
+                        help="core (compiled C++) or reference (NumPy) (default: core)")
+    parser.add_argument("--t-from", type=float, dest="t_from", metavar="S",
+                        help="start of the metrics window in s (default: 10, or half the "
+                        "duration when shorter than 20 s)")
+    parser.add_argument("--track-tol", type=float, dest="track_tol", metavar="RAD",
+                        help="a run tracks when its max |e| over t >= t-from is at most this "
+                        "on both joints (default: 0.2)")
+    parser.add_argument("--track-tau", type=float, dest="track_tau", metavar="NM",
+                        help="... and its max |tau| over the run at most this many N·m "
+                        "(default: 100)")
     for name, flag in _CLI_PARAMS.items():
         parser.add_argument(flag, dest=f"p_{name}", metavar="SPEC",
-                            help=f"{name} (sec. 4: {PARAMETERS[name]:g}): v | a,b,c | lo:hi | "
-                            "lo:hi:num")
-    parser.add_argument("--out", default="sweep_out", help="output directory (sweep_out)")
-    parser.add_argument("--workers", type=int, help="parallel workers (default: CPU count)")
+                            help=f"{PARAMETER_LABELS.get(name, name)}: v, a,b,c, lo:hi "
+                            f"(random) or lo:hi:num (grid) (default: {PARAMETERS[name]:g}, "
+                            "the paper's value)")
+    parser.add_argument("--out", default="sweep_out", metavar="DIR",
+                        help="output folder: study.json, journal.csv, runs.csv, "
+                        "runs.parquet and the plots (default: sweep_out)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="parallel workers (default: the CPU count)")
     parser.add_argument("--processes", action="store_true",
-                        help="a process pool instead of threads")
+                        help="run in a process pool (default: a thread pool)")
     parser.add_argument("--dask", metavar="ADDRESS",
-                        help="run on the Dask distributed scheduler at ADDRESS")
+                        help="run on the Dask distributed scheduler at ADDRESS "
+                        "(default: on this machine)")
     parser.add_argument("--no-resume", action="store_true",
-                        help="start over instead of resuming the journal in --out")
-    parser.add_argument("--no-progress", action="store_true")
-    parser.add_argument("--no-plots", action="store_true")
+                        help="start over instead of resuming the journal in --out "
+                        "(default: resume)")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="do not show the progress bar (default: shown)")
+    parser.add_argument("--no-plots", action="store_true",
+                        help="do not draw the summary plots (default: drawn)")
 
 
 def study_from_args(args) -> Study:
@@ -728,9 +813,13 @@ def study_from_args(args) -> Study:
     d: dict = {}
     if args.study:
         d = read_toml(args.study)
-    for k in ("mode", "runs", "seed", "duration", "substeps", "implementation", "t_from"):
+    for k in ("mode", "runs", "seed", "duration", "substeps", "implementation", "t_from",
+              "track_tol", "track_tau"):
         if getattr(args, k) is not None:
             d[k] = getattr(args, k)
+    if d.get("mode") == "random" and "runs" not in d:
+        raise ValueError("--runs: random mode needs the number of draws (--runs N, or "
+                         "runs = N in the study file)")
     if args.controllers:
         d["controllers"] = [c.strip() for c in args.controllers.split(",") if c.strip()]
     params = dict(d.get("parameters", {}))
@@ -771,22 +860,44 @@ def handler(args) -> int:
     print(f"{len(t)} rows ({res.reused} reused, {res.ran} run in {res.elapsed:.1f} s) -> "
           f"{res.out_dir / 'runs.csv'}, runs.parquet")
     if len(t):
-        summary = t.groupby("controller", sort=False).agg(
-            runs=("run_id", "size"), bounded=("bounded", "mean"),
-            median_max_abs_e1=("max_abs_e1", "median"),
-            median_max_abs_e2=("max_abs_e2", "median"))
-        print(summary.to_string())
+        print(summary_table(t).to_string())
+        failed = t[t["status"] != "ok"]
+        for _, row in failed.head(10).iterrows():
+            print(f"run {row['run_id']} ({row['controller']}): {row['status']}: "
+                  f"{row['message']}")
+        if len(failed) > 10:
+            print(f"... and {len(failed) - 10} more stopped runs (see runs.csv)")
     if res.interrupted:
         print("interrupted: rerun the same command to resume", file=sys.stderr)
         return 130
     return 0
 
 
+def summary_table(t):
+    """Per controller: runs, fraction that track and that stay bounded, stopped runs,
+    median late max |e| per joint, and the first stopped run's message."""
+    def first_message(rows):
+        msgs = [m for m, st in zip(rows["message"], rows["status"]) if st != "ok" and m]
+        return msgs[0] if msgs else ""
+
+    g = t.groupby("controller", sort=False)
+    out = g.agg(runs=("run_id", "size"), tracks=("tracks", "mean"),
+                bounded=("bounded", "mean"),
+                median_max_abs_e1=("max_abs_e1", "median"),
+                median_max_abs_e2=("max_abs_e2", "median"))
+    out["stopped"] = g["status"].agg(lambda s: int((s != "ok").sum()))
+    out["message"] = [first_message(t[t["controller"] == c]) for c in out.index]
+    return out
+
+
 def add_subparser(subparsers) -> argparse.ArgumentParser:
     """Registers ``sweep`` on an argparse subparsers object (armctl.cli)."""
     p = subparsers.add_parser(
         "sweep", help="grid or Monte Carlo study over the four controllers",
-        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
+        description="Grid or Monte Carlo study of the paper's scenario over the controllers: "
+        "one row per run in runs.csv/runs.parquet (parameters, seed, status, message, "
+        "metrics, bounded, tracks), resumable from journal.csv, and summary plots. A SPEC is "
+        "v (fixed), a,b,c (values), lo:hi (random: uniform) or lo:hi:num (grid: linspace).")
     add_arguments(p)
     p.set_defaults(func=handler)
     return p
@@ -794,7 +905,8 @@ def add_subparser(subparsers) -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """``python -m armctl.sweep [options]``: the same as ``armctl sweep``."""
-    parser = argparse.ArgumentParser(prog="armctl sweep", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="armctl sweep", description="Grid or Monte Carlo "
+                                     "study of the paper's scenario (see armctl sweep --help).")
     add_arguments(parser)
     return handler(parser.parse_args(argv))
 

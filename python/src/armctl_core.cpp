@@ -115,7 +115,7 @@ PYBIND11_MODULE(armctl_core, m) {
   matrix_field<DisturbanceParams>(dist, "DisturbanceParams", "Mexo", &DisturbanceParams::Mexo,
                                   "Exosystem matrix (the paper's script M) (2, 2); diag(-0.5, -0.1)");
   matrix_field<DisturbanceParams>(dist, "DisturbanceParams", "omega0", &DisturbanceParams::omega0,
-                                  "omega(0) (2,); [1, 1] (NOTES sec. 2, paper silent)");
+                                  "omega(0) (2,); [1, 1] (docs/DESIGN.md, paper silent)");
   matrix_field<DisturbanceParams>(dist, "DisturbanceParams", "fd_amplitude",
                                   &DisturbanceParams::fd_amplitude,
                                   "Amplitudes of f_d = [A1 sin(w t), A2 cos(w t)] (2,); [0.1, 0.1]");

@@ -7,7 +7,7 @@
 //   Ŵ̇ = S z2ᵀ − σ1 Ŵ,   θ̂̇ = 2κ z2ᵀz2 − σ2 θ̂                                          (9)
 //
 // Departures from the print: (9) writes Ŵ̇ = z2ᵀS − σ1Ŵ, which has the wrong shape for Ŵ
-// (N×2, one column per joint); S z2ᵀ is what cancels z2ᵀW̃ᵀS in V̇2 (NOTES §1). The paper's
+// (N×2, one column per joint); S z2ᵀ is what cancels z2ᵀW̃ᵀS in V̇2 (DESIGN.md errata). The paper's
 // robust gain `l1` clashes with the link length l1 and is called `kappa` here.
 //
 // Params (constant) are kept apart from State (the adaptive estimates Ŵ, θ̂). `step` computes τ

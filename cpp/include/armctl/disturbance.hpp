@@ -3,7 +3,7 @@
 //   f_s = F ω,  ω̇ = 𝓜 ω   (exosystem; 𝓜 is called Mexo here)
 //   f_d = [A1 sin(w t), A2 cos(w t)]
 //
-// ω(0) is not given by the paper; ω(0) = [1, 1] (NOTES §2) is the default and a parameter.
+// ω(0) is not given by the paper; ω(0) = [1, 1] (DESIGN.md defaults) is the default and a parameter.
 #pragma once
 
 #include "armctl/fast_math.hpp"

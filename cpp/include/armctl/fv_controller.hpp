@@ -7,7 +7,7 @@
 //   θ̂̇ = 2‖s‖,  â̇ = ‖s‖ φ       (consistent with the proof (21)-(22), the default)
 //   â̇ = 2‖s‖,  θ̂̇ = ‖s‖ φ       (as printed in (19), AdaptiveLaw::printed)
 //
-// Departures from the print (NOTES §1): the paper defines L = ÿ_d + β1 ė, but ṡ = β ė + ẍ − ẍ_d
+// Departures from the print (DESIGN.md errata): the paper defines L = ÿ_d + β1 ė, but ṡ = β ė + ẍ − ẍ_d
 // gives L = β ė − ẍ_d. The printed adaptive laws are swapped with respect to the proof, which
 // cancels 2‖s‖θ̃ with θ̃θ̂̇ and ‖s‖ãφ with ãâ̇; the printed form stays available as an option.
 //
@@ -16,7 +16,7 @@
 // nothing and throws nothing; on bad input it returns a status, sets τ to zero and leaves the
 // state exactly as it was.
 //
-// Caution (NOTES §3): with o(t) → 0 the robust terms become switching terms whose effective gain
+// Caution (DESIGN.md first runs): with o(t) → 0 the robust terms become switching terms whose effective gain
 // grows with θ̂ and â; sampled at 1-2 kHz the loop chatters and the estimates drift upwards.
 //
 // Real-time options (not in the paper; docs/REALTIME.md derives them; all off by default, so the

@@ -3,12 +3,12 @@
 //   S_j(x) = exp(−‖x − c_j‖² / (2 b_j²)),  j = 1..N
 //
 // Departure from the print: the paper writes exp(−‖x − ι_j‖ / λ_j), which is not the Gaussian
-// its text names; the usual Gaussian above is used (NOTES §1).
+// its text names; the usual Gaussian above is used (DESIGN.md errata).
 //
 // The node count N and input size In are compile-time constants: the network lives in fixed
 // storage and evaluation allocates nothing. Centres are an In×N matrix (column j is c_j);
 // by default every coordinate of centre j is −1.5 + 3 j/(N−1) (the textbook spread over
-// [−1.5, 1.5]) and every width is 2 (NOTES §2).
+// [−1.5, 1.5]) and every width is 2 (DESIGN.md defaults).
 #pragma once
 
 #include "armctl/fast_math.hpp"
@@ -51,7 +51,7 @@ class RbfNetwork {
     centres_ = c;
     ct_.setZero();
     ct_.template topRows<N>() = centres_.transpose();
-    // Uniform-coordinate centres c_j = v_j·1 (the default spread, NOTES §2)?
+    // Uniform-coordinate centres c_j = v_j·1 (the default spread, DESIGN.md defaults)?
     uniform_ = true;
     v_.setZero();
     for (int j = 0; j < N; ++j) {

@@ -1,0 +1,150 @@
+"""Writing runs to an output folder: data files, figures and the folder's manifest.
+
+Data formats (``--data``):
+
+* ``npz`` (default) — one uncompressed ``.npz`` per run, the layout of
+  :meth:`armctl.SimulationResult.save_npz` (so :meth:`~armctl.SimulationResult.load_npz`
+  reads it back), every array in float64. Uncompressed because compressing these signals
+  saves about a fifth of the bytes for several times the write time.
+* ``parquet`` — one wide table per run: a ``t`` column and one column per scalar signal
+  (``q1, q2, ..., theta_hat``), the layout of :func:`csv_columns`.
+* ``csv`` — the same wide table as text, optionally every K-th sample only (``--csv-every``).
+* ``none`` — no data file (metrics and figures only).
+
+Every folder written by ``armctl paper`` or ``armctl simulate`` holds a ``manifest.json``
+listing the files that run wrote. A rerun into the same folder first deletes the files the
+previous manifest lists, so the folder never mixes two runs (say, figures of 1 kHz beside a
+summary of 10 kHz); files the manifest does not list are never touched.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+DATA_FORMATS = ("npz", "parquet", "csv", "none")
+MANIFEST = "manifest.json"
+
+
+def csv_columns(result, every: int = 1) -> tuple[list[str], np.ndarray]:
+    """The wide layout of a run: t, q1, q2, qd1, qd2, ... then the internals (scalars
+    unsuffixed), every ``every``-th sample (the first sample always kept)."""
+    names, cols = [], []
+    for key, value in result.signals().items():
+        a = np.asarray(value, dtype=float)[::every]
+        if a.ndim == 1:
+            names.append(key)
+            cols.append(a)
+        else:
+            for j in range(a.shape[1]):
+                names.append(f"{key}{j + 1}")
+                cols.append(a[:, j])
+    return names, np.column_stack(cols) if cols else np.empty((0, 0))
+
+
+def write_csv(result, path: Path, every: int = 1) -> Path:
+    names, data = csv_columns(result, every)
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    return path
+
+
+def write_parquet(result, path: Path) -> Path:
+    import pandas as pd
+
+    names, data = csv_columns(result)
+    pd.DataFrame(data, columns=names).to_parquet(path, index=False)
+    return path
+
+
+def write_npz(result, path: Path) -> Path:
+    """An uncompressed NPZ with the layout of ``SimulationResult.save_npz``."""
+    from armctl.simulation import SIGNALS
+
+    meta = {
+        "controller": result.controller,
+        "implementation": result.implementation,
+        "config": result.config,
+        "status": result.status,
+        "failed_step": result.failed_step,
+        "wall_time": result.wall_time,
+        "n_adaptive_parameters": result.n_adaptive_parameters,
+        "internals": list(result.internals),
+    }
+    arrays = {name: np.asarray(getattr(result, name), dtype=float) for name in SIGNALS}
+    arrays.update({f"internal.{k}": np.asarray(v, dtype=float)
+                   for k, v in result.internals.items()})
+    np.savez(path, __meta__=np.array(json.dumps(meta, default=_json_default)), **arrays)
+    return Path(path)
+
+
+def write_data(result, data_dir: Path, name: str, fmt: str = "npz",
+               csv_every: int = 1) -> Path | None:
+    """Writes one run as ``data_dir/name.<ext>`` in ``fmt``; returns the path (None for
+    ``none``)."""
+    if fmt == "none":
+        return None
+    if fmt == "npz":
+        return write_npz(result, Path(data_dir) / f"{name}.npz")
+    if fmt == "parquet":
+        return write_parquet(result, Path(data_dir) / f"{name}.parquet")
+    if fmt == "csv":
+        return write_csv(result, Path(data_dir) / f"{name}.csv", csv_every)
+    raise ValueError(f"data: expected one of {', '.join(DATA_FORMATS)}, got {fmt!r}")
+
+
+def _json_default(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, Path):
+        return str(x)
+    raise TypeError(f"not JSON-serialisable: {type(x).__name__}")
+
+
+# --------------------------------------------------------------------------------------------
+# manifest
+
+
+def read_manifest(out: Path) -> dict | None:
+    """The manifest of ``out``, or None when there is none (or it is not one of ours)."""
+    path = Path(out) / MANIFEST
+    try:
+        m = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return m if isinstance(m, dict) and isinstance(m.get("files"), list) else None
+
+
+def clear_previous(out: Path) -> list[str]:
+    """Deletes the files the previous run's manifest lists (only files inside ``out``, given
+    by relative paths); returns what was deleted."""
+    out = Path(out)
+    m = read_manifest(out)
+    removed: list[str] = []
+    if m is None:
+        return removed
+    root = out.resolve()
+    for rel in m["files"]:
+        if not isinstance(rel, str) or Path(rel).is_absolute():
+            continue
+        path = (out / rel).resolve()
+        if root not in path.parents or not path.is_file():
+            continue
+        path.unlink()
+        removed.append(rel)
+    (out / MANIFEST).unlink(missing_ok=True)
+    return removed
+
+
+def write_manifest(out: Path, generated_by: str, files: list[str], **extra) -> Path:
+    """Records ``files`` (relative to ``out``) as owned by this run."""
+    path = Path(out) / MANIFEST
+    body = {"generated_by": generated_by,
+            "created_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
+            "files": sorted(set(files)), **extra}
+    path.write_text(json.dumps(body, indent=2, default=_json_default) + "\n")
+    return path
