@@ -232,5 +232,9 @@ def test_paper_short_run_writes_thinned_data_and_prints_the_claims(tmp_path, cap
     assert r10.config["stored_every"] == 10 and len(r10.t) == 2001
     assert set(summary["comparison_runs"]) == {"fv_hardened_1kHz", "pd_1kHz",
                                                "computed_torque_1kHz"}
-    for name, t in summary["output_timing_s"]["runs"].items():
-        assert t["simulate_s"] > 0 and t["write_s"] >= 0, name
+    timing = summary["output_timing_s"]["runs"]
+    assert timing["comparison"]["plot_s"] > 0
+    for name in (*summary["runs"], *summary["comparison_runs"]):
+        assert timing[name]["simulate_s"] > 0 and timing[name]["write_s"] >= 0, name
+    for name in summary["runs"]:
+        assert timing[name]["plot_s"] > 0, name

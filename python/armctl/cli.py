@@ -371,12 +371,12 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
                             "data": data, "data_rate_hz": data_rate or None},
     }
     summary["claims"] = report.evaluate_claims(summary)
+    summary["output_timing_s"]["total_s"] = time.perf_counter() - t_start
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     written = ["summary.json"] + [f for v in files.values() for f in v.get("figures", [])]
     written += [v["data"] for v in files.values() if v.get("data")]
     output.write_manifest(out, "armctl paper", written)
-    summary["output_timing_s"]["total_s"] = time.perf_counter() - t_start
     _progress(f"done in {summary['output_timing_s']['total_s']:.1f} s")
     print(f"figures:  {fig_dir}/ ({sum(len(f['figures']) for f in files.values())} files)")
     if data_dir is not None:
@@ -610,7 +610,8 @@ def _add_simulate(sub) -> None:
         "summary.json and manifest.json; a rerun into the same folder first deletes what the "
         "previous run listed in its manifest.")
     p.add_argument("--scenario", metavar="FILE.toml", help="TOML scenario file (same keys as "
-                   "the options; options given here override it)")
+                   "the options; options given here override it) (default: none, the sec. 4 "
+                   "scenario)")
     p.add_argument("--controller", choices=CONTROLLERS,
                    help=f"{scenario.DESCRIPTIONS['controller']} (default: {d['controller']})")
     p.add_argument("--implementation", choices=("core", "reference"),
@@ -637,8 +638,8 @@ def _add_simulate(sub) -> None:
     p.add_argument("--substeps", type=int, metavar="K",
                    help=f"{scenario.DESCRIPTIONS['substeps']} (default: {d['substeps']})")
     p.add_argument("--gain", action="append", metavar="NAME=VALUE",
-                   help="override one controller gain (repeatable); defaults (sec. 4.1, 4.2): "
-                   + _gain_help())
+                   help="override one controller gain (repeatable) (default: the gains of "
+                   "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")
     p.add_argument("--adaptive-law", choices=("consistent", "printed"),
                    help="FV adaptive laws: consistent with the paper's proof (the printed "
                    "(19) swaps the rates of a and theta) or as printed (default: consistent)")

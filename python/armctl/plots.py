@@ -229,8 +229,8 @@ def mu_estimate(result, number: str = "6") -> Figure:
         ax = axes[i, 0]
         _plot(ax, result.t, result.mu[:, i], color=JOINT_COLOURS[i], lw=1.2,
               label=f"$\\mu_{i + 1}$")
-        _plot(ax, result.t, est[:, i], label=f"$(\\hat W^T S)_{i + 1}$", **REF_STYLE)
-        ax.set_ylabel(f"$\\mu_{i + 1}$, $(\\hat W^T S)_{i + 1}$ (N·m)")
+        _plot(ax, result.t, est[:, i], label=f"$(\\hat{{W}}{{}}^{{T}} S)_{i + 1}$", **REF_STYLE)
+        ax.set_ylabel(f"$\\mu_{i + 1}$, $(\\hat{{W}}{{}}^{{T}} S)_{i + 1}$ (N·m)")
         ax.legend(**LEGEND)
     _title(fig, number, "μ and its RBF estimate", result)
     return fig

@@ -670,8 +670,9 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
         for c in study.controllers:
             name = CONTROLLER_LABELS.get(c, c)
             sel = (table["controller"] == c) & table["tracks"]
-            ax.scatter(table.loc[sel, p], err[sel], s=16, label=f"{name}: tracks",
-                       color=colours[c], marker=markers[c], alpha=0.8)
+            if sel.any():
+                ax.scatter(table.loc[sel, p], err[sel], s=16, label=f"{name}: tracks",
+                           color=colours[c], marker=markers[c], alpha=0.8)
             lost = (table["controller"] == c) & ~table["tracks"] & np.isfinite(err)
             if lost.any():
                 ax.scatter(table.loc[lost, p], err[lost], s=22, marker="x", color=colours[c],
@@ -757,7 +758,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``armctl sweep``; each help gives the real default once."""
     parser.add_argument("--study", metavar="FILE.toml",
                         help="TOML study file with the same keys as these options and a "
-                        "[parameters] table; options given here override it")
+                        "[parameters] table; options given here override it (default: "
+                        "none)")
     parser.add_argument("--controllers", metavar="A,B",
                         help=f"comma-separated subset of {', '.join(CONTROLLERS)} "
                         f"(default: {','.join(DEFAULT_CONTROLLERS)})")
@@ -863,8 +865,8 @@ def handler(args) -> int:
         print(summary_table(t).to_string())
         failed = t[t["status"] != "ok"]
         for _, row in failed.head(10).iterrows():
-            print(f"run {row['run_id']} ({row['controller']}): {row['status']}: "
-                  f"{row['message']}")
+            print(f"run {row['run_id']} ({row['controller']}): "
+                  f"{row['message'] or row['status']}")
         if len(failed) > 10:
             print(f"... and {len(failed) - 10} more stopped runs (see runs.csv)")
     if res.interrupted:
