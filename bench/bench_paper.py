@@ -50,30 +50,47 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="runs of armctl paper (default: 3)")
     ap.add_argument("--out", help="parent folder of the runs (default: a temporary folder)")
+    ap.add_argument("--md", help="also write the Markdown to this file (bench/paper_timing.md "
+                    "is what bench/make_report.py puts into BENCHMARKS.md)")
     ap.add_argument("extra", nargs="*", help="options passed on to armctl paper")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(args.out or tmp)
         reps = [run_once(root / f"paper{i}", args.extra) for i in range(args.repeat)]
-    print(f"`armctl paper {' '.join(args.extra)}`".replace(" `", "`"), f"on {os.cpu_count()} "
-          f"CPUs, {time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC")
-    print()
-    print("| repeat | wall time (s) | CPU (s) | load avg before | written (MB) |")
-    print("|---|---|---|---|---|")
+    lines = []
+    p = lines.append
+    cmd = " ".join(["armctl paper", *args.extra])
+    p(f"`{cmd}` (the 20 s study: 4 paper runs, 3 comparison runs at 1 kHz, 25 figures), "
+      f"`python bench/bench_paper.py --repeat {args.repeat}`, {os.cpu_count()} CPUs, "
+      f"{time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC. Wall time of the whole command "
+      "(Python start-up included), CPU seconds of the command and its figure processes, the "
+      "1-minute load average before it, and the bytes it wrote:")
+    p("")
+    p("| repeat | wall time (s) | CPU (s) | load avg before | written (MB) |")
+    p("|---|---|---|---|---|")
     for i, r in enumerate(reps, 1):
-        print(f"| {i} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | {r['load']:.1f} | "
-              f"{r['bytes'] / 1e6:.1f} |")
+        p(f"| {i} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | {r['load']:.1f} | "
+          f"{r['bytes'] / 1e6:.1f} |")
     walls = sorted(r["wall_s"] for r in reps)
-    print(f"\nmin {walls[0]:.2f} s, median {walls[len(walls) // 2]:.2f} s")
+    p("")
+    p(f"Minimum {walls[0]:.2f} s, median {walls[len(walls) // 2]:.2f} s. Per run of the last "
+      "repeat (plot: CPU seconds of the figure process drawing that run's six figures, "
+      "concurrently with the next runs' simulation):")
     last = reps[-1]["summary"]["output_timing_s"]
-    print("\n| run | simulate (s) | write (s) | plot (s, CPU of its figures) |")
-    print("|---|---|---|---|")
+    p("")
+    p("| run | simulate (s) | write (s) | plot (s) |")
+    p("|---|---|---|---|")
     for name, t in last["runs"].items():
-        print(f"| {name} | {t.get('simulate_s', 0):.3f} | {t.get('write_s', 0):.3f} | "
-              f"{t.get('plot_s', 0):.2f} |")
-    print(f"\nfigure processes: {last['jobs']}; waited {last['plot_wait_s']:.2f} s for them "
-          f"after the last run; whole command {last.get('total_s', float('nan')):.2f} s "
-          "(inside Python, without start-up)")
+        p(f"| {name} | {t.get('simulate_s', 0):.3f} | {t.get('write_s', 0):.3f} | "
+          f"{t.get('plot_s', 0):.2f} |")
+    p("")
+    p(f"{last['jobs']} figure processes; after the last run the command waited "
+      f"{last['plot_wait_s']:.2f} s for them; {last.get('total_s', float('nan')):.2f} s from "
+      "the start of `run_paper` to the summary (without Python start-up).")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.md:
+        Path(args.md).write_text(text)
     return 0
 
 

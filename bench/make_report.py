@@ -25,9 +25,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG_DIR = ROOT / "bench" / "figures"
+#: The measurement of ``armctl paper`` that bench/bench_paper.py --md writes (included as is).
+PAPER_MD = ROOT / "bench" / "paper_timing.md"
 NODES = (7, 16, 32, 64, 128)
 
-# The targets (benchmarks, not tests).
+# The speed targets (benchmarks, not tests).
 T_FV7, T_BS7, T_PER_NODE = 50.0, 60.0, 3.0
 T_NUMPY_RATIO, T_NUMBA_RATIO, T_CALL_OVERHEAD = 500.0, 3.0, 1000.0
 T_LOOP_MS, T_P9999 = 3.0, 1000.0
@@ -426,6 +428,13 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     for n, b, f in adaptive_counts():
         w(f"| {n} | {b} | {f} | {fmt(g(bs, n))} | {fmt(g(fv, n))} |")
     w("")
+
+    # ---------------------------------------------------------------- armctl paper
+    if PAPER_MD.is_file():  # written by bench/bench_paper.py --md
+        w("## The main job: `armctl paper` (`bench/bench_paper.py`)")
+        w("")
+        L.extend(PAPER_MD.read_text().rstrip("\n").splitlines())
+        w("")
 
     # ---------------------------------------------------------------- figures
     w("## Figures")

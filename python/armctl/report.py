@@ -400,13 +400,14 @@ def render(summary: dict, fig_prefix: str = "figures") -> str:
     out += ["", "## Figures", "",
             "In the paper's order (Figs. 3-8 backstepping, 9-13 FV; the paper numbers the FV "
             "adaptive parameters \"Fig. 11\" a second time, here Fig. 12b), one column per "
-            "control rate, then the figure the paper lacks: the tracking error of both "
-            "controllers at both rates on one log axis.", ""]
+            "control rate, then the figure the paper lacks: the tracking error on log axes, of "
+            "both controllers at both rates (top) and, at 1 kHz, beside the hardened FV and "
+            "the PD and computed-torque baselines (bottom).", ""]
     out += _figure_rows(summary, fig_prefix)
     comp = [Path(p).name for p in summary["files"].get("comparison", {}).get("figures", [])
             if p.endswith(".png")]
     for name in comp:
-        out += ["", f"![tracking error of both controllers at both rates]({fig_prefix}/{name})"]
+        out += ["", f"![tracking error of every run]({fig_prefix}/{name})"]
     return "\n".join(out) + "\n"
 
 
