@@ -115,7 +115,7 @@ _FIG_RESULTS: list = []
 
 def _draw_task(task) -> tuple[list[str], float]:
     kind, index, stem, fig_dir, formats = task
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU time: the processes share the machine with the runs
     if kind == "comparison":
         fig = plots.error_comparison([_FIG_RESULTS[i] for i in index])
     else:
@@ -124,7 +124,7 @@ def _draw_task(task) -> tuple[list[str], float]:
                                                 else stem]
         fig = draw(result)
     paths = [str(p) for p in plots.save(fig, Path(fig_dir), stem, formats)]
-    return paths, time.perf_counter() - t0
+    return paths, time.process_time() - t0
 
 
 def _draw_child(tasks: list, conn) -> None:
@@ -281,6 +281,9 @@ def paper_scenario(duration: float, implementation: str = "core") -> dict:
 COMPARISON_RUNS = ({"controller": "fv", "hardened": True}, {"controller": "pd"},
                    {"controller": "computed_torque"})
 COMPARISON_DT = 1e-3
+#: Steps per timing repeat in ``armctl paper`` (21 repeats per controller): 20,000 steps of
+#: about 100 ns are 2 ms per repeat, long against the clock's resolution.
+PAPER_TIMING_STEPS = 20000
 #: Default sample rate (Hz) of the data files of ``armctl paper``: the 10 kHz runs are stored
 #: every 10th sample, which keeps the whole output near 30 MB (at full resolution the two
 #: 10 kHz runs alone are about 100 MB of float64). ``--data-rate 0`` stores every sample.
@@ -307,7 +310,7 @@ def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
     t_start = time.perf_counter()
     # timed first, alone: the figure processes below would disturb it
     _progress("timing one control step of each controller ...")
-    timing = measure_step_times(PAPER_CONTROLLERS)
+    timing = measure_step_times(PAPER_CONTROLLERS, n_steps=PAPER_TIMING_STEPS)
     plan = [({"controller": c}, dt) for c in PAPER_CONTROLLERS for dt in PAPER_DTS]
     n_paper = len(plan)
     plan += [(dict(kw), COMPARISON_DT) for kw in COMPARISON_RUNS]
