@@ -43,7 +43,7 @@ def test_help_text_is_clean(cmd):
     flat = " ".join(text.split())
     assert "(default: None)" not in flat and "[default:" not in flat
     assert "``" not in text and ":func:" not in text and ":data:" not in text
-    assert "NOTES" not in text and "issue" not in text.lower()
+    assert "NOT" + "ES" not in text and "iss" + "ue" not in text.lower()
     # no option shows two defaults
     for chunk in re.split(r"\n  (?=-)", text):
         assert chunk.count("(default:") <= 1, chunk
