@@ -43,6 +43,7 @@ def test_help_text_is_clean(cmd):
     flat = " ".join(text.split())
     assert "(default: None)" not in flat and "[default:" not in flat
     assert "``" not in text and ":func:" not in text and ":data:" not in text
+    assert "$" not in text and "\\" not in text  # no TeX either
     assert "NOT" + "ES" not in text and "iss" + "ue" not in text.lower()
     # no option shows two defaults
     for chunk in re.split(r"\n  (?=-)", text):

@@ -626,6 +626,19 @@ PARAMETER_LABELS = {
     "rate_hz": "control rate (Hz)",
     "n_nodes": "RBF node count N (1)",
 }
+#: The same in plain text, for --help.
+PARAMETER_TEXT = {
+    "known_fraction": "fraction of M, C, G the controller knows",
+    "disturbance_scale": "factor on F and the amplitude of f_d",
+    "omega0_1": "exosystem state omega_1(0)",
+    "omega0_2": "exosystem state omega_2(0)",
+    "q0_1": "initial angle q_1(0) in rad",
+    "q0_2": "initial angle q_2(0) in rad",
+    "qd0_1": "initial velocity of joint 1 in rad/s",
+    "qd0_2": "initial velocity of joint 2 in rad/s",
+    "rate_hz": "control rate in Hz (dt = 1/rate)",
+    "n_nodes": "RBF node count N (adaptive controllers only)",
+}
 CONTROLLER_LABELS = {"pd": "PD + gravity", "computed_torque": "computed torque",
                      "backstepping": "backstepping", "fv": "FV", "zero": "zero torque"}
 
@@ -781,14 +794,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="start of the metrics window in s (default: 10, or half the "
                         "duration when shorter than 20 s)")
     parser.add_argument("--track-tol", type=float, dest="track_tol", metavar="RAD",
-                        help="a run tracks when its max |e| over t >= t-from is at most this "
-                        "on both joints (default: 0.2)")
+                        help="a run tracks only if its max |e| over t >= t-from is at most "
+                        "this many rad on both joints (default: 0.2)")
     parser.add_argument("--track-tau", type=float, dest="track_tau", metavar="NM",
-                        help="... and its max |tau| over the run at most this many N·m "
-                        "(default: 100)")
+                        help="... and its max |tau| over the whole run at most this many N·m "
+                        "on both joints (default: 100)")
     for name, flag in _CLI_PARAMS.items():
         parser.add_argument(flag, dest=f"p_{name}", metavar="SPEC",
-                            help=f"{PARAMETER_LABELS.get(name, name)}: v, a,b,c, lo:hi "
+                            help=f"{PARAMETER_TEXT.get(name, name)}: v, a,b,c, lo:hi "
                             f"(random) or lo:hi:num (grid) (default: {PARAMETERS[name]:g}, "
                             "the paper's value)")
     parser.add_argument("--out", default="sweep_out", metavar="DIR",
