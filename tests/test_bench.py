@@ -175,7 +175,7 @@ def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
                    capture_output=True, text=True)
     text = out.read_text()
     assert "Quick mode" in text
-    for section in ("## Machine", "## Targets", "## C++ benchmark", "## Adaptive parameters",
+    for section in ("## Machine", "## Speed targets", "## C++ benchmark", "## Adaptive parameters",
                     "## Figures"):
         assert section in text
     assert "| 64 | 129 | 2 |" in text  # 2N + 1 against 2 adaptive parameters
