@@ -285,7 +285,7 @@ COMPARISON_DT = 1e-3
 #: about 100 ns are 2 ms per repeat, long against the clock's resolution.
 PAPER_TIMING_STEPS = 20000
 #: Default sample rate (Hz) of the data files of ``armctl paper``: the 10 kHz runs are stored
-#: every 10th sample, which keeps the whole output near 30 MB (at full resolution the two
+#: every 10th sample, which keeps the whole output near 35 MB (at full resolution the two
 #: 10 kHz runs alone are about 100 MB of float64). ``--data-rate 0`` stores every sample.
 PAPER_DATA_RATE = 1000.0
 
@@ -680,7 +680,7 @@ def _add_paper(sub) -> None:
     p.add_argument("--data-rate", type=float, default=PAPER_DATA_RATE, metavar="HZ",
                    help="sample rate of the stored data: faster runs keep every k-th sample "
                    "(metrics and figures always use every sample); 0 stores every sample, "
-                   "about 110 MB (default: 1000)")
+                   "about 120 MB (default: 1000)")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
                    help=f"processes drawing the figures (default: {default_jobs()}, "
                    "up to 2 CPUs)")
