@@ -111,3 +111,34 @@ def test_random_mode_needs_runs(tmp_path, capsys):
                    "--no-progress"])
     assert code == 2
     assert "--runs" in capsys.readouterr().err
+
+
+def test_sweep_plots_label_every_axis_with_a_unit(tmp_path, monkeypatch):
+    import re
+
+    from matplotlib.figure import Figure
+
+    drawn = []
+    real = Figure.savefig
+
+    def spy(self, *a, **k):
+        drawn.append(self)
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    study = S.Study(controllers=("pd", "computed_torque"), mode="grid",
+                    parameters={"rate_hz": [300.0, 1000.0], "known_fraction": [0.4, 0.8]},
+                    duration=2.0)
+    S.run_sweep(study, tmp_path / "sw", progress=False, workers=2)
+    assert len(drawn) == 3  # error_vs_known_fraction, error_vs_rate_hz, tracking_region
+    unit = re.compile(r"\([^()]*\)\s*$")
+    for fig in drawn:
+        assert fig.dpi >= 150
+        for ax in fig.axes:
+            for label in (ax.get_xlabel(), ax.get_ylabel()):
+                if label:
+                    assert unit.search(label), label
+                    assert label.split(" (")[0] not in S.PARAMETERS, label  # readable names
+            assert ax.get_xlabel(), "x axis without a label"
+    names = {ax.get_xlabel() for fig in drawn for ax in fig.axes}
+    assert "control rate (Hz)" in names and "rate_hz" not in names
