@@ -1,10 +1,11 @@
 """Closed loops through the C++ core on the paper's scenario (sec. 4, 20 s), and the simulator's
 stopping rule on diverging runs for both implementations (DESIGN.md "Closed-loop simulator").
 
-NOTES §3 measured (independent NumPy simulation): backstepping at 1 kHz max|e| over t >= 10 s
-of 0.023, 0.006 rad; FV at 10 kHz 0.0023, 0.0017 rad. The must-holds (issue 2) are 0.05 rad
-and 0.005 rad. The reference's own FV 10 kHz run (tests/test_reference_model.py) is slow;
-these go through the core and take a fraction of a second each.
+The first runs of DESIGN.md (an independent NumPy simulation): backstepping at 1 kHz
+max|e| over t >= 10 s of 0.023, 0.006 rad; FV at 10 kHz 0.0023, 0.0017 rad. The required
+bounds are 0.05 rad and 0.005 rad. The reference's own FV 10 kHz run
+(tests/test_reference_model.py) is slow; these go through the
+core and take a fraction of a second each.
 """
 
 from __future__ import annotations

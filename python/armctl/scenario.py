@@ -132,11 +132,11 @@ DESCRIPTIONS: dict[str, str] = {
     "dt": "control period in s (alternative to rate)",
     "duration": "simulated time in s",
     "known_fraction": "fraction of M, C, G the controller knows (sec. 4: 0.6)",
-    "omega0": "exosystem state omega(0), two numbers (NOTES sec. 2; paper silent)",
+    "omega0": "exosystem state omega(0), two numbers (paper silent; docs/DESIGN.md)",
     "q0": "initial joint angles in rad, two numbers (sec. 4.1)",
     "qd0": "initial joint velocities in rad/s, two numbers (sec. 4.1)",
     "nodes": "RBF node count N",
-    "width": "RBF Gaussian width b of every node (NOTES sec. 2)",
+    "width": "RBF Gaussian width b of every node (paper silent; docs/DESIGN.md)",
     "substeps": "RK4 steps of the plant per control period",
     "hardened": "FV only: the 1 kHz-safe preset FVParams.hardened(dt) (docs/REALTIME.md)",
 }
