@@ -220,7 +220,8 @@ def test_manifest_never_deletes_outside_its_folder(tmp_path):
 
 def test_paper_short_run_writes_thinned_data_and_prints_the_claims(tmp_path, capsys):
     out = tmp_path / "p"
-    assert cli.main(["paper", "--duration", "2", "--out", str(out), "--jobs", "2"]) == 0
+    assert cli.main(["paper", "--duration", "2", "--out", str(out), "--jobs", "2",
+                     "--long-horizon", "0"]) == 0
     printed = capsys.readouterr().out
     assert "theorem1" in printed and ("held" in printed)
     summary = json.loads((out / "summary.json").read_text())

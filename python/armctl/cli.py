@@ -465,27 +465,38 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
 
 
 def claims_table(claims) -> str:
-    """The paper's claims and their verdicts as a plain-text table (whatever the verdict
-    keys are: control rates, horizons ...)."""
+    """The paper's claims and their verdicts as a plain-text table: one column per control
+    rate at the paper's horizon or, when the claims were also ruled over a long horizon
+    (``horizons``), one row per claim and disturbance case and one column per rate (or
+    variant) and horizon."""
     if not isinstance(claims, list) or not claims:
         return "claims: none evaluated"
-    keys: list[str] = []
-    for c in claims:
-        for k in (c.get("verdicts") or {}) if isinstance(c, dict) else ():
-            if k not in keys:
-                keys.append(k)
+    claims = [c for c in claims if isinstance(c, dict)]
 
     def word(v) -> str:
         held = v.get("held") if isinstance(v, dict) else v
         return {True: "held", False: "NOT held", None: "no data"}.get(held, str(held))
 
-    rows = [["claim"] + keys]
+    keys: list[str] = []
+    cells: list[tuple[str, dict]] = []
     for c in claims:
-        if not isinstance(c, dict):
-            continue
         label = str(c.get("id", c.get("claim", "?")))
-        v = c.get("verdicts") or {}
-        rows.append([label] + [word(v[k]) if k in v else "-" for k in keys])
+        horizons = c.get("horizons")
+        if isinstance(horizons, dict) and horizons:
+            for case, by_rate in horizons.items():
+                row = {}
+                for rate, by_h in (by_rate or {}).items():
+                    for h, v in (by_h or {}).items():
+                        row[f"{str(rate).replace('1 kHz, hardened FV', 'hardened')} {h}"] = v
+                cells.append((f"{label} ({case})", row))
+        else:
+            cells.append((label, c.get("verdicts") or {}))
+    for _, row in cells:
+        for k in row:
+            if k not in keys:
+                keys.append(k)
+    rows = [["claim"] + keys]
+    rows += [[label] + [word(row[k]) if k in row else "-" for k in keys] for label, row in cells]
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
