@@ -49,6 +49,25 @@ if(ARMCTL_BUILD_PYTHON)
     "RBF node counts N bound to Python (comma-separated; must include 7)")
   target_compile_definitions(armctl_core PRIVATE "ARMCTL_PY_NODE_COUNTS=${ARMCTL_PY_NODE_COUNTS}")
   install(TARGETS armctl_core LIBRARY DESTINATION .)
+  # Type stubs (PEP 561 stub-only package armctl_core-stubs), generated from the built module by
+  # pybind11-stubgen and installed beside it, so IDEs and mypy see every bound signature.
+  option(ARMCTL_STUBS "Generate and install .pyi stubs for armctl_core (pybind11-stubgen)" ON)
+  if(ARMCTL_STUBS)
+    set(ARMCTL_STUB_DIR ${CMAKE_CURRENT_BINARY_DIR}/stubs)
+    add_custom_command(TARGET armctl_core POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E rm -rf ${ARMCTL_STUB_DIR}
+      COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=$<TARGET_FILE_DIR:armctl_core>
+              ${Python_EXECUTABLE} -m pybind11_stubgen armctl_core --numpy-array-remove-parameters
+              -o ${ARMCTL_STUB_DIR}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${ARMCTL_STUB_DIR}/armctl_core-stubs
+      COMMAND ${CMAKE_COMMAND} -E rename ${ARMCTL_STUB_DIR}/armctl_core.pyi
+              ${ARMCTL_STUB_DIR}/armctl_core-stubs/__init__.pyi
+      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/stubs/py.typed
+              ${ARMCTL_STUB_DIR}/armctl_core-stubs/py.typed
+      COMMENT "Generating armctl_core type stubs (pybind11-stubgen)"
+      VERBATIM)
+    install(DIRECTORY ${ARMCTL_STUB_DIR}/armctl_core-stubs DESTINATION .)
+  endif()
 endif()
 
 if(ARMCTL_BUILD_TESTS)

@@ -30,6 +30,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from armctl import _limits
+
 __all__ = [
     "ArmParams",
     "inertia",
@@ -471,16 +473,17 @@ class RbfNetwork:
     """
 
     def __init__(self, centres, widths) -> None:
-        centres = np.array(centres, dtype=float)
-        widths = np.array(widths, dtype=float)
+        centres = np.array(_real("centres", centres), dtype=float)
+        widths = np.array(_real("widths", widths), dtype=float)
         if centres.ndim != 2 or centres.shape[0] < 1 or centres.shape[1] < 1:
             raise ValueError(f"centres must have shape (n_inputs, n_nodes), got {centres.shape}")
         if not np.all(np.isfinite(centres)):
             raise ValueError("centres must be finite")
         if widths.shape != (centres.shape[1],):
             raise ValueError(f"widths must have shape ({centres.shape[1]},), got {widths.shape}")
-        if not np.all(np.isfinite(widths)) or not np.all(widths > 0):
-            raise ValueError(f"widths must be finite and positive, got {widths!r}")
+        if not np.all(np.isfinite(widths)) or not np.all(widths >= _limits.MIN_WIDTH):
+            raise ValueError(f"widths: every width must be finite and >= 1e-150 (kMinWidth), "
+                             f"got {widths!r}")
         centres.setflags(write=False)
         widths.setflags(write=False)
         self.centres = centres
@@ -572,15 +575,18 @@ class SafetyParams:
         """Raise ValueError naming the first invalid field."""
         if not np.all(_limit2("tau_max", self.tau_max) > 0):
             raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
-        if not np.all(_limit2("q_min", self.q_min) <= _limit2("q_max", self.q_max)):
-            raise ValueError("q_max must be >= q_min")
+        if not np.all(_limit2("q_min", self.q_min) < _INF):
+            raise ValueError("q_min must not be NaN or +inf")
+        if not np.all((_limit2("q_min", self.q_min) <= _limit2("q_max", self.q_max))
+                      & (_limit2("q_max", self.q_max) > -_INF)):
+            raise ValueError("q_max must be >= q_min and not -inf")
         for name in ("qd_max", "xd_max", "xd_dot_max", "xd_ddot_max"):
             if not np.all(_limit2(name, getattr(self, name)) >= 0):
                 raise ValueError(f"{name} must be >= 0")
-        if math.isnan(self.t_min):
-            raise ValueError("t_min must not be NaN")
-        if not self.t_min <= self.t_max:
-            raise ValueError("t_max must be >= t_min")
+        if not self.t_min < _INF:
+            raise ValueError("t_min must not be NaN or +inf")
+        if not (self.t_min <= self.t_max and self.t_max > -_INF):
+            raise ValueError("t_max must be >= t_min and not -inf")
         if self.fault_torque not in ("zero", "last_good"):
             raise ValueError(
                 f"fault_torque must be 'zero' or 'last_good', got {self.fault_torque!r}"
@@ -764,8 +770,10 @@ class BacksteppingParams:
             raise ValueError(
                 "network must be an RbfNetwork with 8 inputs [q, qd, alpha, alpha_dot]"
             )
-        if math.isnan(self.theta_min) or not self.theta_min <= self.theta_max:
-            raise ValueError("theta_max must be >= theta_min (neither NaN)")
+        if not self.theta_min < math.inf:
+            raise ValueError("theta_min must not be NaN or +inf")
+        if not (self.theta_min <= self.theta_max and self.theta_max > -math.inf):
+            raise ValueError("theta_max must be >= theta_min and not -inf")
         if self.W_projection not in ("none", "box", "ball"):
             raise ValueError(
                 f"W_projection must be 'none', 'box' or 'ball', got {self.W_projection!r}"
@@ -868,9 +876,9 @@ class BacksteppingController:
         t, dt = _scalar("t", t), _scalar("dt", dt)
         q, qd, ref = _raw2("q", q), _raw2("qd", qd), _raw_sample(ref)
         fault = self._fault_torque()
-        if not (math.isfinite(dt) and dt > 0):
+        if not (math.isfinite(dt) and 0 < dt <= _limits.MAX_DT):
             if raise_on_fault:
-                raise ValueError(f"dt must be a finite positive number, got {dt!r}")
+                raise ValueError(f"dt: must be finite, > 0 and <= 3600 s (kMaxDt), got {dt!r}")
             return "invalid_dt", fault
         bad = p.safety.measurement_fault(t, q, qd, ref)
         if bad is not None:
@@ -1055,10 +1063,14 @@ class FVParams:
             raise ValueError("nominal must be an ArmParams")
         if not isinstance(self.network, RbfNetwork) or self.network.n_inputs != 4:
             raise ValueError("network must be an RbfNetwork with 4 inputs [q, qd]")
-        if math.isnan(self.a_min) or not self.a_min <= self.a_max:
-            raise ValueError("a_max must be >= a_min (neither NaN)")
-        if math.isnan(self.theta_min) or not self.theta_min <= self.theta_max:
-            raise ValueError("theta_max must be >= theta_min (neither NaN)")
+        if not self.a_min < math.inf:
+            raise ValueError("a_min must not be NaN or +inf")
+        if not (self.a_min <= self.a_max and self.a_max > -math.inf):
+            raise ValueError("a_max must be >= a_min and not -inf")
+        if not self.theta_min < math.inf:
+            raise ValueError("theta_min must not be NaN or +inf")
+        if not (self.theta_min <= self.theta_max and self.theta_max > -math.inf):
+            raise ValueError("theta_max must be >= theta_min and not -inf")
         _require_non_negative("sigma_a", self.sigma_a)
         _require_non_negative("sigma_theta", self.sigma_theta)
         _require_non_negative("o_min", self.o_min)
@@ -1163,9 +1175,9 @@ class FVController:
         t, dt = _scalar("t", t), _scalar("dt", dt)
         q, qd, ref = _raw2("q", q), _raw2("qd", qd), _raw_sample(ref)
         fault = self._fault_torque()
-        if not (math.isfinite(dt) and dt > 0):
+        if not (math.isfinite(dt) and 0 < dt <= _limits.MAX_DT):
             if raise_on_fault:
-                raise ValueError(f"dt must be a finite positive number, got {dt!r}")
+                raise ValueError(f"dt: must be finite, > 0 and <= 3600 s (kMaxDt), got {dt!r}")
             return "invalid_dt", fault
         bad = p.safety.measurement_fault(t, q, qd, ref)  # before anything is updated
         if bad is not None:
@@ -1358,6 +1370,11 @@ def _controller_step(controller, t: float, q, qd, ref: ReferenceSample, dt: floa
     return ("ok" if np.all(np.isfinite(tau)) else "non_finite_output"), tau
 
 
+#: The core's internal columns per controller class (Output::kInternals), for the budget.
+_CORE_INTERNALS = {"BacksteppingController": 12, "FVController": 11, "PDController": 4,
+                   "ComputedTorqueController": 6, "ZeroController": 0}
+
+
 def simulate(
     controller,
     arm: ArmParams | None = None,
@@ -1368,6 +1385,8 @@ def simulate(
     duration: float = 20.0,
     q0=(0.3, 0.7),
     qd0=(0.0, 0.0),
+    *,
+    memory_budget=None,
 ) -> dict:
     """Closed-loop simulation, DESIGN.md "Closed-loop simulator".
 
@@ -1388,8 +1407,11 @@ def simulate(
             SinusoidReference(), the paper's [sin t, cos t]).
         dt: control period [s], > 0.
         substeps: RK4 steps per control period, integer >= 1.
-        duration: simulated time [s], >= 0.
+        duration: simulated time [s], >= dt, at most 1e9 periods (the core's rules).
         q0, qd0: initial joint angles [rad] and velocities [rad/s], shape (2,) (sec. 4.1).
+        memory_budget: bytes (or a size such as "2GiB") the outputs may take, as the core
+            counts them (float64 arrays); default ARMCTL_MEMORY_BUDGET, else 2 GiB. A run
+            above it raises MemoryError before anything runs (armctl._limits).
 
     Returns:
         dict of numpy arrays with one row per recorded sample: ``t`` (n+1,), ``q``,
@@ -1405,13 +1427,17 @@ def simulate(
     arm = ArmParams() if arm is None else arm
     dist = DisturbanceParams() if disturbance is None else disturbance
     reference = SinusoidReference() if reference is None else reference
-    _require_positive("dt", dt)
-    if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
-        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    # The core's rules and caps (simulator.hpp, armctl._limits), checked before anything runs.
+    dt = _scalar("SimSettings.dt", dt)
+    duration = _scalar("SimSettings.duration", duration)
+    if isinstance(substeps, (bool, np.bool_)) or not isinstance(substeps, (int, np.integer)):
+        raise TypeError(f"SimSettings.substeps: expected an int, got {type(substeps).__name__}")
     substeps = int(substeps)
-    _require_non_negative("duration", duration)
-    q0 = _as_array("q0", q0, (2,))
-    qd0 = _as_array("qd0", qd0, (2,))
+    _limits.check_settings(dt, substeps, duration)
+    q0 = _as_array("SimSettings.q0", q0, (2,))
+    qd0 = _as_array("SimSettings.qd0", qd0, (2,))
+    _limits.check_memory(dt, duration, _CORE_INTERNALS.get(type(controller).__name__, 0),
+                         memory_budget)
 
     n = round(duration / dt)
     x = np.concatenate([q0, qd0, dist.omega0])
@@ -1509,9 +1535,9 @@ class _BaselineController:
         t, dt = _scalar("t", t), _scalar("dt", dt)
         q, qd, ref = _raw2("q", q), _raw2("qd", qd), _raw_sample(ref)
         fault = self._fault_torque()
-        if not (math.isfinite(dt) and dt > 0):
+        if not (math.isfinite(dt) and 0 < dt <= _limits.MAX_DT):
             if raise_on_fault:
-                raise ValueError(f"dt must be a finite positive number, got {dt!r}")
+                raise ValueError(f"dt: must be finite, > 0 and <= 3600 s (kMaxDt), got {dt!r}")
             return "invalid_dt", fault
         bad = p.safety.measurement_fault(t, q, qd, ref)
         if bad is not None:

@@ -7,12 +7,15 @@ runs the compiled core (``implementation="core"``, the default) or the NumPy ref
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from armctl import _limits
 
 CONTROLLERS = ("backstepping", "fv", "zero", "pd", "computed_torque")
 #: The baselines (not in the paper; docs/STUDIES.md): no network, nothing adapted.
@@ -191,6 +194,7 @@ def simulate(
     centres=None,
     widths=None,
     hardened: bool = False,
+    memory_budget: float | str | None = None,
 ) -> SimulationResult:
     """Runs one closed loop of the paper's scenario (sec. 4) or a variation of it.
 
@@ -210,9 +214,31 @@ def simulate(
         hardened: FV only: the 1 kHz-safe preset ``FVParams.hardened(dt)`` of docs/REALTIME.md
             (robust gain capped inside the one-period bound, bounded estimates, disturbance
             observer) applied on top of ``gains``; the paper's design when False.
+        memory_budget: bytes (or a size such as ``"2GiB"``) the run's outputs may take;
+            default the environment variable ARMCTL_MEMORY_BUDGET, else 2 GiB. A run above it
+            raises MemoryError before anything is allocated.
+
+    Every argument is checked before anything runs, with the same rules for both
+    implementations: int fields (``n_nodes``, ``substeps``) take ints only, ``hardened`` a
+    bool only, numbers real numbers only (no silent coercion of ``7.9``, ``"7"`` or ``"no"``);
+    errors name the argument.
     """
     _check_choice("controller", controller, CONTROLLERS)
     _check_choice("implementation", implementation, IMPLEMENTATIONS)
+    n_nodes = _int_arg("n_nodes", n_nodes)
+    substeps = _int_arg("substeps", substeps)
+    if not isinstance(hardened, (bool, np.bool_)):
+        raise TypeError(f"hardened: expected a bool, got {type(hardened).__name__}")
+    dt = _real_arg("dt", dt)
+    duration = _real_arg("duration", duration)
+    width = _real_arg("width", width)
+    known_fraction = _real_arg("known_fraction", known_fraction)
+    if not (math.isfinite(known_fraction) and known_fraction > 0):
+        raise ValueError(f"known_fraction: must be finite and > 0, got {known_fraction!r}")
+    q0 = _vec_arg("q0", q0)
+    qd0 = _vec_arg("qd0", qd0)
+    _limits.check_settings(dt, substeps, duration)
+    _limits.check_memory(dt, duration, _limits.INTERNALS[controller], memory_budget)
     if hardened and controller != "fv":
         raise ValueError(
             f"hardened: only the FV controller has a hardened preset, not {controller!r}")
@@ -238,7 +264,7 @@ def simulate(
     }
     runner = _run_core if implementation == "core" else _run_reference
     start = time.perf_counter()
-    raw, n_params = runner(controller, config, centres, widths, init_v)
+    raw, n_params = runner(controller, config, centres, widths, init_v, memory_budget)
     wall = time.perf_counter() - start
     config = _jsonable(config)
     internals = {k: np.asarray(v) for k, v in raw.items() if k not in SIGNALS
@@ -262,7 +288,36 @@ def _jsonable(x):
     return x
 
 
-def _run_core(controller, cfg, centres, widths, init):
+def _int_arg(name: str, value) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}: expected an int, got {type(value).__name__} {value!r}")
+    return int(value)
+
+
+def _real_arg(name: str, value) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a real number, got {type(value).__name__} {value!r}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{name}: integer too large for a float") from None
+
+
+def _vec_arg(name: str, value) -> list:
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name}: expected 2 real numbers, got {type(value).__name__} {value!r}")
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name}: expected 2 real numbers, got dtype {arr.dtype}")
+    if arr.shape != (2,):
+        raise ValueError(f"{name}: expected shape (2,), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: contains NaN or Inf")
+    return [float(v) for v in arr]
+
+
+def _run_core(controller, cfg, centres, widths, init, memory_budget=None):
     import armctl_core as core
 
     arm = core.ArmParams(**cfg["arm"])
@@ -273,14 +328,14 @@ def _run_core(controller, cfg, centres, widths, init):
     n = cfg["n_nodes"]
     if controller == "zero":
         ctrl = core.ZeroController()
-        return core.simulate(ctrl, arm, dist, ref, settings), 0
+        return core.simulate(ctrl, arm, dist, ref, settings, memory_budget=memory_budget), 0
     if controller in BASELINES:
         params = (core.PDParams if controller == "pd" else core.ComputedTorqueParams)(
             **cfg["gains"])
         params.nominal = core.nominal(arm, cfg["known_fraction"])
         ctrl = (core.PDController if controller == "pd" else core.ComputedTorqueController)(
             params)
-        return core.simulate(ctrl, arm, dist, ref, settings), 0
+        return core.simulate(ctrl, arm, dist, ref, settings, memory_budget=memory_budget), 0
     table = core.BacksteppingParams_ if controller == "backstepping" else core.FVParams_
     if n not in table:
         raise ValueError(f"n_nodes: the core is built for N in {core.NODE_COUNTS}, got {n}")
@@ -303,10 +358,11 @@ def _run_core(controller, cfg, centres, widths, init):
     ctrl_table = core.BacksteppingController_ if controller == "backstepping" \
         else core.FVController_
     ctrl = ctrl_table[n](params)
-    return core.simulate(ctrl, arm, dist, ref, settings), ctrl.n_adaptive_parameters
+    out = core.simulate(ctrl, arm, dist, ref, settings, memory_budget=memory_budget)
+    return out, ctrl.n_adaptive_parameters
 
 
-def _run_reference(controller, cfg, centres, widths, init):
+def _run_reference(controller, cfg, centres, widths, init, memory_budget=None):
     from armctl import reference as R
 
     arm = R.ArmParams(**cfg["arm"])
@@ -319,15 +375,23 @@ def _run_reference(controller, cfg, centres, widths, init):
               q0=cfg["q0"], qd0=cfg["qd0"])
     if controller == "zero":
         ctrl = R.ZeroController()
-        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), 0
+        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref,
+                          memory_budget=memory_budget, **kw), 0
     if controller in BASELINES:
         nom = R.nominal(arm, cfg["known_fraction"])
         ctrl = R.PDController(R.PDParams(nominal=nom, **cfg["gains"])) if controller == "pd" \
             else R.ComputedTorqueController(R.ComputedTorqueParams(nominal=nom, **cfg["gains"]))
-        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), 0
+        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref,
+                          memory_budget=memory_budget, **kw), 0
     n_in = 8 if controller == "backstepping" else 4
-    c = np.asarray(centres, dtype=float) if centres is not None else R.default_centres(n_in, n)
-    w = np.asarray(widths, dtype=float) if widths is not None else np.full(n, cfg["width"])
+    c = R._real("RbfNetwork.centres", centres) if centres is not None \
+        else R.default_centres(n_in, n)
+    if c.shape != (n_in, n):  # the core's message: centres named, with the shape it needs
+        raise ValueError(f"RbfNetwork.centres: expected shape {(n_in, n)}, got {c.shape}")
+    w = R._real("RbfNetwork.widths", widths) if widths is not None \
+        else np.full(n, cfg["width"])
+    if w.shape != (n,):
+        raise ValueError(f"RbfNetwork.widths: expected shape {(n,)}, got {w.shape}")
     net = R.RbfNetwork(c, w)
     nom = R.nominal(arm, cfg["known_fraction"])
     if controller == "backstepping":
@@ -339,5 +403,6 @@ def _run_reference(controller, cfg, centres, widths, init):
         params = (make(cfg["dt"], nominal=nom, network=net, **cfg["gains"]) if make
                   else R.FVParams(nominal=nom, network=net, **cfg["gains"]))
         ctrl = R.FVController(params, a_hat0=init["a_hat0"], theta_hat0=init["theta_hat0"])
-    return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref, **kw), \
-        ctrl.n_adaptive_parameters
+    out = R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref,
+                     memory_budget=memory_budget, **kw)
+    return out, ctrl.n_adaptive_parameters

@@ -16,20 +16,23 @@ void bind_baseline(py::module_& m, const char* pname, const char* sname, const c
                    const char* pdoc, const char* cdoc, const char* kp_doc, const char* kd_doc,
                    const char* nominal_doc) {
   py::class_<P> p(m, pname, pdoc);
-  kwargs_init<P>(p, pname);
   scalar_field<P>(p, pname, "kp", &P::kp, kPos, kp_doc);
   scalar_field<P>(p, pname, "kd", &P::kd, kNonNeg, kd_doc);
   p.def_property(
       "nominal", py::cpp_function([](P& v) -> armctl::ArmParams& { return v.nominal; },
                                   py::return_value_policy::reference_internal),
-      [](P& v, const armctl::ArmParams& a) {
-        check_or_throw(a, "ArmParams", "", "");
-        v.nominal = a;
+      [pname](P& v, py::handle a) {
+        check_not_busy(&v, pname);
+        const auto& arm = as_bound<armctl::ArmParams>(a, std::string(pname) + ".nominal");
+        check_or_throw(arm, (std::string(pname) + ".nominal").c_str());
+        v.nominal = arm;
       },
       nominal_doc);
+  add_field(pname, "nominal", "ArmParams");
   // The safety layer of the adaptive controllers (safety.hpp; off by default).
   nested_field<P>(p, pname, "safety", &P::safety,
                   "SafetyParams: torque limits and accepted measurement ranges (off).");
+  finish_struct<P>(p, pname);
 
   using State = typename Ctrl::State;
   py::class_<State> s(m, sname,
@@ -37,6 +40,10 @@ void bind_baseline(py::module_& m, const char* pname, const char* sname, const c
   s.def(py::init<>());
   s.def_property_readonly("last_tau", [](const State& v) { return vec_ro(v.last_tau); },
                           "The torque of the last successful step.");
+  s.def("__repr__", [sname](py::object self) {
+    return std::string(sname) + "(last_tau=" +
+           std::string(py::repr(self.attr("last_tau").attr("tolist")())) + ")";
+  });
   s.def("__copy__", [](const State& v) { return State(v); });
   s.def("__deepcopy__", [](const State& v, py::dict) { return State(v); }, py::arg("memo"));
 

@@ -2,13 +2,24 @@
 // binders shared by its translation units (armctl_core.cpp, bind_backstepping.cpp, bind_fv.cpp).
 #pragma once
 
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cctype>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <typeinfo>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include "armctl/armctl.hpp"
 
@@ -27,8 +38,78 @@ using armctl::Vec2;
 using kNodeCounts = std::integer_sequence<int, ARMCTL_PY_NODE_COUNTS>;
 
 // ---------------------------------------------------------------------------------------------
+// Argument types for signatures: each accepts any object (the body converts it, naming the
+// argument on error) but shows a real type in docstrings and the generated .pyi stubs.
+// ---------------------------------------------------------------------------------------------
+
+template <class Tag>
+struct Hinted : py::object {
+  Hinted() = default;
+  Hinted(py::handle h, borrowed_t b) : py::object(h, b) {}
+  Hinted(py::handle h, stolen_t s) : py::object(h, s) {}
+  static bool check_(py::handle) { return true; }
+};
+struct RealTag {
+  static constexpr auto name = py::detail::const_name("float");
+};
+struct VecTag {
+  static constexpr auto name = py::detail::const_name("numpy.typing.ArrayLike");
+};
+struct RefTag {
+  static constexpr auto name = py::detail::const_name(
+      "ReferenceSample | tuple[numpy.typing.ArrayLike, numpy.typing.ArrayLike, "
+      "numpy.typing.ArrayLike]");
+};
+struct BudgetTag {
+  static constexpr auto name = py::detail::const_name("float | str | None");
+};
+struct OptVecTag {
+  static constexpr auto name = py::detail::const_name("numpy.typing.ArrayLike | None");
+};
+template <class T>
+struct ObjTag {
+  static constexpr auto name = py::detail::make_caster<T>::name;
+};
+template <class T>
+struct OptObjTag {
+  static constexpr auto name = py::detail::make_caster<T>::name + py::detail::const_name(" | None");
+};
+using Real = Hinted<RealTag>;
+using Vec = Hinted<VecTag>;
+using OptVec = Hinted<OptVecTag>;
+using RefArg = Hinted<RefTag>;
+using Budget = Hinted<BudgetTag>;
+template <class T>
+using Obj = Hinted<ObjTag<T>>;
+template <class T>
+using OptObj = Hinted<OptObjTag<T>>;
+
+}  // namespace armctl_py
+
+namespace pybind11 {
+namespace detail {
+template <class Tag>
+struct handle_type_name<armctl_py::Hinted<Tag>> {
+  static constexpr auto name = Tag::name;
+};
+}  // namespace detail
+}  // namespace pybind11
+
+namespace armctl_py {
+
+// ---------------------------------------------------------------------------------------------
 // Conversion helpers
 // ---------------------------------------------------------------------------------------------
+
+/// The Python class bound for C++ type T (classes and enums alike).
+template <class T>
+py::object bound_type() {
+  return py::reinterpret_borrow<py::object>(py::detail::get_type_handle(typeid(T), true));
+}
+
+inline std::string type_name(py::handle obj) {
+  return py::str(py::type::of(obj).attr("__name__"));
+}
 
 inline std::string shape_str(const py::array& a) {
   std::string s = "(";
@@ -154,12 +235,20 @@ inline double to_scalar(py::handle obj, const char* name, bool require_finite = 
                          std::string(py::str(py::type::of(obj).attr("__name__"))));
   } else if (PyLong_Check(obj.ptr())) {
     v = PyLong_AsDouble(obj.ptr());
-    if (v == -1.0 && PyErr_Occurred()) throw py::error_already_set();
+    if (v == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      throw py::value_error(std::string(name) + ": integer too large for a float");
+    }
   } else {
     py::array arr = as_real_array(obj, name);
     if (arr.ndim() != 0) {
       throw py::value_error(std::string(name) + ": expected a scalar, got shape " +
                             shape_str(arr));
+    }
+    const char kind = arr.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u') {
+      throw py::type_error(std::string(name) + ": expected a real number, got " +
+                           type_name(obj));
     }
     v = py::float_(py::reinterpret_borrow<py::object>(obj)).cast<double>();
   }
@@ -209,27 +298,258 @@ inline py::array vec_rw(const Vec2& v) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Checked fields: every setter validates the whole struct and rejects (keeping the old value)
-// with a ValueError that names the field and what it must be.
+// Objects in use by a GIL-free loop (docs/REALTIME.md, "Threads"): simulate() registers the
+// controller's memory for the duration of its loop; every method and field accessor of a
+// controller, and every setter of an object living inside one (params, state, network views),
+// refuses with RuntimeError while the address is registered. Touched only with the GIL held.
 // ---------------------------------------------------------------------------------------------
 
-template <class T>
-void check_or_throw(const T& v, const char* cls, const char* field, const char* requirement) {
-  if (const char* bad = invalid_field(v)) {
-    throw py::value_error(std::string(cls) + "." + bad + ": invalid value (" +
-                          (std::strcmp(bad, field) == 0 ? requirement : "see its docs") + ")");
+struct BusyRange {
+  std::uintptr_t begin, end;
+};
+inline std::vector<BusyRange>& busy_ranges() {
+  static auto* v = new std::vector<BusyRange>();  // leaked: outlives module teardown
+  return *v;
+}
+inline void check_not_busy(const void* p, const char* what) {
+  const auto& v = busy_ranges();
+  if (v.empty()) return;
+  const auto a = reinterpret_cast<std::uintptr_t>(p);
+  for (const BusyRange& r : v) {
+    if (a >= r.begin && a < r.end) {
+      throw std::runtime_error(std::string(what) +
+                               ": the controller is in use by simulate() running in another "
+                               "thread; one thread owns a controller (docs/REALTIME.md)");
+    }
   }
+}
+/// Registers [p, p + n) as busy for its lifetime (construct and destroy with the GIL held).
+class BusyGuard {
+ public:
+  BusyGuard(const void* p, std::size_t n, const char* what) {
+    check_not_busy(p, what);
+    begin_ = reinterpret_cast<std::uintptr_t>(p);
+    busy_ranges().push_back({begin_, begin_ + n});
+  }
+  ~BusyGuard() {
+    auto& v = busy_ranges();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i].begin == begin_) {
+        v.erase(v.begin() + std::ptrdiff_t(i));
+        break;
+      }
+    }
+  }
+  BusyGuard(const BusyGuard&) = delete;
+  BusyGuard& operator=(const BusyGuard&) = delete;
+
+ private:
+  std::uintptr_t begin_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Checked fields: every setter validates the whole struct and rejects (keeping the old value)
+// with a ValueError "Group.field: requirement" naming the field and the rule enforced. The
+// requirement of each field is registered once with the field (by C++ type, so it is shared by
+// every N), and a nested struct's bad field is named by its full path (FVParams_N7.safety.t_min).
+// ---------------------------------------------------------------------------------------------
+
+inline std::unordered_map<std::string, std::string>& requirements() {
+  static auto* m = new std::unordered_map<std::string, std::string>();
+  return *m;
+}
+template <class T>
+std::string req_key(const std::string& field) {
+  return std::string(typeid(T).name()) + "." + field;
+}
+template <class T>
+void set_requirement(const std::string& field, const std::string& req) {
+  requirements()[req_key<T>(field)] = req;
+}
+template <class T>
+std::string requirement_of(const std::string& field) {
+  auto it = requirements().find(req_key<T>(field));
+  return it == requirements().end() ? std::string("invalid value") : it->second;
+}
+
+/// Field names, Python type hints and defaults per Python class, in definition order: used by
+/// the keyword constructor's signature, __repr__ and pickling.
+struct FieldInfo {
+  std::string name, hint;
+  bool settable;
+};
+inline std::unordered_map<std::string, std::vector<FieldInfo>>& fields_of() {
+  static auto* m = new std::unordered_map<std::string, std::vector<FieldInfo>>();
+  return *m;
+}
+inline void add_field(const char* cname, const char* name, const char* hint, bool settable = true) {
+  fields_of()[cname].push_back({name, hint, settable});
+}
+
+template <class T, class = void>
+struct has_nominal : std::false_type {};
+template <class T>
+struct has_nominal<T, std::void_t<decltype(std::declval<T>().nominal)>> : std::true_type {};
+template <class T, class = void>
+struct has_safety : std::false_type {};
+template <class T>
+struct has_safety<T, std::void_t<decltype(std::declval<T>().safety)>> : std::true_type {};
+template <class T, class = void>
+struct has_observer : std::false_type {};
+template <class T>
+struct has_observer<T, std::void_t<decltype(std::declval<T>().observer.bandwidth)>>
+    : std::true_type {};
+
+template <class T, class = void>
+struct has_params_fn : std::false_type {};
+template <class T>
+struct has_params_fn<T, std::void_t<decltype(std::declval<const T&>().params())>>
+    : std::true_type {};
+
+/// "path.field: requirement" for the first invalid field of v (nested structs by full path), or
+/// an empty string when v is valid.
+template <class T>
+std::string explain(const T& v, const std::string& path) {
+  const char* bad = invalid_field(v);
+  if (bad == nullptr) return "";
+  const std::string b = bad;
+  if constexpr (has_nominal<T>::value) {
+    if (b == "nominal") return explain(v.nominal, path + ".nominal");
+  }
+  if constexpr (has_safety<T>::value) {
+    if (b == "safety") return explain(v.safety, path + ".safety");
+  }
+  if constexpr (has_observer<T>::value) {
+    if (b == "observer") return explain(v.observer, path + ".observer");
+  }
+  std::string req = requirement_of<T>(b);
+  if (req.rfind("must", 0) != 0 && req.rfind("every", 0) != 0 && req.rfind("no ", 0) != 0)
+    req = "must be " + req;
+  return path + "." + b + ": " + req;
+}
+
+/// Depth of keyword construction in progress (whole-object check at its end, not per field).
+inline int& deferred_checks() {
+  static thread_local int depth = 0;
+  return depth;
+}
+struct DeferChecks {
+  DeferChecks() { ++deferred_checks(); }
+  ~DeferChecks() { --deferred_checks(); }
+};
+
+template <class T>
+void check_or_throw(const T& v, const char* cls, const char* = "", const char* = "") {
+  if (deferred_checks() > 0) return;
+  const std::string e = explain(v, cls);
+  if (!e.empty()) throw py::value_error(e);
+}
+
+/// `obj` as a T (a bound class), or TypeError "name: expected T, got X".
+template <class T>
+T& as_bound(py::handle obj, const std::string& name) {
+  if (!py::isinstance<T>(obj)) {
+    const std::string want = py::str(bound_type<T>().attr("__name__"));
+    throw py::type_error(name + ": expected " + want + ", got " + type_name(obj));
+  }
+  return obj.cast<T&>();
+}
+
+/// An int (Python or NumPy integer; not bool, not float) in [lo, hi], or a TypeError/ValueError
+/// naming `name` that states the range.
+inline long long to_int(py::handle v, const std::string& name, long long lo, long long hi) {
+  PyObject* o = v.ptr();
+  if (PyBool_Check(o) || !PyIndex_Check(o) || PyFloat_Check(o)) {
+    throw py::type_error(name + ": expected an int, got " + type_name(v));
+  }
+  py::object idx = py::reinterpret_steal<py::object>(PyNumber_Index(o));
+  if (!idx) throw py::error_already_set();
+  int overflow = 0;
+  const long long n = PyLong_AsLongLongAndOverflow(idx.ptr(), &overflow);
+  if (overflow != 0 || n < lo || n > hi) {
+    throw py::value_error(name + ": must be an int in [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "], got " + std::string(py::str(v)));
+  }
+  return n;
+}
+
+/// A bool (Python bool or numpy.bool_ only), or TypeError naming `name`.
+inline bool to_bool(py::handle v, const std::string& name) {
+  if (PyBool_Check(v.ptr())) return v.ptr() == Py_True;
+  static auto* np_bool = new py::object(py::module_::import("numpy").attr("bool_"));
+  if (py::isinstance(v, *np_bool)) return PyObject_IsTrue(v.ptr()) == 1;
+  throw py::type_error(name + ": expected a bool, got " + type_name(v));
 }
 
 template <class T, class Cls>
 void scalar_field(Cls& cls, const char* cname, const char* name, double T::*m, const char* req,
                   const char* doc) {
+  set_requirement<T>(name, req);
+  add_field(cname, name, "float");
   cls.def_property(
       name, [m](const T& s) { return s.*m; },
-      [m, cname, name, req](T& s, py::handle v) {
+      [m, cname, name](T& s, py::handle v) {
+        check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_scalar(v, (std::string(cname) + "." + name).c_str(), false);
-        check_or_throw(copy, cname, name, req);
+        check_or_throw(copy, cname);
+        s = copy;
+      },
+      doc);
+}
+
+template <class T, class Cls>
+void int_field(Cls& cls, const char* cname, const char* name, int T::*m, long long lo,
+               long long hi, const char* doc) {
+  set_requirement<T>(name, "an int in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  add_field(cname, name, "int");
+  cls.def_property(
+      name, [m](const T& s) { return s.*m; },
+      [m, cname, name, lo, hi](T& s, py::handle v) {
+        check_not_busy(&s, cname);
+        T copy = s;
+        copy.*m = int(to_int(v, std::string(cname) + "." + name, lo, hi));
+        check_or_throw(copy, cname);
+        s = copy;
+      },
+      doc);
+}
+
+template <class T, class Cls>
+void bool_field(Cls& cls, const char* cname, const char* name, bool T::*m, const char* doc) {
+  set_requirement<T>(name, "a bool");
+  add_field(cname, name, "bool");
+  cls.def_property(
+      name, [m](const T& s) { return s.*m; },
+      [m, cname, name](T& s, py::handle v) {
+        check_not_busy(&s, cname);
+        T copy = s;
+        copy.*m = to_bool(v, std::string(cname) + "." + name);
+        check_or_throw(copy, cname);
+        s = copy;
+      },
+      doc);
+}
+
+template <class T, class E, class Cls>
+void enum_field(Cls& cls, const char* cname, const char* name, E T::*m, const char* ename,
+                const char* doc) {
+  set_requirement<T>(name, std::string("one of the ") + ename + " values");
+  add_field(cname, name, ename);
+  cls.def_property(
+      name, [m](const T& s) { return s.*m; },
+      [m, cname, name, ename](T& s, py::handle v) {
+        check_not_busy(&s, cname);
+        if (!py::isinstance<E>(v)) {
+          throw py::type_error(std::string(cname) + "." + name + ": expected an " + ename +
+                               " (e.g. " + ename + "." +
+                               std::string(py::str(py::list(bound_type<E>().attr(
+                                   "__members__"))[0])) +
+                               "), got " + type_name(v));
+        }
+        T copy = s;
+        copy.*m = py::cast<E>(v);
+        check_or_throw(copy, cname);
         s = copy;
       },
       doc);
@@ -239,33 +559,178 @@ template <class T, class Cls, int R, int C>
 void matrix_field(Cls& cls, const char* cname, const char* name,
                   Eigen::Matrix<double, R, C> T::*m, const char* doc) {
   constexpr int CS = (C == 1 ? 0 : C);
+  set_requirement<T>(name, "finite");
+  add_field(cname, name, "numpy.ndarray");
   cls.def_property(
       name, [m](const T& s) { return to_numpy_ro(s.*m, C == 1); },
       [m, cname, name](T& s, py::handle v) {
+        check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_fixed<R, CS>(v, (std::string(cname) + "." + name).c_str());
-        check_or_throw(copy, cname, name, "finite");
+        check_or_throw(copy, cname);
         s = copy;
       },
       (std::string(doc) + " (read-only copy; assign the whole array to change it)").c_str());
 }
 
-// Keyword constructor: default-construct, then assign each keyword through its checked setter.
+/// Binds a nested struct member (ArmParams nominal, SafetyParams, ...) as a live view
+/// (reference_internal) with a whole-object setter that checks its type and the parent.
+template <class P, class Sub, class Cls>
+void nested_field(Cls& cls, const char* pname, const char* name, Sub P::*m, const char* doc) {
+  const std::string hint = py::str(bound_type<Sub>().attr("__name__"));
+  add_field(pname, name, (new std::string(hint))->c_str());
+  cls.def_property(
+      name,
+      py::cpp_function([m](P& v) -> Sub& { return v.*m; },
+                       py::return_value_policy::reference_internal),
+      [m, pname, name](P& v, py::handle x) {
+        check_not_busy(&v, pname);
+        P copy = v;
+        copy.*m = as_bound<Sub>(x, std::string(pname) + "." + name);
+        check_or_throw(copy, pname);
+        v = copy;
+      },
+      doc);
+}
+
+/// Refuses to build an object whose C++ value was never constructed (Cls.__new__(Cls) without
+/// __init__): pybind11 would otherwise hand the methods uninitialised memory.
+inline void* refuse_uninitialised(std::size_t) {
+  throw py::type_error(
+      "armctl_core: this object was created by __new__ without __init__ and holds no value; "
+      "construct it by calling its class");
+}
+
+/// Sets refuse_uninitialised as the lazy allocator of every class bound in `m` (including the
+/// classes gathered in the Name_ dicts), so no method can see an unconstructed value.
+inline void refuse_uninitialised_objects(py::module_& m) {
+  auto guard = [](py::handle t) {
+    if (!PyType_Check(t.ptr())) return;
+    if (auto* ti = py::detail::get_type_info(reinterpret_cast<PyTypeObject*>(t.ptr())))
+      ti->operator_new = &refuse_uninitialised;
+  };
+  for (auto item : m.attr("__dict__").cast<py::dict>()) {
+    guard(item.second);
+    if (py::isinstance<py::dict>(item.second))
+      for (auto sub : item.second.cast<py::dict>()) guard(sub.second);
+  }
+}
+
+/// Enum construction from an int accepts only a defined value (Status(42) is refused).
+template <class E>
+void strict_enum(py::enum_<E>& e, const char* name) {
+  e.def(py::init([name](py::handle v) -> E {
+          if (py::isinstance<E>(v)) return py::cast<E>(v);
+          const long long n = to_int(v, name, std::numeric_limits<long long>::min(),
+                                     std::numeric_limits<long long>::max());
+          std::string known;
+          py::dict members = bound_type<E>().attr("__members__");
+          for (auto item : members) {
+            const long long k = py::cast<long long>(py::int_(py::reinterpret_borrow<py::object>(item.second)));
+            if (k == n) return py::cast<E>(item.second);
+            known += (known.empty() ? "" : ", ") + std::to_string(k) + " " +
+                     std::string(py::str(item.first));
+          }
+          throw py::value_error(std::string(name) + ": " + std::to_string(n) +
+                                " is not a valid value (" + known + ")");
+        }),
+        py::arg("value"), py::prepend());
+}
+
+/// A dict of classes by node count whose missing keys name the available ones
+/// (FVController_[8] -> KeyError "FVController_[8]: N = 8 is not built; available: 3, 5, ...").
+inline py::object node_dict(py::dict d, const char* name) {
+  static auto* cls = [] {
+    py::dict ns;
+    py::exec(R"(
+class NodeCountDict(dict):
+    """Classes by node count N (or (N, In) for networks); a missing key names those built."""
+
+    def __missing__(self, key):
+        raise KeyError(f"{self.name}[{key!r}]: not built in this armctl_core; available: "
+                       + ", ".join(map(repr, sorted(self))))
+)", ns);
+    return new py::object(ns["NodeCountDict"]);
+  }();
+  py::object out = (*cls)(d);
+  out.attr("name") = name;
+  return out;
+}
+
+/// The keyword constructor, __repr__, pickling and copies of a params/settings struct, from the
+/// fields bound so far (call after the last field). The constructor takes keywords only,
+/// assigns each through its checked setter and validates the whole object at the end, so the
+/// order of the keywords does not matter (SimSettings(dt=100, duration=1000) is valid).
 template <class T, class Cls>
-void kwargs_init(Cls& cls, const char* cname) {
-  cls.def(py::init([cname](py::kwargs kw) {
-            T value{};
-            py::object self = py::cast(&value, py::return_value_policy::reference);
-            for (auto item : kw) {
-              const std::string key = py::str(item.first);
-              if (!py::hasattr(py::type::of(self), key.c_str()) || key.rfind("_", 0) == 0) {
-                throw py::type_error(std::string(cname) + ": unknown field '" + key + "'");
+void finish_struct(Cls& cls, const char* cname, const std::string& doc = "") {
+  const std::vector<FieldInfo> fields = fields_of()[cname];
+  std::string sig = std::string("__init__(self");
+  bool first = true;
+  for (const FieldInfo& f : fields) {
+    if (!f.settable) continue;
+    sig += first ? ", *, " : ", ";
+    first = false;
+    sig += f.name + ": " + f.hint + " = ...";
+  }
+  sig += ") -> None\n\n";
+  auto build = [cname](py::dict kw) {
+    T value{};
+    py::object self = py::cast(&value, py::return_value_policy::reference);
+    {
+      DeferChecks defer;
+      for (auto item : kw) {
+        const std::string key = py::str(item.first);
+        bool known = false;
+        for (const FieldInfo& f : fields_of()[cname]) known = known || (f.settable && f.name == key);
+        if (!known) throw py::type_error(std::string(cname) + ": unknown field '" + key + "'");
+        self.attr(key.c_str()) = item.second;
+      }
+    }
+    check_or_throw(value, cname);
+    return value;
+  };
+  {
+    py::options opts;
+    opts.disable_function_signatures();
+    cls.def(py::init([cname, build](py::args args, py::kwargs kw) {
+              if (args.size() > 0) {
+                throw py::type_error(std::string(cname) +
+                                     ": takes keyword arguments only, e.g. " + cname + "(" +
+                                     fields_of()[cname].front().name + "=...)");
               }
-              self.attr(key.c_str()) = item.second;
-            }
-            return value;
-          }),
-          "Construct with defaults; any field can be given by keyword.");
+              return build(kw);
+            }),
+            (sig + (doc.empty() ? "Construct with defaults; any field can be given by keyword; "
+                                  "the whole object is validated at the end."
+                                : doc))
+                .c_str());
+  }
+  cls.def("__repr__", [cname](py::object self) {
+    std::string r = std::string(cname) + "(";
+    bool first = true;
+    for (const FieldInfo& f : fields_of()[cname]) {
+      if (!first) r += ", ";
+      first = false;
+      py::object v = self.attr(f.name.c_str());
+      static auto* np = new py::object(py::module_::import("numpy"));
+      if (py::isinstance<py::array>(v)) v = v.attr("tolist")();
+      (void)np;
+      r += f.name + "=" + std::string(py::repr(v));
+    }
+    return r + ")";
+  });
+  cls.def(py::pickle(
+      [cname](py::object self) {
+        py::dict d;
+        for (const FieldInfo& f : fields_of()[cname]) {
+          if (!f.settable) continue;
+          py::object v = self.attr(f.name.c_str());
+          if (py::isinstance<py::array>(v)) v = v.attr("copy")();
+          d[f.name.c_str()] = v;
+        }
+        return d;
+      },
+      [build](py::dict d) { return build(d); }));
   cls.def("__copy__", [](const T& v) { return T(v); });
   cls.def("__deepcopy__", [](const T& v, py::dict) { return T(v); }, py::arg("memo"));
 }
@@ -303,11 +768,14 @@ inline armctl::ReferenceSample to_reference(py::handle obj) {
   return r;
 }
 
+inline const std::string kDtRequirement =
+    "dt: must be finite, > 0 and <= " + std::to_string(int(armctl::kMaxDt)) + " s (kMaxDt)";
+
 inline void raise_for_status(armctl::Status s, double t) {
   using armctl::Status;
   switch (s) {
     case Status::ok: return;
-    case Status::invalid_dt: throw py::value_error("dt: must be finite and > 0");
+    case Status::invalid_dt: throw py::value_error(kDtRequirement);
     case Status::non_finite_input:
       throw py::value_error("step: non-finite input (state left unchanged)");
     case Status::non_finite_output:
@@ -324,45 +792,53 @@ inline void raise_for_status(armctl::Status s, double t) {
 
 
 
+inline const std::string kWidthRequirement =
+    "every width must be finite and >= 1e-150 (kMinWidth)";
+
 template <int N, int In>
 py::object bind_network(py::module_& m, py::dict& registry) {
   using Net = armctl::RbfNetwork<N, In>;
-  const std::string name = "RbfNetwork_N" + std::to_string(N) + "_In" + std::to_string(In);
+  static const std::string name = "RbfNetwork_N" + std::to_string(N) + "_In" + std::to_string(In);
   py::class_<Net> cls(m, name.c_str(),
                       "Gaussian RBF network S_j(x) = exp(-|x - c_j|^2 / (2 b_j^2)) (sec. 2.2), "
                       "N nodes on In inputs fixed at compile time.");
-  cls.def(py::init([](py::object centres, py::object widths, double width) {
-            if (!(std::isfinite(width) && width > 0.0))
-              throw py::value_error("RbfNetwork.width: must be finite and > 0");
-            Net net(width);
+  auto set_widths = [](Net& net, py::handle w) {
+    if (!net.set_widths(to_fixed<N, 0>(w, "RbfNetwork.widths", false)))
+      throw py::value_error("RbfNetwork.widths: " + kWidthRequirement);
+  };
+  cls.def(py::init([set_widths](OptVec centres, OptVec widths, Real width) {
+            const double w = to_scalar(width, "RbfNetwork.width", false);
+            if (!(std::isfinite(w) && w >= armctl::kMinWidth))
+              throw py::value_error("RbfNetwork.width: must be finite and >= 1e-150 (kMinWidth)");
+            Net net(w);
             if (!centres.is_none())
               net.set_centres(to_fixed<In, N>(centres, "RbfNetwork.centres"));
-            if (!widths.is_none()) {
-              if (!net.set_widths(to_fixed<N, 0>(widths, "RbfNetwork.widths")))
-                throw py::value_error("RbfNetwork.widths: every width must be finite and > 0");
-            }
+            if (!widths.is_none()) set_widths(net, widths);
             return net;
           }),
           py::arg("centres") = py::none(), py::arg("widths") = py::none(),
-          py::arg("width") = 2.0,
+          py::arg("width") = py::float_(2.0),
           "centres: (In, N), column j is c_j (default: every coordinate of c_j is "
-          "-1.5 + 3 j/(N-1)); widths: (N,), default all `width` (2.0).");
+          "-1.5 + 3 j/(N-1)); widths: (N,), default all `width` (2.0); widths >= 1e-150.");
   cls.def_property(
       "centres", [](const Net& n) { return to_numpy_ro(n.centres(), false); },
-      [](Net& n, py::handle v) { n.set_centres(to_fixed<In, N>(v, "RbfNetwork.centres")); },
+      [](Net& n, py::handle v) {
+        check_not_busy(&n, "RbfNetwork.centres");
+        n.set_centres(to_fixed<In, N>(v, "RbfNetwork.centres"));
+      },
       "Centres (In, N), column j is c_j (read-only copy; assign the whole array).");
   cls.def_property(
       "widths", [](const Net& n) { return to_numpy_ro(n.widths(), true); },
-      [](Net& n, py::handle v) {
-        if (!n.set_widths(to_fixed<N, 0>(v, "RbfNetwork.widths")))
-          throw py::value_error("RbfNetwork.widths: every width must be finite and > 0");
+      [set_widths](Net& n, py::handle v) {
+        check_not_busy(&n, "RbfNetwork.widths");
+        set_widths(n, v);
       },
       "Widths b_j (N,) (read-only copy; assign the whole array).");
   cls.def_property_readonly_static("n_nodes", [](py::object) { return N; });
   cls.def_property_readonly_static("n_inputs", [](py::object) { return In; });
   cls.def(
       "evaluate",
-      [](const Net& n, py::handle x) {
+      [](const Net& n, Vec x) {
         const auto v = to_fixed<In, 0>(x, "x");
         Eigen::Matrix<double, N, 1> s = n.evaluate(v);
         py::array_t<double> out(N);
@@ -370,24 +846,136 @@ py::object bind_network(py::module_& m, py::dict& registry) {
         return out;
       },
       py::arg("x"), "S(x) (N,) for the input x (In,).");
+  cls.def("__repr__", [](py::object self) {
+    return name + "(centres=" + std::string(py::repr(self.attr("centres").attr("tolist")())) +
+           ", widths=" + std::string(py::repr(self.attr("widths").attr("tolist")())) + ")";
+  });
+  cls.def(py::pickle(
+      [](const Net& n) {
+        return py::make_tuple(to_numpy_ro(n.centres(), false), to_numpy_ro(n.widths(), true));
+      },
+      [set_widths](py::tuple t) {
+        if (t.size() != 2) throw py::value_error("RbfNetwork: bad pickle state");
+        Net net;
+        net.set_centres(to_fixed<In, N>(t[0], "RbfNetwork.centres"));
+        set_widths(net, t[1]);
+        return net;
+      }));
   cls.def("__copy__", [](const Net& v) { return Net(v); });
   cls.def("__deepcopy__", [](const Net& v, py::dict) { return Net(v); }, py::arg("memo"));
   registry[py::make_tuple(N, In)] = cls;
   return cls;
 }
 
-template <class Ctrl>
-py::dict simulate_py(Ctrl& ctrl, const armctl::ArmParams& arm,
-                     const armctl::DisturbanceParams& dist,
-                     const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-  check_or_throw(arm, "ArmParams", "", "");
-  check_or_throw(dist, "DisturbanceParams", "", "");
-  check_or_throw(ref, "SinusoidReference", "", "");
-  if (const char* bad = armctl::invalid_field(set)) {
-    throw py::value_error(std::string("SimSettings.") + bad + ": invalid value");
+/// Default memory budget for a run's outputs (bytes): 2 GiB.
+inline constexpr double kDefaultMemoryBudget = 2.0 * 1024 * 1024 * 1024;
+
+/// Parses a memory budget: a positive number of bytes, optionally followed by a unit (B, kB, MB,
+/// GB, TB decimal; KiB, MiB, GiB, TiB binary), e.g. "2GiB", "500MB", "2e9". The same grammar as
+/// armctl._limits.parse_bytes. Returns a negative value when the text is not one.
+inline double parse_bytes(std::string text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  std::size_t i = 0;
+  while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+  text = text.substr(i);
+  if (text.empty()) return -1.0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str()) return -1.0;
+  std::string unit(end);
+  while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
+  static const std::pair<const char*, double> units[] = {
+      {"", 1.0},          {"B", 1.0},           {"kB", 1e3},          {"KB", 1e3},
+      {"MB", 1e6},        {"GB", 1e9},          {"TB", 1e12},         {"KiB", 1024.0},
+      {"MiB", 1048576.0}, {"GiB", 1073741824.0}, {"TiB", 1099511627776.0}};
+  for (const auto& u : units) {
+    if (unit == u.first) {
+      const double b = v * u.second;
+      return (std::isfinite(b) && b > 0.0) ? b : -1.0;
+    }
   }
-  const std::int64_t rows = armctl::n_periods(set) + 1;
+  return -1.0;
+}
+
+/// The memory budget (bytes) for a run's outputs: `arg` when not None (a number of bytes or a
+/// string parse_bytes accepts), else the environment variable ARMCTL_MEMORY_BUDGET, else
+/// kDefaultMemoryBudget.
+inline double memory_budget(py::handle arg) {
+  if (!arg.is_none()) {
+    double b = -1.0;
+    if (PyUnicode_Check(arg.ptr())) {
+      b = parse_bytes(arg.cast<std::string>());
+    } else {
+      b = to_scalar(arg, "memory_budget", false);
+      if (!(std::isfinite(b) && b > 0.0)) b = -1.0;
+    }
+    if (b < 0.0) {
+      throw py::value_error("memory_budget: expected a positive number of bytes or a size such "
+                            "as '2GiB' or '500MB', got " + std::string(py::repr(arg)));
+    }
+    return b;
+  }
+  const char* env = std::getenv("ARMCTL_MEMORY_BUDGET");
+  if (env == nullptr || *env == '\0') return kDefaultMemoryBudget;
+  const double b = parse_bytes(env);
+  if (b < 0.0) {
+    throw py::value_error(std::string("ARMCTL_MEMORY_BUDGET: expected a positive number of bytes "
+                                      "or a size such as '2GiB' or '500MB', got '") + env + "'");
+  }
+  return b;
+}
+
+/// A byte count for messages: "168.0 GB (156.5 GiB)"-style, one decimal.
+inline std::string human_bytes(double b) {
+  char buf[64];
+  if (b >= 1073741824.0) std::snprintf(buf, sizeof buf, "%.1f GiB", b / 1073741824.0);
+  else if (b >= 1048576.0) std::snprintf(buf, sizeof buf, "%.1f MiB", b / 1048576.0);
+  else std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024.0);
+  return buf;
+}
+
+/// Checks the settings and the memory budget before anything is allocated: ValueError naming
+/// the SimSettings field, or MemoryError stating the memory the outputs would need.
+inline void check_run(const armctl::SimSettings& set, int internals, py::handle budget_arg) {
+  check_or_throw(set, "SimSettings");
+  const double need = armctl::output_bytes(set, internals);
+  const double budget = memory_budget(budget_arg);
+  if (need > budget) {
+    const std::string msg =
+        "SimSettings.duration: " + std::to_string(armctl::n_periods(set) + 1) +
+        " samples (duration/dt + 1) would need " + human_bytes(need) +
+        " of output, above the memory budget of " + human_bytes(budget) +
+        " (raise it with memory_budget= or ARMCTL_MEMORY_BUDGET); nothing was allocated";
+    PyErr_SetString(PyExc_MemoryError, msg.c_str());
+    throw py::error_already_set();
+  }
+}
+
+/// Signal poll of the GIL-free loop: reacquires the GIL and runs Python's signal handlers;
+/// false (stop) when one raised (KeyboardInterrupt for Ctrl-C), the exception left set.
+struct SignalPoll {
+  bool operator()() const noexcept {
+    const PyGILState_STATE g = PyGILState_Ensure();
+    const bool ok = PyErr_CheckSignals() == 0;
+    PyGILState_Release(g);
+    return ok;
+  }
+};
+
+template <class Ctrl>
+py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParams dist,
+                     armctl::SinusoidReference ref, armctl::SimSettings set,
+                     py::handle budget_arg) {
+  // The arguments are copies (taken with the GIL held): another thread changing the Python
+  // objects during the loop cannot change this run.
+  check_or_throw(arm, "ArmParams");
+  check_or_throw(dist, "DisturbanceParams");
+  check_or_throw(ref, "SinusoidReference");
   constexpr int K = Ctrl::Output::kInternals;
+  check_run(set, K, budget_arg);
+  if constexpr (has_params_fn<Ctrl>::value) check_or_throw(ctrl.params(), "controller.params");
+  BusyGuard busy(&ctrl, sizeof(Ctrl), "simulate");
+  const std::int64_t rows = armctl::n_periods(set) + 1;
   auto make2 = [rows]() { return py::array_t<double>({py::ssize_t(rows), py::ssize_t(2)}); };
   py::array_t<double> t({py::ssize_t(rows)});
   py::array_t<double> q = make2(), qd = make2(), omega = make2(), xd = make2(), xd_dot = make2(),
@@ -409,8 +997,9 @@ py::dict simulate_py(Ctrl& ctrl, const armctl::ArmParams& arm,
   armctl::SimStatus st;
   {
     py::gil_scoped_release release;
-    st = armctl::simulate_into(arm, dist, ref, ctrl, set, v);
+    st = armctl::simulate_into(arm, dist, ref, ctrl, set, v, SignalPoll{});
   }
+  if (st.status == armctl::Status::interrupted && PyErr_Occurred()) throw py::error_already_set();
   py::dict out;
   py::slice keep(0, st.rows, 1);
   auto put = [&](const char* key, py::array_t<double>& a) { out[key] = a[keep]; };
@@ -440,37 +1029,48 @@ py::dict simulate_py(Ctrl& ctrl, const armctl::ArmParams& arm,
   return out;
 }
 
-/// Registers the `simulate` overload for controller type Ctrl (one overload per bound type).
+/// One simulate() for every controller: the implementation for each bound controller type,
+/// looked up by the controller's Python type (armctl_core.cpp defines the dispatcher).
+using SimulateImpl = py::dict (*)(py::handle ctrl, py::handle arm, py::handle dist,
+                                  py::handle ref, py::handle set, py::handle budget);
+inline std::unordered_map<PyTypeObject*, SimulateImpl>& simulate_impls() {
+  static auto* m = new std::unordered_map<PyTypeObject*, SimulateImpl>();
+  return *m;
+}
+
+/// Registers the simulate implementation for controller type Ctrl.
 template <class Ctrl>
-void def_simulate(py::module_& m, const char* doc = "") {
-  m.def(
-      "simulate",
-      [](Ctrl& ctrl, const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
-         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-        return simulate_py(ctrl, arm, dist, ref, set);
-      },
-      py::arg("controller"), py::arg("arm") = armctl::ArmParams{},
-      py::arg("disturbance") = armctl::DisturbanceParams{},
-      py::arg("reference") = armctl::SinusoidReference{},
-      py::arg("settings") = armctl::SimSettings{}, doc);
+void def_simulate(py::module_&, const char* = "") {
+  auto* type = reinterpret_cast<PyTypeObject*>(bound_type<Ctrl>().ptr());
+  simulate_impls()[type] = [](py::handle c, py::handle arm, py::handle dist, py::handle ref,
+                              py::handle set, py::handle budget) {
+    Ctrl& ctrl = c.cast<Ctrl&>();
+    return simulate_py(ctrl, as_bound<armctl::ArmParams>(arm, "simulate.arm"),
+                       as_bound<armctl::DisturbanceParams>(dist, "simulate.disturbance"),
+                       as_bound<armctl::SinusoidReference>(ref, "simulate.reference"),
+                       as_bound<armctl::SimSettings>(set, "simulate.settings"), budget);
+  };
 }
 
 template <class Ctrl, class Cls>
 void bind_common_controller(Cls& cls, const char* pname) {
   using Params = typename Ctrl::Params;
-  cls.def(py::init([pname](const Params& p) {
-            check_or_throw(p, pname, "", "");
-            return Ctrl(p);
+  static const std::string cname = py::str(cls.attr("__name__"));
+  cls.def(py::init([pname](Obj<Params> p) {
+            const Params& params = as_bound<Params>(p, cname + ".params");
+            check_or_throw(params, pname);
+            return Ctrl(params);
           }),
           py::arg("params") = Params{}, "A controller with these (constant) parameters.");
   cls.def(
       "step",
-      [](Ctrl& c, py::handle t, py::handle q, py::handle qd, py::handle ref, py::handle dt) {
+      [](Ctrl& c, Real t, Vec q, Vec qd, RefArg ref, Real dt) {
+        check_not_busy(&c, "step");
         const double tt = to_scalar(t, "t");
         const Vec2 qv = to_vec2(q, "q"), qdv = to_vec2(qd, "qd");
         const armctl::ReferenceSample r = to_reference(ref);
         const double h = to_scalar(dt, "dt", false);
-        if (!(std::isfinite(h) && h > 0.0)) throw py::value_error("dt: must be finite and > 0");
+        if (!armctl::valid_dt(h)) throw py::value_error(kDtRequirement);
         Vec2 tau;
         raise_for_status(c.step(tt, qv, qdv, r, h, tau), tt);
         return vec_rw(tau);
@@ -480,37 +1080,59 @@ void bind_common_controller(Cls& cls, const char* pname) {
       "control period dt (s). tau uses the current estimates; then the adaptive laws advance by "
       "one forward-Euler step of dt. Bad input raises ValueError/TypeError and leaves the "
       "adaptive state unchanged.");
-  cls.def("reset", &Ctrl::reset, "Back to the initial estimates of the parameters.");
+  cls.def(
+      "reset",
+      [](Ctrl& c) {
+        check_not_busy(&c, "reset");
+        c.reset();
+      },
+      "Back to the initial estimates of the parameters.");
   // Live views, not copies: a write through them (every field setter validates) takes effect at
   // the next step, so no write is ever silently lost. Snapshot with copy.copy(ctrl.state).
   cls.def_property(
       "params",
-      py::cpp_function([](Ctrl& c) -> Params& { return c.mutable_params(); },
-                       py::return_value_policy::reference_internal),
-      [pname](Ctrl& c, const Params& p) {
-        check_or_throw(p, pname, "", "");
-        c.mutable_params() = p;
+      py::cpp_function(
+          [](Ctrl& c) -> Params& {
+            check_not_busy(&c, "params");
+            return c.mutable_params();
+          },
+          py::return_value_policy::reference_internal),
+      [pname](Ctrl& c, py::handle p) {
+        check_not_busy(&c, "params");
+        const Params& params = as_bound<Params>(p, cname + ".params");
+        check_or_throw(params, pname);
+        c.mutable_params() = params;
       },
       "The controller's parameters (a live view: validated writes take effect at the next "
       "step; assign a whole params object to replace them).");
   cls.def_property(
       "state",
-      py::cpp_function([](Ctrl& c) -> typename Ctrl::State& { return c.mutable_state(); },
-                       py::return_value_policy::reference_internal),
-      [](Ctrl& c, const typename Ctrl::State& s) { c.mutable_state() = s; },
+      py::cpp_function(
+          [](Ctrl& c) -> typename Ctrl::State& {
+            check_not_busy(&c, "state");
+            return c.mutable_state();
+          },
+          py::return_value_policy::reference_internal),
+      [](Ctrl& c, py::handle s) {
+        check_not_busy(&c, "state");
+        c.mutable_state() = as_bound<typename Ctrl::State>(s, cname + ".state");
+      },
       "The adaptive state (a live view; copy.copy(ctrl.state) takes a snapshot, and assigning a "
       "state object restores one).");
   cls.def(
       "lumped_uncertainty",
-      [](const Ctrl& c, const armctl::ArmParams& arm, py::handle t, py::handle q, py::handle qd,
-         py::handle ref) {
-        check_or_throw(arm, "ArmParams", "", "");
+      [](const Ctrl& c, Obj<armctl::ArmParams> arm_obj, Real t, Vec q, Vec qd,
+         RefArg ref) {
+        check_not_busy(&c, "lumped_uncertainty");
+        const auto& arm = as_bound<armctl::ArmParams>(arm_obj, "arm");
+        check_or_throw(arm, "ArmParams");
         return vec_rw(c.lumped_uncertainty(arm, to_scalar(t, "t"), to_vec2(q, "q"),
                                            to_vec2(qd, "qd"), to_reference(ref)));
       },
       py::arg("arm"), py::arg("t"), py::arg("q"), py::arg("qd"), py::arg("reference"),
       "The true lumped uncertainty the controller compensates, computed with the true arm.");
   cls.def_property_readonly("internals", [](const Ctrl& c) {
+    check_not_busy(&c, "internals");
     double row[Ctrl::Output::kInternals > 0 ? Ctrl::Output::kInternals : 1];
     c.write_internals(row);
     py::dict d;
@@ -526,13 +1148,24 @@ void bind_common_controller(Cls& cls, const char* pname) {
     }
     return d;
   }, "The quantities of the last step the paper plots, by name.");
-  cls.def_property_readonly("tau", [](const Ctrl& c) { return vec_ro(c.output().tau); },
-                            "The torque of the last step.");
+  cls.def_property_readonly("tau", [](const Ctrl& c) {
+    check_not_busy(&c, "tau");
+    return vec_ro(c.output().tau);
+  }, "The torque of the last step.");
   cls.def_property_readonly_static("n_adaptive_parameters",
                                    [](py::object) { return Ctrl::kAdaptiveParameters; });
   cls.def_property_readonly_static("n_nodes", [](py::object) { return Ctrl::kNodes; });
-  cls.def("__copy__", [](const Ctrl& v) { return Ctrl(v); });
-  cls.def("__deepcopy__", [](const Ctrl& v, py::dict) { return Ctrl(v); }, py::arg("memo"));
+  cls.def("__repr__", [](py::object self) {
+    return cname + "(params=" + std::string(py::repr(self.attr("params"))) + ")";
+  });
+  cls.def("__copy__", [](const Ctrl& v) {
+    check_not_busy(&v, "copy");
+    return Ctrl(v);
+  });
+  cls.def("__deepcopy__", [](const Ctrl& v, py::dict) {
+    check_not_busy(&v, "copy");
+    return Ctrl(v);
+  }, py::arg("memo"));
 }
 
 

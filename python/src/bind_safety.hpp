@@ -16,13 +16,17 @@ namespace armctl_py {
 
 // A Vec2 field that may hold ±inf (limits) but never NaN; validated with the whole struct.
 template <class T, class Cls>
-void limit_field(Cls& cls, const char* cname, const char* name, Vec2 T::*m, const char* doc) {
+void limit_field(Cls& cls, const char* cname, const char* name, Vec2 T::*m, const char* req,
+                 const char* doc) {
+  set_requirement<T>(name, req);
+  add_field(cname, name, "numpy.ndarray");
   cls.def_property(
       name, [m](const T& s) { return to_numpy_ro(s.*m, true); },
       [m, cname, name](T& s, py::handle v) {
+        check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_fixed<2, 0>(v, (std::string(cname) + "." + name).c_str(), false);
-        check_or_throw(copy, cname, name, "no NaN; see its docs");
+        check_or_throw(copy, cname);
         s = copy;
       },
       (std::string(doc) + " (read-only copy; assign the whole array)").c_str());
@@ -36,76 +40,82 @@ void bound_field(Cls& cls, const char* cname, const char* name, double T::*m, co
 }
 
 inline void bind_safety_types(py::module_& m) {
-  py::enum_<armctl::FaultTorque>(m, "FaultTorque", "Torque a failed step returns.")
-      .value("zero", armctl::FaultTorque::zero)
-      .value("last_good", armctl::FaultTorque::last_good);
-  py::enum_<armctl::WeightProjection>(m, "WeightProjection",
-                                      "How the backstepping weights W_hat are kept bounded.")
-      .value("none", armctl::WeightProjection::none)
-      .value("box", armctl::WeightProjection::box)
-      .value("ball", armctl::WeightProjection::ball);
+  py::enum_<armctl::FaultTorque> ft(m, "FaultTorque", "Torque a failed step returns.");
+  ft.value("zero", armctl::FaultTorque::zero, "tau = 0 on a failed step (default).")
+      .value("last_good", armctl::FaultTorque::last_good,
+             "The torque of the last successful step.");
+  strict_enum<armctl::FaultTorque>(ft, "FaultTorque");
+  py::enum_<armctl::WeightProjection> wp(m, "WeightProjection",
+                                         "How the backstepping weights W_hat are kept bounded.");
+  wp.value("none", armctl::WeightProjection::none, "No projection (the paper's law).")
+      .value("box", armctl::WeightProjection::box, "|W_ij| <= W_bound.")
+      .value("ball", armctl::WeightProjection::ball, "|W|_F <= W_bound (radial scaling).");
+  strict_enum<armctl::WeightProjection>(wp, "WeightProjection");
 
   using S = armctl::SafetyParams;
   py::class_<S> s(m, "SafetyParams",
                   "Torque limits and accepted measurement ranges of the safety layer "
                   "(safety.hpp). Defaults: no limits (inf), finiteness always checked.");
-  kwargs_init<S>(s, "SafetyParams");
-  limit_field<S>(s, "SafetyParams", "tau_max", &S::tau_max,
+  limit_field<S>(s, "SafetyParams", "tau_max", &S::tau_max, "every entry must be > 0 (inf allowed)",
                  "Per-joint torque limit |tau_i| <= tau_max_i (N m), > 0; inf");
-  s.def_readwrite("freeze_on_saturation", &S::freeze_on_saturation,
-                  "Freeze the adaptive laws while any joint saturates; True.");
-  s.def_readwrite("fault_torque", &S::fault_torque,
-                  "FaultTorque.zero (default) or FaultTorque.last_good: the torque of a failed "
-                  "step.");
-  limit_field<S>(s, "SafetyParams", "q_min", &S::q_min, "Accepted q_i >= q_min_i (rad); -inf");
-  limit_field<S>(s, "SafetyParams", "q_max", &S::q_max, "Accepted q_i <= q_max_i (rad); inf");
-  limit_field<S>(s, "SafetyParams", "qd_max", &S::qd_max, "Accepted |qd_i| <= qd_max_i; inf");
-  bound_field<S>(s, "SafetyParams", "t_min", &S::t_min, "not NaN", "Accepted t >= t_min; -inf.");
-  bound_field<S>(s, "SafetyParams", "t_max", &S::t_max, ">= t_min", "Accepted t <= t_max; inf.");
-  limit_field<S>(s, "SafetyParams", "xd_max", &S::xd_max, "Accepted |xd_i| <= xd_max_i; inf");
+  bool_field<S>(s, "SafetyParams", "freeze_on_saturation", &S::freeze_on_saturation,
+                "Freeze the adaptive laws while any joint saturates; True.");
+  enum_field<S, armctl::FaultTorque>(
+      s, "SafetyParams", "fault_torque", &S::fault_torque, "FaultTorque",
+      "FaultTorque.zero (default) or FaultTorque.last_good: the torque of a failed step.");
+  limit_field<S>(s, "SafetyParams", "q_min", &S::q_min, "no entry may be NaN or +inf",
+                 "Accepted q_i >= q_min_i (rad); -inf");
+  limit_field<S>(s, "SafetyParams", "q_max", &S::q_max,
+                 "every entry must be >= q_min and not -inf (no NaN)",
+                 "Accepted q_i <= q_max_i (rad); inf");
+  limit_field<S>(s, "SafetyParams", "qd_max", &S::qd_max, "every entry must be >= 0 (inf allowed)",
+                 "Accepted |qd_i| <= qd_max_i; inf");
+  bound_field<S>(s, "SafetyParams", "t_min", &S::t_min, "must not be NaN or +inf",
+                 "Accepted t >= t_min; -inf.");
+  bound_field<S>(s, "SafetyParams", "t_max", &S::t_max, "must be >= t_min and not -inf",
+                 "Accepted t <= t_max; inf.");
+  limit_field<S>(s, "SafetyParams", "xd_max", &S::xd_max, "every entry must be >= 0 (inf allowed)",
+                 "Accepted |xd_i| <= xd_max_i; inf");
   limit_field<S>(s, "SafetyParams", "xd_dot_max", &S::xd_dot_max,
+                 "every entry must be >= 0 (inf allowed)",
                  "Accepted |xd_dot_i| <= xd_dot_max_i; inf");
   limit_field<S>(s, "SafetyParams", "xd_ddot_max", &S::xd_ddot_max,
+                 "every entry must be >= 0 (inf allowed)",
                  "Accepted |xd_ddot_i| <= xd_ddot_max_i; inf");
+  finish_struct<S>(s, "SafetyParams");
 
   using O = armctl::DisturbanceObserverParams;
   py::class_<O> o(m, "DisturbanceObserverParams",
                   "Generalized-momentum observer of the lumped disturbance "
                   "(disturbance_observer.hpp); off by default.");
-  kwargs_init<O>(o, "DisturbanceObserverParams");
-  o.def_readwrite("enabled", &O::enabled, "Add the estimate d_hat to tau; False.");
-  bound_field<O>(o, "DisturbanceObserverParams", "bandwidth", &O::bandwidth, kPos,
-                 "First-order bandwidth of d_hat (rad/s); 50.");
-  bound_field<O>(o, "DisturbanceObserverParams", "d_max", &O::d_max, "> 0 (inf allowed)",
+  bool_field<O>(o, "DisturbanceObserverParams", "enabled", &O::enabled,
+                "Add the estimate d_hat to tau; False.");
+  bound_field<O>(o, "DisturbanceObserverParams", "bandwidth", &O::bandwidth,
+                 "must be finite and > 0", "First-order bandwidth of d_hat (rad/s); 50.");
+  bound_field<O>(o, "DisturbanceObserverParams", "d_max", &O::d_max, "must be > 0 (inf allowed)",
                  "Clamp |d_hat_i| <= d_max (N m); inf.");
+  finish_struct<O>(o, "DisturbanceObserverParams");
 
   m.def("min_inertia_eigenvalue",
-        [](const armctl::ArmParams& a) { return armctl::min_inertia_eigenvalue(a); },
+        [](Obj<armctl::ArmParams> a) {
+          const auto& arm = as_bound<armctl::ArmParams>(a, "arm");
+          check_or_throw(arm, "ArmParams");
+          return armctl::min_inertia_eigenvalue(arm);
+        },
         py::arg("arm"), "Smallest eigenvalue of M(q) over all q (kg m^2).");
   m.def(
       "max_loop_gain",
-      [](const armctl::ArmParams& a, double dt, double factor) {
-        if (!(std::isfinite(dt) && dt > 0.0)) throw py::value_error("dt: must be finite and > 0");
-        return armctl::max_loop_gain(a, dt, factor);
+      [](Obj<armctl::ArmParams> a, Real dt_obj, Real factor_obj) {
+        const auto& arm = as_bound<armctl::ArmParams>(a, "nominal");
+        check_or_throw(arm, "ArmParams");
+        const double dt = to_scalar(dt_obj, "dt", false);
+        if (!armctl::valid_dt(dt)) throw py::value_error(kDtRequirement);
+        const double factor = to_scalar(factor_obj, "factor");
+        return armctl::max_loop_gain(arm, dt, factor);
       },
-      py::arg("nominal"), py::arg("dt"), py::arg("factor") = 1.0,
+      py::arg("nominal"), py::arg("dt"), py::arg("factor") = py::float_(1.0),
       "factor * min_inertia_eigenvalue(nominal) / dt: the largest total gain on s one control "
       "period allows (stability for factor < 2; docs/REALTIME.md).");
-}
-
-// Binds a nested params struct member as a property (reference_internal, whole-object setter).
-template <class P, class Sub, class Cls>
-void nested_field(Cls& cls, const char* pname, const char* name, Sub P::*m, const char* doc) {
-  cls.def_property(
-      name,
-      py::cpp_function([m](P& v) -> Sub& { return v.*m; }, py::return_value_policy::reference_internal),
-      [m, pname, name](P& v, const Sub& x) {
-        P copy = v;
-        copy.*m = x;
-        check_or_throw(copy, pname, name, "see its docs");
-        v = copy;
-      },
-      doc);
 }
 
 // Reads a measurement without rejecting NaN/Inf (the core checks it).
@@ -145,10 +155,10 @@ void bind_realtime_controller(Cls& cls) {
   py::delattr(cls, "step");
   cls.def(
       "step",
-      [](Ctrl& c, py::handle t, py::handle q, py::handle qd, py::handle ref, py::handle dt) {
+      [](Ctrl& c, Real t, Vec q, Vec qd, RefArg ref, Real dt) {
         const RawSample r = read_raw(t, q, qd, ref, dt);
-        if (!(std::isfinite(r.dt) && r.dt > 0.0)) {
-          throw py::value_error("dt: must be finite and > 0 (state left unchanged)");
+        if (!armctl::valid_dt(r.dt)) {
+          throw py::value_error(kDtRequirement + " (state left unchanged)");
         }
         armctl::Status st = armctl::Status::ok;
         if (const char* bad = armctl::measurement_fault(c.params().safety, r.t, r.q, r.qd, r.ref, st)) {
@@ -158,6 +168,7 @@ void bind_realtime_controller(Cls& cls) {
                                      : ": outside the accepted range of params.safety") +
                                 " (non-finite or out-of-range input; state left unchanged)");
         }
+        check_not_busy(&c, "step");
         Vec2 tau;
         raise_for_status(c.step(r.t, r.q, r.qd, r.ref, r.dt, tau), r.t);
         return vec_rw(tau);
@@ -170,8 +181,9 @@ void bind_realtime_controller(Cls& cls) {
       "unchanged; use try_step in loops that must not raise.");
   cls.def(
       "try_step",
-      [](Ctrl& c, py::handle t, py::handle q, py::handle qd, py::handle ref, py::handle dt) {
+      [](Ctrl& c, Real t, Vec q, Vec qd, RefArg ref, Real dt) {
         const RawSample r = read_raw(t, q, qd, ref, dt);
+        check_not_busy(&c, "try_step");
         Vec2 tau;
         const armctl::Status st = c.step(r.t, r.q, r.qd, r.ref, r.dt, tau);
         return py::make_tuple(st, vec_rw(tau));

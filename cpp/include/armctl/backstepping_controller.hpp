@@ -100,8 +100,9 @@ inline const char* invalid_field(const BacksteppingParams<N>& p) noexcept {
   if (invalid_field(p.nominal)) return "nominal";
   if (!all_finite(p.W_hat0)) return "W_hat0";
   if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
-  if (std::isnan(p.theta_min)) return "theta_min";
-  if (!(p.theta_min <= p.theta_max)) return "theta_max";
+  if (!(p.theta_min < std::numeric_limits<double>::infinity())) return "theta_min";  // and NaN
+  if (!(p.theta_min <= p.theta_max && p.theta_max > -std::numeric_limits<double>::infinity()))
+    return "theta_max";
   if (p.W_projection != WeightProjection::none && p.W_projection != WeightProjection::box &&
       p.W_projection != WeightProjection::ball)
     return "W_projection";
@@ -129,7 +130,7 @@ template <int N>
 inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, double t,
                    const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
                    BacksteppingOutput& out) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0)) {
+  if (!valid_dt(dt)) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }

@@ -69,7 +69,7 @@ inline const char* invalid_field(const ComputedTorqueParams& p) noexcept {
 inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& state, double t,
                    const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
                    ComputedTorqueOutput& out) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0)) {
+  if (!valid_dt(dt)) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }

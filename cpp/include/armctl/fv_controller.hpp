@@ -83,6 +83,10 @@ struct FVParams {
   double robust_gain_max = std::numeric_limits<double>::infinity();
   DisturbanceObserverParams observer{};  ///< lumped-disturbance observer (off by default)
   SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
+  /// The control period (s) the hardened preset computed robust_gain_max for; 0 when these
+  /// params are not the preset. While > 0, invalid_field() refuses a robust_gain_max above the
+  /// preset's cap for the current nominal model and r1 (a stale cap after either changed).
+  double hardened_dt = 0.0;
 
   /// The hardened preset for control period `dt` (docs/REALTIME.md, "Hardened preset").
   static FVParams hardened(double dt, const FVParams& base = FVParams{}) noexcept;
@@ -112,8 +116,22 @@ struct FVOutput {
   static constexpr int kInternals = 11;
 };
 
+inline double max_loop_gain(const ArmParams& nominal, double dt, double factor = 1.0) noexcept;
+
+/// The robust-gain cap of the hardened preset for p.nominal, p.r1 and dt (REALTIME.md): the
+/// one-period bound max_loop_gain(nominal, dt, kHardenedGainFactor) minus r1, never below
+/// kHardenedMinRobustGain.
+template <int N>
+inline double hardened_robust_gain_max(const FVParams<N>& p, double dt) noexcept {
+  return std::max(max_loop_gain(p.nominal, dt, kHardenedGainFactor) - p.r1,
+                  kHardenedMinRobustGain);
+}
+
+/// Name of the first invalid field, or nullptr. Besides NaN and sign checks it refuses bounds
+/// that would make every later step fail: a_min or theta_min = +inf, a_max or theta_max = −inf.
 template <int N>
 inline const char* invalid_field(const FVParams<N>& p) noexcept {
+  constexpr double inf = std::numeric_limits<double>::infinity();
   auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!pos(p.r1)) return "r1";
   if (!pos(p.beta)) return "beta";
@@ -124,14 +142,20 @@ inline const char* invalid_field(const FVParams<N>& p) noexcept {
   if (invalid_field(p.nominal)) return "nominal";
   if (!std::isfinite(p.a_hat0)) return "a_hat0";
   if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
-  if (std::isnan(p.a_min)) return "a_min";
-  if (!(p.a_min <= p.a_max)) return "a_max";
-  if (std::isnan(p.theta_min)) return "theta_min";
-  if (!(p.theta_min <= p.theta_max)) return "theta_max";
+  if (!(p.a_min < inf)) return "a_min";  // also rejects NaN
+  if (!(p.a_min <= p.a_max && p.a_max > -inf)) return "a_max";
+  if (!(p.theta_min < inf)) return "theta_min";
+  if (!(p.theta_min <= p.theta_max && p.theta_max > -inf)) return "theta_max";
   if (!(std::isfinite(p.sigma_a) && p.sigma_a >= 0.0)) return "sigma_a";
   if (!(std::isfinite(p.sigma_theta) && p.sigma_theta >= 0.0)) return "sigma_theta";
   if (!(std::isfinite(p.o_min) && p.o_min >= 0.0)) return "o_min";
   if (!(p.robust_gain_max > 0.0)) return "robust_gain_max";
+  if (!(std::isfinite(p.hardened_dt) && p.hardened_dt >= 0.0 && p.hardened_dt <= kMaxDt))
+    return "hardened_dt";
+  if (invalid_field(p.nominal)) return "nominal";
+  if (p.hardened_dt > 0.0 &&
+      p.robust_gain_max > hardened_robust_gain_max(p, p.hardened_dt) * (1.0 + 1e-12))
+    return "robust_gain_max";
   if (invalid_field(p.observer)) return "observer";
   if (invalid_field(p.safety)) return "safety";
   return nullptr;
@@ -151,7 +175,7 @@ inline FVState initial_state(const FVParams<N>& p) noexcept {
 template <int N>
 inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q, const Vec2& qd,
                    const ReferenceSample& ref, double dt, FVOutput& out) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0)) {
+  if (!valid_dt(dt)) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }
@@ -259,7 +283,7 @@ inline double min_inertia_eigenvalue(const ArmParams& arm) noexcept {
 /// the given safety factor (REALTIME.md): the sampled loop s_{k+1} ≈ (I − dt M⁻¹K) s_k is stable
 /// for dt K / λmin(M) < 2; using the nominal M̄ (≤ the true M for known_fraction ≤ 1) and
 /// `factor` ≤ 2 gives K ≤ factor · λmin(M̄) / dt.
-inline double max_loop_gain(const ArmParams& nominal, double dt, double factor = 1.0) noexcept {
+inline double max_loop_gain(const ArmParams& nominal, double dt, double factor) noexcept {
   return factor * min_inertia_eigenvalue(nominal) / dt;
 }
 
@@ -268,8 +292,8 @@ inline FVParams<N> FVParams<N>::hardened(double dt, const FVParams<N>& base) noe
   FVParams<N> p = base;  // gains, nominal model and network from `base`; the cap uses them
   // Keep the small-‖s‖ loop gain r1 + (2θ̂² + â²φ²)/o inside the one-period bound with factor 1
   // (dead-beat on the nominal inertia; the true inertia gives a further margin of 1/0.6).
-  const double k_total = max_loop_gain(p.nominal, dt, kHardenedGainFactor);
-  p.robust_gain_max = std::max(k_total - p.r1, kHardenedMinRobustGain);
+  p.robust_gain_max = hardened_robust_gain_max(p, dt);
+  p.hardened_dt = dt;
   p.o_min = kHardenedOMin;
   p.a_min = 0.0;
   p.a_max = kHardenedEstimateMax;

@@ -68,7 +68,7 @@ inline const char* invalid_field(const PDParams& p) noexcept {
 inline Status step(const PDParams& p, PDState& state, double t, const Vec2& q,
                    const Vec2& qd, const ReferenceSample& ref, double dt,
                    PDOutput& out) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0)) {
+  if (!valid_dt(dt)) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
   }

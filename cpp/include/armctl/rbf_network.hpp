@@ -16,6 +16,10 @@
 
 namespace armctl {
 
+/// Smallest accepted width b_j: below about 1e-154, b_j² underflows and −1/(2 b_j²) is −inf,
+/// so S_j(c_j) = exp(−0 · inf) would be NaN at the centre (sec. 2.2's Gaussian).
+inline constexpr double kMinWidth = 1e-150;
+
 template <int N, int In>
 class RbfNetwork {
   static_assert(N >= 1 && In >= 1, "RbfNetwork needs at least one node and one input");
@@ -61,11 +65,11 @@ class RbfNetwork {
     in_v_ = double(In) * v_;
     return true;
   }
-  /// Sets the widths; returns false (and changes nothing) unless all are finite and > 0.
+  /// Sets the widths; returns false (and changes nothing) unless all are finite and ≥ kMinWidth.
   template <typename Derived>
   bool set_widths(const Eigen::MatrixBase<Derived>& b) noexcept {
     for (int j = 0; j < N; ++j) {
-      if (!(std::isfinite(b(j)) && b(j) > 0.0)) return false;
+      if (!(std::isfinite(b(j)) && b(j) >= kMinWidth)) return false;
     }
     widths_ = b;
     nib_.setZero();

@@ -47,15 +47,17 @@ struct SafetyParams {
 inline const char* invalid_field(const SafetyParams& p) noexcept {
   for (int i = 0; i < 2; ++i) {
     if (!(p.tau_max(i) > 0.0)) return "tau_max";  // also rejects NaN
-    if (std::isnan(p.q_min(i))) return "q_min";
-    if (!(p.q_min(i) <= p.q_max(i))) return "q_max";  // also rejects a NaN q_max
+    // A bound that rejects every value would make every later step fail: refused too.
+    if (!(p.q_min(i) < std::numeric_limits<double>::infinity())) return "q_min";  // and NaN
+    if (!(p.q_min(i) <= p.q_max(i) && p.q_max(i) > -std::numeric_limits<double>::infinity()))
+      return "q_max";  // also rejects a NaN q_max
     if (!(p.qd_max(i) >= 0.0)) return "qd_max";
     if (!(p.xd_max(i) >= 0.0)) return "xd_max";
     if (!(p.xd_dot_max(i) >= 0.0)) return "xd_dot_max";
     if (!(p.xd_ddot_max(i) >= 0.0)) return "xd_ddot_max";
   }
-  if (std::isnan(p.t_min)) return "t_min";
-  if (!(p.t_min <= p.t_max)) return "t_max";
+  if (!(p.t_min < std::numeric_limits<double>::infinity())) return "t_min";  // and NaN
+  if (!(p.t_min <= p.t_max && p.t_max > -std::numeric_limits<double>::infinity())) return "t_max";
   if (p.fault_torque != FaultTorque::zero && p.fault_torque != FaultTorque::last_good)
     return "fault_torque";
   return nullptr;

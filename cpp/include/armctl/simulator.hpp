@@ -18,21 +18,26 @@
 
 namespace armctl {
 
+/// Caps of SimSettings, enforced by invalid_field() (and stated by the Python messages).
+inline constexpr int kMaxSubsteps = 1000000;   ///< substeps ≤ 10⁶
+inline constexpr double kMaxPeriods = 1e9;     ///< duration / dt ≤ 10⁹ control periods
+
 /// Settings of one closed-loop run (sec. 4.1 initial state).
 struct SimSettings {
-  double dt = 1e-3;           ///< control period (s), > 0
-  int substeps = 4;           ///< RK4 steps per control period, ≥ 1
-  double duration = 20.0;     ///< simulated time (s), ≥ dt
+  double dt = 1e-3;           ///< control period (s), finite, > 0 and ≤ kMaxDt
+  int substeps = 4;           ///< RK4 steps per control period, 1 ≤ substeps ≤ kMaxSubsteps
+  double duration = 20.0;     ///< simulated time (s), finite, ≥ dt, duration/dt ≤ kMaxPeriods
   Vec2 q0 = Vec2(0.3, 0.7);   ///< q(0) (rad)
   Vec2 qd0 = Vec2(0.0, 0.0);  ///< q̇(0) (rad/s)
 };
 
-/// Name of the first invalid settings field, or nullptr.
+/// Name of the first invalid settings field, or nullptr. The whole object is checked at once,
+/// so the order in which fields were assigned does not matter.
 inline const char* invalid_field(const SimSettings& s) noexcept {
-  if (!(std::isfinite(s.dt) && s.dt > 0.0)) return "dt";
-  if (s.substeps < 1) return "substeps";
+  if (!valid_dt(s.dt)) return "dt";
+  if (s.substeps < 1 || s.substeps > kMaxSubsteps) return "substeps";
   if (!(std::isfinite(s.duration) && s.duration >= s.dt)) return "duration";
-  if (s.duration / s.dt > 1e9) return "duration";
+  if (!(s.duration / s.dt <= kMaxPeriods)) return "duration";
   if (!all_finite(s.q0)) return "q0";
   if (!all_finite(s.qd0)) return "qd0";
   return nullptr;
@@ -42,6 +47,21 @@ inline const char* invalid_field(const SimSettings& s) noexcept {
 inline std::int64_t n_periods(const SimSettings& s) noexcept {
   return static_cast<std::int64_t>(std::llround(s.duration / s.dt));
 }
+
+/// Bytes of the output a run of `s` records: n + 1 rows of t, nine 2-vectors and `internals`
+/// doubles (what simulate() allocates, and what the Python binding checks against its memory
+/// budget before allocating anything). Valid settings only.
+inline double output_bytes(const SimSettings& s, int internals) noexcept {
+  return (static_cast<double>(n_periods(s)) + 1.0) * (1.0 + 18.0 + internals) * sizeof(double);
+}
+
+/// The default poll hook of simulate_into: never asks the run to stop.
+struct NoPoll {
+  constexpr bool operator()() const noexcept { return true; }
+};
+
+/// RK4 steps between two calls of the poll hook of simulate_into (about a millisecond of work).
+inline constexpr std::int64_t kPollInterval = 16384;
 
 using RowMat2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -117,10 +137,13 @@ inline void rk4_step(const ArmParams& arm, const DisturbanceParams& dist, double
 /// Runs the closed loop into caller-owned storage `out` (n + 1 rows, see SimOutputView; the
 /// internals map must have Controller::Output::kInternals columns, or 0 columns to skip them).
 /// The controller is used as it is (call reset() first for a fresh run). Never allocates.
-template <class Controller, class Reference>
+/// `poll` is called every kPollInterval RK4 steps; when it returns false the run stops with
+/// Status::interrupted (a noexcept functor; the default NoPoll never stops the run).
+template <class Controller, class Reference, class Poll = NoPoll>
 inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& dist,
                                const Reference& reference, Controller& ctrl,
-                               const SimSettings& set, SimOutputView& out) noexcept {
+                               const SimSettings& set, SimOutputView& out,
+                               Poll&& poll = Poll{}) noexcept {
   SimStatus st;
   if (invalid_field(set) || invalid_field(arm) || invalid_field(dist)) {
     st.status = Status::invalid_parameter;
@@ -141,6 +164,7 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
   const bool internals = out.internals.cols() > 0;
   Vec2 q = set.q0, qd = set.qd0, omega = dist.omega0, tau;
   const double h = set.dt / set.substeps;
+  std::int64_t work = 0;  // RK4 steps since the last poll
   for (std::int64_t k = 0; k <= n; ++k) {
     const double t = double(k) * set.dt;
     if (!(all_finite(q) && all_finite(qd) && all_finite(omega))) {
@@ -170,6 +194,14 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
     if (k == n) break;
     for (int i = 0; i < set.substeps; ++i) {
       rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);
+      if (++work == kPollInterval) {
+        work = 0;
+        if (!poll()) {
+          st.status = Status::interrupted;
+          st.failed_step = k + 1;
+          return st;
+        }
+      }
     }
   }
   return st;

@@ -11,17 +11,37 @@ namespace armctl {
 using Vec2 = Eigen::Matrix<double, 2, 1>;
 using Mat2 = Eigen::Matrix<double, 2, 2>;
 
+/// Largest control period (s) a step or a simulation accepts: a dt above it is refused
+/// (Status::invalid_dt) because one forward-Euler step of the adaptive laws (19)/(9) over it
+/// would push the estimates past any physical scale and make every later step fail.
+inline constexpr double kMaxDt = 3600.0;
+
+/// True when dt is a usable control period: finite, > 0 and <= kMaxDt.
+inline bool valid_dt(double dt) noexcept { return std::isfinite(dt) && dt > 0.0 && dt <= kMaxDt; }
+
 /// What a step (or a simulation) did. `ok` is the only status under which a controller's
 /// adaptive state changed; every other value leaves the state exactly as it was.
 enum class Status : int {
+  /// The step (or every step of the run) succeeded; τ and the adaptive state were updated.
   ok = 0,
-  non_finite_input = 1,   ///< t, q, q̇ or the reference sample holds NaN or Inf
-  invalid_dt = 2,         ///< dt is not finite and positive
-  non_finite_output = 3,  ///< τ or the updated estimates would be non-finite (state kept)
-  diverged = 4,           ///< simulator: the plant state became non-finite
-  invalid_parameter = 5,  ///< simulator: settings or parameters are non-physical
-  out_of_range_input = 6, ///< t, q, q̇ or the reference is finite but outside the accepted
-                          ///< ranges of SafetyParams (state kept, fault torque returned)
+  /// step: t, q, q̇ or the reference sample holds NaN or Inf (state kept, fault torque).
+  non_finite_input = 1,
+  /// step: dt is not finite, not > 0 or above kMaxDt (state kept, fault torque).
+  invalid_dt = 2,
+  /// step: τ or the updated estimates would be non-finite (state kept, fault torque).
+  non_finite_output = 3,
+  /// simulator: the plant state became non-finite (failed_step = that sample; rows before it
+  /// are kept).
+  diverged = 4,
+  /// simulator: a settings or parameter field is invalid (invalid_field() names it), or the
+  /// output storage is too small; nothing ran.
+  invalid_parameter = 5,
+  /// step: t, q, q̇ or the reference is finite but outside the accepted ranges of
+  /// SafetyParams (state kept, fault torque returned).
+  out_of_range_input = 6,
+  /// simulator: the caller's poll hook asked the run to stop (the Python binding: a signal
+  /// such as Ctrl-C); failed_step = the sample being computed, rows before it are kept.
+  interrupted = 7,
 };
 
 /// Human-readable name of a status (static storage, never allocates).
@@ -34,6 +54,7 @@ inline const char* status_name(Status s) noexcept {
     case Status::diverged: return "diverged";
     case Status::invalid_parameter: return "invalid_parameter";
     case Status::out_of_range_input: return "out_of_range_input";
+    case Status::interrupted: return "interrupted";
   }
   return "unknown";
 }

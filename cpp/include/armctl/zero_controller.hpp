@@ -17,7 +17,7 @@ class ZeroController {
   Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
               Vec2& tau) noexcept {
     tau.setZero();
-    if (!(std::isfinite(dt) && dt > 0.0)) return Status::invalid_dt;
+    if (!valid_dt(dt)) return Status::invalid_dt;
     if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref)))
       return Status::non_finite_input;
     return Status::ok;
