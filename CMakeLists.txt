@@ -52,7 +52,8 @@ if(ARMCTL_BUILD_PYTHON)
   # Type stubs (PEP 561 stub-only package armctl_core-stubs), generated from the built module by
   # pybind11-stubgen and installed beside it, so IDEs and mypy see every bound signature.
   option(ARMCTL_STUBS "Generate and install .pyi stubs for armctl_core (pybind11-stubgen)" ON)
-  if(ARMCTL_STUBS)
+  # An instrumented (sanitizer) module cannot be imported by a plain interpreter: no stubs there.
+  if(ARMCTL_STUBS AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
     set(ARMCTL_STUB_DIR ${CMAKE_CURRENT_BINARY_DIR}/stubs)
     add_custom_command(TARGET armctl_core POST_BUILD
       COMMAND ${CMAKE_COMMAND} -E rm -rf ${ARMCTL_STUB_DIR}
