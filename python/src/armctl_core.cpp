@@ -292,8 +292,8 @@ PYBIND11_MODULE(armctl_core, m) {
       "ARMCTL_MEMORY_BUDGET, else 2 GiB; a run above it raises MemoryError stating what it "
       "would need. arm, disturbance, reference and settings are copied at the start; the "
       "controller is in use until the run ends (any use from another thread raises "
-      "RuntimeError). Ctrl-C (any Python signal handler that raises) stops the run within "
-      "about a millisecond of work and raises that exception.");
+      "RuntimeError). Ctrl-C (any Python signal handler that raises) stops a run in the main "
+      "thread within a few milliseconds of work and raises that exception.");
   m.def("status_name", [](Obj<armctl::Status> s) {
     return armctl::status_name(as_bound<armctl::Status>(s, "status"));
   }, py::arg("status"), "The name of a Status (e.g. 'ok').");

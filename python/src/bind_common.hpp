@@ -994,10 +994,18 @@ py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParam
   new (&v.f) M2(f.mutable_data(), rows, 2);
   new (&v.mu) M2(mu.mutable_data(), rows, 2);
   new (&v.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  // Python runs signal handlers in the main thread only: poll there, and nowhere else (a poll
+  // waits for the GIL, which a busy Python thread may hold for a switch interval).
+  static const unsigned long main_ident = py::module_::import("threading")
+                                               .attr("main_thread")()
+                                               .attr("ident")
+                                               .cast<unsigned long>();
+  const bool in_main = PyThread_get_thread_ident() == main_ident;
   armctl::SimStatus st;
   {
     py::gil_scoped_release release;
-    st = armctl::simulate_into(arm, dist, ref, ctrl, set, v, SignalPoll{});
+    st = in_main ? armctl::simulate_into(arm, dist, ref, ctrl, set, v, SignalPoll{})
+                 : armctl::simulate_into(arm, dist, ref, ctrl, set, v);
   }
   if (st.status == armctl::Status::interrupted && PyErr_Occurred()) throw py::error_already_set();
   py::dict out;

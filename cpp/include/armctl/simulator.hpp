@@ -60,8 +60,8 @@ struct NoPoll {
   constexpr bool operator()() const noexcept { return true; }
 };
 
-/// RK4 steps between two calls of the poll hook of simulate_into (about a millisecond of work).
-inline constexpr std::int64_t kPollInterval = 16384;
+/// RK4 steps between two calls of the poll hook of simulate_into (a few milliseconds of work).
+inline constexpr std::int64_t kPollInterval = 65536;
 
 using RowMat2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
