@@ -36,6 +36,8 @@ def test_mypy_accepts_a_readme_style_script(tmp_path):
         import armctl_core as core
 
         settings = core.SimSettings(dt=1e-3, duration=2.0)
+        settings.q0 = [0.1, 0.2]  # setters typed: ArrayLike in, ndarray out
+        settings.substeps = 3
         params = core.FVParams.hardened(1e-3)
         params.safety.tau_max = np.array([50.0, 50.0])
         ctrl = core.FVController(params)
@@ -47,7 +49,7 @@ def test_mypy_accepts_a_readme_style_script(tmp_path):
         print(out["status"], tau, status, tau2, name, ctrl.a_hat + 1.0)
     """))
     bad = tmp_path / "bad.py"
-    bad.write_text("import armctl_core as core\ncore.SimSettings(dt='x').substeps.upper()\n")
+    bad.write_text("import armctl_core as core\ns = core.SimSettings()\ns.substeps = 'x'\n")
     run = [sys.executable, "-m", "mypy", "--no-incremental", "--ignore-missing-imports",
            "--cache-dir", str(tmp_path / "cache")]
     ok = subprocess.run(run + [str(script)], capture_output=True, text=True)

@@ -60,6 +60,12 @@ struct RefTag {
       "ReferenceSample | tuple[numpy.typing.ArrayLike, numpy.typing.ArrayLike, "
       "numpy.typing.ArrayLike]");
 };
+struct IntTag {
+  static constexpr auto name = py::detail::const_name("int");
+};
+struct BoolTag {
+  static constexpr auto name = py::detail::const_name("bool");
+};
 struct BudgetTag {
   static constexpr auto name = py::detail::const_name("float | str | None");
 };
@@ -79,6 +85,8 @@ using Vec = Hinted<VecTag>;
 using OptVec = Hinted<OptVecTag>;
 using RefArg = Hinted<RefTag>;
 using Budget = Hinted<BudgetTag>;
+using Int = Hinted<IntTag>;
+using Bool = Hinted<BoolTag>;
 template <class T>
 using Obj = Hinted<ObjTag<T>>;
 template <class T>
@@ -488,7 +496,7 @@ void scalar_field(Cls& cls, const char* cname, const char* name, double T::*m, c
   add_field(cname, name, "float");
   cls.def_property(
       name, [m](const T& s) { return s.*m; },
-      [m, cname, name](T& s, py::handle v) {
+      [m, cname, name](T& s, Real v) {
         check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_scalar(v, (std::string(cname) + "." + name).c_str(), false);
@@ -505,7 +513,7 @@ void int_field(Cls& cls, const char* cname, const char* name, int T::*m, long lo
   add_field(cname, name, "int");
   cls.def_property(
       name, [m](const T& s) { return s.*m; },
-      [m, cname, name, lo, hi](T& s, py::handle v) {
+      [m, cname, name, lo, hi](T& s, Int v) {
         check_not_busy(&s, cname);
         T copy = s;
         copy.*m = int(to_int(v, std::string(cname) + "." + name, lo, hi));
@@ -521,7 +529,7 @@ void bool_field(Cls& cls, const char* cname, const char* name, bool T::*m, const
   add_field(cname, name, "bool");
   cls.def_property(
       name, [m](const T& s) { return s.*m; },
-      [m, cname, name](T& s, py::handle v) {
+      [m, cname, name](T& s, Bool v) {
         check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_bool(v, std::string(cname) + "." + name);
@@ -538,7 +546,7 @@ void enum_field(Cls& cls, const char* cname, const char* name, E T::*m, const ch
   add_field(cname, name, ename);
   cls.def_property(
       name, [m](const T& s) { return s.*m; },
-      [m, cname, name, ename](T& s, py::handle v) {
+      [m, cname, name, ename](T& s, Obj<E> v) {
         check_not_busy(&s, cname);
         if (!py::isinstance<E>(v)) {
           throw py::type_error(std::string(cname) + "." + name + ": expected an " + ename +
@@ -563,7 +571,7 @@ void matrix_field(Cls& cls, const char* cname, const char* name,
   add_field(cname, name, "numpy.ndarray");
   cls.def_property(
       name, [m](const T& s) { return to_numpy_ro(s.*m, C == 1); },
-      [m, cname, name](T& s, py::handle v) {
+      [m, cname, name](T& s, Vec v) {
         check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_fixed<R, CS>(v, (std::string(cname) + "." + name).c_str());
@@ -583,7 +591,7 @@ void nested_field(Cls& cls, const char* pname, const char* name, Sub P::*m, cons
       name,
       py::cpp_function([m](P& v) -> Sub& { return v.*m; },
                        py::return_value_policy::reference_internal),
-      [m, pname, name](P& v, py::handle x) {
+      [m, pname, name](P& v, Obj<Sub> x) {
         check_not_busy(&v, pname);
         P copy = v;
         copy.*m = as_bound<Sub>(x, std::string(pname) + "." + name);
@@ -619,7 +627,7 @@ inline void refuse_uninitialised_objects(py::module_& m) {
 /// Enum construction from an int accepts only a defined value (Status(42) is refused).
 template <class E>
 void strict_enum(py::enum_<E>& e, const char* name) {
-  e.def(py::init([name](py::handle v) -> E {
+  e.def(py::init([name](Int v) -> E {
           if (py::isinstance<E>(v)) return py::cast<E>(v);
           const long long n = to_int(v, name, std::numeric_limits<long long>::min(),
                                      std::numeric_limits<long long>::max());
@@ -822,14 +830,14 @@ py::object bind_network(py::module_& m, py::dict& registry) {
           "-1.5 + 3 j/(N-1)); widths: (N,), default all `width` (2.0); widths >= 1e-150.");
   cls.def_property(
       "centres", [](const Net& n) { return to_numpy_ro(n.centres(), false); },
-      [](Net& n, py::handle v) {
+      [](Net& n, Vec v) {
         check_not_busy(&n, "RbfNetwork.centres");
         n.set_centres(to_fixed<In, N>(v, "RbfNetwork.centres"));
       },
       "Centres (In, N), column j is c_j (read-only copy; assign the whole array).");
   cls.def_property(
       "widths", [](const Net& n) { return to_numpy_ro(n.widths(), true); },
-      [set_widths](Net& n, py::handle v) {
+      [set_widths](Net& n, Vec v) {
         check_not_busy(&n, "RbfNetwork.widths");
         set_widths(n, v);
       },

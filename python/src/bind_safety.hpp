@@ -22,7 +22,7 @@ void limit_field(Cls& cls, const char* cname, const char* name, Vec2 T::*m, cons
   add_field(cname, name, "numpy.ndarray");
   cls.def_property(
       name, [m](const T& s) { return to_numpy_ro(s.*m, true); },
-      [m, cname, name](T& s, py::handle v) {
+      [m, cname, name](T& s, Vec v) {
         check_not_busy(&s, cname);
         T copy = s;
         copy.*m = to_fixed<2, 0>(v, (std::string(cname) + "." + name).c_str(), false);
