@@ -278,7 +278,7 @@ def test_same_verdict_low_level(kw, exc, name):
         R.simulate(R.ZeroController(), **s)
 
 
-# --- issue 11 item 6: printable, picklable, documented -------------------------------------
+# --- Python objects: printable, picklable, documented -------------------------------------
 
 OBJECTS = ["ArmParams", "DisturbanceParams", "SinusoidReference", "SimSettings", "SafetyParams",
            "DisturbanceObserverParams", "FVParams", "BacksteppingParams", "PDParams",

@@ -177,6 +177,12 @@ def test_estimate_changes_and_growth_falling():
     assert M.growth_falling({"a_hat": ch["a_hat"]})
     assert not M.growth_falling({})
     assert not M.growth_falling({"a_hat": [1.0]})
+    # an estimate pulled back (leakage, projection) is not growing: shrinking by less and less,
+    # or not changing at all, counts as settled; a rising growth never does
+    assert M.growth_falling({"a_hat": [-0.2, -0.1]})
+    assert M.growth_falling({"a_hat": [0.5, 0.0]})
+    assert M.growth_falling({"a_hat": [0.0, 0.0]})
+    assert not M.growth_falling({"a_hat": [-0.1, 0.05]})
     # a window that ends before the last sample gets a last, shorter window
     assert len(M.estimate_changes(Fake(grid(12.0), internals={"a_hat": grid(12.0),
                                                               "theta_hat": grid(12.0)}))

@@ -671,7 +671,7 @@ def cmd_simulate(args) -> int:
                 f"{sc['nodes']} (implementation = \"reference\" takes any N)")
     where = f"{args.scenario}: " if args.scenario and args.duration is None else ""
     try:
-        scenario.check_memory(sc["duration"], sc["dt"])
+        scenario.check_memory(sc["duration"], sc["dt"], controller=sc["controller"])
     except scenario.ScenarioError as exc:
         raise scenario.ScenarioError(f"{where}{exc}") from None
     _check_data_options(args)

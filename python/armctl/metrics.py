@@ -151,8 +151,11 @@ def estimate_changes(result, window: float = WINDOW) -> dict[str, list[float]]:
 
 
 def growth_falling(changes: dict[str, list[float]]) -> bool:
-    """True when every estimate grew less over the last window than over the one before."""
-    return bool(changes) and all(len(d) >= 2 and d[-1] < d[-2] for d in changes.values())
+    """True when no estimate is still growing at a steady or rising pace: each one either did
+    not grow over the last window (a change ≤ 0, as with leakage or a projection that pulls it
+    back) or grew less than over the window before."""
+    return bool(changes) and all(len(d) >= 2 and (d[-1] <= 0 or d[-1] < d[-2])
+                                 for d in changes.values())
 
 
 def nn_approximation(result, t_from: float | None = T_FROM) -> dict[str, list[float]]:

@@ -210,7 +210,8 @@ def _claims_at_paper_horizon(summary: dict) -> list[dict]:
         "id": "theorem2_estimates",
         "claim": "Theorem 2 (FV), objective Q1 for the adaptive estimates: â and θ̂ bounded",
         "criterion": "the laws (19) only ever increase â, θ̂; bounded needs ∫‖s‖dt finite, so "
-                     "the growth over the last 5 s window must be below the one before",
+                     "the growth over the last 5 s window must be below the one before (or "
+                     "none at all)",
         "verdicts": per_rate(estimates_settle),
     })
 

@@ -33,7 +33,6 @@ text; anything else is one :class:`ScenarioError` naming the file.
 from __future__ import annotations
 
 import math
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -43,6 +42,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
+from armctl import _limits
 from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, IMPLEMENTATIONS
 
 
@@ -144,50 +144,39 @@ DESCRIPTIONS: dict[str, str] = {
 KEYS = (*DEFAULTS, "dt", "gains")
 
 #: Upper limits of the integer fields and of the run length, checked here so a bad value is
-#: refused before anything is allocated. ``MAX_PERIODS`` is the simulator's own cap on
-#: duration / dt (``SimSettings`` in simulator.hpp); ``MAX_SUBSTEPS`` the core's cap on RK4
-#: steps per period; ``MAX_NODES`` bounds the reference's network (the core has its own list).
-MAX_PERIODS = 1e9
-MAX_SUBSTEPS = 1_000_000
+#: refused before anything is allocated: the same caps as the compiled core and the reference
+#: (armctl._limits: ``MAX_PERIODS`` on duration / dt, ``MAX_SUBSTEPS`` RK4 steps per period);
+#: ``MAX_NODES`` bounds the reference's network (the core has its own list).
+MAX_PERIODS = _limits.MAX_PERIODS
+MAX_SUBSTEPS = _limits.MAX_SUBSTEPS
 MAX_NODES = 10_000
 
 
-#: Bytes one control period of a run occupies in memory at most: the result's columns (t,
-#: nine 2-vectors, up to 16 internals) in float64, twice (the arrays and one copy while the
-#: data files are written).
-BYTES_PER_PERIOD = (19 + 16) * 8 * 2
+def memory_budget() -> float:
+    """Bytes a run's outputs may use: the budget of both implementations
+    (:func:`armctl._limits.memory_budget`: ARMCTL_MEMORY_BUDGET, else 2 GiB)."""
+    return _limits.memory_budget()
 
 
-def memory_budget() -> int:
-    """Bytes a run may use: the physical memory of this machine, or the process's
-    address-space limit (RLIMIT_AS) when that is lower."""
-    budget = 1 << 62
+def check_memory(duration: float, dt: float, key: str = "duration",
+                 controller: str | None = None) -> None:
+    """ScenarioError naming ``key`` when a run of ``duration`` s at period ``dt`` would need
+    more memory for its outputs than :func:`memory_budget` — the same estimate the core and
+    the reference refuse with (t, nine 2-vectors and the controller's internals in float64;
+    the largest controller's internals when ``controller`` is None) — so it is refused before
+    anything is allocated."""
+    internals = _limits.INTERNALS.get(controller, max(_limits.INTERNALS.values()))
+    need = (round(duration / dt) + 1) * (1 + 18 + internals) * 8.0
     try:
-        budget = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
-        pass
-    try:
-        import resource
-
-        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
-        if soft != resource.RLIM_INFINITY:
-            budget = min(budget, soft)
-    except (ImportError, ValueError, OSError):  # pragma: no cover - not POSIX
-        pass
-    return budget
-
-
-def check_memory(duration: float, dt: float, key: str = "duration") -> None:
-    """ScenarioError naming ``key`` when a run of ``duration`` s at period ``dt`` needs more
-    memory than :func:`memory_budget` (estimated as ``BYTES_PER_PERIOD`` per period), so
-    it is refused before anything is allocated."""
-    need = (duration / dt + 1) * BYTES_PER_PERIOD
-    budget = memory_budget()
+        budget = memory_budget()
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
     if need > budget:
         raise ScenarioError(
             f"{key}: {duration:g} s at {1 / dt:g} Hz ({duration / dt:.3g} control periods) "
-            f"needs about {need / 2**30:.3g} GiB of memory, more than the "
-            f"{budget / 2**30:.3g} GiB available; shorten the run or lower the rate")
+            f"needs about {_limits.format_bytes(need)} of memory for its outputs, above the "
+            f"memory budget of {_limits.format_bytes(budget)} (ARMCTL_MEMORY_BUDGET); shorten "
+            "the run or lower the rate")
 
 
 def _number(key: str, value: Any, *, positive: bool = False, integer: bool = False) -> float:
