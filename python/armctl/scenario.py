@@ -44,6 +44,7 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 
 from armctl import _limits
 from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, IMPLEMENTATIONS
+from armctl.simulation import MAX_NODES as _simulation_MAX_NODES
 
 
 class ScenarioError(ValueError):
@@ -149,7 +150,7 @@ KEYS = (*DEFAULTS, "dt", "gains")
 #: ``MAX_NODES`` bounds the reference's network (the core has its own list).
 MAX_PERIODS = _limits.MAX_PERIODS
 MAX_SUBSTEPS = _limits.MAX_SUBSTEPS
-MAX_NODES = 10_000
+MAX_NODES = _simulation_MAX_NODES
 
 
 def memory_budget() -> float:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -166,6 +167,11 @@ class SimulationResult:
         )
 
 
+#: Largest RBF node count N of a run (the reference's network; the core binds its own list,
+#: ``armctl_core.NODE_COUNTS``).
+MAX_NODES = 10_000
+
+
 def _check_choice(name: str, value: str, allowed) -> str:
     if value not in allowed:
         raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {value!r}")
@@ -174,6 +180,9 @@ def _check_choice(name: str, value: str, allowed) -> str:
 
 def _merge(name: str, defaults: dict, overrides: dict | None) -> dict:
     out = dict(defaults)
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise TypeError(f"{name}: expected a dict of field = value, got "
+                        f"{type(overrides).__name__} {overrides!r}")
     for k, v in (overrides or {}).items():
         if k not in defaults:
             raise ValueError(f"{name}: unknown field {k!r} (known: {', '.join(defaults)})")
@@ -255,8 +264,13 @@ def simulate(
     duration = _real_arg("duration", duration)
     width = _real_arg("width", width)
     known_fraction = _real_arg("known_fraction", known_fraction)
-    if not (math.isfinite(known_fraction) and known_fraction > 0):
-        raise ValueError(f"known_fraction: must be finite and > 0, got {known_fraction!r}")
+    if not (math.isfinite(known_fraction) and 0 < known_fraction <= 1):
+        raise ValueError(f"known_fraction: must be in (0, 1] (the fraction of M, C, G the "
+                         f"controller knows), got {known_fraction!r}")
+    if not 1 <= n_nodes <= MAX_NODES:
+        raise ValueError(f"n_nodes: must be in [1, {MAX_NODES}], got {n_nodes}")
+    if not (math.isfinite(width) and width >= _limits.MIN_WIDTH):
+        raise ValueError(f"width: must be finite and >= {_limits.MIN_WIDTH:g}, got {width!r}")
     q0 = _vec_arg("q0", q0)
     qd0 = _vec_arg("qd0", qd0)
     _limits.check_settings(dt, substeps, duration)
@@ -286,7 +300,14 @@ def simulate(
     }
     runner = _run_core if implementation == "core" else _run_reference
     start = time.perf_counter()
-    raw, n_params = runner(controller, config, centres, widths, init_v, memory_budget)
+    try:
+        raw, n_params = runner(controller, config, centres, widths, init_v, memory_budget)
+    except (ValueError, TypeError) as exc:  # a gain the controller's params refuse
+        msg = str(exc)
+        bad = [k for k in (gains or {}) if isinstance(gains, Mapping) and f".{k}:" in msg]
+        if bad and not msg.startswith("gains"):
+            raise type(exc)(f"gains.{bad[0]}: {msg}") from None
+        raise
     wall = time.perf_counter() - start
     config = _jsonable(config)
     internals = {k: np.asarray(v) for k, v in raw.items() if k not in SIGNALS
@@ -329,6 +350,8 @@ def _real_arg(name: str, value) -> float:
 def _vec_arg(name: str, value) -> list:
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{name}: expected 2 real numbers, got {type(value).__name__} {value!r}")
+    if isinstance(value, (list, tuple)) and any(isinstance(v, (bool, np.bool_)) for v in value):
+        raise TypeError(f"{name}: expected 2 real numbers, got a bool in {value!r}")
     arr = np.asarray(value)
     if arr.dtype.kind not in "fiu":
         raise TypeError(f"{name}: expected 2 real numbers, got dtype {arr.dtype}")
