@@ -360,3 +360,26 @@ def test_a_set_stop_event_ends_a_long_run_within_a_segment():
     r = longrun.run_long("fv", 1e-4, 120.0, stop=stop)
     assert r["status"] == "interrupted" and r["windows"] == []
     assert r["error_trend"]["verdict"] == r["estimate_trend"]["verdict"] == "interrupted"
+
+
+def _window(t0: float, n: int, n_ok: int) -> dict:
+    return {"from": t0, "to": t0 + 10.0, "n": n, "max_abs_e": [0.01, 0.01],
+            "sum_e2": [1e-4 * n, 1e-4 * n], "max_abs_tau": [1.0, 1.0], "max_abs_signal": 5.0,
+            "n_bound_ok": n_ok}
+
+
+@pytest.mark.parametrize("misses, held", [(0, True), (1, False), (50, False)])
+def test_long_fig12_verdict_needs_every_sample_of_the_last_half(misses, held):
+    """Known answer: over a 120 s horizon Fig. 12 is ruled on the windows from 60 s; one
+    sample in the last half where ‖μ̄‖ > âφ is enough to make it not held, while misses in
+    the first half do not count."""
+    from armctl import report
+
+    windows = [_window(10.0 * i, 1000, 900) for i in range(6)]  # first half: 10 % misses
+    windows += [_window(60.0 + 10.0 * i, 1000, 1000) for i in range(6)]
+    windows[-1]["n_bound_ok"] = 1000 - misses
+    run = {"status": "ok", "windows": windows}
+    v = report._long_claim("fig12", {"fv_10kHz": run, "backstepping_10kHz": run}, "10kHz",
+                           False, 120.0)
+    assert v["held"] is held
+    assert f"{100 * (6000 - misses) / 6000:.4g} %" in v["evidence"]
