@@ -1,12 +1,17 @@
 // armctl_bench — the C++ benchmark of the armctl core (issue 4).
 //
-//   armctl_bench [--quick] [--json PATH]
+//   armctl_bench [--quick] [--presets-only] [--json PATH] [--probe PRESET hot|evict COUNT]
 //
 // Times, on the fixed input sequence of bench_inputs.hpp:
 //   model      M, C, G of the true arm (trig included)
 //   rbf        S(x) for In = 8 (backstepping) and In = 4 (FV), N = 7, 16, 32, 64, 128
 //   step       one backstepping step and one FV step, same N
 //   loop       a whole closed loop (simulate_into, 20 s at 1 kHz, 4 RK4 substeps) per controller
+//   presets    every controller and preset at N = 7 (backstepping, FV, FV + observer, hardened
+//              FV with and without its observer, backstepping + observer, PD, computed torque)
+//              and an empty function through the same harness (the floor), each timed per call
+//              hot (back to back) and cold (after a 1 ms sleep as in examples/rt_loop, or after
+//              evicting L1 and L2); --presets-only runs this group alone
 // and counts heap allocations (a replaced global operator new) inside every timed region.
 //
 // Method. A steady_clock read costs ~15-30 ns, comparable to what is timed, so two estimators:
@@ -22,6 +27,9 @@
 // shared machine spoils a fifth of every measurement rather than all of one.
 // Warm-up before every measurement (caches, branch predictors, frequency). Results are JSON
 // (stdout, or --json PATH), read by bench/make_report.py.
+#include <time.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -138,6 +146,10 @@ struct Config {
   std::size_t single_calls = 200000;  // single estimator (steps): timed calls per round
   int loop_repeats = 3;               // closed-loop runs per round
   double loop_duration = 20.0;
+  std::size_t preset_hot = 100000;   // presets, hot mode: timed calls per round
+  std::size_t preset_sleep = 1000;   // presets, sleep mode: timed calls per round (1 ms each)
+  std::size_t preset_evict = 1000;   // presets, evict mode: timed calls per round
+  bool presets_only = false;         // --presets-only: skip the model/RBF/step/loop groups
 };
 
 struct Measurement {
@@ -333,6 +345,168 @@ LoopResult bench_loop(const Config& cfg, const char* label) {
   return lr;
 }
 
+// -------------------------------------------------------------------------------------------
+// Every controller and preset at N = 7, hot and cold, against an empty function (the floor).
+// -------------------------------------------------------------------------------------------
+
+// The floor: a call with the step's signature that does nothing but write τ. Not inlined, so
+// the harness pays a real call; everything else (clock reads, input ring, scheduling) is the
+// same as for the controllers, so a step's tail minus the floor's is the step's own share.
+struct EmptyController {
+  static constexpr int kNodes = 0;
+  __attribute__((noinline)) armctl::Status step(double, const armctl::Vec2&,
+                                                const armctl::Vec2&,
+                                                const armctl::ReferenceSample&, double,
+                                                armctl::Vec2& tau) noexcept {
+    tau.setZero();
+    asm volatile("" : : : "memory");
+    return armctl::Status::ok;
+  }
+};
+
+// hot: calls back to back (each bracketed by its own clock reads);
+// sleep: before each call the thread sleeps to the next absolute 1 ms deadline
+//        (clock_nanosleep, CLOCK_MONOTONIC, TIMER_ABSTIME), as examples/rt_loop lives;
+// evict: before each call a buffer of twice the L2 size is written line by line, which
+//        evicts L1 and L2 (this VM reports a 480 MB L3, too big to evict per call).
+enum class Mode { hot, sleep, evict };
+const char* mode_name(Mode m) {
+  return m == Mode::hot ? "hot" : m == Mode::sleep ? "sleep" : "evict";
+}
+
+struct PresetResult {
+  std::string label, mode;
+  int nodes = 0;
+  std::size_t object_bytes = 0;  // sizeof the controller (params + state + last output)
+  std::vector<double> raw;       // per-call times (ns), pooled over rounds
+  Stats s;
+  long long allocations = 0, calls = 0;
+};
+
+std::vector<unsigned char>& evict_buffer() {
+  static std::vector<unsigned char> buf = [] {
+    long l2 = sysconf(_SC_LEVEL2_CACHE_SIZE);
+    if (l2 <= 0) l2 = 2L << 20;
+    return std::vector<unsigned char>(std::size_t(2 * l2), 1);
+  }();
+  return buf;
+}
+
+inline void evict_caches() {
+  std::vector<unsigned char>& b = evict_buffer();
+  for (std::size_t i = 0; i < b.size(); i += 64) b[i] = (unsigned char)(b[i] + 1);
+  clobber();
+}
+
+inline void add_ns(timespec& t, long ns) {
+  t.tv_nsec += ns;
+  while (t.tv_nsec >= 1000000000L) {
+    t.tv_nsec -= 1000000000L;
+    ++t.tv_sec;
+  }
+}
+
+template <class Ctrl>
+PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, const char* label,
+                          Mode mode, std::size_t calls) {
+  Ctrl c = proto;
+  armctl::Vec2 tau;
+  const double dt = 1e-3;
+  const std::size_t K = armctl_bench::kRing;
+  std::size_t j = 0;
+  long long bad = 0;
+  for (std::size_t w = 0; w < 2000; ++w) {  // warm-up
+    bad += c.step(in[j].t, in[j].q, in[j].qd, in[j].ref, dt, tau) != armctl::Status::ok;
+    if (++j == K) j = 0;
+  }
+  std::vector<double> v(calls);
+  (void)evict_buffer();  // allocated before the timed region
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const long long a0 = g_allocs.load();
+  for (std::size_t s = 0; s < calls; ++s) {
+    if (mode == Mode::sleep) {
+      add_ns(next, 1000000L);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
+      }
+    } else if (mode == Mode::evict) {
+      evict_caches();
+    }
+    const StepInput& x = in[j];
+    const auto t0 = Clock::now();
+    bad += c.step(x.t, x.q, x.qd, x.ref, dt, tau) != armctl::Status::ok;
+    do_not_optimize(tau);
+    const auto t1 = Clock::now();
+    v[s] = ns_between(t0, t1);
+    if (++j == K) j = 0;
+  }
+  PresetResult r;
+  r.allocations = g_allocs.load() - a0;
+  if (bad) {
+    std::fprintf(stderr, "armctl_bench: preset %s: %lld steps failed\n", label, bad);
+    std::exit(2);
+  }
+  r.label = label;
+  r.mode = mode_name(mode);
+  r.nodes = Ctrl::kNodes;
+  r.object_bytes = sizeof(Ctrl);
+  r.raw = std::move(v);
+  r.calls = (long long)calls;
+  return r;
+}
+
+// The presets, in a fixed order (the JSON and the report keep it). N = 7, paper gains unless
+// named otherwise; the observer rows switch only the disturbance observer.
+template <class F>
+void for_each_preset(F&& f) {
+  using armctl::FVParams;
+  f(EmptyController{}, "empty");
+  f(armctl::BacksteppingController<7>{}, "backstepping");
+  f(armctl::FVController<7>{}, "fv");
+  FVParams<7> obs{};
+  obs.observer.enabled = true;
+  f(armctl::FVController<7>(obs), "fv_observer");
+  f(armctl::FVController<7>(FVParams<7>::hardened(1e-3)), "fv_hardened");
+  FVParams<7> hno = FVParams<7>::hardened(1e-3);
+  hno.observer.enabled = false;
+  f(armctl::FVController<7>(hno), "fv_hardened_no_observer");
+  armctl::BacksteppingParams<7> bobs{};
+  bobs.observer.enabled = true;
+  f(armctl::BacksteppingController<7>(bobs), "backstepping_observer");
+  f(armctl::PDController{}, "pd");
+  f(armctl::ComputedTorqueController{}, "computed_torque");
+}
+
+std::string preset_json(const PresetResult& r) {
+  return "{\"controller\": \"" + r.label + "\", \"mode\": \"" + r.mode +
+         "\", \"nodes\": " + std::to_string(r.nodes) +
+         ", \"object_bytes\": " + std::to_string(r.object_bytes) + ", \"single\": " +
+         stats_json(r.s) + ", \"calls\": " + std::to_string(r.calls) +
+         ", \"allocations\": " + std::to_string(r.allocations) + "}";
+}
+
+// --probe LABEL MODE COUNT: COUNT calls of one preset and nothing else (no timing output), for
+// running under valgrind --tool=cachegrind: the difference to the `empty` preset's counts is
+// the step's own instructions, cache misses and branch mispredictions per call.
+int probe(const std::vector<StepInput>& in, const std::string& label, const std::string& mode,
+          long count) {
+  bool found = false;
+  for_each_preset([&](const auto& proto, const char* name) {
+    if (label != name) return;
+    found = true;
+    auto c = proto;
+    armctl::Vec2 tau;
+    std::size_t j = 0;
+    for (long s = 0; s < count; ++s) {
+      if (mode == "evict") evict_caches();
+      c.step(in[j].t, in[j].q, in[j].qd, in[j].ref, 1e-3, tau);
+      do_not_optimize(tau);
+      if (++j == armctl_bench::kRing) j = 0;
+    }
+  });
+  return found ? 0 : 1;
+}
+
 std::string measurement_json(const Measurement& m) {
   std::string s = "{\"group\": \"" + m.group + "\", \"name\": \"" + m.name + "\"";
   if (!m.controller.empty())
@@ -368,7 +542,8 @@ void bench_all_n(const Config& cfg, const std::vector<StepInput>& in,
 
 int main(int argc, char** argv) {
   Config cfg;
-  std::string json_path;
+  std::string json_path, probe_label, probe_mode;
+  long probe_count = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       cfg.quick = true;
@@ -377,19 +552,54 @@ int main(int argc, char** argv) {
       cfg.single_calls = 20000;
       cfg.loop_repeats = 2;
       cfg.loop_duration = 2.0;
+      cfg.preset_hot = 20000;
+      cfg.preset_sleep = 200;
+      cfg.preset_evict = 200;
     } else if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
       json_path = argv[++i];
+    } else if (std::strcmp(argv[i], "--presets-only") == 0) {
+      cfg.presets_only = true;
+    } else if (std::strcmp(argv[i], "--probe") == 0 && i + 3 < argc) {
+      probe_label = argv[i + 1];
+      probe_mode = argv[i + 2];
+      probe_count = std::atol(argv[i + 3]);
+      i += 3;
     } else {
-      std::fprintf(stderr, "usage: armctl_bench [--quick] [--json PATH]\n");
+      std::fprintf(stderr,
+                   "usage: armctl_bench [--quick] [--presets-only] [--json PATH] "
+                   "[--probe PRESET hot|evict COUNT]\n");
       return 1;
     }
   }
   const std::vector<StepInput> in = armctl_bench::make_inputs(armctl_bench::kRing, 1e-3);
+  if (!probe_label.empty()) return probe(in, probe_label, probe_mode, probe_count);
   const std::string load_start = loadavg_json();
   const double clk = clock_overhead_ns();
   std::vector<Measurement> all;
   std::vector<LoopResult> loops;
+  std::vector<PresetResult> presets;
   for (int round = 0; round < cfg.rounds; ++round) {
+  {  // every preset, every mode; modes interleaved per preset, presets in a fixed order
+    std::size_t idx = 0;
+    for_each_preset([&](const auto& proto, const char* name) {
+      for (Mode mode : {Mode::hot, Mode::sleep, Mode::evict}) {
+        const std::size_t n = mode == Mode::hot     ? cfg.preset_hot
+                              : mode == Mode::sleep ? cfg.preset_sleep
+                                                    : cfg.preset_evict;
+        PresetResult r = bench_preset(in, proto, name, mode, n);
+        if (round == 0) {
+          presets.push_back(std::move(r));
+        } else {
+          PresetResult& acc = presets[idx];
+          acc.raw.insert(acc.raw.end(), r.raw.begin(), r.raw.end());
+          acc.allocations += r.allocations;
+          acc.calls += r.calls;
+        }
+        ++idx;
+      }
+    });
+  }
+  if (cfg.presets_only) continue;
   std::vector<Measurement> ms;
   ms.reserve(64);
 
@@ -445,6 +655,10 @@ int main(int argc, char** argv) {
   }  // rounds
   for (Measurement& m : all) finalize(m);
   for (LoopResult& l : loops) l.ms = stats(l.ms_raw);
+  for (PresetResult& r : presets) {
+    r.s = stats(r.raw);
+    std::vector<double>().swap(r.raw);
+  }
   std::vector<Measurement>& ms = all;
 
   std::ostringstream js;
@@ -475,6 +689,10 @@ int main(int argc, char** argv) {
        << ", \"allocations\": " << l.allocations << ", \"status\": \"" << l.status << "\"}"
        << (i + 1 < loops.size() ? ",\n" : "\n");
   }
+  js << "  ],\n  \"presets_only\": " << (cfg.presets_only ? "true" : "false")
+     << ",\n  \"evict_bytes\": " << evict_buffer().size() << ",\n  \"presets\": [\n";
+  for (std::size_t i = 0; i < presets.size(); ++i)
+    js << "    " << preset_json(presets[i]) << (i + 1 < presets.size() ? ",\n" : "\n");
   js << "  ]\n}\n";
   if (json_path.empty()) {
     std::fputs(js.str().c_str(), stdout);

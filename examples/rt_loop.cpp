@@ -2,13 +2,16 @@
 // the simulated plant, the way a 1 kHz joint controller runs it (docs/REALTIME.md, "Embedding").
 //
 //   rt_loop [--seconds N] [--rate HZ] [--controller fv|fv-paper|backstepping] [--no-rt]
+//           [--no-floor]
 //
 // The loop sleeps to absolute deadlines with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME),
 // runs under SCHED_FIFO and with mlockall(MCL_CURRENT | MCL_FUTURE) when the process is allowed
 // to (it says so and carries on without them when not), reads the plant's state, calls the
 // controller's step (timed), and advances the simulated plant by one period with τ held. After
 // the run it prints the wake-up jitter (actual − deadline) and the step time as p50, p99,
-// p99.9 and max, and the tracking error. Everything the loop touches is allocated before it.
+// p99.9 and max, and the tracking error. Unless --no-floor, the same loop first runs an empty
+// step (the floor: clock reads, wake-up and call with no work) for the same time, and the
+// floor's jitter and step time are printed beside the controller's, with the step minus floor. Everything the loop touches is allocated before it.
 #include <sched.h>
 #include <sys/mman.h>
 #include <time.h>
@@ -57,19 +60,34 @@ Quantiles quantiles(std::vector<double> v) {
 int usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--seconds N] [--rate HZ] [--controller fv|fv-paper|backstepping] "
-               "[--no-rt]\n",
+               "[--no-rt] [--no-floor]\n",
                argv0);
   return 2;
 }
 
-// The loop, for any controller with step(t, q, qd, ref, dt, tau).
-template <class Ctrl>
-int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt) {
-  const double dt = 1.0 / rate;
-  const long period_ns = std::lround(1e9 / rate);
-  const long n = std::lround(seconds * rate);
+// The floor: a call with the step's signature that does nothing but write τ (not inlined).
+// The same loop runs it first, so the controller's figures can be read against what the
+// clock reads, the wake-up and this machine cost on their own.
+struct EmptyController {
+  __attribute__((noinline)) armctl::Status step(double, const armctl::Vec2&,
+                                                const armctl::Vec2&,
+                                                const armctl::ReferenceSample&, double,
+                                                armctl::Vec2& tau) noexcept {
+    tau.setZero();
+    asm volatile("" : : : "memory");
+    return armctl::Status::ok;
+  }
+};
 
-  // Real-time setup: each part is optional, the loop runs either way.
+struct LoopStats {
+  Quantiles jitter, step;
+  long overruns = 0, failures = 0;
+  double e_max[2] = {0.0, 0.0}, tau_max = 0.0;
+  bool finite = true;
+};
+
+// Real-time setup: each part is optional, the loop runs either way.
+void realtime_setup(bool want_rt) {
   if (want_rt) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       std::printf("mlockall: ok\n");
@@ -88,6 +106,14 @@ int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt)
   } else {
     std::printf("real-time setup skipped (--no-rt)\n");
   }
+}
+
+// The loop, for any controller with step(t, q, qd, ref, dt, tau).
+template <class Ctrl>
+LoopStats run_loop(Ctrl& ctrl, double seconds, double rate) {
+  const double dt = 1.0 / rate;
+  const long period_ns = std::lround(1e9 / rate);
+  const long n = std::lround(seconds * rate);
 
   // Everything the loop writes is allocated (and touched) here.
   std::vector<double> lateness(std::size_t(n), 0.0), step_us(std::size_t(n), 0.0);
@@ -129,18 +155,50 @@ int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt)
     if (to_us(t1, next) > 0.0) ++overruns;  // the next deadline has already passed
   }
 
-  const Quantiles j = quantiles(lateness), s = quantiles(step_us);
-  std::printf("controller: %s, rate %.0f Hz, %ld periods\n", name, rate, n);
-  std::printf("period jitter (wake-up - deadline) us: p50 %.2f p99 %.2f p99.9 %.2f max %.2f\n",
-              j.p50, j.p99, j.p999, j.max);
-  std::printf("step time us: p50 %.3f p99 %.3f p99.9 %.3f max %.3f\n", s.p50, s.p99, s.p999,
-              s.max);
-  std::printf("overruns: %ld, failed steps: %ld\n", overruns, failures);
-  std::printf("max |e| over the second half (rad): %.5f %.5f; max |tau| (N m): %.2f\n", e_max[0],
-              e_max[1], tau_max);
-  const bool finite = std::isfinite(q(0)) && std::isfinite(q(1));
-  std::printf("result: %s\n", finite && failures == 0 ? "ok" : "FAILED");
-  return finite && failures == 0 ? 0 : 1;
+  LoopStats r;
+  r.jitter = quantiles(lateness);
+  r.step = quantiles(step_us);
+  r.overruns = overruns;
+  r.failures = failures;
+  r.e_max[0] = e_max[0];
+  r.e_max[1] = e_max[1];
+  r.tau_max = tau_max;
+  r.finite = std::isfinite(q(0)) && std::isfinite(q(1));
+  return r;
+}
+
+void print_quantiles(const char* what, const Quantiles& a, int digits) {
+  std::printf("%s us: p50 %.*f p99 %.*f p99.9 %.*f max %.*f\n", what, digits, a.p50, digits,
+              a.p99, digits, a.p999, digits, a.max);
+}
+
+// Runs the floor (the empty step) and then the controller through the same loop, and prints
+// both, and the controller's step quantiles minus the floor's.
+template <class Ctrl>
+int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt, bool floor) {
+  realtime_setup(want_rt);
+  LoopStats f;
+  if (floor) {
+    EmptyController empty;
+    f = run_loop(empty, seconds, rate);
+  }
+  const LoopStats r = run_loop(ctrl, seconds, rate);
+  std::printf("controller: %s, rate %.0f Hz, %ld periods\n", name, rate,
+              std::lround(seconds * rate));
+  print_quantiles("period jitter (wake-up - deadline)", r.jitter, 2);
+  print_quantiles("step time", r.step, 3);
+  if (floor) {
+    print_quantiles("floor: period jitter with the empty step", f.jitter, 2);
+    print_quantiles("floor: empty step time", f.step, 3);
+    const Quantiles d{r.step.p50 - f.step.p50, r.step.p99 - f.step.p99,
+                      r.step.p999 - f.step.p999, r.step.max - f.step.max};
+    print_quantiles("step time minus floor", d, 3);
+  }
+  std::printf("overruns: %ld, failed steps: %ld\n", r.overruns, r.failures);
+  std::printf("max |e| over the second half (rad): %.5f %.5f; max |tau| (N m): %.2f\n",
+              r.e_max[0], r.e_max[1], r.tau_max);
+  std::printf("result: %s\n", r.finite && r.failures == 0 ? "ok" : "FAILED");
+  return r.finite && r.failures == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -148,7 +206,7 @@ int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt)
 int main(int argc, char** argv) {
   double seconds = 5.0, rate = 1000.0;
   std::string controller = "fv";
-  bool want_rt = true;
+  bool want_rt = true, floor = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seconds" && i + 1 < argc) {
@@ -159,6 +217,8 @@ int main(int argc, char** argv) {
       controller = argv[++i];
     } else if (a == "--no-rt") {
       want_rt = false;
+    } else if (a == "--no-floor") {
+      floor = false;
     } else {
       return usage(argv[0]);
     }
@@ -177,13 +237,13 @@ int main(int argc, char** argv) {
     p.safety = safety;
     armctl::FVController<kNodes> c(p);
     return run(c, controller == "fv" ? "FV, hardened preset" : "FV as in the paper", seconds, rate,
-               want_rt);
+               want_rt, floor);
   }
   if (controller == "backstepping") {
     armctl::BacksteppingParams<kNodes> p;
     p.safety = safety;
     armctl::BacksteppingController<kNodes> c(p);
-    return run(c, "backstepping", seconds, rate, want_rt);
+    return run(c, "backstepping", seconds, rate, want_rt, floor);
   }
   return usage(argv[0]);
 }
