@@ -13,8 +13,11 @@ For each controller (backstepping, FV) and node count N it times, per control st
 * ``reference``  the NumPy reference ``armctl.reference`` step (the specification in code);
 
 and, per controller at N = 7, the whole 20 s closed loop inside ``armctl_core.simulate``
-(per control period). Every timing is a median over repeats; ratios are to ``cpp`` measured in
-the same run. The inputs are ``armctl_core.bench_inputs`` (bench/bench_inputs.hpp): the
+(per control period), and the same closed loop three ways in interleaved rounds: written in
+Numba (``_closed_loop``: the plant, the disturbance and exosystem, RK4 with the same substeps,
+logging q and tau), through ``armctl.simulate`` and through ``armctl_core.simulate``.
+Every timing is a median over repeats; ratios are to ``cpp`` measured in the same run.
+The inputs are ``armctl_core.bench_inputs`` (bench/bench_inputs.hpp): the
 reference trajectory plus small deterministic perturbations, cycled through a ring of
 ``armctl_core.BENCH_RING`` samples.
 
@@ -219,6 +222,98 @@ if numba is not None:
         return tau
 
 
+    # -----------------------------------------------------------------------------------------
+    # The whole closed loop in Numba: the plant (closed-form 2-link model, F omega + f_d(t), the
+    # exosystem omega' = Mexo omega), classical RK4 with `substeps` steps per period and tau held,
+    # the reference x_d, and either law above; logs q and tau at every sample k = 0..n, as
+    # simulator.hpp does (sec. 4). `plant` = [m1, m2, l1, lc1, lc2, I1, I2, g] of the true arm.
+    # -----------------------------------------------------------------------------------------
+
+    @njit(cache=False, fastmath=False)
+    def _plant_rate(plant, F, Mx, fd0, fd1, q0, q1, v0, v1, w0, w1, tau, out):
+        m1, m2, l1, lc1, lc2, I1, I2, g = (plant[0], plant[1], plant[2], plant[3], plant[4],
+                                           plant[5], plant[6], plant[7])
+        c1 = math.cos(q0)
+        c12 = math.cos(q0 + q1)
+        s2 = math.sin(q1)
+        c2 = math.cos(q1)
+        a = m2 * l1 * lc2
+        m22 = m2 * lc2 * lc2 + I2
+        m12 = m22 + a * c2
+        m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2) + I1 + I2 + 2.0 * a * c2
+        h = a * s2
+        g2 = m2 * lc2 * g * c12
+        g1 = (m1 * lc1 + m2 * l1) * g * c1 + g2
+        f0 = F[0, 0] * w0 + F[0, 1] * w1 + fd0  # (2): f = F omega + f_d
+        f1 = F[1, 0] * w0 + F[1, 1] * w1 + fd1
+        # (1): M q'' = tau - f - C q' - G, solved in closed form (2x2)
+        b0 = tau[0] - f0 - (-h * v1 * v0 - h * (v0 + v1) * v1) - g1
+        b1 = tau[1] - f1 - h * v0 * v0 - g2
+        det = m11 * m22 - m12 * m12
+        out[0] = v0
+        out[1] = v1
+        out[2] = (m22 * b0 - m12 * b1) / det
+        out[3] = (m11 * b1 - m12 * b0) / det
+        out[4] = Mx[0, 0] * w0 + Mx[0, 1] * w1
+        out[5] = Mx[1, 0] * w0 + Mx[1, 1] * w1
+
+    @njit(cache=False, fastmath=False)
+    def _closed_loop(kind, n, dt, substeps, x0, plant, F, Mx, omega0, fd_amp, fd_freq, ref_p,
+                     gains, arm, centres, nib, W, theta, est, q_log, tau_log):
+        x = np.empty(6)  # q, qd, omega
+        x[0], x[1], x[2], x[3], x[4], x[5] = x0[0], x0[1], x0[2], x0[3], omega0[0], omega0[1]
+        k1 = np.empty(6)
+        k2 = np.empty(6)
+        k3 = np.empty(6)
+        k4 = np.empty(6)
+        y = np.empty(6)
+        tau = np.empty(2)
+        r = np.empty(6)
+        h = dt / substeps
+        for k in range(n + 1):
+            t = k * dt
+            # x_d = A sin(w t + phase) + offset and its closed-form derivatives (sec. 4)
+            for i in range(2):
+                arg = ref_p[1, i] * t + ref_p[2, i]
+                sn, cs = math.sin(arg), math.cos(arg)
+                r[i] = ref_p[0, i] * sn + ref_p[3, i]
+                r[2 + i] = ref_p[0, i] * ref_p[1, i] * cs
+                r[4 + i] = -ref_p[0, i] * ref_p[1, i] * ref_p[1, i] * sn
+            if kind == 0:
+                _bs_step(x[0], x[1], x[2], x[3], r[0], r[1], r[2], r[3], r[4], r[5], gains, arm,
+                         centres, nib, W, theta, dt, tau)
+            else:
+                _fv_step(t, x[0], x[1], x[2], x[3], r[0], r[1], r[2], r[3], r[4], r[5], gains,
+                         arm, centres, nib, est, dt, tau)
+            q_log[k, 0] = x[0]
+            q_log[k, 1] = x[1]
+            tau_log[k, 0] = tau[0]
+            tau_log[k, 1] = tau[1]
+            if k == n:
+                break
+            for i in range(substeps):  # classical RK4, tau held (zero-order hold)
+                ts = t + i * h
+                a0, am, a1 = fd_freq * ts, fd_freq * (ts + 0.5 * h), fd_freq * (ts + h)
+                _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(a0), fd_amp[1] * math.cos(a0),
+                            x[0], x[1], x[2], x[3], x[4], x[5], tau, k1)
+                for j in range(6):
+                    y[j] = x[j] + 0.5 * h * k1[j]
+                _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(am), fd_amp[1] * math.cos(am),
+                            y[0], y[1], y[2], y[3], y[4], y[5], tau, k2)
+                for j in range(6):
+                    y[j] = x[j] + 0.5 * h * k2[j]
+                _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(am), fd_amp[1] * math.cos(am),
+                            y[0], y[1], y[2], y[3], y[4], y[5], tau, k3)
+                for j in range(6):
+                    y[j] = x[j] + h * k3[j]
+                _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(a1), fd_amp[1] * math.cos(a1),
+                            y[0], y[1], y[2], y[3], y[4], y[5], tau, k4)
+                w = h / 6.0
+                for j in range(6):
+                    x[j] = x[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        return n + 1
+
+
 class NumbaCase:
     """The Numba kernel's constant arguments and fresh state for one (controller, N)."""
 
@@ -261,6 +356,83 @@ class NumbaCase:
         return _fv_call(inp["t_list"][k], inp["q_rows"][k], inp["qd_rows"][k], inp["xd"][k],
                         inp["xd_dot"][k], inp["xd_ddot"][k], self.gains, self.arm, self.centres,
                         self.nib, self.est, DT)
+
+
+class NumbaClosedLoop:
+    """The paper's closed loop (sec. 4) for one law at N = 7, written in Numba (``_closed_loop``).
+
+    Same plant, disturbance, exosystem, reference, RK4 substeps and paper gains as
+    ``armctl.simulate(kind)``; logs q and tau only. ``run(duration)`` returns (q, tau), each of
+    shape (n + 1, 2), on fresh adaptive states.
+    """
+
+    def __init__(self, kind: str, n: int = 7, dt: float = DT, substeps: int = 4):
+        self.case = NumbaCase(kind, n)
+        self.kind, self.dt, self.substeps = kind, dt, substeps
+        arm, dist, rf = ref.ArmParams(), ref.DisturbanceParams(), ref.SinusoidReference()
+        self.plant = _nominal_vector(arm)  # the true arm (the laws use case.arm, 0.6 of it)
+        self.F = np.ascontiguousarray(dist.F, dtype=float)
+        self.Mx = np.ascontiguousarray(dist.Mexo, dtype=float)
+        self.omega0 = np.array(dist.omega0, dtype=float)
+        self.fd_amp = np.array(dist.fd_amplitude, dtype=float)
+        self.fd_freq = float(dist.fd_frequency)
+        self.ref_p = np.array([rf.amplitude, rf.frequency, rf.phase, rf.offset], dtype=float)
+        self.x0 = np.array([0.3, 0.7, 0.0, 0.0])  # q(0), qd(0) (sec. 4.1)
+
+    def run(self, duration: float = 20.0):
+        n = int(round(duration / self.dt))
+        q, tau = np.empty((n + 1, 2)), np.empty((n + 1, 2))
+        c = self.case
+        c.reset()
+        _closed_loop(0 if self.kind == "backstepping" else 1, n, self.dt, self.substeps, self.x0,
+                     self.plant, self.F, self.Mx, self.omega0, self.fd_amp, self.fd_freq,
+                     self.ref_p, c.gains, c.arm, c.centres, c.nib, c.W, c.theta, c.est, q, tau)
+        return q, tau
+
+
+def agreement_horizon(q_a: np.ndarray, q_b: np.ndarray, tol: float) -> float:
+    """The time (s) up to which two sampled trajectories agree to `tol` rad at every sample."""
+    bad = np.flatnonzero(np.max(np.abs(q_a - q_b), axis=1) > tol)
+    return (len(q_a) - 1 if bad.size == 0 else int(bad[0]) - 1) * DT
+
+
+def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
+    """The same closed loop three ways, timed in interleaved rounds (medians over the rounds):
+    the Numba loop above, ``armctl.simulate`` (the front end) and ``armctl_core.simulate``;
+    plus the largest |q| and |tau| differences of the Numba loop to ``armctl.simulate``."""
+    import armctl
+
+    loop = NumbaClosedLoop(kind)
+    loop.run(0.01)  # compilation
+    q_nb, tau_nb = loop.run(duration)
+    res = armctl.simulate(kind, duration=duration)
+    settings = core.SimSettings(duration=duration)
+    samples: dict = {"numba_ms": [], "simulate_ms": [], "core_ms": []}
+    for _ in range(rounds):
+        t0 = time.perf_counter_ns()
+        loop.run(duration)
+        samples["numba_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
+        t0 = time.perf_counter_ns()
+        armctl.simulate(kind, duration=duration)
+        samples["simulate_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
+        c = core_controller(kind, 7)
+        t0 = time.perf_counter_ns()
+        core.simulate(c, settings=settings)
+        samples["core_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
+    periods = int(round(duration / DT))
+    row = {"controller": kind, "nodes": 7, "duration_s": duration, "periods": periods,
+           "substeps": 4, "rounds": rounds, "samples_ms": samples,
+           "max_abs_diff_q_rad": float(np.max(np.abs(q_nb - res.q))),
+           "max_abs_diff_tau": float(np.max(np.abs(tau_nb - res.tau))),
+           "max_abs_q_rad": float(np.max(np.abs(res.q))),
+           "agree_1e12_until_s": agreement_horizon(q_nb, res.q, 1e-12)}
+    for key, v in samples.items():
+        med = statistics.median(v)
+        row[key] = med
+        row[key.replace("_ms", "_per_period_ns")] = med * 1e6 / periods
+    row["ratio_numba_to_simulate"] = row["numba_ms"] / row["simulate_ms"]
+    row["ratio_numba_to_core"] = row["numba_ms"] / row["core_ms"]
+    return row
 
 
 def reference_controller(kind: str, n: int):
@@ -315,6 +487,7 @@ def run(quick: bool) -> dict:
         "steps": [],
         "loops": [],
         "numba_check": [],
+        "closed_loops": [],
     }
     for kind in ("backstepping", "fv"):
         for n in nodes:
@@ -421,6 +594,12 @@ def run(quick: bool) -> dict:
             "substeps": 4, "median_ms": med * 1e-6, "per_period_ns": med / periods,
             "samples_ms": [s * 1e-6 for s in samples], "status": status,
         })
+        if numba is not None:
+            row = closed_loop_comparison(kind, 2.0 if quick else 20.0, 3 if quick else 15)
+            out["closed_loops"].append(row)
+            print(f"{kind:12s} closed loop: numba {row['numba_ms']:.2f} ms, armctl.simulate "
+                  f"{row['simulate_ms']:.2f} ms, core.simulate {row['core_ms']:.2f} ms, "
+                  f"max |dq| {row['max_abs_diff_q_rad']:.1e}", file=sys.stderr)
     out["loadavg"] = list(os.getloadavg())
     return out
 

@@ -203,6 +203,15 @@ def test_python_bench_quick(py_bench):
     for lp in d["loops"]:
         assert lp["status"] == "ok"
         assert _finite_pos(lp["median_ms"]) and lp["periods"] == round(lp["duration_s"] / 1e-3)
+    if have_numba:  # the closed loop three ways, timed in the same run
+        assert {r["controller"] for r in d["closed_loops"]} == {"backstepping", "fv"}
+        for r in d["closed_loops"]:
+            for k in ("numba_ms", "simulate_ms", "core_ms", "numba_per_period_ns"):
+                assert _finite_pos(r[k]), (k, r)
+            assert r["ratio_numba_to_core"] == pytest.approx(r["numba_ms"] / r["core_ms"])
+            assert len(r["samples_ms"]["numba_ms"]) == r["rounds"]
+        bs = next(r for r in d["closed_loops"] if r["controller"] == "backstepping")
+        assert bs["max_abs_diff_q_rad"] <= 1e-12 and bs["agree_1e12_until_s"] == bs["duration_s"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -271,3 +280,71 @@ def test_fast_path_step_and_loop_agree_with_reference(kind):
         tc = c.step(float(d["t"][k]), d["q"][k], d["qd"][k], (d["xd"][k], d["xd_dot"][k],
                                                               d["xd_ddot"][k]), 1e-3)
         np.testing.assert_allclose(tc, tr, rtol=1e-12, atol=1e-12 * np.abs(tr).max())
+
+
+# ---------------------------------------------------------------------------------------------
+# The closed loop written in Numba (bench/bench_python.py) is the same loop as armctl.simulate
+# ---------------------------------------------------------------------------------------------
+
+
+def _bench_python_module():
+    pytest.importorskip("numba")
+    spec = importlib.util.spec_from_file_location("bench_python",
+                                                  ROOT / "bench" / "bench_python.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_numba_closed_loop_matches_simulate_backstepping_20s():
+    import armctl
+
+    bp = _bench_python_module()
+    q, tau = bp.NumbaClosedLoop("backstepping").run(20.0)
+    res = armctl.simulate("backstepping", duration=20.0)
+    assert q.shape == res.q.shape == (20001, 2)
+    np.testing.assert_allclose(q, res.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau, res.tau, rtol=0, atol=1e-10 * np.abs(res.tau).max())
+    assert np.abs(q - res.xd).max() > 1e-3  # a real trajectory (q(0) is off the reference)
+
+
+def test_numba_closed_loop_matches_simulate_fv_until_the_sampled_loop_amplifies_rounding():
+    # The paper's FV loop at 1 kHz amplifies rounding by ~1.35x per period from t ~ 1.13 s
+    # (its robust gain grows past the one-period bound as o(t) decays; the core and the NumPy
+    # reference part there in the same way), so 1e-12 rad is checked over the first 1.1 s.
+    import armctl
+
+    bp = _bench_python_module()
+    q, tau = bp.NumbaClosedLoop("fv").run(1.1)
+    res = armctl.simulate("fv", duration=1.1)
+    np.testing.assert_allclose(q, res.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau, res.tau, rtol=0, atol=1e-10 * np.abs(res.tau).max())
+
+
+def test_numba_closed_loop_sees_a_changed_gain():
+    # The check above could not pass with a loop that ignores the law: a different r1 moves q.
+    import armctl
+
+    bp = _bench_python_module()
+    loop = bp.NumbaClosedLoop("backstepping")
+    loop.case.gains[0] = 5.0
+    q, _ = loop.run(2.0)
+    res = armctl.simulate("backstepping", duration=2.0)
+    assert np.abs(q - res.q).max() > 1e-4
+
+
+PRESETS = ("empty", "backstepping", "fv", "fv_observer", "fv_hardened", "fv_hardened_no_observer",
+           "backstepping_observer", "pd", "computed_torque")
+
+
+def test_cpp_bench_times_every_preset_hot_and_cold_beside_the_floor(cpp_bench):
+    got = {(p["controller"], p["mode"]): p for p in cpp_bench["presets"]}
+    assert set(got) == {(c, m) for c in PRESETS for m in ("hot", "sleep", "evict")}
+    for p in got.values():
+        s = p["single"]
+        assert 0 < s["min_ns"] <= s["median_ns"] <= s["p99_ns"] <= s["p9999_ns"] <= s["max_ns"]
+        assert s["samples"] == p["calls"] > 0
+        assert p["allocations"] == 0, p
+        assert p["object_bytes"] > 0
+    assert cpp_bench["evict_bytes"] > 0
+    assert got[("fv", "hot")]["nodes"] == 7 and got[("pd", "hot")]["nodes"] == 0
