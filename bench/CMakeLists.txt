@@ -10,3 +10,23 @@ string(STRIP "${_armctl_flags}" _armctl_flags)
 target_compile_definitions(armctl_bench PRIVATE
   ARMCTL_BENCH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
   ARMCTL_BENCH_FLAGS="${_armctl_flags}")
+
+# Why the ARMCTL_NATIVE=ON build is slower at N = 7 (BENCHMARKS.md): the RBF layer in three
+# code contexts, with this build's flags, and in a native build also without AVX-512.
+add_executable(armctl_codegen_probe codegen_probe.cpp)
+target_link_libraries(armctl_codegen_probe PRIVATE armctl::armctl)
+target_compile_options(armctl_codegen_probe PRIVATE ${ARMCTL_OPT_FLAGS})
+target_compile_definitions(armctl_codegen_probe PRIVATE ARMCTL_PROBE_FLAGS="${_armctl_flags}")
+if(ARMCTL_NATIVE)
+  add_executable(armctl_codegen_probe_noavx512 codegen_probe.cpp)
+  target_link_libraries(armctl_codegen_probe_noavx512 PRIVATE armctl::armctl)
+  target_compile_options(armctl_codegen_probe_noavx512 PRIVATE ${ARMCTL_OPT_FLAGS} -mno-avx512f)
+  target_compile_definitions(armctl_codegen_probe_noavx512 PRIVATE
+    ARMCTL_PROBE_FLAGS="${_armctl_flags} -mno-avx512f")
+endif()
+
+# examples/rt_loop built from the source tree, so bench/make_report.py can run it beside the
+# benchmark (examples/CMakeLists.txt builds the same file against an installed armctl).
+add_executable(armctl_rt_loop ../examples/rt_loop.cpp)
+target_link_libraries(armctl_rt_loop PRIVATE armctl::armctl)
+target_compile_options(armctl_rt_loop PRIVATE ${ARMCTL_OPT_FLAGS})
