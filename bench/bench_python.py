@@ -175,7 +175,7 @@ if numba is not None:
         k_a = ap * ap / math.sqrt(ns2 * ap * ap + o * o)
         tau[0] = -r1 * s0 + cv0 + g1 - (m11 * L0 + m12 * L1) - k_th * s0 - k_a * s0  # (19)
         tau[1] = -r1 * s1 + cv1 + g2 - (m12 * L0 + m22 * L1) - k_th * s1 - k_a * s1
-        est[1] = est[1] + dt * 2.0 * ns  # consistent laws (NOTES §1)
+        est[1] = est[1] + dt * 2.0 * ns  # the consistent adaptive laws (docs/DESIGN.md)
         est[0] = est[0] + dt * ns * phi
 
     @njit(cache=False)

@@ -68,6 +68,17 @@ def run_py(quick: bool, out: Path) -> dict:
     return json.loads(out.read_text())
 
 
+def _short_path(p) -> str:
+    """A path as the report may print it: relative to the repository, else the file name only
+    (no absolute path of the machine that ran the benchmark)."""
+    if not p:
+        return "?"
+    try:
+        return str(Path(p).resolve().relative_to(ROOT))
+    except ValueError:
+        return Path(p).name
+
+
 def fmt(x, nd=1) -> str:
     if x is None:
         return "–"
@@ -361,11 +372,16 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
       "hot, after the floor is subtracted. So the cold step in `rt_loop` does not wait mainly "
       "for its data. After the sleep the vCPU has most likely been idle (halted by the "
       "hypervisor), so the code lines, the instruction TLB and the branch predictors are cold "
-      "as well; the loss follows the code footprint roughly (PD and computed torque, the "
-      "smallest code, lose least; the hardened FV with its observer, the largest, loses "
-      "most). Shrinking it means less code on the step's path (fewer separate checks, the "
-      "observer fused into the step) more than smaller data. Not measured here: the "
-      "instruction-TLB and predictor share, which needs hardware counters.")
+      "as well. Sleep-mode p50 minus hot p50 (floor subtracted in both), ns: "
+      + ", ".join(f"{PRESET_LABELS[c]} {fmt(dd(c, 'sleep') - dd(c, 'hot'))}"
+                  for c in PRESET_LABELS if c != "empty" and (c, "sleep") in got)
+      + ". The baselines, with about a third of the adaptive laws' code, lose a fraction of "
+      "what the adaptive laws lose; among the adaptive presets the loss does not follow the "
+      "footprint closely and moves between runs. Shrinking the cold step therefore means less "
+      "code on the step's path (fewer separate checks, the observer fused into the step) more "
+      "than smaller data. Not measured here: how the loss splits between code fetch, the "
+      "instruction TLB and the predictors, which needs hardware counters. A negative "
+      "`− floor` tail means the floor's own tail was the larger (a preemption landed in it).")
     w("")
 
     # ------------------------------------------------ closed loop vs Numba
@@ -516,7 +532,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       f"(no `-march=native`: ARMCTL_NATIVE=OFF); Eigen {cpp.get('eigen')}, "
       f"SIMD in use: {cpp.get('simd')}")
     w(f"- Python {py.get('python')}, NumPy {py.get('numpy')}, Numba {py.get('numba')}; "
-      f"armctl_core from `{py.get('armctl_core_file')}`")
+      f"armctl_core from `{_short_path(py.get('armctl_core_file'))}`")
     w(f"- Date (UTC): {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M')}")
     w(f"- Load average (1, 5, 15 min) before the run: {', '.join(f'{x:.2f}' for x in load_before)}"
       f"; after: {', '.join(f'{x:.2f}' for x in load_after)}. The machine is shared (other "

@@ -103,12 +103,14 @@ def cpp_bench(tmp_path_factory) -> dict:
         [cmake, "-S", str(ROOT), "-B", str(build), *gen, "-DCMAKE_BUILD_TYPE=Release",
          "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF", "-DARMCTL_BUILD_BENCH=ON"],
         check=True, capture_output=True, text=True)
-    subprocess.run([cmake, "--build", str(build), "--target", "armctl_bench", "-j", "2"],
-                   check=True, capture_output=True, text=True)
+    subprocess.run([cmake, "--build", str(build), "--target", "armctl_bench", "armctl_rt_loop",
+                    "-j", "2"], check=True, capture_output=True, text=True)
     exe = build / "bench" / "armctl_bench"
     out = build / "bench.json"
     subprocess.run([str(exe), "--quick", "--json", str(out)], check=True, timeout=300)
-    return json.loads(out.read_text())
+    d = json.loads(out.read_text())
+    d["_build_dir"] = str(build)
+    return d
 
 
 def _check_stats(s: dict):
@@ -165,7 +167,8 @@ def py_bench(tmp_path_factory) -> dict:
 
 def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
     pytest.importorskip("matplotlib")
-    (tmp_path / "cpp.json").write_text(json.dumps(cpp_bench))
+    (tmp_path / "cpp.json").write_text(json.dumps({k: v for k, v in cpp_bench.items()
+                                                   if not k.startswith("_")}))
     (tmp_path / "py.json").write_text(json.dumps(py_bench))
     out, figs = tmp_path / "BENCHMARKS.md", tmp_path / "figures"
     subprocess.run([sys.executable, str(ROOT / "bench" / "make_report.py"),
@@ -179,6 +182,10 @@ def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
                     "## Figures"):
         assert section in text
     assert "| 64 | 129 | 2 |" in text  # 2N + 1 against 2 adaptive parameters
+    for section in ("## Every controller and preset, hot and cold, against the floor",
+                    "## The whole closed loop against the same loop written in Numba"):
+        assert section in text
+    assert "| FV hardened (`FVParams::hardened(dt)`) | " in text
     for png in ("step_vs_nodes.png", "implementations_vs_nodes.png"):
         assert (figs / png).stat().st_size > 1000
         assert f"(figures/{png})" in text
@@ -348,3 +355,22 @@ def test_cpp_bench_times_every_preset_hot_and_cold_beside_the_floor(cpp_bench):
         assert p["object_bytes"] > 0
     assert cpp_bench["evict_bytes"] > 0
     assert got[("fv", "hot")]["nodes"] == 7 and got[("pd", "hot")]["nodes"] == 0
+
+
+def test_rt_loop_prints_the_floor_beside_the_step(cpp_bench):
+    spec = importlib.util.spec_from_file_location("make_report",
+                                                  ROOT / "bench" / "make_report.py")
+    mr = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mr)
+    exe = Path(cpp_bench["_build_dir"]) / "bench" / "armctl_rt_loop"
+    p = subprocess.run([str(exe), "--seconds", "0.2", "--no-rt", "--controller", "fv"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stdout + p.stderr
+    row = mr.parse_rt_loop(p.stdout, "fv", p.returncode)
+    assert row["result"] == "ok"
+    for key in ("jitter", "step", "floor_jitter", "floor_step", "step_minus_floor"):
+        q = row[key]
+        assert set(q) == {"p50", "p99", "p99.9", "max"}, (key, q)
+    assert row["step"]["p50"] - row["floor_step"]["p50"] == pytest.approx(
+        row["step_minus_floor"]["p50"], abs=2e-3)
+    assert 0 < row["floor_step"]["p50"] <= row["floor_step"]["max"]
