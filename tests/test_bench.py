@@ -103,12 +103,14 @@ def cpp_bench(tmp_path_factory) -> dict:
         [cmake, "-S", str(ROOT), "-B", str(build), *gen, "-DCMAKE_BUILD_TYPE=Release",
          "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF", "-DARMCTL_BUILD_BENCH=ON"],
         check=True, capture_output=True, text=True)
-    subprocess.run([cmake, "--build", str(build), "--target", "armctl_bench", "-j", "2"],
-                   check=True, capture_output=True, text=True)
+    subprocess.run([cmake, "--build", str(build), "--target", "armctl_bench", "armctl_rt_loop",
+                    "-j", "2"], check=True, capture_output=True, text=True)
     exe = build / "bench" / "armctl_bench"
     out = build / "bench.json"
     subprocess.run([str(exe), "--quick", "--json", str(out)], check=True, timeout=300)
-    return json.loads(out.read_text())
+    d = json.loads(out.read_text())
+    d["_build_dir"] = str(build)
+    return d
 
 
 def _check_stats(s: dict):
@@ -165,7 +167,8 @@ def py_bench(tmp_path_factory) -> dict:
 
 def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
     pytest.importorskip("matplotlib")
-    (tmp_path / "cpp.json").write_text(json.dumps(cpp_bench))
+    (tmp_path / "cpp.json").write_text(json.dumps({k: v for k, v in cpp_bench.items()
+                                                   if not k.startswith("_")}))
     (tmp_path / "py.json").write_text(json.dumps(py_bench))
     out, figs = tmp_path / "BENCHMARKS.md", tmp_path / "figures"
     subprocess.run([sys.executable, str(ROOT / "bench" / "make_report.py"),
@@ -179,6 +182,10 @@ def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
                     "## Figures"):
         assert section in text
     assert "| 64 | 129 | 2 |" in text  # 2N + 1 against 2 adaptive parameters
+    for section in ("## Every controller and preset, hot and cold, against the floor",
+                    "## The whole closed loop against the same loop written in Numba"):
+        assert section in text
+    assert "| FV hardened (`FVParams::hardened(dt)`) | " in text
     for png in ("step_vs_nodes.png", "implementations_vs_nodes.png"):
         assert (figs / png).stat().st_size > 1000
         assert f"(figures/{png})" in text
@@ -203,6 +210,15 @@ def test_python_bench_quick(py_bench):
     for lp in d["loops"]:
         assert lp["status"] == "ok"
         assert _finite_pos(lp["median_ms"]) and lp["periods"] == round(lp["duration_s"] / 1e-3)
+    if have_numba:  # the closed loop three ways, timed in the same run
+        assert {r["controller"] for r in d["closed_loops"]} == {"backstepping", "fv"}
+        for r in d["closed_loops"]:
+            for k in ("numba_ms", "simulate_ms", "core_ms", "numba_per_period_ns"):
+                assert _finite_pos(r[k]), (k, r)
+            assert r["ratio_numba_to_core"] == pytest.approx(r["numba_ms"] / r["core_ms"])
+            assert len(r["samples_ms"]["numba_ms"]) == r["rounds"]
+        bs = next(r for r in d["closed_loops"] if r["controller"] == "backstepping")
+        assert bs["max_abs_diff_q_rad"] <= 1e-12 and bs["agree_1e12_until_s"] == bs["duration_s"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -271,3 +287,90 @@ def test_fast_path_step_and_loop_agree_with_reference(kind):
         tc = c.step(float(d["t"][k]), d["q"][k], d["qd"][k], (d["xd"][k], d["xd_dot"][k],
                                                               d["xd_ddot"][k]), 1e-3)
         np.testing.assert_allclose(tc, tr, rtol=1e-12, atol=1e-12 * np.abs(tr).max())
+
+
+# ---------------------------------------------------------------------------------------------
+# The closed loop written in Numba (bench/bench_python.py) is the same loop as armctl.simulate
+# ---------------------------------------------------------------------------------------------
+
+
+def _bench_python_module():
+    pytest.importorskip("numba")
+    spec = importlib.util.spec_from_file_location("bench_python",
+                                                  ROOT / "bench" / "bench_python.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_numba_closed_loop_matches_simulate_backstepping_20s():
+    import armctl
+
+    bp = _bench_python_module()
+    q, tau = bp.NumbaClosedLoop("backstepping").run(20.0)
+    res = armctl.simulate("backstepping", duration=20.0)
+    assert q.shape == res.q.shape == (20001, 2)
+    np.testing.assert_allclose(q, res.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau, res.tau, rtol=0, atol=1e-10 * np.abs(res.tau).max())
+    assert np.abs(q - res.xd).max() > 1e-3  # a real trajectory (q(0) is off the reference)
+
+
+def test_numba_closed_loop_matches_simulate_fv_until_the_sampled_loop_amplifies_rounding():
+    # The paper's FV loop at 1 kHz amplifies rounding by ~1.35x per period from t ~ 1.13 s
+    # (its robust gain grows past the one-period bound as o(t) decays; the core and the NumPy
+    # reference part there in the same way), so 1e-12 rad is checked over the first 1.1 s.
+    import armctl
+
+    bp = _bench_python_module()
+    q, tau = bp.NumbaClosedLoop("fv").run(1.1)
+    res = armctl.simulate("fv", duration=1.1)
+    np.testing.assert_allclose(q, res.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau, res.tau, rtol=0, atol=1e-10 * np.abs(res.tau).max())
+
+
+def test_numba_closed_loop_sees_a_changed_gain():
+    # The check above could not pass with a loop that ignores the law: a different r1 moves q.
+    import armctl
+
+    bp = _bench_python_module()
+    loop = bp.NumbaClosedLoop("backstepping")
+    loop.case.gains[0] = 5.0
+    q, _ = loop.run(2.0)
+    res = armctl.simulate("backstepping", duration=2.0)
+    assert np.abs(q - res.q).max() > 1e-4
+
+
+PRESETS = ("empty", "backstepping", "fv", "fv_observer", "fv_hardened", "fv_hardened_no_observer",
+           "backstepping_observer", "pd", "computed_torque")
+
+
+def test_cpp_bench_times_every_preset_hot_and_cold_beside_the_floor(cpp_bench):
+    got = {(p["controller"], p["mode"]): p for p in cpp_bench["presets"]}
+    assert set(got) == {(c, m) for c in PRESETS for m in ("hot", "sleep", "evict")}
+    for p in got.values():
+        s = p["single"]
+        assert 0 < s["min_ns"] <= s["median_ns"] <= s["p99_ns"] <= s["p9999_ns"] <= s["max_ns"]
+        assert s["samples"] == p["calls"] > 0
+        assert p["allocations"] == 0, p
+        assert p["object_bytes"] > 0
+    assert cpp_bench["evict_bytes"] > 0
+    assert got[("fv", "hot")]["nodes"] == 7 and got[("pd", "hot")]["nodes"] == 0
+
+
+def test_rt_loop_prints_the_floor_beside_the_step(cpp_bench):
+    spec = importlib.util.spec_from_file_location("make_report",
+                                                  ROOT / "bench" / "make_report.py")
+    mr = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mr)
+    exe = Path(cpp_bench["_build_dir"]) / "bench" / "armctl_rt_loop"
+    p = subprocess.run([str(exe), "--seconds", "0.2", "--no-rt", "--controller", "fv"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stdout + p.stderr
+    row = mr.parse_rt_loop(p.stdout, "fv", p.returncode)
+    assert row["result"] == "ok"
+    for key in ("jitter", "step", "floor_jitter", "floor_step", "step_minus_floor"):
+        q = row[key]
+        assert set(q) == {"p50", "p99", "p99.9", "max"}, (key, q)
+    assert row["step"]["p50"] - row["floor_step"]["p50"] == pytest.approx(
+        row["step_minus_floor"]["p50"], abs=2e-3)
+    assert 0 < row["floor_step"]["p50"] <= row["floor_step"]["max"]
