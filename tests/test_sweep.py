@@ -247,7 +247,7 @@ def test_add_subparser_registers_sweep():
 
 def test_result_to_long_dataframe():
     res = armctl.simulate("fv", duration=0.05)
-    df = res.to_dataframe()
+    df = res.to_pandas_long()
     assert list(df.columns) == ["time", "signal", "value"]
     n = len(res.t)
     sig = list(df["signal"].cat.categories)
@@ -258,10 +258,10 @@ def test_result_to_long_dataframe():
     np.testing.assert_array_equal(wide["tau2"].to_numpy(), res.tau[:, 1])
     np.testing.assert_array_equal(wide["a_hat"].to_numpy(), res.internals["a_hat"])
     assert df.attrs["controller"] == "fv" and df.attrs["status"] == "ok"
-    only = res.to_dataframe(signals=["q", "theta_hat"], include_internals=True)
+    only = res.to_pandas_long(signals=["q", "theta_hat"], include_internals=True)
     assert list(only["signal"].cat.categories) == ["q1", "q2", "theta_hat"]
     with pytest.raises(ValueError, match="nope"):
-        res.to_dataframe(signals=["nope"])
+        res.to_pandas_long(signals=["nope"])
 
 
 @pytest.mark.parametrize("controller", ["computed_torque", "backstepping"])
@@ -277,7 +277,7 @@ def test_npz_round_trip_is_lossless(tmp_path, controller):
         assert b.dtype == a.dtype and b.shape == a.shape
         np.testing.assert_array_equal(b, a)
     assert set(back.internals) == set(res.internals)
-    pd.testing.assert_frame_equal(back.to_dataframe(), res.to_dataframe())
+    pd.testing.assert_frame_equal(back.to_pandas_long(), res.to_pandas_long())
 
 
 def test_metrics_window_follows_short_durations():
