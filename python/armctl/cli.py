@@ -509,14 +509,7 @@ def _version() -> str:
     return __version__
 
 
-def _json_default(x):
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, Path):
-        return str(x)
-    raise TypeError(f"not JSON-serialisable: {type(x).__name__}")
+_json_default = output._json_default  # NumPy scalars/arrays and paths as JSON
 
 
 def _check_docs_dir(path: str) -> Path:
