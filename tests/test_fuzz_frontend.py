@@ -36,8 +36,6 @@ except ImportError:  # a bare checkout: the package lives in python/
 from armctl import scenario
 from armctl import sweep as S
 
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
-
 SEED = 20261215
 #: Address-space limit of every CLI subprocess (the front end needs a few hundred MB).
 MEMORY_LIMIT = 4 << 30

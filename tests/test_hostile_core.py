@@ -14,11 +14,10 @@ import textwrap
 import time
 
 import armctl
+import armctl_core as core  # required test dependency: never skipped
 import numpy as np
 import pytest
 from armctl import reference as R
-
-core = pytest.importorskip("armctl_core")
 
 INF = float("inf")
 

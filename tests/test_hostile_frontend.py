@@ -29,8 +29,6 @@ import armctl
 from armctl import scenario
 from armctl import sweep as S
 
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
-
 
 def run_main(capsys, *args: str) -> tuple[int, list[str]]:
     """``armctl ARGS`` in this process: (exit status, non-empty stderr lines)."""

@@ -14,11 +14,10 @@ import os
 import subprocess
 import sys
 
+import armctl_core as core  # required test dependency: never skipped
 import numpy as np
 import pytest
 from armctl import longrun, metrics, report
-
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
 
 SIGNALS = ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot", "tau", "f", "mu")
 

@@ -19,9 +19,6 @@ except ImportError:  # a bare checkout: the package lives in python/
 
 from armctl import SimulationResult, output, plots, simulate
 
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
-
-
 # --------------------------------------------------------------------------------------------
 # min/max envelope
 

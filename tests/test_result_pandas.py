@@ -17,7 +17,6 @@ except ImportError:  # a bare checkout: the package lives in python/
     import armctl
 
 pd = pytest.importorskip("pandas")
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,8 @@ from __future__ import annotations
 
 import threading
 
+import armctl_core as core  # required test dependency: never skipped
 import numpy as np
-import pytest
-
-core = pytest.importorskip("armctl_core")
 
 SETTINGS = dict(dt=1e-3, duration=20.0, substeps=50)  # ~0.1-0.5 s of GIL-free work
 
@@ -144,3 +142,35 @@ def test_settings_and_arm_changed_during_a_run_do_not_change_it():
     t.join()
     np.testing.assert_array_equal(out["tau"], ref_out["tau"])
     assert len(out["t"]) == 20001
+
+
+def test_two_threads_sharing_one_controller_in_segments_error_or_sequential():
+    """simulate_segment (the long-horizon loop) follows the same rule as simulate: a second
+    thread using the same controller or cursor while a segment runs is refused."""
+    settings = core.SimSettings(**SETTINGS)
+    arm, dist, ref = core.ArmParams(), core.DisturbanceParams(), core.SinusoidReference()
+    n = 20001
+
+    def run(ctrl, cursor):
+        return core.simulate_segment(ctrl, cursor, n, arm, dist, ref, settings)
+
+    want = run(core.FVController(), core.SimCursor())
+    c, cur = core.FVController(), core.SimCursor()
+    results, errors = [], []
+
+    def worker():
+        try:
+            results.append(run(c, cur))
+        except RuntimeError as e:
+            errors.append(str(e))
+
+    _run_threads([worker, worker])
+    assert len(results) + len(errors) == 2 and len(results) >= 1
+    if errors:
+        assert "simulate_segment" in errors[0] or "in use" in errors[0]
+        np.testing.assert_array_equal(results[0]["tau"], want["tau"])
+        assert len(results[0]["t"]) == n
+    else:  # no overlap: one ran the whole run, the other found the cursor at its end
+        full = [r for r in results if len(r["t"]) == n]
+        assert len(full) == 1 and sorted(len(r["t"]) for r in results) == [0, n]
+        np.testing.assert_array_equal(full[0]["tau"], want["tau"])

@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 try:
     import armctl.sweep as S
@@ -17,8 +16,6 @@ except ImportError:  # a bare checkout: the package lives in python/
     import armctl.sweep as S
 
 from armctl import metrics, simulate
-
-core = pytest.importorskip("armctl_core", reason="the compiled core is not built")
 
 
 def _fake(error, tau, status="ok"):

@@ -10,8 +10,6 @@ import textwrap
 
 import pytest
 
-core = pytest.importorskip("armctl_core")
-
 
 def _stub_dir() -> pathlib.Path:
     spec = importlib.util.find_spec("armctl_core")

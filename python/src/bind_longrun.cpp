@@ -48,10 +48,20 @@ py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
   new (&v.f) M2(f.mutable_data(), rows, 2);
   new (&v.mu) M2(mu.mutable_data(), rows, 2);
   new (&v.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  // The controller and the cursor are in use until the segment ends (another thread touching
+  // either raises RuntimeError); the models and settings are copied, so a change from another
+  // thread during the GIL-free loop cannot alter this segment (docs/REALTIME.md).
+  BusyGuard busy_ctrl(&ctrl, sizeof(Ctrl), "simulate_segment");
+  BusyGuard busy_cur(&cur, sizeof(cur), "simulate_segment");
+  const armctl::ArmParams arm_c = arm;
+  const armctl::DisturbanceParams dist_c = dist;
+  const armctl::SinusoidReference ref_c = ref;
+  const armctl::SimSettings set_c = set;
   armctl::SimStatus st;
   {
     py::gil_scoped_release release;
-    st = armctl::simulate_into(arm, dist, ref, ctrl, set, cur, std::int64_t(max_rows), v);
+    st = armctl::simulate_into(arm_c, dist_c, ref_c, ctrl, set_c, cur, std::int64_t(max_rows),
+                               v);
   }
   py::dict out;
   py::slice keep(0, st.rows, 1);

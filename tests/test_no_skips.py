@@ -1,0 +1,24 @@
+"""The compiled core and Pinocchio are required test dependencies (docs/TESTING.md): no test
+module may skip on either, so a missing one fails the run instead of passing it quietly."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+TESTS = Path(__file__).resolve().parent
+SKIP = re.compile(r"importorskip\(\s*[\"'](armctl_core|pinocchio|pin)[\"']"
+                  r"|skipif\([^)]*\b(core|pin|pinocchio|armctl_core)\s+is\s+None")
+
+
+def test_no_test_module_skips_on_the_core_or_pinocchio():
+    hits = [f"{p.name}:{i}: {line.strip()}"
+            for p in sorted(TESTS.glob("*.py")) if p.name != Path(__file__).name
+            for i, line in enumerate(p.read_text().splitlines(), 1) if SKIP.search(line)]
+    assert not hits, "\n".join(hits)
+
+
+def test_the_pattern_catches_a_skip():
+    assert SKIP.search('core = pytest.importorskip("armctl_core")')
+    assert SKIP.search("needs = pytest.mark.skipif(pin is None, reason='x')")
+    assert not SKIP.search('pd = pytest.importorskip("pandas")')
