@@ -970,6 +970,64 @@ struct SignalPoll {
   }
 };
 
+/// The NumPy outputs of a closed-loop run of `rows` samples, allocated here (GIL held, before
+/// the loop), the SimOutputView the loop writes through, and the result dict of simulate() for
+/// the rows a run wrote: t (rows,), q … mu (rows, 2), the controller's internals by name,
+/// 'status' and 'failed_step'. Used by simulate() and simulate_segment().
+template <class Ctrl>
+struct SimArrays {
+  static constexpr int K = Ctrl::Output::kInternals;
+  py::array_t<double> t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals;
+  armctl::SimOutputView view;
+
+  explicit SimArrays(std::int64_t rows)
+      : t({py::ssize_t(rows)}), q(pair(rows)), qd(pair(rows)), omega(pair(rows)),
+        xd(pair(rows)), xd_dot(pair(rows)), xd_ddot(pair(rows)), tau(pair(rows)),
+        f(pair(rows)), mu(pair(rows)), internals({py::ssize_t(rows), py::ssize_t(K)}) {
+    using M2 = armctl::SimOutputView::Map2;
+    new (&view.t) armctl::SimOutputView::MapV(t.mutable_data(), rows);
+    new (&view.q) M2(q.mutable_data(), rows, 2);
+    new (&view.qd) M2(qd.mutable_data(), rows, 2);
+    new (&view.omega) M2(omega.mutable_data(), rows, 2);
+    new (&view.xd) M2(xd.mutable_data(), rows, 2);
+    new (&view.xd_dot) M2(xd_dot.mutable_data(), rows, 2);
+    new (&view.xd_ddot) M2(xd_ddot.mutable_data(), rows, 2);
+    new (&view.tau) M2(tau.mutable_data(), rows, 2);
+    new (&view.f) M2(f.mutable_data(), rows, 2);
+    new (&view.mu) M2(mu.mutable_data(), rows, 2);
+    new (&view.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  }
+
+  py::dict result(const armctl::SimStatus& st) const {
+    py::dict out;
+    const py::slice keep(0, st.rows, 1);
+    const std::pair<const char*, const py::array_t<double>*> signals[] = {
+        {"t", &t}, {"q", &q}, {"qd", &qd}, {"omega", &omega}, {"xd", &xd},
+        {"xd_dot", &xd_dot}, {"xd_ddot", &xd_ddot}, {"tau", &tau}, {"f", &f}, {"mu", &mu}};
+    for (const auto& [key, a] : signals) out[key] = (*a)[keep];
+    py::object inter = internals[keep];
+    const py::slice all{py::none(), py::none(), py::none()};
+    int col = 0;
+    for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
+      const int w = Ctrl::internal_width(g);
+      if (w == 1) {
+        out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, col)];
+      } else {
+        out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, py::slice(col, col + w, 1))];
+      }
+      col += w;
+    }
+    out["status"] = armctl::status_name(st.status);
+    out["failed_step"] = st.failed_step;
+    return out;
+  }
+
+ private:
+  static py::array_t<double> pair(std::int64_t rows) {
+    return py::array_t<double>({py::ssize_t(rows), py::ssize_t(2)});
+  }
+};
+
 template <class Ctrl>
 py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParams dist,
                      armctl::SinusoidReference ref, armctl::SimSettings set,
@@ -984,24 +1042,7 @@ py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParam
   if constexpr (has_params_fn<Ctrl>::value) check_or_throw(ctrl.params(), "controller.params");
   BusyGuard busy(&ctrl, sizeof(Ctrl), "simulate");
   const std::int64_t rows = armctl::n_periods(set) + 1;
-  auto make2 = [rows]() { return py::array_t<double>({py::ssize_t(rows), py::ssize_t(2)}); };
-  py::array_t<double> t({py::ssize_t(rows)});
-  py::array_t<double> q = make2(), qd = make2(), omega = make2(), xd = make2(), xd_dot = make2(),
-                      xd_ddot = make2(), tau = make2(), f = make2(), mu = make2();
-  py::array_t<double> internals({py::ssize_t(rows), py::ssize_t(K)});
-  armctl::SimOutputView v;
-  using M2 = armctl::SimOutputView::Map2;
-  new (&v.t) armctl::SimOutputView::MapV(t.mutable_data(), rows);
-  new (&v.q) M2(q.mutable_data(), rows, 2);
-  new (&v.qd) M2(qd.mutable_data(), rows, 2);
-  new (&v.omega) M2(omega.mutable_data(), rows, 2);
-  new (&v.xd) M2(xd.mutable_data(), rows, 2);
-  new (&v.xd_dot) M2(xd_dot.mutable_data(), rows, 2);
-  new (&v.xd_ddot) M2(xd_ddot.mutable_data(), rows, 2);
-  new (&v.tau) M2(tau.mutable_data(), rows, 2);
-  new (&v.f) M2(f.mutable_data(), rows, 2);
-  new (&v.mu) M2(mu.mutable_data(), rows, 2);
-  new (&v.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  SimArrays<Ctrl> a(rows);
   // Python runs signal handlers in the main thread only: poll there, and nowhere else (a poll
   // waits for the GIL, which a busy Python thread may hold for a switch interval).
   static const unsigned long main_ident = py::module_::import("threading")
@@ -1012,37 +1053,11 @@ py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParam
   armctl::SimStatus st;
   {
     py::gil_scoped_release release;
-    st = in_main ? armctl::simulate_into(arm, dist, ref, ctrl, set, v, SignalPoll{})
-                 : armctl::simulate_into(arm, dist, ref, ctrl, set, v);
+    st = in_main ? armctl::simulate_into(arm, dist, ref, ctrl, set, a.view, SignalPoll{})
+                 : armctl::simulate_into(arm, dist, ref, ctrl, set, a.view);
   }
   if (st.status == armctl::Status::interrupted && PyErr_Occurred()) throw py::error_already_set();
-  py::dict out;
-  py::slice keep(0, st.rows, 1);
-  auto put = [&](const char* key, py::array_t<double>& a) { out[key] = a[keep]; };
-  put("t", t);
-  put("q", q);
-  put("qd", qd);
-  put("omega", omega);
-  put("xd", xd);
-  put("xd_dot", xd_dot);
-  put("xd_ddot", xd_ddot);
-  put("tau", tau);
-  put("f", f);
-  put("mu", mu);
-  py::object inter = internals[keep];
-  int col = 0;
-  for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
-    const int w = Ctrl::internal_width(g);
-    if (w == 1) {
-      out[Ctrl::internal_name(g)] = inter[py::make_tuple(py::slice(py::none(), py::none(), py::none()), col)];
-    } else {
-      out[Ctrl::internal_name(g)] = inter[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(col, col + w, 1))];
-    }
-    col += w;
-  }
-  out["status"] = armctl::status_name(st.status);
-  out["failed_step"] = st.failed_step;
-  return out;
+  return a.result(st);
 }
 
 /// One simulate() for every controller: the implementation for each bound controller type,

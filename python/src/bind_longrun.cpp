@@ -28,26 +28,7 @@ py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
     throw py::value_error("max_rows: must be an int in [1, 1e8]");
   if (cur.started && cur.k > armctl::n_periods(set) + 1)
     throw py::value_error("cursor: its sample index is beyond these settings' duration");
-  const auto rows = py::ssize_t(max_rows);
-  constexpr int K = Ctrl::Output::kInternals;
-  auto make2 = [rows]() { return py::array_t<double>({rows, py::ssize_t(2)}); };
-  py::array_t<double> t({rows});
-  py::array_t<double> q = make2(), qd = make2(), omega = make2(), xd = make2(), xd_dot = make2(),
-                      xd_ddot = make2(), tau = make2(), f = make2(), mu = make2();
-  py::array_t<double> internals({rows, py::ssize_t(K)});
-  armctl::SimOutputView v;
-  using M2 = armctl::SimOutputView::Map2;
-  new (&v.t) armctl::SimOutputView::MapV(t.mutable_data(), rows);
-  new (&v.q) M2(q.mutable_data(), rows, 2);
-  new (&v.qd) M2(qd.mutable_data(), rows, 2);
-  new (&v.omega) M2(omega.mutable_data(), rows, 2);
-  new (&v.xd) M2(xd.mutable_data(), rows, 2);
-  new (&v.xd_dot) M2(xd_dot.mutable_data(), rows, 2);
-  new (&v.xd_ddot) M2(xd_ddot.mutable_data(), rows, 2);
-  new (&v.tau) M2(tau.mutable_data(), rows, 2);
-  new (&v.f) M2(f.mutable_data(), rows, 2);
-  new (&v.mu) M2(mu.mutable_data(), rows, 2);
-  new (&v.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  SimArrays<Ctrl> a{std::int64_t{max_rows}};
   // The controller and the cursor are in use until the segment ends (another thread touching
   // either raises RuntimeError); the models and settings are copied, so a change from another
   // thread during the GIL-free loop cannot alter this segment (docs/REALTIME.md).
@@ -61,36 +42,9 @@ py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
   {
     py::gil_scoped_release release;
     st = armctl::simulate_into(arm_c, dist_c, ref_c, ctrl, set_c, cur, std::int64_t(max_rows),
-                               v);
+                               a.view);
   }
-  py::dict out;
-  py::slice keep(0, st.rows, 1);
-  auto put = [&](const char* key, py::array_t<double>& a) { out[key] = a[keep]; };
-  put("t", t);
-  put("q", q);
-  put("qd", qd);
-  put("omega", omega);
-  put("xd", xd);
-  put("xd_dot", xd_dot);
-  put("xd_ddot", xd_ddot);
-  put("tau", tau);
-  put("f", f);
-  put("mu", mu);
-  py::object inter = internals[keep];
-  const py::slice all{py::none(), py::none(), py::none()};
-  int col = 0;
-  for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
-    const int w = Ctrl::internal_width(g);
-    if (w == 1) {
-      out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, col)];
-    } else {
-      out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, py::slice(col, col + w, 1))];
-    }
-    col += w;
-  }
-  out["status"] = armctl::status_name(st.status);
-  out["failed_step"] = st.failed_step;
-  return out;
+  return a.result(st);
 }
 
 const char* const kSegmentDoc =
