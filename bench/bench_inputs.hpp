@@ -15,7 +15,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 
 namespace armctl_bench {
 

@@ -68,14 +68,15 @@ int usage(const char* argv0) {
 // The floor: a call with the step's signature that does nothing but write τ (not inlined).
 // The same loop runs it first, so the controller's figures can be read against what the
 // clock reads, the wake-up and this machine cost on their own.
+__attribute__((noinline)) armctl::Status empty_step(armctl::Vec2& tau) noexcept {
+  tau.setZero();
+  asm volatile("" : : : "memory");
+  return armctl::Status::ok;
+}
 struct EmptyController {
-  __attribute__((noinline)) armctl::Status step(double, const armctl::Vec2&,
-                                                const armctl::Vec2&,
-                                                const armctl::ReferenceSample&, double,
-                                                armctl::Vec2& tau) noexcept {
-    tau.setZero();
-    asm volatile("" : : : "memory");
-    return armctl::Status::ok;
+  armctl::Status step(double, const armctl::Vec2&, const armctl::Vec2&,
+                      const armctl::ReferenceSample&, double, armctl::Vec2& tau) noexcept {
+    return empty_step(tau);
   }
 };
 

@@ -25,6 +25,7 @@ static std::atomic<long> g_eigen_assert_failures{0};
 #include <limits>
 #include <new>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "armctl/armctl.hpp"
@@ -121,21 +122,19 @@ struct Storage {
   armctl::RowMatX internals;
   armctl::SimOutputView view;
   Storage(std::int64_t rows, int k) {
-    t.resize(rows);
-    for (armctl::RowMat2* m : {&q, &qd, &omega, &xd, &xd_dot, &xd_ddot, &tau, &f, &mu})
-      m->resize(rows, 2);
-    internals.resize(rows, k);
     using M2 = armctl::SimOutputView::Map2;
+    t.resize(rows);
     new (&view.t) armctl::SimOutputView::MapV(t.data(), rows);
-    new (&view.q) M2(q.data(), rows, 2);
-    new (&view.qd) M2(qd.data(), rows, 2);
-    new (&view.omega) M2(omega.data(), rows, 2);
-    new (&view.xd) M2(xd.data(), rows, 2);
-    new (&view.xd_dot) M2(xd_dot.data(), rows, 2);
-    new (&view.xd_ddot) M2(xd_ddot.data(), rows, 2);
-    new (&view.tau) M2(tau.data(), rows, 2);
-    new (&view.f) M2(f.data(), rows, 2);
-    new (&view.mu) M2(mu.data(), rows, 2);
+    // Each (rows, 2) array and the view's map of it, in SimOutputView's order.
+    const std::pair<armctl::RowMat2*, M2*> pairs[] = {
+        {&q, &view.q},   {&qd, &view.qd},         {&omega, &view.omega},
+        {&xd, &view.xd}, {&xd_dot, &view.xd_dot}, {&xd_ddot, &view.xd_ddot},
+        {&tau, &view.tau}, {&f, &view.f},         {&mu, &view.mu}};
+    for (const auto& [array, map] : pairs) {
+      array->resize(rows, 2);
+      new (map) M2(array->data(), rows, 2);
+    }
+    internals.resize(rows, k);
     new (&view.internals) armctl::SimOutputView::MapX(internals.data(), rows, k);
   }
 };

@@ -16,6 +16,7 @@
 
 // Allocation counter (g_allocations): every global operator new of this program goes through it.
 #include "counting_new.hpp"
+#include "paper_loop.hpp"
 
 namespace {
 
@@ -95,19 +96,9 @@ struct Metrics {
 
 template <class Ctrl>
 Metrics run_scenario(Ctrl& c, double dt, double duration) {
-  const armctl::ArmParams arm;
-  const armctl::DisturbanceParams dist;
-  const armctl::SinusoidReference ref;
-  Vec2 q(0.3, 0.7), qd(0.0, 0.0), om = dist.omega0, tau;
-  const long n = std::lround(duration / dt);
-  const int sub = 4;
-  const double h = dt / sub;
   Metrics m;
-  for (long k = 0; k <= n; ++k) {
-    const double t = double(k) * dt;
-    const ReferenceSample r = ref.sample(t);
-    m.status = c.step(t, q, qd, r, dt, tau);
-    if (m.status != Status::ok) break;
+  m.status = paper_loop::run(c, dt, duration, [&](double t, const Vec2& q,
+                                                  const ReferenceSample& r, const Vec2& tau) {
     if (t >= 10.0) {
       for (int i = 0; i < 2; ++i) m.e_max[i] = std::max(m.e_max[i], std::abs(q(i) - r.xd(i)));
     }
@@ -117,9 +108,7 @@ Metrics run_scenario(Ctrl& c, double dt, double duration) {
       m.finite = m.finite && std::isfinite(c.state().a_hat) && std::isfinite(c.state().theta_hat);
     }
     m.finite = m.finite && armctl::all_finite(tau);
-    if (k == n) break;
-    for (int i = 0; i < sub; ++i) armctl::rk4_step(arm, dist, t + i * h, h, tau, q, qd, om);
-  }
+  });
   return m;
 }
 
@@ -127,6 +116,29 @@ void print(const char* name, double dt, const Metrics& m) {
   std::printf("[scenario] %-34s dt=%-6g max|e| t>=10s = %.5f, %.5f rad; max|tau| t>=1s = %.2f N m;"
               " max estimate = %.3f; status %s\n",
               name, dt, m.e_max[0], m.e_max[1], m.tau_max, m.est_max, armctl::status_name(m.status));
+}
+
+// The paper's scenario for 120 s with controller `c`, printed under `name`.
+template <class Ctrl>
+Metrics scenario(const char* name, Ctrl c, double dt) {
+  const Metrics m = run_scenario(c, dt, 120.0);
+  print(name, dt, m);
+  return m;
+}
+
+// Bounds [lo, hi] on both sides of what a scenario run measures (within 1.5x of today's value).
+struct Band {
+  double e0[2], e1[2], tau[2], est[2];  // max|e_1|, max|e_2|, max|τ|, largest estimate
+};
+void check_band(const Metrics& m, const Band& b) {
+  CHECK(m.e_max[0] >= b.e0[0]);
+  CHECK(m.e_max[0] <= b.e0[1]);
+  CHECK(m.e_max[1] >= b.e1[0]);
+  CHECK(m.e_max[1] <= b.e1[1]);
+  CHECK(m.tau_max >= b.tau[0]);
+  CHECK(m.tau_max <= b.tau[1]);
+  CHECK(m.est_max >= b.est[0]);
+  CHECK(m.est_max <= b.est[1]);
 }
 
 const ReferenceSample kRef = armctl::SinusoidReference{}.sample(0.25);
@@ -453,21 +465,14 @@ TEST_CASE("a million steps with 1 in 1000 bad samples: always finite, estimates 
 TEST_SUITE("scenario") {
   TEST_CASE("hardened FV at 1 kHz: bounded, <= 50 N m, better than backstepping, <= 5 mrad") {
     const double dt = 1e-3;
-    BacksteppingController<7> bs;
-    const Metrics mb = run_scenario(bs, dt, 120.0);
-    print("backstepping", dt, mb);
-    FVController<7> fv(FVParams<7>::hardened(dt));
-    const Metrics mh = run_scenario(fv, dt, 120.0);
-    print("FV hardened", dt, mh);
+    const Metrics mb = scenario("backstepping", BacksteppingController<7>{}, dt);
+    const Metrics mh = scenario("FV hardened", FVController<7>(FVParams<7>::hardened(dt)), dt);
     FVParams<7> no_obs = FVParams<7>::hardened(dt);
     no_obs.observer.enabled = false;
-    FVController<7> fv2(no_obs);
-    const Metrics mn = run_scenario(fv2, dt, 120.0);
-    print("FV hardened, observer off", dt, mn);
+    const Metrics mn = scenario("FV hardened, observer off", FVController<7>(no_obs), dt);
     BacksteppingParams<7> bpo;
     bpo.observer.enabled = true;
-    BacksteppingController<7> bso(bpo);
-    print("backstepping + observer", dt, run_scenario(bso, dt, 120.0));
+    scenario("backstepping + observer", BacksteppingController<7>(bpo), dt);
     REQUIRE(mh.status == Status::ok);
     CHECK(mh.finite);
     CHECK(mh.est_max <= armctl::kHardenedEstimateMax);
@@ -478,14 +483,7 @@ TEST_SUITE("scenario") {
     CHECK(mh.e_max[1] <= 0.005);
     // Within 1.5x of what this run measures today, both sides (measured: max|e| 0.00037,
     // 0.00012 rad; max|tau| 28.4 N m; largest estimate 0.690).
-    CHECK(mh.e_max[0] <= 0.00056);
-    CHECK(mh.e_max[0] >= 0.00025);
-    CHECK(mh.e_max[1] <= 0.00018);
-    CHECK(mh.e_max[1] >= 0.00008);
-    CHECK(mh.tau_max <= 42.6);
-    CHECK(mh.tau_max >= 19.0);
-    CHECK(mh.est_max <= 1.04);
-    CHECK(mh.est_max >= 0.46);
+    check_band(mh, {{0.00025, 0.00056}, {0.00008, 0.00018}, {19.0, 42.6}, {0.46, 1.04}});
     // Without the observer the estimates stay bounded too (the precision does not: REALTIME.md).
     CHECK(mn.status == Status::ok);
     CHECK(mn.est_max <= armctl::kHardenedEstimateMax);
@@ -494,12 +492,8 @@ TEST_SUITE("scenario") {
 
   TEST_CASE("hardened FV at 10 kHz: no worse than 2x the unhardened FV at 10 kHz") {
     const double dt = 1e-4;
-    FVController<7> plain;
-    const Metrics mp = run_scenario(plain, dt, 120.0);
-    print("FV as designed", dt, mp);
-    FVController<7> fv(FVParams<7>::hardened(dt));
-    const Metrics mh = run_scenario(fv, dt, 120.0);
-    print("FV hardened", dt, mh);
+    const Metrics mp = scenario("FV as designed", FVController<7>{}, dt);
+    const Metrics mh = scenario("FV hardened", FVController<7>(FVParams<7>::hardened(dt)), dt);
     REQUIRE(mh.status == Status::ok);
     CHECK(mh.e_max[0] <= 2.0 * mp.e_max[0]);
     CHECK(mh.e_max[1] <= 2.0 * mp.e_max[1]);
@@ -509,13 +503,6 @@ TEST_SUITE("scenario") {
     CHECK(mh.tau_max <= 50.0);
     // Within 1.5x of what this run measures today, both sides (measured: max|e| 0.00011,
     // 0.00002 rad, printed to 5 decimals; max|tau| 28.4 N m; largest estimate 0.654).
-    CHECK(mh.e_max[0] <= 0.00017);
-    CHECK(mh.e_max[0] >= 0.00007);
-    CHECK(mh.e_max[1] <= 0.0000375);
-    CHECK(mh.e_max[1] >= 0.00001);
-    CHECK(mh.tau_max <= 42.6);
-    CHECK(mh.tau_max >= 19.0);
-    CHECK(mh.est_max <= 0.98);
-    CHECK(mh.est_max >= 0.44);
+    check_band(mh, {{0.00007, 0.00017}, {0.00001, 0.0000375}, {19.0, 42.6}, {0.44, 0.98}});
   }
 }

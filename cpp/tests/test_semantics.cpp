@@ -18,6 +18,7 @@
 #include <cstdio>
 
 #include "armctl/armctl.hpp"
+#include "paper_loop.hpp"
 
 namespace {
 
@@ -291,6 +292,25 @@ TEST_CASE("backstepping (9): one step from a hand-set state, Ŵ and θ̂ updates
   CHECK((c.output().nn_output - W.transpose() * paper_S<7, 8>(Z)).cwiseAbs().maxCoeff() < 1e-14);
 }
 
+namespace {
+// Sample k of a path that wanders smoothly off the paper's reference (t = 0.01 k): the
+// measurement the property tests step through.
+struct OffReference {
+  double t;
+  ReferenceSample r;
+  Vec2 q, qd;
+};
+OffReference off_reference(int k) {
+  OffReference w;
+  w.t = 0.01 * k;
+  const double t = w.t;
+  w.r = armctl::SinusoidReference{}.sample(t);
+  w.q = w.r.xd + Vec2(0.2 * std::sin(3 * t), -0.1 * std::cos(2 * t));
+  w.qd = w.r.xd_dot + Vec2(0.3 * std::cos(t), 0.2 * std::sin(5 * t));
+  return w;
+}
+}  // namespace
+
 TEST_CASE("backstepping: properties — θ̂ non-decreasing without σ2, robust term opposes z2") {
   armctl::BacksteppingParams<7> p;
   p.sigma2 = 0.0;
@@ -298,11 +318,8 @@ TEST_CASE("backstepping: properties — θ̂ non-decreasing without σ2, robust 
   Vec2 tau;
   double prev = c.state().theta_hat;
   for (int k = 0; k < 200; ++k) {
-    const double t = 0.01 * k;
-    ReferenceSample r = armctl::SinusoidReference{}.sample(t);
-    const Vec2 q = r.xd + Vec2(0.2 * std::sin(3 * t), -0.1 * std::cos(2 * t));
-    const Vec2 qd = r.xd_dot + Vec2(0.3 * std::cos(t), 0.2 * std::sin(5 * t));
-    REQUIRE(c.step(t, q, qd, r, 1e-3, tau) == Status::ok);
+    const OffReference w = off_reference(k);
+    REQUIRE(c.step(w.t, w.q, w.qd, w.r, 1e-3, tau) == Status::ok);
     CHECK(c.state().theta_hat >= prev);
     prev = c.state().theta_hat;
   }
@@ -461,11 +478,8 @@ TEST_CASE("FV: properties — estimates non-decreasing without leakage, robust t
     Vec2 tau;
     double a = c.state().a_hat, th = c.state().theta_hat;
     for (int k = 0; k < 300; ++k) {
-      const double t = 0.01 * k;
-      ReferenceSample r = armctl::SinusoidReference{}.sample(t);
-      const Vec2 q = r.xd + Vec2(0.2 * std::sin(3 * t), -0.1 * std::cos(2 * t));
-      const Vec2 qd = r.xd_dot + Vec2(0.3 * std::cos(t), 0.2 * std::sin(5 * t));
-      REQUIRE(c.step(t, q, qd, r, 1e-3, tau) == Status::ok);
+      const OffReference w = off_reference(k);
+      REQUIRE(c.step(w.t, w.q, w.qd, w.r, 1e-3, tau) == Status::ok);
       CHECK(c.state().a_hat >= a);
       CHECK(c.state().theta_hat >= th);
       a = c.state().a_hat;
@@ -684,18 +698,9 @@ struct Loop {
 };
 template <class Ctrl>
 Loop run_paper(Ctrl& c, double dt, double duration) {
-  const ArmParams arm;
-  const armctl::DisturbanceParams dist;
-  const armctl::SinusoidReference ref;
-  Vec2 q(0.3, 0.7), qd(0.0, 0.0), om = dist.omega0, tau;
-  const long n = std::lround(duration / dt);
-  const double h = dt / 4;
   Loop m;
-  for (long k = 0; k <= n; ++k) {
-    const double t = double(k) * dt;
-    const ReferenceSample r = ref.sample(t);
-    m.status = c.step(t, q, qd, r, dt, tau);
-    if (m.status != Status::ok) break;
+  m.status = paper_loop::run(c, dt, duration, [&](double t, const Vec2& q,
+                                                  const ReferenceSample& r, const Vec2&) {
     if (t >= 10.0 - 1e-9)
       for (int i = 0; i < 2; ++i) m.e_max[i] = std::max(m.e_max[i], std::abs(q(i) - r.xd(i)));
     if constexpr (std::is_same_v<typename Ctrl::State, armctl::FVState>) {
@@ -706,45 +711,44 @@ Loop run_paper(Ctrl& c, double dt, double duration) {
       m.est[1] = c.state().W_hat.norm();
     }
     m.est_min = std::min({m.est_min, m.est[0], m.est[1]});
-    if (k == n) break;
-    for (int i = 0; i < 4; ++i) armctl::rk4_step(arm, dist, t + i * h, h, tau, q, qd, om);
-  }
+  });
   std::printf("[semantics] dt=%g: max|e| t>=10 s = %.5f, %.5f; estimates at end %.4f, %.4f; "
               "min estimate %.4f\n",
               dt, m.e_max[0], m.e_max[1], m.est[0], m.est[1], m.est_min);
   return m;
 }
+
+// Bounds [lo, hi] on both sides of what a closed loop measures, and a floor on every estimate.
+struct LoopBounds {
+  double e0[2], e1[2], est0[2], est1[2];  // max|e_1|, max|e_2| (t ≥ 10 s), estimates at the end
+  double est_min;
+};
+void check_loop(const Loop& m, const LoopBounds& b) {
+  REQUIRE(m.status == Status::ok);
+  CHECK(m.e_max[0] >= b.e0[0]);
+  CHECK(m.e_max[0] <= b.e0[1]);
+  CHECK(m.e_max[1] >= b.e1[0]);
+  CHECK(m.e_max[1] <= b.e1[1]);
+  CHECK(m.est[0] >= b.est0[0]);
+  CHECK(m.est[0] <= b.est0[1]);
+  CHECK(m.est[1] >= b.est1[0]);
+  CHECK(m.est[1] <= b.est1[1]);
+  CHECK(m.est_min >= b.est_min);
+}
 }  // namespace
 
 TEST_CASE("closed loop: FV as designed at 10 kHz, 20 s (measured values beside each bound)") {
   armctl::FVController<7> fv;
-  const Loop m = run_paper(fv, 1e-4, 20.0);
-  REQUIRE(m.status == Status::ok);
   // measured: max|e| 0.00228, 0.00170 rad; â = 9.09, θ̂ = 7.34 at 20 s; never below 0.5
-  // (with θ̂̇ = −2‖s‖ the loop still tracks, but θ̂ falls below zero: the lower bounds catch it)
-  CHECK(m.e_max[0] <= 0.0034);
-  CHECK(m.e_max[1] <= 0.0026);
-  CHECK(m.e_max[0] >= 0.0015);
-  CHECK(m.e_max[1] >= 0.0011);
-  CHECK(m.est[0] >= 6.0);
-  CHECK(m.est[0] <= 13.7);
-  CHECK(m.est[1] >= 4.9);
-  CHECK(m.est[1] <= 11.0);
-  CHECK(m.est_min >= 0.5);  // the laws only ever increase â, θ̂ from 0.5
+  // (with θ̂̇ = −2‖s‖ the loop still tracks, but θ̂ falls below zero: the lower bounds catch it);
+  // the floor 0.5: the laws only ever increase â, θ̂ from 0.5
+  check_loop(run_paper(fv, 1e-4, 20.0),
+             {{0.0015, 0.0034}, {0.0011, 0.0026}, {6.0, 13.7}, {4.9, 11.0}, 0.5});
 }
 
 TEST_CASE("closed loop: backstepping at 1 kHz, 20 s (measured values beside each bound)") {
   armctl::BacksteppingController<7> bs;
-  const Loop m = run_paper(bs, 1e-3, 20.0);
-  REQUIRE(m.status == Status::ok);
   // measured: max|e| 0.0230, 0.0060 rad; θ̂ = 1.59, ‖Ŵ‖ = 6.78 at 20 s
-  CHECK(m.e_max[0] <= 0.034);
-  CHECK(m.e_max[1] <= 0.0090);
-  CHECK(m.e_max[0] >= 0.015);
-  CHECK(m.e_max[1] >= 0.0040);
-  CHECK(m.est[0] >= 1.06);
-  CHECK(m.est[0] <= 2.4);
-  CHECK(m.est[1] >= 4.5);
-  CHECK(m.est[1] <= 10.2);
-  CHECK(m.est_min >= 0.0);
+  check_loop(run_paper(bs, 1e-3, 20.0),
+             {{0.015, 0.034}, {0.0040, 0.0090}, {1.06, 2.4}, {4.5, 10.2}, 0.0});
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "armctl/backstepping_controller.hpp"
+#include "armctl/controller.hpp"
 #include "armctl/computed_torque_controller.hpp"
 #include "armctl/disturbance.hpp"
 #include "armctl/disturbance_observer.hpp"
@@ -9,7 +10,7 @@
 #include "armctl/model.hpp"
 #include "armctl/pd_controller.hpp"
 #include "armctl/rbf_network.hpp"
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 #include "armctl/safety.hpp"
 #include "armctl/simulator.hpp"
 #include "armctl/types.hpp"

@@ -24,11 +24,12 @@
 
 #include <limits>
 
+#include "armctl/controller.hpp"
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/model.hpp"
 #include "armctl/rbf_network.hpp"
-#include "armctl/reference.hpp"
 #include "armctl/safety.hpp"
+#include "armctl/trajectory.hpp"
 
 namespace armctl {
 
@@ -121,90 +122,21 @@ inline BacksteppingState<N> initial_state(const BacksteppingParams<N>& p) noexce
   return s;
 }
 
-/// One control step. Arguments: t (s), q, q̇ (2, rad, rad/s), the reference sample, the
-/// control period dt (s, > 0); `out` receives τ and the internals. Returns Status::ok, or a
-/// failure status with out.tau = the fault torque (zero by default) and `state` unchanged.
-/// Order as for the FV step: checks, τ (9), + d̂, saturation, adaptive laws (frozen while
-/// saturated, if so set) and projection, commit only when everything is finite.
+/// The backstepping errors of (7) at (q, q̇, reference sample), with k1 = (1 + 2 r1)/2:
+/// z1 = q − x_d, α = ẋ_d − k1 z1, α̇ = ẍ_d − k1 (q̇ − ẋ_d), z2 = q̇ − α (dim 2 each).
+struct BacksteppingErrors {
+  Vec2 z1, alpha, alpha_dot, z2;
+};
 template <int N>
-inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, double t,
-                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-                   BacksteppingOutput& out) noexcept {
-  if (!valid_dt(dt)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::invalid_dt;
-  }
-  Status bad = Status::ok;
-  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return bad;
-  }
-  const double k1 = 0.5 + p.r1, k2 = 0.5 + p.r2;
-  const Vec2 z1 = q - ref.xd;
-  const Vec2 alpha = ref.xd_dot - k1 * z1;
-  const Vec2 alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
-  const Vec2 z2 = qd - alpha;
-  Eigen::Matrix<double, 8, 1> Z;
-  Z << q, qd, alpha, alpha_dot;
-  const typename BacksteppingParams<N>::Network::Output S = p.network.evaluate(Z);
-  const Vec2 nn = state.W_hat.transpose() * S;
-  const ArmTrig tr = arm_trig(q);
-  const Vec2 tau = -k2 * z2 + coriolis(p.nominal, tr, qd) * alpha + gravity(p.nominal, tr) - nn -
-                   2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
-  // Observer compensation and saturation (safety.hpp); both no-ops by default.
-  Vec2 tau_applied = tau;
-  DisturbanceObserverState obs_next;
-  if (p.observer.enabled) {
-    observer_update(p.observer, state.observer, p.nominal, tr, qd, dt, obs_next);
-    tau_applied += obs_next.d_hat;
-  }
-  const bool saturated = saturate_torque(p.safety, tau_applied);
-  // Forward-Euler step of the adaptive laws (9), committed only when everything is finite.
-  Eigen::Matrix<double, N, 2> W_new;
-  double theta_new;
-  if (saturated && p.safety.freeze_on_saturation) {
-    W_new = state.W_hat;  // conditional integration: no wind-up against the torque limit
-    theta_new = state.theta_hat;
-  } else {
-    W_new = state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
-    theta_new =
-        state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
-    theta_new = project(theta_new, p.theta_min, p.theta_max);
-    if (p.W_projection == WeightProjection::box) {
-      W_new = W_new.cwiseMax(-p.W_bound).cwiseMin(p.W_bound);
-    } else if (p.W_projection == WeightProjection::ball) {
-      const double nrm = W_new.norm();
-      if (nrm > p.W_bound) W_new *= p.W_bound / nrm;
-    }
-  }
-  // A NaN or ±Inf entry makes the sum of squares non-finite, so a finite ‖Ŵ‖² proves every
-  // entry finite; only a non-finite one (or an overflow of finite entries) needs the
-  // entrywise check. ‖Ŵ‖² is also the W_norm output (Eigen's norm() is sqrt(squaredNorm())).
-  const double W_sq = W_new.squaredNorm();
-  const bool W_finite = std::isfinite(W_sq) || all_finite(W_new);
-  if (!(all_finite(tau_applied) && W_finite && std::isfinite(theta_new) &&
-        (!p.observer.enabled || all_finite(obs_next)))) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::non_finite_output;
-  }
-  state.W_hat = W_new;
-  state.theta_hat = theta_new;
-  if (p.observer.enabled) {
-    obs_next.tau_prev = tau_applied;
-    state.observer = obs_next;
-    out.d_hat = obs_next.d_hat;
-  }
-  state.last_tau = tau_applied;
-  out.saturated = saturated;
-  out.tau = tau_applied;
-  out.z1 = z1;
-  out.z2 = z2;
-  out.alpha = alpha;
-  out.alpha_dot = alpha_dot;
-  out.nn_output = nn;
-  out.theta_hat = theta_new;
-  out.W_norm = std::sqrt(W_sq);
-  return Status::ok;
+inline BacksteppingErrors backstepping_errors(const BacksteppingParams<N>& p, const Vec2& q,
+                                              const Vec2& qd, const ReferenceSample& ref) noexcept {
+  const double k1 = 0.5 + p.r1;
+  BacksteppingErrors b;
+  b.z1 = q - ref.xd;
+  b.alpha = ref.xd_dot - k1 * b.z1;
+  b.alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
+  b.z2 = qd - b.alpha;
+  return b;
 }
 
 /// The true lumped uncertainty μ = −ΔC α − ΔG − M α̇ (5) that the network estimates, computed
@@ -213,74 +145,125 @@ template <int N>
 inline Vec2 lumped_uncertainty(const BacksteppingParams<N>& p, const ArmParams& arm,
                                const Vec2& q, const Vec2& qd,
                                const ReferenceSample& ref) noexcept {
-  const double k1 = 0.5 + p.r1;
-  const Vec2 alpha = ref.xd_dot - k1 * (q - ref.xd);
-  const Vec2 alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
+  const BacksteppingErrors b = backstepping_errors(p, q, qd, ref);
   const ArmTrig tr = arm_trig(q);
   const Mat2 dC = coriolis(arm, tr, qd) - coriolis(p.nominal, tr, qd);
   const Vec2 dG = gravity(arm, tr) - gravity(p.nominal, tr);
-  return -dC * alpha - dG - inertia(arm, tr) * alpha_dot;
+  return -dC * b.alpha - dG - inertia(arm, tr) * b.alpha_dot;
+}
+
+/// The backstepping law (9) for the controller skeleton (controller.hpp): τ with the current
+/// estimates Ŵ, θ̂, then the candidate estimates of one forward-Euler step of the adaptive laws.
+template <int N>
+struct BacksteppingLaw {
+  using Params = BacksteppingParams<N>;
+  using State = BacksteppingState<N>;
+  using Output = BacksteppingOutput;
+  using Weights = typename Params::Weights;
+  static constexpr bool kObserver = true;
+  static constexpr int kNodes = N;
+  static constexpr int kAdaptiveParameters = 2 * N + 1;
+  static constexpr std::array<InternalGroup, 7> kInternalLayout = {
+      {{"z1", 2}, {"z2", 2}, {"alpha", 2}, {"alpha_dot", 2}, {"nn_output", 2}, {"theta_hat", 1},
+       {"W_norm", 1}}};
+
+  /// What the torque computed: the errors of (7), S(Z) (dim N), Ŵᵀ S (dim 2), trig of q.
+  struct Terms {
+    BacksteppingErrors b;
+    typename Params::Network::Output S;
+    Vec2 nn;
+    ArmTrig tr;
+  };
+  /// The candidate estimates Ŵ (N×2), θ̂, and ‖Ŵ‖² (set by finite()).
+  struct Estimates {
+    Weights W;
+    double theta_hat;
+    double W_sq;
+  };
+
+  static State initial_state(const Params& p) noexcept { return armctl::initial_state(p); }
+
+  /// τ of (9), −k2 z2 + C̄ α + Ḡ − Ŵᵀ S(Z) − 2κ(θ̂ + ½) z2 with Z = [q, q̇, α, α̇] and the
+  /// current Ŵ, θ̂ of `state`, at (q, q̇, reference sample); t unused. Fills `k`; returns τ.
+  static Vec2 torque(const Params& p, const State& state, double /*t*/, const Vec2& q,
+                     const Vec2& qd, const ReferenceSample& ref, Terms& k) noexcept {
+    const double k2 = 0.5 + p.r2;
+    k.b = backstepping_errors(p, q, qd, ref);
+    const Vec2& z2 = k.b.z2;
+    Eigen::Matrix<double, 8, 1> Z;
+    Z << q, qd, k.b.alpha, k.b.alpha_dot;
+    k.S = p.network.evaluate(Z);
+    k.nn = state.W_hat.transpose() * k.S;
+    k.tr = arm_trig(q);
+    return -k2 * z2 + coriolis(p.nominal, k.tr, qd) * k.b.alpha + gravity(p.nominal, k.tr) - k.nn -
+           2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
+  }
+
+  /// One forward-Euler step over dt of the adaptive laws (9), Ŵ̇ = S z2ᵀ − σ1 Ŵ and
+  /// θ̂̇ = 2κ z2ᵀz2 − σ2 θ̂, then the projections of θ̂ and Ŵ (identity when off).
+  static void adapt(const Params& p, const State& state, const Terms& k, double dt,
+                    Estimates& next) noexcept {
+    const typename Params::Network::Output& S = k.S;
+    const Vec2& z2 = k.b.z2;
+    Weights W_new = state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
+    double theta_new =
+        state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
+    next.theta_hat = project(theta_new, p.theta_min, p.theta_max);
+    if (p.W_projection == WeightProjection::box) {
+      W_new = W_new.cwiseMax(-p.W_bound).cwiseMin(p.W_bound);
+    } else if (p.W_projection == WeightProjection::ball) {
+      const double nrm = W_new.norm();
+      if (nrm > p.W_bound) W_new *= p.W_bound / nrm;
+    }
+    next.W = W_new;
+  }
+  /// The estimates kept while a joint saturates.
+  static void hold(const State& state, Estimates& next) noexcept {
+    next.W = state.W_hat;
+    next.theta_hat = state.theta_hat;
+  }
+  /// A NaN or ±Inf entry makes the sum of squares non-finite, so a finite ‖Ŵ‖² proves every
+  /// entry finite; only a non-finite one (or an overflow of finite entries) needs the entrywise
+  /// check. ‖Ŵ‖² is kept for the W_norm output (Eigen's norm() is sqrt(squaredNorm())).
+  static bool finite(Estimates& next) noexcept {
+    next.W_sq = next.W.squaredNorm();
+    return (std::isfinite(next.W_sq) || all_finite(next.W)) && std::isfinite(next.theta_hat);
+  }
+  /// Writes the new estimates into `state` and the law's quantities into `out`.
+  static void commit(const Terms& k, const Estimates& next, State& state, Output& out) noexcept {
+    state.W_hat = next.W;
+    state.theta_hat = next.theta_hat;
+    out.z1 = k.b.z1;
+    out.z2 = k.b.z2;
+    out.alpha = k.b.alpha;
+    out.alpha_dot = k.b.alpha_dot;
+    out.nn_output = k.nn;
+    out.theta_hat = next.theta_hat;
+    out.W_norm = std::sqrt(next.W_sq);
+  }
+  /// The internals of `o` in the order of kInternalLayout.
+  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
+    return {o.z1(0),        o.z1(1),        o.z2(0),        o.z2(1),
+            o.alpha(0),     o.alpha(1),     o.alpha_dot(0), o.alpha_dot(1),
+            o.nn_output(0), o.nn_output(1), o.theta_hat,    o.W_norm};
+  }
+};
+
+/// One control step of the backstepping controller (controller_step with BacksteppingLaw):
+/// the checks, τ (9), + d̂, saturation, adaptive laws (frozen while saturated, if so set) and
+/// projection, commit only when everything is finite. Arguments: t (s), q, q̇ (2, rad, rad/s),
+/// the reference sample, the control period dt (s, > 0); `out` receives τ and the internals.
+/// Returns Status::ok, or a failure status with out.tau = the fault torque (zero by default)
+/// and `state` unchanged.
+template <int N>
+inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, double t,
+                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+                   BacksteppingOutput& out) noexcept {
+  return controller_step<BacksteppingLaw<N>>(p, state, t, q, qd, ref, dt, out);
 }
 
 /// The backstepping controller: constant parameters, adaptive state and the last output.
 template <int N>
-class BacksteppingController {
- public:
-  using Params = BacksteppingParams<N>;
-  using State = BacksteppingState<N>;
-  using Output = BacksteppingOutput;
-  static constexpr int kNodes = N;
-  static constexpr int kAdaptiveParameters = 2 * N + 1;
-
-  explicit BacksteppingController(const Params& params = Params{}) noexcept
-      : params_(params), state_(initial_state(params)) {}
-
-  /// One control step (see armctl::step); τ is written to `tau`.
-  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-              Vec2& tau) noexcept {
-    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
-    tau = out_.tau;
-    return s;
-  }
-  /// True lumped uncertainty μ (5) at (q, q̇, reference) for the true arm.
-  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& qd,
-                          const ReferenceSample& ref) const noexcept {
-    return armctl::lumped_uncertainty(params_, arm, q, qd, ref);
-  }
-  /// Writes the internals of the last step (layout: internal_names()) into `row`.
-  void write_internals(double* row) const noexcept {
-    const Output& o = out_;
-    const double v[Output::kInternals] = {o.z1(0), o.z1(1), o.z2(0), o.z2(1),
-                                          o.alpha(0), o.alpha(1), o.alpha_dot(0), o.alpha_dot(1),
-                                          o.nn_output(0), o.nn_output(1), o.theta_hat, o.W_norm};
-    for (int i = 0; i < Output::kInternals; ++i) row[i] = v[i];
-  }
-  /// Names and widths of the internals, in row order.
-  static constexpr int kInternalGroups = 7;
-  static const char* internal_name(int i) noexcept {
-    static const char* const names[kInternalGroups] = {"z1", "z2", "alpha", "alpha_dot",
-                                                       "nn_output", "theta_hat", "W_norm"};
-    return names[i];
-  }
-  static int internal_width(int i) noexcept { return i < 5 ? 2 : 1; }
-
-  /// Back to the initial estimates of the parameters.
-  void reset() noexcept {
-    state_ = initial_state(params_);
-    out_ = Output{};
-  }
-  const Params& params() const noexcept { return params_; }
-  /// The parameters for retuning between steps (never while step() runs on another thread);
-  /// the caller keeps them valid (invalid_field() == nullptr).
-  Params& mutable_params() noexcept { return params_; }
-  const State& state() const noexcept { return state_; }
-  State& mutable_state() noexcept { return state_; }
-  const Output& output() const noexcept { return out_; }
-
- private:
-  Params params_;
-  State state_;
-  Output out_{};
-};
+using BacksteppingController = Controller<BacksteppingLaw<N>>;
 
 }  // namespace armctl

@@ -22,8 +22,9 @@
 // no adaptive law to freeze on saturation.
 #pragma once
 
+#include "armctl/controller.hpp"
 #include "armctl/model.hpp"
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 #include "armctl/safety.hpp"
 
 namespace armctl {
@@ -62,43 +63,6 @@ inline const char* invalid_field(const ComputedTorqueParams& p) noexcept {
   return nullptr;
 }
 
-/// One control step. Arguments as the adaptive controllers' step (t unused: the law is
-/// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,
-/// or a failure status with out.tau = the fault torque (zero by default) and `state`
-/// unchanged.
-inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& state, double t,
-                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-                   ComputedTorqueOutput& out) noexcept {
-  if (!valid_dt(dt)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::invalid_dt;
-  }
-  Status bad = Status::ok;
-  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {  // safety.hpp: before anything else
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return bad;
-  }
-  const Vec2 e = q - ref.xd;
-  const Vec2 edot = qd - ref.xd_dot;
-  const Vec2 v = ref.xd_ddot - p.kd * edot - p.kp * e;
-  const ArmTrig tr = arm_trig(q);
-  const Vec2 tau = inertia(p.nominal, tr) * v + coriolis(p.nominal, tr, qd) * qd +
-                   gravity(p.nominal, tr);
-  Vec2 tau_applied = tau;
-  const bool saturated = saturate_torque(p.safety, tau_applied);  // no-op by default
-  if (!all_finite(tau_applied)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::non_finite_output;
-  }
-  state.last_tau = tau_applied;
-  out.saturated = saturated;
-  out.tau = tau_applied;
-  out.e = e;
-  out.edot = edot;
-  out.v = v;
-  return Status::ok;
-}
-
 /// The model error μ = −ΔM v − ΔC q̇ − ΔG at (q, q̇, reference) for the true arm `arm`.
 inline Vec2 lumped_uncertainty(const ComputedTorqueParams& p, const ArmParams& arm,
                                const Vec2& q, const Vec2& qd,
@@ -111,60 +75,57 @@ inline Vec2 lumped_uncertainty(const ComputedTorqueParams& p, const ArmParams& a
   return -dM * v - dC * qd - dG;
 }
 
-/// The computed-torque controller: constant parameters and the last output.
-class ComputedTorqueController {
- public:
+/// The computed-torque law for the controller skeleton (controller.hpp); it adapts nothing and
+/// has no observer (NonAdaptiveLaw).
+struct ComputedTorqueLaw : NonAdaptiveLaw {
   using Params = ComputedTorqueParams;
   using State = ComputedTorqueState;
   using Output = ComputedTorqueOutput;
-  static constexpr int kNodes = 0;
-  static constexpr int kAdaptiveParameters = 0;
+  static constexpr std::array<InternalGroup, 3> kInternalLayout = {
+      {{"e", 2}, {"edot", 2}, {"v", 2}}};
 
-  explicit ComputedTorqueController(const Params& params = Params{}) noexcept
-      : params_(params) {}
+  /// What the torque computed: e, ė and the commanded acceleration v (dim 2 each).
+  struct Terms {
+    Vec2 e, edot, v;
+  };
 
-  /// One control step (see armctl::step); τ is written to `tau`.
-  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-              Vec2& tau) noexcept {
-    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
-    tau = out_.tau;
-    return s;
-  }
-  /// μ = −ΔM v − ΔC q̇ − ΔG for the true arm.
-  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& qd,
-                          const ReferenceSample& ref) const noexcept {
-    return armctl::lumped_uncertainty(params_, arm, q, qd, ref);
-  }
-  /// Writes e, ė, v of the last step into `row` (layout: internal_name()).
-  void write_internals(double* row) const noexcept {
-    const double x[Output::kInternals] = {out_.e(0),    out_.e(1), out_.edot(0),
-                                          out_.edot(1), out_.v(0), out_.v(1)};
-    for (int i = 0; i < Output::kInternals; ++i) row[i] = x[i];
-  }
-  static constexpr int kInternalGroups = 3;
-  static const char* internal_name(int i) noexcept {
-    static const char* const names[kInternalGroups] = {"e", "edot", "v"};
-    return names[i];
-  }
-  static int internal_width(int /*i*/) noexcept { return 2; }
+  static State initial_state(const Params&) noexcept { return State{}; }
 
-  /// Forgets the last output (there is no adaptive state).
-  void reset() noexcept {
-    state_ = State{};
-    out_ = Output{};
+  /// τ = M̄(q) v + C̄(q, q̇) q̇ + Ḡ(q), v = ẍ_d − Kd ė − Kp e, at (q, q̇, reference sample);
+  /// t unused (time-invariant law).
+  static Vec2 torque(const Params& p, const State&, double /*t*/, const Vec2& q, const Vec2& qd,
+                     const ReferenceSample& ref, Terms& k) noexcept {
+    k.e = q - ref.xd;
+    k.edot = qd - ref.xd_dot;
+    k.v = ref.xd_ddot - p.kd * k.edot - p.kp * k.e;
+    const Vec2& v = k.v;
+    const ArmTrig tr = arm_trig(q);
+    return inertia(p.nominal, tr) * v + coriolis(p.nominal, tr, qd) * qd +
+           gravity(p.nominal, tr);
   }
-  const Params& params() const noexcept { return params_; }
-  /// The parameters for retuning between steps (never while step() runs on another thread);
-  /// the caller keeps them valid (invalid_field() == nullptr).
-  Params& mutable_params() noexcept { return params_; }
-  const State& state() const noexcept { return state_; }
-  State& mutable_state() noexcept { return state_; }
-  const Output& output() const noexcept { return out_; }
-
- private:
-  Params params_;
-  State state_{};
-  Output out_{};
+  /// Writes e, ė, v into `out` (there is no state to update).
+  static void commit(const Terms& k, const Estimates&, State&, Output& out) noexcept {
+    out.e = k.e;
+    out.edot = k.edot;
+    out.v = k.v;
+  }
+  /// The internals of `o` in the order of kInternalLayout.
+  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
+    return {o.e(0), o.e(1), o.edot(0), o.edot(1), o.v(0), o.v(1)};
+  }
 };
+
+/// One control step (controller_step with ComputedTorqueLaw). Arguments as the adaptive
+/// controllers' step (t unused: the law is time-invariant; dt checked for the common
+/// interface, unused otherwise). Returns Status::ok, or a failure status with out.tau = the
+/// fault torque (zero by default) and `state` unchanged.
+inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& state, double t,
+                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
+                   ComputedTorqueOutput& out) noexcept {
+  return controller_step<ComputedTorqueLaw>(p, state, t, q, qd, ref, dt, out);
+}
+
+/// The computed-torque controller: constant parameters and the last output.
+using ComputedTorqueController = Controller<ComputedTorqueLaw>;
 
 }  // namespace armctl

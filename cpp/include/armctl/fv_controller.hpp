@@ -34,11 +34,12 @@
 
 #include <limits>
 
+#include "armctl/controller.hpp"
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/model.hpp"
 #include "armctl/rbf_network.hpp"
-#include "armctl/reference.hpp"
 #include "armctl/safety.hpp"
+#include "armctl/trajectory.hpp"
 
 namespace armctl {
 
@@ -166,106 +167,6 @@ inline FVState initial_state(const FVParams<N>& p) noexcept {
   return FVState{p.a_hat0, p.theta_hat0};
 }
 
-/// One control step; arguments as for the backstepping step. Returns Status::ok, or a failure
-/// status with out.tau = the fault torque (zero by default, see SafetyParams) and `state`
-/// unchanged. Order: dt and measurement checks (nothing touched yet), τ of (19) with the current
-/// estimates (o floored/capped), + d̂ of the observer, per-joint saturation, then the adaptive
-/// laws (frozen while saturated, if so set), leakage and projection; everything is committed
-/// only when τ and every new estimate are finite.
-template <int N>
-inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q, const Vec2& qd,
-                   const ReferenceSample& ref, double dt, FVOutput& out) noexcept {
-  if (!valid_dt(dt)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::invalid_dt;
-  }
-  Status bad = Status::ok;
-  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return bad;
-  }
-  const Vec2 e = q - ref.xd;
-  const Vec2 edot = qd - ref.xd_dot;
-  const Vec2 s = p.beta * e + edot;
-  const Vec2 L = p.beta * edot - ref.xd_ddot;
-  Eigen::Matrix<double, 4, 1> x;
-  x << q, qd;
-  const double phi = p.network.evaluate(x).norm() + 1.0;
-  double o = p.o0 * std::exp(-p.o_rate * t);
-  if (o < p.o_min) o = p.o_min;  // floor (off: o_min = 0)
-  if (p.robust_gain_max < std::numeric_limits<double>::infinity()) {
-    // Gain cap (REALTIME.md): (2θ̂² + â²φ²)/o ≤ robust_gain_max.
-    const double a_phi = state.a_hat * phi;
-    const double o_gain =
-        (2.0 * state.theta_hat * state.theta_hat + a_phi * a_phi) / p.robust_gain_max;
-    if (o < o_gain) o = o_gain;
-  }
-  const double ns = s.norm();
-  const double ns2 = ns * ns;
-  const double th2 = state.theta_hat * state.theta_hat;
-  const double a_phi = state.a_hat * phi;
-  const double ap2 = a_phi * a_phi;
-  const double o2 = o * o;
-  const ArmTrig tr = arm_trig(q);
-  const Mat2 Cn = coriolis(p.nominal, tr, qd);
-  // The terms of (19) in its printed order and grouping, as armctl.reference computes them
-  // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
-  // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
-  const Vec2 tau = -p.r1 * s + Cn * qd + gravity(p.nominal, tr) - Cn * s -
-                   inertia(p.nominal, tr) * L - 2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) -
-                   s * ap2 / std::sqrt(ns2 * ap2 + o2);
-  // Observer compensation and saturation (safety.hpp); both no-ops by default.
-  Vec2 tau_applied = tau;
-  DisturbanceObserverState obs_next;
-  if (p.observer.enabled) {
-    observer_update(p.observer, state.observer, p.nominal, tr, qd, dt, obs_next);
-    tau_applied += obs_next.d_hat;
-  }
-  const bool saturated = saturate_torque(p.safety, tau_applied);
-  double a_new, theta_new;
-  if (saturated && p.safety.freeze_on_saturation) {
-    a_new = state.a_hat;  // conditional integration: no wind-up against the torque limit
-    theta_new = state.theta_hat;
-  } else {
-  if (p.adaptive_law == AdaptiveLaw::consistent) {
-    theta_new = state.theta_hat + dt * 2.0 * ns;
-    a_new = state.a_hat + dt * ns * phi;
-  } else {
-    a_new = state.a_hat + dt * 2.0 * ns;
-    theta_new = state.theta_hat + dt * ns * phi;
-  }
-    // σ-modification (leakage) and projection; skipped / identity when off.
-    if (p.sigma_theta != 0.0) theta_new -= dt * p.sigma_theta * state.theta_hat;
-    if (p.sigma_a != 0.0) a_new -= dt * p.sigma_a * state.a_hat;
-    theta_new = project(theta_new, p.theta_min, p.theta_max);
-    a_new = project(a_new, p.a_min, p.a_max);
-  }
-  if (!(all_finite(tau_applied) && std::isfinite(a_new) && std::isfinite(theta_new) &&
-        (!p.observer.enabled || all_finite(obs_next)))) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::non_finite_output;
-  }
-  out.a_phi = state.a_hat * phi;
-  state.a_hat = a_new;
-  state.theta_hat = theta_new;
-  if (p.observer.enabled) {
-    obs_next.tau_prev = tau_applied;
-    state.observer = obs_next;
-    out.d_hat = obs_next.d_hat;
-  }
-  state.last_tau = tau_applied;
-  out.saturated = saturated;
-  out.tau = tau_applied;
-  out.e = e;
-  out.edot = edot;
-  out.s = s;
-  out.phi = phi;
-  out.a_hat = a_new;
-  out.theta_hat = theta_new;
-  out.o = o;
-  return Status::ok;
-}
-
 /// The smallest eigenvalue of M(q) over all configurations (kg m²). M depends on q2 only, and
 /// affinely on cos q2, so λmin (a concave function of the matrix) is smallest at cos q2 = ±1.
 inline double min_inertia_eigenvalue(const ArmParams& arm) noexcept {
@@ -321,60 +222,128 @@ inline Vec2 lumped_uncertainty(const FVParams<N>& p, const ArmParams& arm, const
   return -dC * qd - dG + dC * s + dM * L;
 }
 
-/// The FV controller: constant parameters, adaptive state and the last output.
+/// The FV law (19) for the controller skeleton (controller.hpp): τ with the current estimates,
+/// then the candidate â, θ̂ of one forward-Euler step of the adaptive laws.
 template <int N>
-class FVController {
- public:
+struct FVLaw {
   using Params = FVParams<N>;
   using State = FVState;
   using Output = FVOutput;
+  static constexpr bool kObserver = true;
   static constexpr int kNodes = N;
   static constexpr int kAdaptiveParameters = 2;
+  static constexpr std::array<InternalGroup, 8> kInternalLayout = {
+      {{"e", 2}, {"edot", 2}, {"s", 2}, {"phi", 1}, {"a_phi", 1}, {"a_hat", 1},
+       {"theta_hat", 1}, {"o", 1}}};
 
-  explicit FVController(const Params& params = Params{}) noexcept
-      : params_(params), state_(initial_state(params)) {}
+  /// What the torque computed: e, ė, s (dim 2 each), φ, â φ, o as used, ‖s‖, trig of q.
+  struct Terms {
+    Vec2 e, edot, s;
+    double phi, a_phi, o, ns;
+    ArmTrig tr;
+  };
+  /// The candidate estimates.
+  struct Estimates {
+    double a_hat, theta_hat;
+  };
 
-  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-              Vec2& tau) noexcept {
-    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
-    tau = out_.tau;
-    return s;
-  }
-  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& qd,
-                          const ReferenceSample& ref) const noexcept {
-    return armctl::lumped_uncertainty(params_, arm, q, qd, ref);
-  }
-  void write_internals(double* row) const noexcept {
-    const Output& o = out_;
-    const double v[Output::kInternals] = {o.e(0),  o.e(1),    o.edot(0), o.edot(1),
-                                          o.s(0),  o.s(1),    o.phi,     o.a_phi,
-                                          o.a_hat, o.theta_hat, o.o};
-    for (int i = 0; i < Output::kInternals; ++i) row[i] = v[i];
-  }
-  static constexpr int kInternalGroups = 8;
-  static const char* internal_name(int i) noexcept {
-    static const char* const names[kInternalGroups] = {"e",     "edot",      "s", "phi",
-                                                       "a_phi", "a_hat", "theta_hat", "o"};
-    return names[i];
-  }
-  static int internal_width(int i) noexcept { return i < 3 ? 2 : 1; }
+  static State initial_state(const Params& p) noexcept { return armctl::initial_state(p); }
 
-  void reset() noexcept {
-    state_ = initial_state(params_);
-    out_ = Output{};
+  /// τ of (19) with the current estimates â, θ̂ of `state` at (t, q, q̇, reference sample); o(t)
+  /// floored by o_min and raised by the gain cap robust_gain_max. Fills `k`; returns τ (dim 2).
+  static Vec2 torque(const Params& p, const State& state, double t, const Vec2& q, const Vec2& qd,
+                     const ReferenceSample& ref, Terms& k) noexcept {
+    const Vec2 e = q - ref.xd;
+    const Vec2 edot = qd - ref.xd_dot;
+    const Vec2 s = p.beta * e + edot;
+    const Vec2 L = p.beta * edot - ref.xd_ddot;
+    Eigen::Matrix<double, 4, 1> x;
+    x << q, qd;
+    const double phi = p.network.evaluate(x).norm() + 1.0;
+    double o = p.o0 * std::exp(-p.o_rate * t);
+    if (o < p.o_min) o = p.o_min;  // floor (off: o_min = 0)
+    if (p.robust_gain_max < std::numeric_limits<double>::infinity()) {
+      // Gain cap (REALTIME.md): (2θ̂² + â²φ²)/o ≤ robust_gain_max.
+      const double a_phi = state.a_hat * phi;
+      const double o_gain =
+          (2.0 * state.theta_hat * state.theta_hat + a_phi * a_phi) / p.robust_gain_max;
+      if (o < o_gain) o = o_gain;
+    }
+    const double ns = s.norm();
+    const double ns2 = ns * ns;
+    const double th2 = state.theta_hat * state.theta_hat;
+    const double a_phi = state.a_hat * phi;
+    const double ap2 = a_phi * a_phi;
+    const double o2 = o * o;
+    const ArmTrig tr = arm_trig(q);
+    const Mat2 Cn = coriolis(p.nominal, tr, qd);
+    k = Terms{e, edot, s, phi, a_phi, o, ns, tr};
+    // The terms of (19) in its printed order and grouping, as armctl.reference computes them
+    // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
+    // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
+    return -p.r1 * s + Cn * qd + gravity(p.nominal, tr) - Cn * s - inertia(p.nominal, tr) * L -
+           2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) - s * ap2 / std::sqrt(ns2 * ap2 + o2);
   }
-  const Params& params() const noexcept { return params_; }
-  /// The parameters for retuning between steps (never while step() runs on another thread);
-  /// the caller keeps them valid (invalid_field() == nullptr).
-  Params& mutable_params() noexcept { return params_; }
-  const State& state() const noexcept { return state_; }
-  State& mutable_state() noexcept { return state_; }
-  const Output& output() const noexcept { return out_; }
 
- private:
-  Params params_;
-  State state_;
-  Output out_{};
+  /// One forward-Euler step over dt of the adaptive laws (19) (consistent or printed form),
+  /// then the σ-leakage and the projections; skipped / identity when off.
+  static void adapt(const Params& p, const State& state, const Terms& k, double dt,
+                    Estimates& next) noexcept {
+    const double ns = k.ns, phi = k.phi;
+    double a_new, theta_new;
+    if (p.adaptive_law == AdaptiveLaw::consistent) {
+      theta_new = state.theta_hat + dt * 2.0 * ns;
+      a_new = state.a_hat + dt * ns * phi;
+    } else {
+      a_new = state.a_hat + dt * 2.0 * ns;
+      theta_new = state.theta_hat + dt * ns * phi;
+    }
+    if (p.sigma_theta != 0.0) theta_new -= dt * p.sigma_theta * state.theta_hat;
+    if (p.sigma_a != 0.0) a_new -= dt * p.sigma_a * state.a_hat;
+    next.theta_hat = project(theta_new, p.theta_min, p.theta_max);
+    next.a_hat = project(a_new, p.a_min, p.a_max);
+  }
+  /// The estimates kept while a joint saturates.
+  static void hold(const State& state, Estimates& next) noexcept {
+    next.a_hat = state.a_hat;
+    next.theta_hat = state.theta_hat;
+  }
+  static bool finite(const Estimates& next) noexcept {
+    return std::isfinite(next.a_hat) && std::isfinite(next.theta_hat);
+  }
+  /// Writes the new estimates into `state` and the law's quantities into `out`.
+  static void commit(const Terms& k, const Estimates& next, State& state, Output& out) noexcept {
+    state.a_hat = next.a_hat;
+    state.theta_hat = next.theta_hat;
+    out.e = k.e;
+    out.edot = k.edot;
+    out.s = k.s;
+    out.phi = k.phi;
+    out.a_phi = k.a_phi;
+    out.a_hat = next.a_hat;
+    out.theta_hat = next.theta_hat;
+    out.o = k.o;
+  }
+  /// The internals of `o` in the order of kInternalLayout.
+  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
+    return {o.e(0), o.e(1), o.edot(0), o.edot(1), o.s(0),        o.s(1),
+            o.phi,  o.a_phi, o.a_hat,  o.theta_hat, o.o};
+  }
 };
+
+/// One control step of the FV controller (controller_step with FVLaw): the checks, τ of (19)
+/// with the current estimates (o floored/capped), + d̂ of the observer, per-joint saturation,
+/// then the adaptive laws (frozen while saturated, if so set), leakage and projection;
+/// everything is committed only when τ and every new estimate are finite. Arguments and
+/// statuses as controller_step: on failure out.tau = the fault torque and `state` unchanged.
+template <int N>
+inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q, const Vec2& qd,
+                   const ReferenceSample& ref, double dt, FVOutput& out) noexcept {
+  return controller_step<FVLaw<N>>(p, state, t, q, qd, ref, dt, out);
+}
+
+/// The FV controller: constant parameters, adaptive state and the last output.
+template <int N>
+using FVController = Controller<FVLaw<N>>;
 
 }  // namespace armctl

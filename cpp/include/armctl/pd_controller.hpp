@@ -22,8 +22,9 @@
 // no adaptive law to freeze on saturation.
 #pragma once
 
+#include "armctl/controller.hpp"
 #include "armctl/model.hpp"
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 #include "armctl/safety.hpp"
 
 namespace armctl {
@@ -61,39 +62,6 @@ inline const char* invalid_field(const PDParams& p) noexcept {
   return nullptr;
 }
 
-/// One control step. Arguments as the adaptive controllers' step (t unused: the law is
-/// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,
-/// or a failure status with out.tau = the fault torque (zero by default) and `state`
-/// unchanged.
-inline Status step(const PDParams& p, PDState& state, double t, const Vec2& q,
-                   const Vec2& qd, const ReferenceSample& ref, double dt,
-                   PDOutput& out) noexcept {
-  if (!valid_dt(dt)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::invalid_dt;
-  }
-  Status bad = Status::ok;
-  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {  // safety.hpp: before anything else
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return bad;
-  }
-  const Vec2 e = q - ref.xd;
-  const Vec2 edot = qd - ref.xd_dot;
-  const Vec2 tau = -p.kp * e - p.kd * edot + gravity(p.nominal, q);
-  Vec2 tau_applied = tau;
-  const bool saturated = saturate_torque(p.safety, tau_applied);  // no-op by default
-  if (!all_finite(tau_applied)) {
-    out.tau = fault_torque(p.safety, state.last_tau);
-    return Status::non_finite_output;
-  }
-  state.last_tau = tau_applied;
-  out.saturated = saturated;
-  out.tau = tau_applied;
-  out.e = e;
-  out.edot = edot;
-  return Status::ok;
-}
-
 /// The model error this controller leaves uncompensated, μ = −ΔG(q) = −(G − Ḡ): with it the
 /// closed loop reads M ë + … = −Kp e − Kd ė + μ − f (same sign convention as μ of (5)).
 inline Vec2 lumped_uncertainty(const PDParams& p, const ArmParams& arm, const Vec2& q) noexcept {
@@ -101,60 +69,56 @@ inline Vec2 lumped_uncertainty(const PDParams& p, const ArmParams& arm, const Ve
   return -(gravity(arm, tr) - gravity(p.nominal, tr));
 }
 
-/// The PD + gravity-compensation controller: constant parameters and the last output.
-class PDController {
- public:
+/// The same μ in the uniform signature of the controller skeleton (q̇ and the reference unused).
+inline Vec2 lumped_uncertainty(const PDParams& p, const ArmParams& arm, const Vec2& q,
+                               const Vec2& /*qd*/, const ReferenceSample& /*ref*/) noexcept {
+  return lumped_uncertainty(p, arm, q);
+}
+
+/// The PD + gravity-compensation law for the controller skeleton (controller.hpp); it adapts
+/// nothing and has no observer (NonAdaptiveLaw).
+struct PDLaw : NonAdaptiveLaw {
   using Params = PDParams;
   using State = PDState;
   using Output = PDOutput;
-  static constexpr int kNodes = 0;
-  static constexpr int kAdaptiveParameters = 0;
+  static constexpr std::array<InternalGroup, 2> kInternalLayout = {{{"e", 2}, {"edot", 2}}};
 
-  explicit PDController(const Params& params = Params{}) noexcept : params_(params) {}
+  /// What the torque computed: e = q − x_d, ė = q̇ − ẋ_d (dim 2 each).
+  struct Terms {
+    Vec2 e, edot;
+  };
 
-  /// One control step (see armctl::step); τ is written to `tau`.
-  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-              Vec2& tau) noexcept {
-    const Status s = armctl::step(params_, state_, t, q, qd, ref, dt, out_);
-    tau = out_.tau;
-    return s;
-  }
-  /// μ = −ΔG(q) for the true arm (see armctl::lumped_uncertainty(const PDParams&, ...)).
-  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& /*qd*/,
-                          const ReferenceSample& /*ref*/) const noexcept {
-    return armctl::lumped_uncertainty(params_, arm, q);
-  }
-  /// Writes e, ė of the last step into `row` (layout: internal_name()).
-  void write_internals(double* row) const noexcept {
-    row[0] = out_.e(0);
-    row[1] = out_.e(1);
-    row[2] = out_.edot(0);
-    row[3] = out_.edot(1);
-  }
-  static constexpr int kInternalGroups = 2;
-  static const char* internal_name(int i) noexcept {
-    static const char* const names[kInternalGroups] = {"e", "edot"};
-    return names[i];
-  }
-  static int internal_width(int /*i*/) noexcept { return 2; }
+  static State initial_state(const Params&) noexcept { return State{}; }
 
-  /// Forgets the last output (there is no adaptive state).
-  void reset() noexcept {
-    state_ = State{};
-    out_ = Output{};
+  /// τ = −Kp e − Kd ė + Ḡ(q) at (q, q̇, reference sample); t unused (time-invariant law).
+  static Vec2 torque(const Params& p, const State&, double /*t*/, const Vec2& q, const Vec2& qd,
+                     const ReferenceSample& ref, Terms& k) noexcept {
+    k.e = q - ref.xd;
+    k.edot = qd - ref.xd_dot;
+    return -p.kp * k.e - p.kd * k.edot + gravity(p.nominal, q);
   }
-  const Params& params() const noexcept { return params_; }
-  /// The parameters for retuning between steps (never while step() runs on another thread);
-  /// the caller keeps them valid (invalid_field() == nullptr).
-  Params& mutable_params() noexcept { return params_; }
-  const State& state() const noexcept { return state_; }
-  State& mutable_state() noexcept { return state_; }
-  const Output& output() const noexcept { return out_; }
-
- private:
-  Params params_;
-  State state_{};
-  Output out_{};
+  /// Writes e, ė into `out` (there is no state to update).
+  static void commit(const Terms& k, const Estimates&, State&, Output& out) noexcept {
+    out.e = k.e;
+    out.edot = k.edot;
+  }
+  /// The internals of `o` in the order of kInternalLayout.
+  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
+    return {o.e(0), o.e(1), o.edot(0), o.edot(1)};
+  }
 };
+
+/// One control step (controller_step with PDLaw). Arguments as the adaptive controllers' step
+/// (t unused: the law is time-invariant; dt checked for the common interface, unused
+/// otherwise). Returns Status::ok, or a failure status with out.tau = the fault torque (zero by
+/// default) and `state` unchanged.
+inline Status step(const PDParams& p, PDState& state, double t, const Vec2& q,
+                   const Vec2& qd, const ReferenceSample& ref, double dt,
+                   PDOutput& out) noexcept {
+  return controller_step<PDLaw>(p, state, t, q, qd, ref, dt, out);
+}
+
+/// The PD + gravity-compensation controller: constant parameters and the last output.
+using PDController = Controller<PDLaw>;
 
 }  // namespace armctl

@@ -15,7 +15,7 @@
 
 #include <limits>
 
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 
 namespace armctl {
 

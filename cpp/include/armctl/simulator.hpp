@@ -14,7 +14,7 @@
 
 #include "armctl/disturbance.hpp"
 #include "armctl/model.hpp"
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 
 namespace armctl {
 

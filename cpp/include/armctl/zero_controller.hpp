@@ -1,35 +1,62 @@
 // armctl/zero_controller.hpp — τ = 0: the unforced plant, for open-loop and energy checks.
+//
+// It runs through the controller skeleton (controller.hpp) like every controller, with the
+// safety layer always at its defaults (off): a bad dt → Status::invalid_dt, a non-finite
+// measurement → Status::non_finite_input, τ = 0 in every case.
 #pragma once
 
+#include "armctl/controller.hpp"
 #include "armctl/model.hpp"
-#include "armctl/reference.hpp"
+#include "armctl/trajectory.hpp"
 
 namespace armctl {
 
-/// A controller that always commands zero torque (no adaptive state, no internals).
-class ZeroController {
- public:
-  static constexpr int kAdaptiveParameters = 0;
-  static constexpr int kInternalGroups = 0;
-  struct Output {
-    static constexpr int kInternals = 0;
-  };
-  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-              Vec2& tau) noexcept {
-    tau.setZero();
-    if (!valid_dt(dt)) return Status::invalid_dt;
-    if (!(std::isfinite(t) && all_finite(q) && all_finite(qd) && all_finite(ref)))
-      return Status::non_finite_input;
-    return Status::ok;
-  }
-  Vec2 lumped_uncertainty(const ArmParams&, double, const Vec2&, const Vec2&,
-                          const ReferenceSample&) const noexcept {
+/// The zero controller has no parameters; the safety layer stays at its defaults (only the
+/// finiteness check is on, and the fault torque is zero).
+struct ZeroParams {
+  SafetyParams safety{};
+};
+/// Name of the first invalid field, or nullptr (only `safety`, which stays valid at its defaults).
+inline const char* invalid_field(const ZeroParams& p) noexcept {
+  return invalid_field(p.safety) ? "safety" : nullptr;
+}
+/// Nothing is adapted; last_tau (always zero) for the skeleton's fault torque.
+struct ZeroState {
+  Vec2 last_tau = Vec2::Zero();
+};
+/// τ (always zero) and the uniform fields; no internals.
+struct ZeroOutput {
+  Vec2 tau = Vec2::Zero();
+  bool saturated = false;
+  Vec2 d_hat = Vec2::Zero();
+  static constexpr int kInternals = 0;
+};
+
+/// Nothing is compensated, nothing is estimated: μ = 0.
+inline Vec2 lumped_uncertainty(const ZeroParams&, const ArmParams&, const Vec2&, const Vec2&,
+                               const ReferenceSample&) noexcept {
+  return Vec2::Zero();
+}
+
+/// The law τ = 0 for the controller skeleton.
+struct ZeroLaw : NonAdaptiveLaw {
+  using Params = ZeroParams;
+  using State = ZeroState;
+  using Output = ZeroOutput;
+  static constexpr std::array<InternalGroup, 0> kInternalLayout{};
+  struct Terms {};
+
+  static State initial_state(const Params&) noexcept { return State{}; }
+  /// τ = 0 (dim 2) whatever the measurement.
+  static Vec2 torque(const Params&, const State&, double, const Vec2&, const Vec2&,
+                     const ReferenceSample&, Terms&) noexcept {
     return Vec2::Zero();
   }
-  void write_internals(double*) const noexcept {}
-  static const char* internal_name(int) noexcept { return ""; }
-  static int internal_width(int) noexcept { return 0; }
-  void reset() noexcept {}
+  static void commit(const Terms&, const Estimates&, State&, Output&) noexcept {}
+  static std::array<double, 0> internals(const Output&) noexcept { return {}; }
 };
+
+/// A controller that always commands zero torque (no adaptive state, no internals).
+using ZeroController = Controller<ZeroLaw>;
 
 }  // namespace armctl

@@ -1,4 +1,4 @@
-// armctl/reference.hpp — desired trajectories. The paper's is x_d = [sin t, cos t] (sec. 4).
+// armctl/trajectory.hpp — desired trajectories. The paper's is x_d = [sin t, cos t] (sec. 4).
 //
 // Controllers take a ReferenceSample (x_d, ẋ_d, ẍ_d), so any trajectory source can feed them.
 #pragma once
