@@ -25,6 +25,7 @@ static std::atomic<long> g_eigen_assert_failures{0};
 #include <limits>
 #include <new>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -312,6 +313,48 @@ TEST_CASE("FV: non-finite input -> status, tau = 0, state unchanged") {
       });
     }
   }
+}
+
+TEST_CASE("zero controller: tau = 0 always, the skeleton's statuses for bad input") {
+  armctl::ZeroController z;
+  for (double bad : {kNaN, kInf, -kInf}) {
+    for_each_bad_input(bad, [&](const Input& in, Status want, const char* field) {
+      CAPTURE(field);
+      CAPTURE(bad);
+      Vec2 tau(5.0, 5.0);
+      CHECK(z.step(in.t, in.q, in.qd, in.ref, in.dt, tau) == want);
+      CHECK(tau.isZero(0.0));
+    });
+  }
+  const Input in;
+  Vec2 tau(5.0, 5.0);
+  CHECK(z.step(in.t, in.q, in.qd, in.ref, in.dt, tau) == Status::ok);
+  CHECK(tau.isZero(0.0));
+  // far outside any range: the zero controller checks finiteness only (its safety is off)
+  CHECK(z.step(in.t, Vec2(1e6, -1e6), Vec2(1e9, 0.0), in.ref, in.dt, tau) == Status::ok);
+  CHECK(armctl::ZeroController::kInternalGroups == 0);
+  CHECK(std::string(armctl::ZeroController::internal_name(0)).empty());
+  CHECK(armctl::ZeroController::internal_width(0) == 0);
+  CHECK(z.lumped_uncertainty(armctl::ArmParams{}, in.t, in.q, in.qd, in.ref).isZero(0.0));
+}
+
+TEST_CASE("controller internals: names and widths cover Output::kInternals, none out of range") {
+  auto check = [](auto tag) {
+    using C = decltype(tag);
+    int width = 0;
+    for (int g = 0; g < C::kInternalGroups; ++g) {
+      CHECK(std::string(C::internal_name(g)).size() > 0);
+      width += C::internal_width(g);
+    }
+    CHECK(width == C::Output::kInternals);
+    CHECK(std::string(C::internal_name(C::kInternalGroups)).empty());
+    CHECK(std::string(C::internal_name(-1)).empty());
+  };
+  check(armctl::FVController<7>{});
+  check(armctl::BacksteppingController<7>{});
+  check(armctl::PDController{});
+  check(armctl::ComputedTorqueController{});
+  check(armctl::ZeroController{});
 }
 
 TEST_CASE("a non-finite result is refused: non_finite_output, tau = 0, state unchanged") {
