@@ -16,3 +16,9 @@ add_test(NAME test_safety_scenario COMMAND test_safety --test-suite=scenario)
 add_executable(test_semantics test_semantics.cpp)
 target_link_libraries(test_semantics PRIVATE armctl::armctl)
 add_test(NAME test_semantics COMMAND test_semantics)
+
+# test_semantics_options (doctest): the real-time options, properties of the theory and the
+# closed-loop bounds, against the same written-out equations (paper_equations.hpp).
+add_executable(test_semantics_options test_semantics_options.cpp)
+target_link_libraries(test_semantics_options PRIVATE armctl::armctl)
+add_test(NAME test_semantics_options COMMAND test_semantics_options)
