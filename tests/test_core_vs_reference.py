@@ -120,6 +120,26 @@ def _pair_fv(rng, n, gains, law):
 STEPS_PER_CASE = 60
 
 
+def step_both(rng, c_ref, c_core):
+    """One step of both controllers at a random state, sample, t and dt: (t, q, qd, s_ref,
+    s_core), tau_ref, tau_core."""
+    q, qd = random_state(rng)
+    s_ref, s_core = random_sample(rng)
+    t, dt = rng.uniform(0, 20), rng.choice([1e-4, 1e-3, 5e-3])
+    tau_ref = c_ref.step(t, q, qd, s_ref, dt)
+    tau_core = c_core.step(t, q, qd, s_core, dt)
+    return (t, q, qd, s_ref, s_core), tau_ref, tau_core
+
+
+def mu_diff(rng, c_ref, c_core, x) -> float:
+    """Relative difference of the lumped uncertainty for a random true arm at the step's x."""
+    t, q, qd, s_ref, s_core = x
+    arm = random_arm(rng)
+    mu_ref = c_ref.lumped_uncertainty(arm, t, q, qd, s_ref)
+    mu_core = c_core.lumped_uncertainty(core_arm(arm), t, q, qd, s_core)
+    return rel_diff(mu_core, mu_ref)
+
+
 @pytest.mark.parametrize("n", core.NODE_COUNTS)
 def test_backstepping_steps_match_reference(n):
     rng = np.random.default_rng(100 + n)
@@ -133,11 +153,7 @@ def test_backstepping_steps_match_reference(n):
         st = core.BacksteppingState_[n]()
         st.W_hat, st.theta_hat = w0, th0
         c_core.state = st
-        q, qd = random_state(rng)
-        s_ref, s_core = random_sample(rng)
-        t, dt = rng.uniform(0, 20), rng.choice([1e-4, 1e-3, 5e-3])
-        tau_ref = c_ref.step(t, q, qd, s_ref, dt)
-        tau_core = c_core.step(t, q, qd, s_core, dt)
+        x, tau_ref, tau_core = step_both(rng, c_ref, c_core)
         diffs = [rel_diff(tau_core, tau_ref), rel_diff(c_core.W_hat, c_ref.W_hat),
                  rel_diff(c_core.theta_hat, c_ref.theta_hat)]
         it_c, it_r = c_core.internals, c_ref.internals
@@ -145,14 +161,11 @@ def test_backstepping_steps_match_reference(n):
         diffs += [rel_diff(it_c[k], it_r[k]) for k in it_r if k != "nn_output"]
         # nn_output = W^T S sums N terms of either sign (random W): its rounding scale is
         # |W|^T |S|, not |W^T S| (which cancellation can make arbitrarily small)
-        z = np.concatenate([q, qd, it_r["alpha"], it_r["alpha_dot"]])
+        z = np.concatenate([x[1], x[2], it_r["alpha"], it_r["alpha_dot"]])
         scale = np.max(np.abs(w0).T @ np.abs(c_ref.params.network.evaluate(z)))
         dnn = float(np.max(np.abs(it_c["nn_output"] - it_r["nn_output"])))
         diffs.append(dnn / scale if scale > 0 else dnn)  # S underflows to 0 far from the centres
-        arm = random_arm(rng)
-        mu_ref = c_ref.lumped_uncertainty(arm, t, q, qd, s_ref)
-        mu_core = c_core.lumped_uncertainty(core_arm(arm), t, q, qd, s_core)
-        diffs.append(rel_diff(mu_core, mu_ref))
+        diffs.append(mu_diff(rng, c_ref, c_core, x))
         worst = max(worst, *diffs)
     print(f"backstepping N={n}: worst relative difference {worst:.2e}")
     assert worst <= RTOL
@@ -172,20 +185,13 @@ def test_fv_steps_match_reference(n, law):
         st = core.FVState()
         st.a_hat, st.theta_hat = a0, th0
         c_core.state = st
-        q, qd = random_state(rng)
-        s_ref, s_core = random_sample(rng)
-        t, dt = rng.uniform(0, 20), rng.choice([1e-4, 1e-3, 5e-3])
-        tau_ref = c_ref.step(t, q, qd, s_ref, dt)
-        tau_core = c_core.step(t, q, qd, s_core, dt)
+        x, tau_ref, tau_core = step_both(rng, c_ref, c_core)
         diffs = [rel_diff(tau_core, tau_ref), rel_diff(c_core.a_hat, c_ref.a_hat),
                  rel_diff(c_core.theta_hat, c_ref.theta_hat)]
         it_c, it_r = c_core.internals, c_ref.internals
         assert set(it_r) <= set(it_c)
         diffs += [rel_diff(it_c[k], it_r[k]) for k in it_r]
-        arm = random_arm(rng)
-        mu_ref = c_ref.lumped_uncertainty(arm, t, q, qd, s_ref)
-        mu_core = c_core.lumped_uncertainty(core_arm(arm), t, q, qd, s_core)
-        diffs.append(rel_diff(mu_core, mu_ref))
+        diffs.append(mu_diff(rng, c_ref, c_core, x))
         worst = max(worst, *diffs)
     print(f"FV ({law}) N={n}: worst relative difference {worst:.2e}")
     assert worst <= RTOL

@@ -461,15 +461,20 @@ def test_main_turns_every_error_into_one_line(capsys, monkeypatch, exc, code, te
 
     monkeypatch.setattr(cli, "cmd_simulate", boom)
     monkeypatch.delenv(cli.DEBUG_ENV, raising=False)
+    _route_simulate_to(monkeypatch, boom)
+    one_line(capsys, "simulate", expect=(text,), code=code)
+
+
+def _route_simulate_to(monkeypatch, func) -> None:
+    """Make `armctl simulate` call ``func`` (the parser is rebuilt on each main())."""
     parser = cli.build_parser
 
     def patched():
         p = parser()
-        p._subparsers._group_actions[0].choices["simulate"].set_defaults(func=boom)
+        p._subparsers._group_actions[0].choices["simulate"].set_defaults(func=func)
         return p
 
     monkeypatch.setattr(cli, "build_parser", patched)
-    one_line(capsys, "simulate", expect=(text,), code=code)
 
 
 def test_debug_env_shows_the_traceback(monkeypatch):
@@ -478,14 +483,7 @@ def test_debug_env_shows_the_traceback(monkeypatch):
     def boom(args):
         raise RuntimeError("boom")
 
-    parser = cli.build_parser
-
-    def patched():
-        p = parser()
-        p._subparsers._group_actions[0].choices["simulate"].set_defaults(func=boom)
-        return p
-
-    monkeypatch.setattr(cli, "build_parser", patched)
+    _route_simulate_to(monkeypatch, boom)
     with pytest.raises(RuntimeError, match="boom"):
         cli.main(["simulate"])
 

@@ -325,16 +325,21 @@ def test_rbf_network():
 # ----------------------------------------------------------------------------------------
 
 
-def test_backstepping_mu_satisfies_eq5():
-    """(5): M qdd = tau - C z2 - Cbar alpha - Gbar + mu - f + M alpha_dot for any tau, f."""
-    rng = np.random.default_rng(6)
-    arm = ref.ArmParams()
-    ctl = ref.BacksteppingController()
+def random_points(rng, n=50):
+    """(t, q, qd, reference sample at t, any tau, any f) at n random states."""
     traj = ref.SinusoidReference()
-    for q, qd in random_states(rng, 50):
+    for q, qd in random_states(rng, n):
         t = rng.uniform(0, 20)
         sample = traj.sample(t)
         tau, f = rng.normal(size=2) * 5, rng.normal(size=2)
+        yield t, q, qd, sample, tau, f
+
+
+def test_backstepping_mu_satisfies_eq5():
+    """(5): M qdd = tau - C z2 - Cbar alpha - Gbar + mu - f + M alpha_dot for any tau, f."""
+    arm = ref.ArmParams()
+    ctl = ref.BacksteppingController()
+    for t, q, qd, sample, tau, f in random_points(np.random.default_rng(6)):
         mu = ctl.lumped_uncertainty(arm, t, q, qd, sample)
         k1 = (1 + 2 * 10.0) / 2
         alpha = sample.xd_dot - k1 * (q - sample.xd)
@@ -357,14 +362,9 @@ def test_backstepping_mu_satisfies_eq5():
 def test_fv_mu_bar_satisfies_eq17():
     """(17) before the s^T: M s_dot + C s = tau - f - Cbar qd - Gbar + Cbar s + Mbar L + mu_bar,
     with s_dot = qdd + L (the skew term 1/2 s^T Mdot s = s^T C s)."""
-    rng = np.random.default_rng(7)
     arm = ref.ArmParams()
     ctl = ref.FVController()
-    traj = ref.SinusoidReference()
-    for q, qd in random_states(rng, 50):
-        t = rng.uniform(0, 20)
-        sample = traj.sample(t)
-        tau, f = rng.normal(size=2) * 5, rng.normal(size=2)
+    for t, q, qd, sample, tau, f in random_points(np.random.default_rng(7)):
         mu_bar = ctl.lumped_uncertainty(arm, t, q, qd, sample)
         e, edot = q - sample.xd, qd - sample.xd_dot
         s = 10.0 * e + edot

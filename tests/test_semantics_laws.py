@@ -449,12 +449,14 @@ def test_disturbance_of_sec_4(impl):
 def test_reference_rk4_period_is_fourth_order():
     # one RK4 step of h against 64 steps of h/64: the local error of a fourth-order method
     # falls by 2^5 = 32 when h halves (Euler: 4, a mis-weighted RK4: about 8 or 16)
+    from armctl.reference.simulator import _rk4_period
+
     arm, dist = R.ArmParams(), R.DisturbanceParams()
     x0 = np.array([0.3, 0.7, 0.5, -0.4, 1.0, 1.0])
     tau = np.array([3.0, -1.0])
     err = []
     for h in (0.02, 0.01):
-        one = R._rk4_period(arm, dist, 0.0, x0, tau, h, 1)
-        fine = R._rk4_period(arm, dist, 0.0, x0, tau, h, 64)
+        one = _rk4_period(arm, dist, 0.0, x0, tau, h, 1)
+        fine = _rk4_period(arm, dist, 0.0, x0, tau, h, 64)
         err.append(np.linalg.norm(one - fine))
     assert 20 < err[0] / err[1] < 45

@@ -1,0 +1,67 @@
+"""NumPy reference implementation of armctl: the specification in code.
+
+This package implements, plainly and without optimisation, the contract written in
+``docs/DESIGN.md``: the planar 2-link arm of Zhao, Song & Ai (2025), "Adaptive Robust
+Control Schemes for an Uncertain 2-dof Manipulator Subjected to Disturbances", its
+disturbance and reference, the RBF network, the backstepping controller (sec. 3.1,
+eqs. 7 and 9), the filtered-variable (FV) controller (sec. 3.2, eq. 19), two baselines and
+the closed-loop simulator.  The C++ core implements the same contract and is compared with
+this package to 1e-12; the reference never imports the core, and keeps its own description
+of every parameter (:mod:`armctl.reference.fields`).
+
+One module per C++ header, named after it: :mod:`.model`, :mod:`.disturbance`,
+:mod:`.trajectory`, :mod:`.rbf_network`, :mod:`.safety`, :mod:`.disturbance_observer`,
+:mod:`.controller` (the step skeleton), :mod:`.backstepping_controller`,
+:mod:`.fv_controller`, :mod:`.pd_controller`, :mod:`.computed_torque_controller`,
+:mod:`.zero_controller`, :mod:`.simulator`.  Equation numbers are the paper's; where the code
+departs from the print it says so ("erratum") and why.
+
+Conventions
+-----------
+* Joint angles ``q = [q1, q2]`` are measured from the horizontal (gravity along -y).
+* Every vector is a NumPy array of shape (2,) unless stated; matrices are (2, 2).
+* The controllers are sampled: ``step`` computes the torque with the *current*
+  estimates, then advances the adaptive laws by one forward-Euler step of length ``dt``.
+* The simulator holds the torque over each control period and advances the plant
+  ``x = (q, qd, omega)`` by ``substeps`` classical RK4 steps.
+"""
+
+from __future__ import annotations
+
+from armctl.reference.backstepping_controller import BacksteppingController, BacksteppingParams
+from armctl.reference.computed_torque_controller import (
+    ComputedTorqueController,
+    ComputedTorqueParams,
+)
+from armctl.reference.disturbance import DisturbanceParams, disturbance, exo_rate
+from armctl.reference.disturbance_observer import DisturbanceObserverParams
+from armctl.reference.fields import _real
+from armctl.reference.fv_controller import FVController, FVParams, max_loop_gain
+from armctl.reference.model import (
+    ArmParams,
+    coriolis,
+    forward_dynamics,
+    gravity,
+    inertia,
+    kinetic_energy,
+    min_inertia_eigenvalue,
+    nominal,
+    potential_energy,
+)
+from armctl.reference.pd_controller import PDController, PDParams
+from armctl.reference.rbf_network import RbfNetwork, default_centres
+from armctl.reference.safety import SafetyParams
+from armctl.reference.simulator import SimSettings, simulate
+from armctl.reference.trajectory import ReferenceSample, SinusoidReference
+from armctl.reference.zero_controller import ZeroController
+
+__all__ = [
+    "ArmParams", "inertia", "coriolis", "gravity", "potential_energy", "kinetic_energy",
+    "forward_dynamics", "nominal", "DisturbanceParams", "disturbance", "exo_rate",
+    "ReferenceSample", "SinusoidReference", "default_centres", "RbfNetwork", "SafetyParams",
+    "DisturbanceObserverParams", "min_inertia_eigenvalue", "max_loop_gain",
+    "BacksteppingParams", "BacksteppingController", "FVParams", "FVController",
+    "ZeroController", "SimSettings", "simulate", "PDParams", "PDController",
+    "ComputedTorqueParams", "ComputedTorqueController",
+]
+_ = _real  # used by armctl.simulation (array checks naming the field)
