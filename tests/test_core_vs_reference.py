@@ -131,6 +131,18 @@ def step_both(rng, c_ref, c_core):
     return (t, q, qd, s_ref, s_core), tau_ref, tau_core
 
 
+def step_from(rng, c_ref, c_core, core_state, **estimates):
+    """Both controllers set to the same estimates, then one step (:func:`step_both`): the
+    step's x and the relative differences of tau and of each estimate after the step."""
+    for name, value in estimates.items():
+        setattr(c_ref, name, np.array(value, copy=True) if np.ndim(value) else value)
+        setattr(core_state, name, value)
+    c_core.state = core_state
+    x, tau_ref, tau_core = step_both(rng, c_ref, c_core)
+    return x, [rel_diff(tau_core, tau_ref)] + [
+        rel_diff(getattr(c_core, name), getattr(c_ref, name)) for name in estimates]
+
+
 def mu_diff(rng, c_ref, c_core, x) -> float:
     """Relative difference of the lumped uncertainty for a random true arm at the step's x."""
     t, q, qd, s_ref, s_core = x
@@ -149,13 +161,8 @@ def test_backstepping_steps_match_reference(n):
                  "sigma1": rng.uniform(0, 0.1), "sigma2": rng.uniform(0, 0.5)}
         c_ref, c_core = _pair_backstepping(rng, n, gains)
         w0, th0 = rng.normal(size=(n, 2)), rng.uniform(0, 5)
-        c_ref.W_hat, c_ref.theta_hat = w0.copy(), th0
-        st = core.BacksteppingState_[n]()
-        st.W_hat, st.theta_hat = w0, th0
-        c_core.state = st
-        x, tau_ref, tau_core = step_both(rng, c_ref, c_core)
-        diffs = [rel_diff(tau_core, tau_ref), rel_diff(c_core.W_hat, c_ref.W_hat),
-                 rel_diff(c_core.theta_hat, c_ref.theta_hat)]
+        x, diffs = step_from(rng, c_ref, c_core, core.BacksteppingState_[n](), W_hat=w0,
+                             theta_hat=th0)
         it_c, it_r = c_core.internals, c_ref.internals
         assert set(it_c) == set(it_r)
         diffs += [rel_diff(it_c[k], it_r[k]) for k in it_r if k != "nn_output"]
@@ -181,13 +188,7 @@ def test_fv_steps_match_reference(n, law):
                  "o_rate": rng.uniform(0, 1)}
         c_ref, c_core = _pair_fv(rng, n, gains, law)
         a0, th0 = rng.uniform(0, 20, 2)
-        c_ref.a_hat, c_ref.theta_hat = a0, th0
-        st = core.FVState()
-        st.a_hat, st.theta_hat = a0, th0
-        c_core.state = st
-        x, tau_ref, tau_core = step_both(rng, c_ref, c_core)
-        diffs = [rel_diff(tau_core, tau_ref), rel_diff(c_core.a_hat, c_ref.a_hat),
-                 rel_diff(c_core.theta_hat, c_ref.theta_hat)]
+        x, diffs = step_from(rng, c_ref, c_core, core.FVState(), a_hat=a0, theta_hat=th0)
         it_c, it_r = c_core.internals, c_ref.internals
         assert set(it_r) <= set(it_c)
         diffs += [rel_diff(it_c[k], it_r[k]) for k in it_r]

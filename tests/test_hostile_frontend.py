@@ -68,19 +68,11 @@ def deep_array(depth: int) -> str:
 
 
 @pytest.mark.parametrize("depth", [5000, 200, scenario.MAX_DEPTH + 1])
-def test_deeply_nested_scenario_is_one_line(capsys, tmp_path, depth):
+@pytest.mark.parametrize("command, option", [("simulate", "--scenario"), ("sweep", "--study")])
+def test_deeply_nested_scenario_or_study_is_one_line(capsys, tmp_path, command, option, depth):
     f = tmp_path / "deep.toml"
     f.write_text(deep_array(depth))
-    one_line(capsys, "simulate", "--scenario", str(f), "--out", str(tmp_path / "o"),
-             expect=(str(f), "nested deeper than"))
-    assert not (tmp_path / "o").exists()
-
-
-@pytest.mark.parametrize("depth", [5000, scenario.MAX_DEPTH + 1])
-def test_deeply_nested_study_is_one_line(capsys, tmp_path, depth):
-    f = tmp_path / "deep.toml"
-    f.write_text(deep_array(depth))
-    one_line(capsys, "sweep", "--study", str(f), "--out", str(tmp_path / "o"),
+    one_line(capsys, command, option, str(f), "--out", str(tmp_path / "o"),
              expect=(str(f), "nested deeper than"))
     assert not (tmp_path / "o").exists()
 
