@@ -413,7 +413,8 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
               f"{fmt(r['agree_1e12_until_s'], 2)} s |")
         w("")
         w("A ratio above 1× means the core is slower than the Numba script. The backstepping "
-          "trajectories agree to 1e-12 rad over the whole run (checked in tests/test_bench.py). "
+          "trajectories agree to 1e-12 rad over the whole run (checked in "
+          "tests/core/test_bench.py). "
           "The paper's FV loop at 1 kHz amplifies any rounding difference by about 1.35× per "
           "period from t ≈ 1.13 s on (its robust gain grows past the one-period bound as o(t) "
           "decays; the core and the NumPy reference part there in the same way), so two "

@@ -31,7 +31,7 @@ import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Tests that judge a mutant by comparing the core with the reference (not by the paper).
-COMPARING = ("tests/test_core_vs_reference.py",)
+COMPARING = ("tests/parity/test_core_vs_reference.py",)
 #: The CTest entries a C++ mutant is judged by (built in the scratch tree).
 CTEST_TARGETS = ("test_semantics",)
 BEGIN, END = "<!-- mutants:begin -->", "<!-- mutants:end -->"

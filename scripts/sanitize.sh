@@ -3,19 +3,19 @@
 # UndefinedBehaviorSanitizer in a separate build dir, run CTest and a focused pytest subset
 # under ASan, and exit non-zero on any sanitizer report or test failure.
 #
-#   scripts/sanitize.sh                      # build dir build/sanitize, pytest tests/test_hardening.py
-#   BUILD_DIR=build/asan-me PYTEST_ARGS="tests/test_hardening.py tests/test_bench.py" scripts/sanitize.sh
+#   scripts/sanitize.sh                      # build dir build/sanitize, pytest tests/parity/test_hardening.py
+#   BUILD_DIR=build/asan-me PYTEST_ARGS="tests/parity/test_hardening.py tests/core/test_bench.py" scripts/sanitize.sh
 #   SANITIZE_SCENARIO=1 scripts/sanitize.sh  # also the ~1 min "scenario" doctests (120 s runs)
 #
 # Environment: BUILD_DIR (default build/sanitize, relative to the repo), JOBS (default 2),
-# PYTEST_ARGS (default tests/test_hardening.py), SANITIZE_SCENARIO (default 0).
+# PYTEST_ARGS (default tests/parity/test_hardening.py), SANITIZE_SCENARIO (default 0).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-build/sanitize}"
 case "$BUILD_DIR" in /*) ;; *) BUILD_DIR="$ROOT/$BUILD_DIR" ;; esac
 JOBS="${JOBS:-2}"
-PYTEST_ARGS="${PYTEST_ARGS:-tests/test_hardening.py}"
+PYTEST_ARGS="${PYTEST_ARGS:-tests/parity/test_hardening.py}"
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 LOG_DIR="$BUILD_DIR/sanitizer-logs"
 

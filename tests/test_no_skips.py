@@ -12,10 +12,16 @@ SKIP = re.compile(r"importorskip\(\s*[\"'](armctl_core|pinocchio|pin)[\"']"
 
 
 def test_no_test_module_skips_on_the_core_or_pinocchio():
-    hits = [f"{p.name}:{i}: {line.strip()}"
-            for p in sorted(TESTS.glob("*.py")) if p.name != Path(__file__).name
+    hits = [f"{p.relative_to(TESTS)}:{i}: {line.strip()}"
+            for p in sorted(TESTS.rglob("*.py")) if p.name != Path(__file__).name
             for i, line in enumerate(p.read_text().splitlines(), 1) if SKIP.search(line)]
     assert not hits, "\n".join(hits)
+
+
+def test_the_scan_sees_every_folder():
+    # the test modules live in folders by what they test (core/, reference/, parity/, ...)
+    scanned = {p.relative_to(TESTS).parts[0] for p in TESTS.rglob("test_*.py")}
+    assert {"core", "reference", "parity", "frontend", "cli", "studies"} <= scanned
 
 
 def test_the_pattern_catches_a_skip():

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 import armctl_core as core  # noqa: E402  (required: never skipped, see conftest.py)
 
 STEP_NODES = (7, 16, 32, 64, 128)

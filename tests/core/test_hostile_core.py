@@ -325,7 +325,7 @@ def test_every_status_documented():
         assert core.status_name(value) == name
     doc = core.Status.__doc__
     assert all(name in doc for name in core.Status.__members__), doc
-    text = open(os.path.join(os.path.dirname(__file__), "..", "docs", "REALTIME.md")).read()
+    text = open(os.path.join(os.path.dirname(__file__), "..", "..", "docs", "REALTIME.md")).read()
     for name in core.Status.__members__:
         assert f"`{name}`" in text, name
 

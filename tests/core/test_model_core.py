@@ -1,5 +1,5 @@
 """The arm model of the C++ core (armctl_core), beyond the Pinocchio comparison and the
-identities that tests/test_reference_model.py runs on both implementations:
+identities that tests/reference/test_reference_model.py runs on both implementations:
 
 * model values at known configurations, hand-computed from Table 1 (lc = l/2); the C++ test
   cpp/tests/test_core.cpp checks the very same numbers, so the C++ core, its binding and the
@@ -75,8 +75,9 @@ def core_free_plant_drift(substeps: int) -> float:
 
 
 def test_core_free_plant_conserves_energy():
-    """Same bound and argument as the reference's test (tests/test_reference_model.py): the
-    free arm falls from q0 = (0.3, 0.7), E0 = 2.96 J; RK4's drift is O(h^4): measured on the
+    """Same bound and argument as the reference's test
+    (tests/reference/test_reference_model.py): the free arm falls from q0 = (0.3, 0.7),
+    E0 = 2.96 J; RK4's drift is O(h^4): measured on the
     reference 4.2e-11 at 4 substeps (h = 0.25 ms) and 6.5e-10 at 2. A wrong RK4 weight or
     stage gives 1e-6 or more."""
     drift4 = core_free_plant_drift(4)

@@ -1,9 +1,9 @@
-"""Driver of the CLI fuzz cases (tests/test_fuzz_frontend.py): runs many ``armctl`` command
+"""Driver of the CLI fuzz cases (tests/frontend/test_fuzz_frontend.py): runs many ``armctl`` command
 lines in one process, each through ``armctl.cli.main(argv)`` with stderr captured, and prints
 one JSON result per case: the exit status, stderr, and whether an exception escaped main().
 
-Usage: ``python tests/fuzz_cli_driver.py CASES.json`` (a list of argv lists). Run by the test
-in a subprocess under an address-space limit (RLIMIT_AS)."""
+Usage: ``python tests/frontend/fuzz_cli_driver.py CASES.json`` (a list of argv lists). Run
+by the test in a subprocess under an address-space limit (RLIMIT_AS)."""
 
 from __future__ import annotations
 

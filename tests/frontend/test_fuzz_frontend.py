@@ -9,7 +9,7 @@ of ``armctl.scenario`` (scenario keys, options of ``armctl simulate``) and ``arm
 (study fields, parameters); a generated "bad" value is bad by those rules.
 
 The generator is ``random.Random(SEED)``: the same cases on every run, reproducible from the
-case's index. The CLI cases run through ``tests/fuzz_cli_driver.py``, many per subprocess
+case's index. The CLI cases run through ``tests/frontend/fuzz_cli_driver.py``, many per subprocess
 (``armctl.cli.main`` in-process, stderr captured), under an address-space limit; a smaller
 sample runs as real ``python -m armctl.cli`` subprocesses under the same limit.
 """
@@ -30,7 +30,7 @@ import pytest
 try:
     import armctl
 except ImportError:  # a bare checkout: the package lives in python/
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
     import armctl
 
 from armctl import scenario

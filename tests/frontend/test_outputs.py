@@ -14,7 +14,7 @@ import pytest
 try:
     import armctl.cli as cli
 except ImportError:  # a bare checkout: the package lives in python/
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
     import armctl.cli as cli
 
 from armctl import SimulationResult, output, plots, simulate

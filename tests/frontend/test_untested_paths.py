@@ -252,11 +252,12 @@ def test_sweep_on_a_separately_started_dask_scheduler(threads_table, tmp_path):
 def test_ci_run_fails_without_a_required_dependency(tmp_path, ci):
     # a plugin that makes Pinocchio unimportable before the session starts
     (tmp_path / "block_pinocchio.py").write_text("import sys\nsys.modules['pinocchio'] = None\n")
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     env = dict(os.environ, CI=ci,
                PYTHONPATH=os.pathsep.join([str(tmp_path), *(p for p in sys.path if p)]))
     p = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "block_pinocchio",
-                        "-p", "no:cacheprovider", "tests/test_metrics_known.py", "-k", "rms"],
+                        "-p", "no:cacheprovider", "tests/studies/test_metrics_known.py",
+                        "-k", "rms"],
                        cwd=root, env=env, capture_output=True, text=True, timeout=300)
     if ci:
         assert p.returncode == 3, p.stdout + p.stderr

@@ -20,7 +20,7 @@ import pytest
 try:
     import armctl
 except ImportError:  # a bare checkout: the package lives in python/
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
     import armctl
 
 import armctl.reference as R

@@ -19,7 +19,7 @@ import pytest
 try:
     import armctl.reference as ref
 except ImportError:  # running from a bare checkout: the package lives in python/
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
     import armctl.reference as ref
 
 try:

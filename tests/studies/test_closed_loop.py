@@ -4,7 +4,7 @@ stopping rule on diverging runs for both implementations (DESIGN.md "Closed-loop
 The first runs of DESIGN.md (an independent NumPy simulation): backstepping at 1 kHz
 max|e| over t >= 10 s of 0.023, 0.006 rad; FV at 10 kHz 0.0023, 0.0017 rad. The required
 bounds are 0.05 rad and 0.005 rad. The reference's own FV 10 kHz run
-(tests/test_reference_controllers.py) is slow; these go through the
+(tests/reference/test_reference_controllers.py) is slow; these go through the
 core and take a fraction of a second each.
 """
 

@@ -12,7 +12,7 @@ import numpy as np
 try:
     import armctl.sweep as S
 except ImportError:  # a bare checkout: the package lives in python/
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
     import armctl.sweep as S
 
 from armctl import metrics, simulate
