@@ -51,6 +51,8 @@ def _same_value(a, b) -> bool:
         return a == b
     if isinstance(a, bool) or isinstance(b, bool):
         return a == b
+    if isinstance(a, (list, tuple)) and any(isinstance(x, str) for x in a):
+        return list(a) == list(b)  # enum choices
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     return x.shape == y.shape and bool(np.all((x == y) | (np.isnan(x) & np.isnan(y))))
 
@@ -89,7 +91,13 @@ def _compare(path: str, ref_rows, core_rows, core_group_cls, errors: list) -> No
                 errors.append(f"{where}: the core names group type {c['type']!r}, not bound")
                 continue
             ref_default = getattr(r["_cls"](), r["name"])
-            if isinstance(ref_default, ref.RbfNetwork):
+            if isinstance(ref_default, ref.RbfNetwork) and not hasattr(nested, "__fields__"):
+                # the bound network describes itself by its centres/widths: the defaults
+                for row in network_table(ref_default):
+                    value = getattr(nested(), row["name"])
+                    if not _same_value(row["default"], value.tolist()):
+                        errors.append(f"{where}.{row['name']}: default differs")
+            elif isinstance(ref_default, ref.RbfNetwork):
                 _compare(where, network_table(ref_default), nested.__fields__, core_group_cls,
                          errors)
             else:
@@ -102,8 +110,11 @@ def _rows(cls):
 
 
 def _core_group(type_name: str):
+    """The bound class a group row names (the networks are in ``core.RbfNetwork_``)."""
     cls = getattr(core, type_name, None)
-    return cls if cls is not None and hasattr(cls, "__fields__") else None
+    if cls is None:
+        cls = next((c for c in core.RbfNetwork_.values() if c.__name__ == type_name), None)
+    return cls
 
 
 #: Until the bindings describe their fields (``__fields__``), the comparison cannot run; strict:
