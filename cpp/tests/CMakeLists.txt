@@ -16,3 +16,9 @@ add_test(NAME test_safety_scenario COMMAND test_safety --test-suite=scenario)
 add_executable(test_semantics test_semantics.cpp)
 target_link_libraries(test_semantics PRIVATE armctl::armctl)
 add_test(NAME test_semantics COMMAND test_semantics)
+
+# test_fields (doctest): the field lists (fields.hpp) and the validator derived from them: one
+# case per rule kind, dotted paths of nested fields, the message text.
+add_executable(test_fields test_fields.cpp)
+target_link_libraries(test_fields PRIVATE armctl::armctl)
+add_test(NAME test_fields COMMAND test_fields)

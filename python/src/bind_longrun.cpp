@@ -15,9 +15,9 @@ template <class Ctrl>
 py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
                     const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
                     const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-  check_or_throw(arm, "ArmParams", "", "");
-  check_or_throw(dist, "DisturbanceParams", "", "");
-  check_or_throw(ref, "SinusoidReference", "", "");
+  check_or_throw(arm, "ArmParams");
+  check_or_throw(dist, "DisturbanceParams");
+  check_or_throw(ref, "SinusoidReference");
   if (const char* bad = armctl::invalid_field(set)) {
     throw py::value_error(std::string("SimSettings.") + bad + ": invalid value");
   }

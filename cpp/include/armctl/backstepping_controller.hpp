@@ -38,6 +38,11 @@ enum class WeightProjection : int {
   box = 1,   ///< every element clipped to [−W_bound, W_bound]
   ball = 2,  ///< scaled back radially onto ‖Ŵ‖_F ≤ W_bound
 };
+/// The values of WeightProjection a field accepts, by name (fields.hpp).
+constexpr fields::EnumList<WeightProjection, 3> enum_list(WeightProjection) {
+  using W = WeightProjection;
+  return {{W::none, W::box, W::ball}, {"none", "box", "ball"}};
+}
 
 /// Constant parameters of the backstepping controller (sec. 4.1 defaults).
 template <int N>
@@ -61,6 +66,42 @@ struct BacksteppingParams {
   double W_bound = std::numeric_limits<double>::infinity();     ///< box half-width / ball radius
   DisturbanceObserverParams observer{};  ///< lumped-disturbance observer (off by default)
   SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
+
+  /// The field list (fields.hpp); the defaults are the member initializers above.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using fields::group;
+    using P = BacksteppingParams;
+    v(field("r1", &P::r1, fields::positive(), "1/s", "gain of the virtual control alpha", "(7)"));
+    v(field("r2", &P::r2, fields::positive(), "N m s/rad", "gain on z2", "(9)"));
+    v(field("kappa", &P::kappa, fields::positive(), "1",
+            "robust gain, the paper's l1 (renamed: not a link length)", "(9)"));
+    v(field("sigma1", &P::sigma1, fields::non_negative(), "1", "sigma-modification of W_hat",
+            "(9)"));
+    v(field("sigma2", &P::sigma2, fields::non_negative(), "1",
+            "sigma-modification of theta_hat", "(9)"));
+    v(group("nominal", &P::nominal, "the known (nominal) model for C_bar, G_bar", "sec. 4"));
+    v(group("network", &P::network, "the RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs)",
+            "sec. 2.2"));
+    v(field("W_hat0", &P::W_hat0, fields::finite(), "N m", "initial W_hat (N, 2)", "sec. 4.1"));
+    v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
+            "sec. 4.1"));
+    v(field("theta_min", &P::theta_min, fields::lower_end(), "N m",
+            "projection of theta_hat: lower end (not in the paper)", ""));
+    v(field("theta_max", &P::theta_max,
+            fields::upper_end("theta_min", ">= theta_min and not -inf (+inf allowed)"), "N m",
+            "projection of theta_hat: upper end (not in the paper)", ""));
+    v(field("W_projection", &P::W_projection,
+            fields::one_of("one of the WeightProjection values"), "",
+            "projection of W_hat: none, box (|W_ij| <= W_bound) or ball (|W|_F <= W_bound) (not "
+            "in the paper)", ""));
+    v(field("W_bound", &P::W_bound, fields::positive_or_inf(), "N m",
+            "half-width of the box or radius of the ball for W_hat (not in the paper)", ""));
+    v(group("observer", &P::observer, "the lumped-disturbance observer (not in the paper)", ""));
+    v(group("safety", &P::safety, "torque limits and accepted measurement ranges (not in the "
+            "paper)", ""));
+  }
 };
 
 /// Mutable state: the adaptive estimates.
@@ -86,31 +127,6 @@ struct BacksteppingOutput {
   Vec2 d_hat = Vec2::Zero();      ///< observer estimate added to τ (zero when off)
   static constexpr int kInternals = 12;
 };
-
-/// Name of the first invalid field of the parameters, or nullptr.
-template <int N>
-inline const char* invalid_field(const BacksteppingParams<N>& p) noexcept {
-  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
-  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  if (!pos(p.r1)) return "r1";
-  if (!pos(p.r2)) return "r2";
-  if (!pos(p.kappa)) return "kappa";
-  if (!nonneg(p.sigma1)) return "sigma1";
-  if (!nonneg(p.sigma2)) return "sigma2";
-  if (invalid_field(p.nominal)) return "nominal";
-  if (!all_finite(p.W_hat0)) return "W_hat0";
-  if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
-  if (!(p.theta_min < std::numeric_limits<double>::infinity())) return "theta_min";  // and NaN
-  if (!(p.theta_min <= p.theta_max && p.theta_max > -std::numeric_limits<double>::infinity()))
-    return "theta_max";
-  if (p.W_projection != WeightProjection::none && p.W_projection != WeightProjection::box &&
-      p.W_projection != WeightProjection::ball)
-    return "W_projection";
-  if (!(p.W_bound > 0.0)) return "W_bound";
-  if (invalid_field(p.observer)) return "observer";
-  if (invalid_field(p.safety)) return "safety";
-  return nullptr;
-}
 
 /// The initial state (Ŵ(0), θ̂(0)) of the parameters.
 template <int N>

@@ -34,6 +34,15 @@ struct ComputedTorqueParams {
   double kd = 40.0;   ///< derivative gain Kd (s⁻¹), ≥ 0
   ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model M̄, C̄, Ḡ (60 %)
   SafetyParams safety{};  ///< torque limits and measurement ranges (safety.hpp; off by default)
+
+  /// The field list (fields.hpp), shared with the other baseline.
+  template <class V>
+  static void visit_fields(V&& v) {
+    fields::baseline_fields<ComputedTorqueParams>(
+        v, "1/s^2", "proportional gain Kp on the acceleration (a baseline, not in the paper)",
+        "1/s", "derivative gain Kd on the acceleration (a baseline, not in the paper)",
+        "the known (nominal) model for M_bar, C_bar, G_bar");
+  }
 };
 
 /// Mutable state: nothing is adapted; only the torque of the last successful step is kept
@@ -52,15 +61,6 @@ struct ComputedTorqueOutput {
   Vec2 d_hat = Vec2::Zero(); ///< always zero: no disturbance observer (uniform interface)
   static constexpr int kInternals = 6;
 };
-
-/// Name of the first invalid field of the parameters, or nullptr.
-inline const char* invalid_field(const ComputedTorqueParams& p) noexcept {
-  if (!(std::isfinite(p.kp) && p.kp > 0.0)) return "kp";
-  if (!(std::isfinite(p.kd) && p.kd >= 0.0)) return "kd";
-  if (invalid_field(p.nominal)) return "nominal";
-  if (invalid_field(p.safety)) return "safety";
-  return nullptr;
-}
 
 /// One control step. Arguments as the adaptive controllers' step (t unused: the law is
 /// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,

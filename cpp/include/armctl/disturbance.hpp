@@ -7,6 +7,7 @@
 #pragma once
 
 #include "armctl/fast_math.hpp"
+#include "armctl/fields.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -18,17 +19,24 @@ struct DisturbanceParams {
   Vec2 omega0 = Vec2(1.0, 1.0);                             ///< exosystem state ω(0)
   Vec2 fd_amplitude = Vec2(0.1, 0.1);                       ///< amplitudes of f_d (N m)
   double fd_frequency = 1.0;                                ///< frequency of f_d (rad/s)
-};
 
-/// Name of the first non-finite field, or nullptr.
-inline const char* invalid_field(const DisturbanceParams& d) noexcept {
-  if (!all_finite(d.F)) return "F";
-  if (!all_finite(d.Mexo)) return "Mexo";
-  if (!all_finite(d.omega0)) return "omega0";
-  if (!all_finite(d.fd_amplitude)) return "fd_amplitude";
-  if (!std::isfinite(d.fd_frequency)) return "fd_frequency";
-  return nullptr;
-}
+  /// The field list (fields.hpp): every entry finite.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using P = DisturbanceParams;
+    v(field("F", &P::F, fields::finite(), "N m", "exosystem output matrix F of f_s = F omega",
+            "sec. 4"));
+    v(field("Mexo", &P::Mexo, fields::finite(), "1/s",
+            "exosystem matrix (the paper's script M) of omega_dot = Mexo omega", "sec. 4"));
+    v(field("omega0", &P::omega0, fields::finite(), "1",
+            "exosystem state omega(0) (not in the paper: it is silent on omega(0))", ""));
+    v(field("fd_amplitude", &P::fd_amplitude, fields::finite(), "N m",
+            "amplitudes A_i of f_d = [A1 sin(w t), A2 cos(w t)]", "sec. 4"));
+    v(field("fd_frequency", &P::fd_frequency, fields::finite(), "rad/s", "frequency w of f_d",
+            "sec. 4"));
+  }
+};
 
 /// Disturbance torque f(t, ω) = F ω + f_d(t) (2).
 inline Vec2 disturbance(const DisturbanceParams& d, double t, const Vec2& omega) noexcept {

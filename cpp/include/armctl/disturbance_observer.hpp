@@ -35,6 +35,19 @@ struct DisturbanceObserverParams {
   bool enabled = false;     ///< add d̂ to the controller's torque
   double bandwidth = 50.0;  ///< rad/s, > 0: d̂ follows d as a first-order lag of this bandwidth
   double d_max = std::numeric_limits<double>::infinity();  ///< |d̂_i| ≤ d_max (N m), > 0
+
+  /// The field list (fields.hpp). Not in the paper.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using O = DisturbanceObserverParams;
+    v(field("enabled", &O::enabled, fields::any_bool(), "",
+            "add the estimate d_hat to the torque (not in the paper)", ""));
+    v(field("bandwidth", &O::bandwidth, fields::positive(), "rad/s",
+            "first-order bandwidth of d_hat (not in the paper)", ""));
+    v(field("d_max", &O::d_max, fields::positive_or_inf(), "N m",
+            "clamp |d_hat_i| <= d_max (not in the paper)", ""));
+  }
 };
 
 /// Observer state (part of the controller's State).
@@ -45,12 +58,6 @@ struct DisturbanceObserverState {
   Vec2 tau_prev = Vec2::Zero();  ///< the torque applied over [t_{k−1}, t_k]
   bool primed = false;           ///< false until the first successful step
 };
-
-inline const char* invalid_field(const DisturbanceObserverParams& p) noexcept {
-  if (!(std::isfinite(p.bandwidth) && p.bandwidth > 0.0)) return "bandwidth";
-  if (!(p.d_max > 0.0)) return "d_max";
-  return nullptr;
-}
 
 /// One observer update at sample k (not yet committed): from the committed state `s`, the
 /// nominal model at (q_k, q̇_k) and dt, writes the candidate next state into `next` (its

@@ -47,6 +47,10 @@ enum class AdaptiveLaw : int {
   consistent = 0,  ///< θ̂̇ = 2‖s‖, â̇ = ‖s‖φ (consistent with the proof of Theorem 2)
   printed = 1,     ///< â̇ = 2‖s‖, θ̂̇ = ‖s‖φ (as printed in (19))
 };
+/// The values of AdaptiveLaw a field accepts, by name (fields.hpp).
+constexpr fields::EnumList<AdaptiveLaw, 2> enum_list(AdaptiveLaw) {
+  return {{AdaptiveLaw::consistent, AdaptiveLaw::printed}, {"consistent", "printed"}};
+}
 
 // Constants of the hardened preset FVParams<N>::hardened (values justified in REALTIME.md).
 inline constexpr double kHardenedGainFactor = 1.0;      ///< K_total ≤ factor · λmin(M̄)/dt
@@ -90,6 +94,72 @@ struct FVParams {
 
   /// The hardened preset for control period `dt` (docs/REALTIME.md, "Hardened preset").
   static FVParams hardened(double dt, const FVParams& base = FVParams{}) noexcept;
+
+  /// While hardened_dt is a valid period > 0 (and nominal and r1 are valid), robust_gain_max
+  /// must not exceed the preset's cap for the current nominal model and r1.
+  static bool hardened_cap_ok(const FVParams& p) noexcept {
+    if (!(p.hardened_dt > 0.0 && p.hardened_dt <= kMaxDt)) return true;
+    if (invalid_field(p.nominal) != nullptr || !(std::isfinite(p.r1) && p.r1 > 0.0)) return true;
+    return !(p.robust_gain_max > hardened_robust_gain_max(p, p.hardened_dt) * (1.0 + 1e-12));
+  }
+
+  /// The field list (fields.hpp); the defaults are the member initializers above.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using fields::group;
+    using P = FVParams;
+    v(field("r1", &P::r1, fields::positive(), "N m s/rad", "gain on the filtered variable s",
+            "(19)"));
+    v(field("beta", &P::beta, fields::positive(), "1/s", "beta1 of s = beta1 e + e_dot",
+            "(12), sec. 4.2"));
+    v(field("o0", &P::o0, fields::positive(), "1", "o(0) of o(t) = o0 exp(-o_rate t)",
+            "(19), sec. 4.2"));
+    v(field("o_rate", &P::o_rate, fields::non_negative(), "1/s", "decay rate of o(t)",
+            "(19), sec. 4.2"));
+    v(field("adaptive_law", &P::adaptive_law, fields::one_of("one of the AdaptiveLaw values"),
+            "", "form of the adaptive laws: consistent with the proof of Theorem 2, or as printed",
+            "(19)"));
+    v(group("nominal", &P::nominal, "the known (nominal) model for M_bar, C_bar, G_bar",
+            "sec. 4"));
+    v(group("network", &P::network, "the RBF network on x = [q, qd] (4 inputs)", "sec. 2.2"));
+    v(field("a_hat0", &P::a_hat0, fields::finite(), "1", "initial a_hat", "sec. 4.2"));
+    v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
+            "sec. 4.2"));
+    v(field("a_min", &P::a_min, fields::lower_end(), "1",
+            "projection of a_hat: lower end (not in the paper)", ""));
+    v(field("a_max", &P::a_max, fields::upper_end("a_min", ">= a_min and not -inf (+inf allowed)"),
+            "1", "projection of a_hat: upper end (not in the paper)", ""));
+    v(field("theta_min", &P::theta_min, fields::lower_end(), "N m",
+            "projection of theta_hat: lower end (not in the paper)", ""));
+    v(field("theta_max", &P::theta_max,
+            fields::upper_end("theta_min", ">= theta_min and not -inf (+inf allowed)"), "N m",
+            "projection of theta_hat: upper end (not in the paper)", ""));
+    v(field("sigma_a", &P::sigma_a, fields::non_negative(), "1/s",
+            "leakage of a_hat: a_hat_dot = |s| phi - sigma_a a_hat (not in the paper)", ""));
+    v(field("sigma_theta", &P::sigma_theta, fields::non_negative(), "1/s",
+            "leakage of theta_hat: theta_hat_dot = 2|s| - sigma_theta theta_hat (not in the "
+            "paper)", ""));
+    v(field("o_min", &P::o_min, fields::non_negative(), "1",
+            "floor on o(t) (not in the paper)", ""));
+    v(field("robust_gain_max", &P::robust_gain_max,
+            fields::positive_or_inf().with_text(
+                "> 0 (inf allowed) and, on hardened params (hardened_dt > 0), at most the "
+                "preset's cap max(lambda_min(M_bar)/hardened_dt - r1, 0.1) for the current "
+                "nominal and r1 (call hardened(dt, params) again after changing them in place)"),
+            "N m s/rad",
+            "cap on the small-|s| gain (2 theta_hat^2 + a_hat^2 phi^2)/o, enforced by raising o "
+            "(not in the paper)", "")
+          .also(&P::hardened_cap_ok));
+    v(group("observer", &P::observer, "the lumped-disturbance observer (not in the paper)", ""));
+    v(group("safety", &P::safety, "torque limits and accepted measurement ranges (not in the "
+            "paper)", ""));
+    v(field("hardened_dt", &P::hardened_dt,
+            fields::range(0.0, true, kMaxDt, true,
+                          "finite, >= 0 and <= 3600 s (0: not the hardened preset)"),
+            "s", "the control period the hardened preset computed robust_gain_max for; 0: not "
+            "the preset (not in the paper)", ""));
+  }
 };
 
 /// Mutable state: the adaptive estimates, the observer state and the last good torque.
@@ -125,40 +195,6 @@ template <int N>
 inline double hardened_robust_gain_max(const FVParams<N>& p, double dt) noexcept {
   return std::max(max_loop_gain(p.nominal, dt, kHardenedGainFactor) - p.r1,
                   kHardenedMinRobustGain);
-}
-
-/// Name of the first invalid field, or nullptr. Besides NaN and sign checks it refuses bounds
-/// that would make every later step fail: a_min or theta_min = +inf, a_max or theta_max = −inf.
-template <int N>
-inline const char* invalid_field(const FVParams<N>& p) noexcept {
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!pos(p.r1)) return "r1";
-  if (!pos(p.beta)) return "beta";
-  if (!pos(p.o0)) return "o0";
-  if (!(std::isfinite(p.o_rate) && p.o_rate >= 0.0)) return "o_rate";
-  if (p.adaptive_law != AdaptiveLaw::consistent && p.adaptive_law != AdaptiveLaw::printed)
-    return "adaptive_law";
-  if (invalid_field(p.nominal)) return "nominal";
-  if (!std::isfinite(p.a_hat0)) return "a_hat0";
-  if (!std::isfinite(p.theta_hat0)) return "theta_hat0";
-  if (!(p.a_min < inf)) return "a_min";  // also rejects NaN
-  if (!(p.a_min <= p.a_max && p.a_max > -inf)) return "a_max";
-  if (!(p.theta_min < inf)) return "theta_min";
-  if (!(p.theta_min <= p.theta_max && p.theta_max > -inf)) return "theta_max";
-  if (!(std::isfinite(p.sigma_a) && p.sigma_a >= 0.0)) return "sigma_a";
-  if (!(std::isfinite(p.sigma_theta) && p.sigma_theta >= 0.0)) return "sigma_theta";
-  if (!(std::isfinite(p.o_min) && p.o_min >= 0.0)) return "o_min";
-  if (!(p.robust_gain_max > 0.0)) return "robust_gain_max";
-  if (!(std::isfinite(p.hardened_dt) && p.hardened_dt >= 0.0 && p.hardened_dt <= kMaxDt))
-    return "hardened_dt";
-  if (invalid_field(p.nominal)) return "nominal";
-  if (p.hardened_dt > 0.0 &&
-      p.robust_gain_max > hardened_robust_gain_max(p, p.hardened_dt) * (1.0 + 1e-12))
-    return "robust_gain_max";
-  if (invalid_field(p.observer)) return "observer";
-  if (invalid_field(p.safety)) return "safety";
-  return nullptr;
 }
 
 template <int N>

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "armctl/fast_math.hpp"
+#include "armctl/fields.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -26,24 +27,28 @@ struct ArmParams {
   double I1 = 61.25e-3;   ///< inertia of link 1 about its centre of mass (Table 1)
   double I2 = 20.42e-3;   ///< inertia of link 2 about its centre of mass (Table 1)
   double g = 9.8;         ///< gravitational acceleration (Table 1)
-};
 
-/// Name of the first non-physical field of `p` (masses, lengths, inertias must be finite
-/// and positive; lc_i and g may be zero), or nullptr when all are valid. Never allocates.
-inline const char* invalid_field(const ArmParams& p) noexcept {
-  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
-  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  if (!pos(p.m1)) return "m1";
-  if (!pos(p.m2)) return "m2";
-  if (!pos(p.l1)) return "l1";
-  if (!pos(p.l2)) return "l2";
-  if (!nonneg(p.lc1)) return "lc1";
-  if (!nonneg(p.lc2)) return "lc2";
-  if (!pos(p.I1)) return "I1";
-  if (!pos(p.I2)) return "I2";
-  if (!nonneg(p.g)) return "g";  // g = 0: an arm moving in a horizontal plane
-  return nullptr;
-}
+  /// The field list (fields.hpp): masses, lengths, inertias finite and > 0; lc_i and g may be
+  /// zero (g = 0: an arm moving in a horizontal plane).
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    v(field("m1", &ArmParams::m1, fields::positive(), "kg", "mass of link 1", "Table 1"));
+    v(field("m2", &ArmParams::m2, fields::positive(), "kg", "mass of link 2", "Table 1"));
+    v(field("l1", &ArmParams::l1, fields::positive(), "m", "length of link 1", "Table 1"));
+    v(field("l2", &ArmParams::l2, fields::positive(), "m", "length of link 2", "Table 1"));
+    v(field("lc1", &ArmParams::lc1, fields::non_negative(), "m",
+            "joint 1 to the centre of mass of link 1 (l1/2; not in the paper)", ""));
+    v(field("lc2", &ArmParams::lc2, fields::non_negative(), "m",
+            "joint 2 to the centre of mass of link 2 (l2/2; not in the paper)", ""));
+    v(field("I1", &ArmParams::I1, fields::positive(), "kg m^2",
+            "inertia of link 1 about its centre of mass", "Table 1"));
+    v(field("I2", &ArmParams::I2, fields::positive(), "kg m^2",
+            "inertia of link 2 about its centre of mass", "Table 1"));
+    v(field("g", &ArmParams::g, fields::non_negative(), "m/s^2", "gravitational acceleration",
+            "Table 1"));
+  }
+};
 
 /// The model the controllers may use (sec. 4, "only 60 % of C, G, M known"): the arm with
 /// m1, m2, I1, I2 scaled by `fraction`. M, C and G are linear in these four, so this is

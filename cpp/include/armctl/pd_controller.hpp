@@ -34,6 +34,14 @@ struct PDParams {
   double kd = 20.0;   ///< derivative gain Kd (N m s/rad), ≥ 0
   ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model Ḡ (60 %, sec. 4)
   SafetyParams safety{};  ///< torque limits and measurement ranges (safety.hpp; off by default)
+
+  /// The field list (fields.hpp), shared with the other baseline.
+  template <class V>
+  static void visit_fields(V&& v) {
+    fields::baseline_fields<PDParams>(
+        v, "N m/rad", "proportional gain Kp (a baseline, not in the paper)", "N m s/rad",
+        "derivative gain Kd (a baseline, not in the paper)", "the known (nominal) model for G_bar");
+  }
 };
 
 /// Mutable state: nothing is adapted; only the torque of the last successful step is kept
@@ -51,15 +59,6 @@ struct PDOutput {
   Vec2 d_hat = Vec2::Zero(); ///< always zero: no disturbance observer (uniform interface)
   static constexpr int kInternals = 4;
 };
-
-/// Name of the first invalid field of the parameters, or nullptr.
-inline const char* invalid_field(const PDParams& p) noexcept {
-  if (!(std::isfinite(p.kp) && p.kp > 0.0)) return "kp";
-  if (!(std::isfinite(p.kd) && p.kd >= 0.0)) return "kd";
-  if (invalid_field(p.nominal)) return "nominal";
-  if (invalid_field(p.safety)) return "safety";
-  return nullptr;
-}
 
 /// One control step. Arguments as the adaptive controllers' step (t unused: the law is
 /// time-invariant; dt checked for the common interface, unused otherwise). Returns Status::ok,

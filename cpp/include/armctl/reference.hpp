@@ -4,6 +4,7 @@
 #pragma once
 
 #include "armctl/fast_math.hpp"
+#include "armctl/fields.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -13,6 +14,17 @@ struct ReferenceSample {
   Vec2 xd = Vec2::Zero();
   Vec2 xd_dot = Vec2::Zero();
   Vec2 xd_ddot = Vec2::Zero();
+
+  /// The field list (fields.hpp): every entry finite.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    v(field("xd", &ReferenceSample::xd, fields::finite(), "rad", "desired position x_d", "sec. 4"));
+    v(field("xd_dot", &ReferenceSample::xd_dot, fields::finite(), "rad/s",
+            "desired velocity of x_d", "sec. 4"));
+    v(field("xd_ddot", &ReferenceSample::xd_ddot, fields::finite(), "rad/s^2",
+            "desired acceleration of x_d", "sec. 4"));
+  }
 };
 
 /// x_d,i(t) = amplitude_i sin(frequency_i t + phase_i) + offset_i. The defaults give the
@@ -36,24 +48,20 @@ struct SinusoidReference {
     }
     return r;
   }
+
+  /// The field list (fields.hpp): every entry finite.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using R = SinusoidReference;
+    v(field("amplitude", &R::amplitude, fields::finite(), "rad", "amplitudes of x_d", "sec. 4"));
+    v(field("frequency", &R::frequency, fields::finite(), "rad/s", "frequencies of x_d",
+            "sec. 4"));
+    v(field("phase", &R::phase, fields::finite(), "rad", "phases of x_d ([0, pi/2]: x_d = "
+            "[sin t, cos t])", "sec. 4"));
+    v(field("offset", &R::offset, fields::finite(), "rad", "offsets of x_d", "sec. 4"));
+  }
 };
-
-/// Name of the first non-finite field, or nullptr.
-inline const char* invalid_field(const SinusoidReference& r) noexcept {
-  if (!all_finite(r.amplitude)) return "amplitude";
-  if (!all_finite(r.frequency)) return "frequency";
-  if (!all_finite(r.phase)) return "phase";
-  if (!all_finite(r.offset)) return "offset";
-  return nullptr;
-}
-
-/// Name of the first non-finite field of a sample, or nullptr.
-inline const char* invalid_field(const ReferenceSample& r) noexcept {
-  if (!all_finite(r.xd)) return "xd";
-  if (!all_finite(r.xd_dot)) return "xd_dot";
-  if (!all_finite(r.xd_ddot)) return "xd_ddot";
-  return nullptr;
-}
 
 /// True when every entry of the sample is finite.
 inline bool all_finite(const ReferenceSample& r) noexcept {

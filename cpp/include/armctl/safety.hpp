@@ -24,6 +24,10 @@ enum class FaultTorque : int {
   zero = 0,       ///< τ = 0 (the default, and the previous behaviour)
   last_good = 1,  ///< the last torque a successful step returned (zero before the first)
 };
+/// The values of FaultTorque a field accepts, by name (fields.hpp).
+constexpr fields::EnumList<FaultTorque, 2> enum_list(FaultTorque) {
+  return {{FaultTorque::zero, FaultTorque::last_good}, {"zero", "last_good"}};
+}
 
 /// Limits and measurement ranges of the safety layer; the defaults disable every check except
 /// the finiteness check (which is always on).
@@ -40,28 +44,40 @@ struct SafetyParams {
   Vec2 xd_max = Vec2::Constant(kInf);        ///< accepted |x_d,i| ≤ xd_max_i (rad)
   Vec2 xd_dot_max = Vec2::Constant(kInf);    ///< accepted |ẋ_d,i| ≤ xd_dot_max_i (rad/s)
   Vec2 xd_ddot_max = Vec2::Constant(kInf);   ///< accepted |ẍ_d,i| ≤ xd_ddot_max_i (rad/s²)
-};
 
-/// Name of the first invalid field of the safety parameters, or nullptr. Limits may be +inf
-/// (no limit) but never NaN.
-inline const char* invalid_field(const SafetyParams& p) noexcept {
-  for (int i = 0; i < 2; ++i) {
-    if (!(p.tau_max(i) > 0.0)) return "tau_max";  // also rejects NaN
-    // A bound that rejects every value would make every later step fail: refused too.
-    if (!(p.q_min(i) < std::numeric_limits<double>::infinity())) return "q_min";  // and NaN
-    if (!(p.q_min(i) <= p.q_max(i) && p.q_max(i) > -std::numeric_limits<double>::infinity()))
-      return "q_max";  // also rejects a NaN q_max
-    if (!(p.qd_max(i) >= 0.0)) return "qd_max";
-    if (!(p.xd_max(i) >= 0.0)) return "xd_max";
-    if (!(p.xd_dot_max(i) >= 0.0)) return "xd_dot_max";
-    if (!(p.xd_ddot_max(i) >= 0.0)) return "xd_ddot_max";
+  /// The field list (fields.hpp). Limits may be +inf (no limit) but never NaN; a range that
+  /// rejects every value (q_min = +inf, q_max = -inf, q_max < q_min) would make every later
+  /// step fail and is refused too. None of it is in the paper.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using S = SafetyParams;
+    v(field("tau_max", &S::tau_max, fields::positive_or_inf(), "N m",
+            "per-joint torque limit |tau_i| <= tau_max_i (not in the paper)", ""));
+    v(field("freeze_on_saturation", &S::freeze_on_saturation, fields::any_bool(), "",
+            "freeze the adaptive laws while any joint saturates (not in the paper)", ""));
+    v(field("fault_torque", &S::fault_torque, fields::one_of("one of the FaultTorque values"), "",
+            "torque a failed step returns: zero or the last good torque (not in the paper)",
+            ""));
+    v(field("q_min", &S::q_min, fields::lower_end(), "rad",
+            "accepted q_i >= q_min_i (not in the paper)", ""));
+    v(field("q_max", &S::q_max,
+            fields::upper_end("q_min", ">= q_min and not -inf (+inf allowed)"), "rad",
+            "accepted q_i <= q_max_i (not in the paper)", ""));
+    v(field("qd_max", &S::qd_max, fields::non_negative_or_inf(), "rad/s",
+            "accepted |qd_i| <= qd_max_i (not in the paper)", ""));
+    v(field("t_min", &S::t_min, fields::lower_end(), "s", "accepted t >= t_min (not in the paper)",
+            ""));
+    v(field("t_max", &S::t_max, fields::upper_end("t_min", ">= t_min and not -inf (+inf allowed)"),
+            "s", "accepted t <= t_max (not in the paper)", ""));
+    v(field("xd_max", &S::xd_max, fields::non_negative_or_inf(), "rad",
+            "accepted |xd_i| <= xd_max_i (not in the paper)", ""));
+    v(field("xd_dot_max", &S::xd_dot_max, fields::non_negative_or_inf(), "rad/s",
+            "accepted |xd_dot_i| <= xd_dot_max_i (not in the paper)", ""));
+    v(field("xd_ddot_max", &S::xd_ddot_max, fields::non_negative_or_inf(), "rad/s^2",
+            "accepted |xd_ddot_i| <= xd_ddot_max_i (not in the paper)", ""));
   }
-  if (!(p.t_min < std::numeric_limits<double>::infinity())) return "t_min";  // and NaN
-  if (!(p.t_min <= p.t_max && p.t_max > -std::numeric_limits<double>::infinity())) return "t_max";
-  if (p.fault_torque != FaultTorque::zero && p.fault_torque != FaultTorque::last_good)
-    return "fault_torque";
-  return nullptr;
-}
+};
 
 namespace detail {
 template <typename A, typename B>

@@ -29,19 +29,32 @@ struct SimSettings {
   double duration = 20.0;     ///< simulated time (s), finite, ≥ dt, duration/dt ≤ kMaxPeriods
   Vec2 q0 = Vec2(0.3, 0.7);   ///< q(0) (rad)
   Vec2 qd0 = Vec2(0.0, 0.0);  ///< q̇(0) (rad/s)
-};
 
-/// Name of the first invalid settings field, or nullptr. The whole object is checked at once,
-/// so the order in which fields were assigned does not matter.
-inline const char* invalid_field(const SimSettings& s) noexcept {
-  if (!valid_dt(s.dt)) return "dt";
-  if (s.substeps < 1 || s.substeps > kMaxSubsteps) return "substeps";
-  if (!(std::isfinite(s.duration) && s.duration >= s.dt)) return "duration";
-  if (!(s.duration / s.dt <= kMaxPeriods)) return "duration";
-  if (!all_finite(s.q0)) return "q0";
-  if (!all_finite(s.qd0)) return "qd0";
-  return nullptr;
-}
+  /// duration/dt <= kMaxPeriods (the output of a run stays addressable).
+  static bool periods_ok(const SimSettings& s) noexcept { return s.duration / s.dt <= kMaxPeriods; }
+
+  /// The field list (fields.hpp). The whole object is checked at once, so the order in which
+  /// fields were assigned does not matter.
+  template <class V>
+  static void visit_fields(V&& v) {
+    using fields::field;
+    using S = SimSettings;
+    v(field("dt", &S::dt, fields::range(0.0, false, kMaxDt, true,
+                                        "finite, > 0 and <= 3600 s (kMaxDt)"),
+            "s", "control period (not in the paper: it simulates continuous time)", ""));
+    static_assert(kMaxSubsteps == 1000000, "the rule text below states kMaxSubsteps");
+    v(field("substeps", &S::substeps, fields::int_range(1, kMaxSubsteps, "an int in [1, 1000000]"),
+            "1", "RK4 steps of the plant per control period (not in the paper)", ""));
+    v(field("duration", &S::duration,
+            fields::at_least("dt", "finite, >= dt and at most 1e9 control periods "
+                                   "(duration/dt <= 1e9)"),
+            "s", "simulated time", "sec. 4")
+          .also(&S::periods_ok));
+    v(field("q0", &S::q0, fields::finite(), "rad", "initial joint angles q(0)", "sec. 4.1"));
+    v(field("qd0", &S::qd0, fields::finite(), "rad/s", "initial joint velocities qd(0)",
+            "sec. 4.1"));
+  }
+};
 
 /// Number of control periods n (samples are k = 0..n).
 inline std::int64_t n_periods(const SimSettings& s) noexcept {

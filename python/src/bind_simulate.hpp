@@ -1,0 +1,228 @@
+// bind_simulate.hpp — private to armctl_core: the memory budget of a run, its NumPy outputs
+// (SimArrays) and simulate() for every controller type.
+#pragma once
+
+#include <cctype>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+#include "bind_busy.hpp"
+#include "bind_convert.hpp"
+#include "bind_fields.hpp"
+
+namespace armctl_py {
+
+/// Default memory budget for a run's outputs (bytes): 2 GiB.
+inline constexpr double kDefaultMemoryBudget = 2.0 * 1024 * 1024 * 1024;
+
+/// Parses a memory budget: a positive number of bytes, optionally followed by a unit (B, kB, MB,
+/// GB, TB decimal; KiB, MiB, GiB, TiB binary), e.g. "2GiB", "500MB", "2e9". The same grammar as
+/// armctl._limits.parse_bytes. Returns a negative value when the text is not one.
+inline double parse_bytes(std::string text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  std::size_t i = 0;
+  while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+  text = text.substr(i);
+  if (text.empty()) return -1.0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str()) return -1.0;
+  std::string unit(end);
+  while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
+  static const std::pair<const char*, double> units[] = {
+      {"", 1.0},          {"B", 1.0},           {"kB", 1e3},          {"KB", 1e3},
+      {"MB", 1e6},        {"GB", 1e9},          {"TB", 1e12},         {"KiB", 1024.0},
+      {"MiB", 1048576.0}, {"GiB", 1073741824.0}, {"TiB", 1099511627776.0}};
+  for (const auto& u : units) {
+    if (unit == u.first) {
+      const double b = v * u.second;
+      return (std::isfinite(b) && b > 0.0) ? b : -1.0;
+    }
+  }
+  return -1.0;
+}
+
+/// The memory budget (bytes) for a run's outputs: `arg` when not None (a number of bytes or a
+/// string parse_bytes accepts), else the environment variable ARMCTL_MEMORY_BUDGET, else
+/// kDefaultMemoryBudget.
+inline double memory_budget(py::handle arg) {
+  if (!arg.is_none()) {
+    double b = -1.0;
+    if (PyUnicode_Check(arg.ptr())) {
+      b = parse_bytes(arg.cast<std::string>());
+    } else {
+      b = to_scalar(arg, "memory_budget", false);
+      if (!(std::isfinite(b) && b > 0.0)) b = -1.0;
+    }
+    if (b < 0.0) {
+      throw py::value_error("memory_budget: expected a positive number of bytes or a size such "
+                            "as '2GiB' or '500MB', got " + std::string(py::repr(arg)));
+    }
+    return b;
+  }
+  const char* env = std::getenv("ARMCTL_MEMORY_BUDGET");
+  if (env == nullptr || *env == '\0') return kDefaultMemoryBudget;
+  const double b = parse_bytes(env);
+  if (b < 0.0) {
+    throw py::value_error(std::string("ARMCTL_MEMORY_BUDGET: expected a positive number of bytes "
+                                      "or a size such as '2GiB' or '500MB', got '") + env + "'");
+  }
+  return b;
+}
+
+/// A byte count for messages: "168.0 GB (156.5 GiB)"-style, one decimal.
+inline std::string human_bytes(double b) {
+  char buf[64];
+  if (b >= 1073741824.0) std::snprintf(buf, sizeof buf, "%.1f GiB", b / 1073741824.0);
+  else if (b >= 1048576.0) std::snprintf(buf, sizeof buf, "%.1f MiB", b / 1048576.0);
+  else std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024.0);
+  return buf;
+}
+
+/// Checks the settings and the memory budget before anything is allocated: ValueError naming
+/// the SimSettings field, or MemoryError stating the memory the outputs would need.
+inline void check_run(const armctl::SimSettings& set, int internals, py::handle budget_arg) {
+  check_or_throw(set, "SimSettings");
+  const double need = armctl::output_bytes(set, internals);
+  const double budget = memory_budget(budget_arg);
+  if (need > budget) {
+    const std::string msg =
+        "SimSettings.duration: " + std::to_string(armctl::n_periods(set) + 1) +
+        " samples (duration/dt + 1) would need " + human_bytes(need) +
+        " of output, above the memory budget of " + human_bytes(budget) +
+        " (raise it with memory_budget= or ARMCTL_MEMORY_BUDGET); nothing was allocated";
+    PyErr_SetString(PyExc_MemoryError, msg.c_str());
+    throw py::error_already_set();
+  }
+}
+
+/// Signal poll of the GIL-free loop: reacquires the GIL and runs Python's signal handlers;
+/// false (stop) when one raised (KeyboardInterrupt for Ctrl-C), the exception left set.
+struct SignalPoll {
+  bool operator()() const noexcept {
+    const PyGILState_STATE g = PyGILState_Ensure();
+    const bool ok = PyErr_CheckSignals() == 0;
+    PyGILState_Release(g);
+    return ok;
+  }
+};
+
+/// The NumPy outputs of a closed-loop run of `rows` samples, allocated here (GIL held, before
+/// the loop), the SimOutputView the loop writes through, and the result dict of simulate() for
+/// the rows a run wrote: t (rows,), q … mu (rows, 2), the controller's internals by name,
+/// 'status' and 'failed_step'. Used by simulate() and simulate_segment().
+template <class Ctrl>
+struct SimArrays {
+  static constexpr int K = Ctrl::Output::kInternals;
+  py::array_t<double> t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals;
+  armctl::SimOutputView view;
+
+  explicit SimArrays(std::int64_t rows)
+      : t({py::ssize_t(rows)}), q(pair(rows)), qd(pair(rows)), omega(pair(rows)),
+        xd(pair(rows)), xd_dot(pair(rows)), xd_ddot(pair(rows)), tau(pair(rows)),
+        f(pair(rows)), mu(pair(rows)), internals({py::ssize_t(rows), py::ssize_t(K)}) {
+    using M2 = armctl::SimOutputView::Map2;
+    new (&view.t) armctl::SimOutputView::MapV(t.mutable_data(), rows);
+    new (&view.q) M2(q.mutable_data(), rows, 2);
+    new (&view.qd) M2(qd.mutable_data(), rows, 2);
+    new (&view.omega) M2(omega.mutable_data(), rows, 2);
+    new (&view.xd) M2(xd.mutable_data(), rows, 2);
+    new (&view.xd_dot) M2(xd_dot.mutable_data(), rows, 2);
+    new (&view.xd_ddot) M2(xd_ddot.mutable_data(), rows, 2);
+    new (&view.tau) M2(tau.mutable_data(), rows, 2);
+    new (&view.f) M2(f.mutable_data(), rows, 2);
+    new (&view.mu) M2(mu.mutable_data(), rows, 2);
+    new (&view.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+  }
+
+  py::dict result(const armctl::SimStatus& st) const {
+    py::dict out;
+    const py::slice keep(0, st.rows, 1);
+    const std::pair<const char*, const py::array_t<double>*> signals[] = {
+        {"t", &t}, {"q", &q}, {"qd", &qd}, {"omega", &omega}, {"xd", &xd},
+        {"xd_dot", &xd_dot}, {"xd_ddot", &xd_ddot}, {"tau", &tau}, {"f", &f}, {"mu", &mu}};
+    for (const auto& [key, a] : signals) out[key] = (*a)[keep];
+    py::object inter = internals[keep];
+    const py::slice all{py::none(), py::none(), py::none()};
+    int col = 0;
+    for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
+      const int w = Ctrl::internal_width(g);
+      if (w == 1) {
+        out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, col)];
+      } else {
+        out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, py::slice(col, col + w, 1))];
+      }
+      col += w;
+    }
+    out["status"] = armctl::status_name(st.status);
+    out["failed_step"] = st.failed_step;
+    return out;
+  }
+
+ private:
+  static py::array_t<double> pair(std::int64_t rows) {
+    return py::array_t<double>({py::ssize_t(rows), py::ssize_t(2)});
+  }
+};
+
+template <class Ctrl>
+py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParams dist,
+                     armctl::SinusoidReference ref, armctl::SimSettings set,
+                     py::handle budget_arg) {
+  // The arguments are copies (taken with the GIL held): another thread changing the Python
+  // objects during the loop cannot change this run.
+  check_or_throw(arm, "ArmParams");
+  check_or_throw(dist, "DisturbanceParams");
+  check_or_throw(ref, "SinusoidReference");
+  constexpr int K = Ctrl::Output::kInternals;
+  check_run(set, K, budget_arg);
+  if constexpr (has_params_fn<Ctrl>::value) check_or_throw(ctrl.params(), "controller.params");
+  BusyGuard busy(&ctrl, sizeof(Ctrl), "simulate");
+  const std::int64_t rows = armctl::n_periods(set) + 1;
+  SimArrays<Ctrl> a(rows);
+  // Python runs signal handlers in the main thread only: poll there, and nowhere else (a poll
+  // waits for the GIL, which a busy Python thread may hold for a switch interval).
+  static const unsigned long main_ident = py::module_::import("threading")
+                                               .attr("main_thread")()
+                                               .attr("ident")
+                                               .cast<unsigned long>();
+  const bool in_main = PyThread_get_thread_ident() == main_ident;
+  armctl::SimStatus st;
+  {
+    py::gil_scoped_release release;
+    st = in_main ? armctl::simulate_into(arm, dist, ref, ctrl, set, a.view, SignalPoll{})
+                 : armctl::simulate_into(arm, dist, ref, ctrl, set, a.view);
+  }
+  if (st.status == armctl::Status::interrupted && PyErr_Occurred()) throw py::error_already_set();
+  return a.result(st);
+}
+
+/// One simulate() for every controller: the implementation for each bound controller type,
+/// looked up by the controller's Python type (armctl_core.cpp defines the dispatcher).
+using SimulateImpl = py::dict (*)(py::handle ctrl, py::handle arm, py::handle dist,
+                                  py::handle ref, py::handle set, py::handle budget);
+inline std::unordered_map<PyTypeObject*, SimulateImpl>& simulate_impls() {
+  static auto* m = new std::unordered_map<PyTypeObject*, SimulateImpl>();
+  return *m;
+}
+
+/// Registers the simulate implementation for controller type Ctrl.
+template <class Ctrl>
+void def_simulate(py::module_&, const char* = "") {
+  auto* type = reinterpret_cast<PyTypeObject*>(bound_type<Ctrl>().ptr());
+  simulate_impls()[type] = [](py::handle c, py::handle arm, py::handle dist, py::handle ref,
+                              py::handle set, py::handle budget) {
+    Ctrl& ctrl = c.cast<Ctrl&>();
+    return simulate_py(ctrl, as_bound<armctl::ArmParams>(arm, "simulate.arm"),
+                       as_bound<armctl::DisturbanceParams>(dist, "simulate.disturbance"),
+                       as_bound<armctl::SinusoidReference>(ref, "simulate.reference"),
+                       as_bound<armctl::SimSettings>(set, "simulate.settings"), budget);
+  };
+}
+
+
+}  // namespace armctl_py
