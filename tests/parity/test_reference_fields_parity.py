@@ -117,13 +117,6 @@ def _core_group(type_name: str):
     return cls
 
 
-#: Until the bindings describe their fields (``__fields__``), the comparison cannot run; strict:
-#: once they do, this marker fails the run and must be removed.
-NO_CORE_FIELDS = pytest.mark.xfail(not hasattr(core.SimSettings, "__fields__"), strict=True,
-                                   reason="the bindings have no __fields__ yet")
-
-
-@NO_CORE_FIELDS
 @pytest.mark.parametrize("ref_cls", REF_CLASSES, ids=lambda c: c.__name__)
 def test_reference_table_equals_core_fields(ref_cls):
     core_cls = _core_classes()[ref_cls.__name__]
