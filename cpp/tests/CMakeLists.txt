@@ -22,3 +22,9 @@ add_test(NAME test_semantics COMMAND test_semantics)
 add_executable(test_semantics_options test_semantics_options.cpp)
 target_link_libraries(test_semantics_options PRIVATE armctl::armctl)
 add_test(NAME test_semantics_options COMMAND test_semantics_options)
+
+# test_fields (doctest): the field lists (fields.hpp) and the validator derived from them: one
+# case per rule kind, dotted paths of nested fields, the message text.
+add_executable(test_fields test_fields.cpp)
+target_link_libraries(test_fields PRIVATE armctl::armctl)
+add_test(NAME test_fields COMMAND test_fields)
