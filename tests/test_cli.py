@@ -23,6 +23,7 @@ except ImportError:  # a bare checkout: the package lives in python/
 
 import armctl_core as core  # noqa: E402  (required: never skipped, see conftest.py)
 from armctl import SimulationResult
+from armctl import paper as paper_pipeline
 
 
 def _run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
@@ -284,10 +285,10 @@ def test_extra_commands_skip_only_missing_modules(monkeypatch, tmp_path):
 def test_step_timing_labels_its_method(monkeypatch):
     """C++ timing when the core has time_step; otherwise Python-call time, labelled as such."""
     if hasattr(core, "time_step"):
-        t = cli.measure_step_times(n_steps=1000, repeats=3)
+        t = paper_pipeline.measure_step_times(n_steps=1000, repeats=3)
         assert all("inside C++" in v["method"] for v in t.values())
         monkeypatch.delattr(core, "time_step")
-    t = cli.measure_step_times(n_steps=200, repeats=3)
+    t = paper_pipeline.measure_step_times(n_steps=200, repeats=3)
     assert set(t) == {"backstepping", "fv"}
     for v in t.values():
         assert "Python-call time" in v["method"] and len(v["samples_ns"]) == 3

@@ -20,6 +20,8 @@ summary of 10 kHz); files the manifest does not list are never touched.
 from __future__ import annotations
 
 import json
+import os
+import sys
 import time
 from pathlib import Path
 
@@ -27,6 +29,70 @@ import numpy as np
 
 DATA_FORMATS = ("npz", "parquet", "csv", "none")
 MANIFEST = "manifest.json"
+
+
+class CliError(Exception):
+    """A failure to report in one line (bad input, unwritable folder)."""
+
+
+def writable_dir(path: str | Path) -> Path:
+    """Creates ``path`` (and parents) and checks a file can be written there."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".armctl-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise CliError(f"{path}: output folder not writable ({exc.strerror or exc})") from None
+    return path
+
+
+def run_name(controller: str, dt: float, hardened: bool = False) -> str:
+    """File stem of a run: ``fv_1kHz``, ``fv_hardened_1kHz`` (the rate always in the name)."""
+    from armctl import plots
+
+    return f"{controller}{'_hardened' if hardened else ''}_{plots.rate_tag(dt)}"
+
+
+def progress(msg: str) -> None:
+    """A progress line on stderr (stdout carries the results)."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def rel(path: Path, root: Path) -> str:
+    """``path`` relative to ``root``, with forward slashes (as the manifest lists it)."""
+    return Path(os.path.relpath(path, root)).as_posix()
+
+
+def thin(result, every: int):
+    """``result`` with every ``every``-th sample only (the config records ``stored_every``)."""
+    if every <= 1:
+        return result
+    from dataclasses import replace
+
+    from armctl.simulation import SIGNALS
+
+    arrays = {name: np.asarray(getattr(result, name))[::every] for name in SIGNALS}
+    internals = {k: np.asarray(v)[::every] for k, v in result.internals.items()}
+    return replace(result, config={**result.config, "stored_every": int(every)},
+                   internals=internals, **arrays)
+
+
+def store_every(dt: float, data_rate: float | None) -> int:
+    """Sample stride that stores a run of period ``dt`` at ``data_rate`` Hz (1 = all)."""
+    if not data_rate or data_rate * dt >= 1.0:
+        return 1
+    return max(1, int(round(1.0 / (data_rate * dt))))
+
+
+def write_run_data(result, out: Path, data_dir: Path, name: str, fmt: str, csv_every: int,
+                   every: int = 1) -> dict:
+    """Writes a run's data file; returns ``{"data": path relative to ``out`` or None,
+    "stored_every": K}``."""
+    path = write_data(thin(result, every), data_dir, name, fmt, csv_every)
+    return {"data": rel(path, out) if path is not None else None,
+            "stored_every": every * (csv_every if fmt == "csv" else 1)}
 
 
 def csv_columns(result, every: int = 1) -> tuple[list[str], np.ndarray]:
