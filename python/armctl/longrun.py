@@ -226,23 +226,146 @@ def span(windows: list[dict], t_from: float) -> dict:
     return out
 
 
-def _core_setup(controller: str, dt: float, duration: float, hardened: bool,
-                disturbance: dict | None):
-    """The core objects of ``armctl.simulate``'s run with these options (validated by it)."""
+def _probe_config(controller: str, dt: float, hardened: bool, disturbance: dict | None) -> dict:
+    """The validated config of ``armctl.simulate``'s run with these options (a one-period
+    probe: simulate() validates and merges the options)."""
+    from armctl.simulation import simulate
+
+    return dict(simulate(controller, dt=dt, duration=dt, hardened=hardened,
+                         disturbance=disturbance).config)
+
+
+def _objects_of(controller: str, config: dict, duration: float):
+    """The core objects of the run of ``config`` (see :func:`_probe_config`) over
+    ``duration`` s: ``(ctrl, arm, dist, ref, settings, n_adaptive)``."""
     import armctl_core as core
 
-    from armctl.simulation import core_objects, simulate
+    from armctl.simulation import core_objects
 
-    # simulate() validates and merges the options; a one-period probe gives its config.
-    probe = simulate(controller, dt=dt, duration=dt, hardened=hardened,
-                     disturbance=disturbance)
-    cfg = dict(probe.config)
-    cfg["duration"] = float(duration)
+    cfg = {**config, "duration": float(duration)}
     ctrl, arm, dist, ref, _, n_params = core_objects(controller, cfg, None, None,
                                                      cfg["initial"])
     settings = core.SimSettings(dt=cfg["dt"], substeps=cfg["substeps"], duration=duration,
                                 q0=cfg["q0"], qd0=cfg["qd0"])
     return ctrl, arm, dist, ref, settings, n_params
+
+
+def _core_setup(controller: str, dt: float, duration: float, hardened: bool,
+                disturbance: dict | None):
+    """The core objects of ``armctl.simulate``'s run with these options (validated by it)."""
+    return _objects_of(controller, _probe_config(controller, dt, hardened, disturbance),
+                       duration)
+
+
+class LongRun:
+    """One closed loop over ``duration`` s on the compiled core, advanced segment by segment
+    and kept as window summaries (:class:`WindowAccumulator`).
+
+    :meth:`prefix` runs the first ``seconds`` of the loop as one segment and returns them as
+    the :class:`armctl.SimulationResult` that ``armctl.simulate`` gives for a run of
+    ``seconds`` (bit for bit: sample k of the loop does not depend on the horizon, see
+    ``armctl_core.simulate_segment``), so the paper's 20 s runs are the first 20 s of the long
+    runs instead of separate simulations. :meth:`finish` runs the rest and returns the dict of
+    :func:`run_long`. ``stop``: an optional ``threading.Event``; when set, the run ends after
+    the current segment with status ``"interrupted"``.
+    """
+
+    def __init__(self, controller: str, dt: float, duration: float = LONG_HORIZON, *,
+                 hardened: bool = False, disturbance: dict | None = None,
+                 window: float = WINDOW, bin: float = ENVELOPE_BIN,
+                 segment_rows: int = SEGMENT_ROWS, stop=None):
+        import armctl_core as core
+
+        self.config = _probe_config(controller, dt, hardened, disturbance)
+        (self.ctrl, self.arm, self.dist, self.ref, self.settings,
+         self.n_params) = _objects_of(controller, self.config, duration)
+        self.controller, self.dt, self.duration = controller, dt, duration
+        self.hardened, self.window, self.stop = hardened, window, stop
+        self.acc = WindowAccumulator(duration, window, bin, ESTIMATES.get(controller, ()))
+        self.cursor = core.SimCursor()
+        self.segment_rows = int(segment_rows)
+        self.status, self.failed_step = "ok", -1
+        self.wall = 0.0
+        self.pending = None  # rows computed but not folded yet (a partial chunk)
+
+    def _segment(self, max_rows: int) -> dict:
+        """Runs the next ``max_rows`` samples and folds them into the accumulator in the
+        chunks a run of ``segment_rows``-row segments from t = 0 folds (rows k·segment_rows to
+        (k + 1)·segment_rows − 1; a partial chunk waits for the next segment), so the window
+        sums are the same to the last bit however the run was cut."""
+        import armctl_core as core
+
+        start = time.perf_counter()
+        seg = core.simulate_segment(self.ctrl, self.cursor, max_rows, self.arm, self.dist,
+                                    self.ref, self.settings)
+        rows = {k: v for k, v in seg.items() if k not in ("status", "failed_step")}
+        if self.pending:
+            rows = {k: np.concatenate([self.pending[k], v]) for k, v in rows.items()}
+        if seg["status"] != "ok":
+            self.status, self.failed_step = seg["status"], int(seg["failed_step"])
+        m = len(rows["t"])
+        done = self.cursor.done or self.status != "ok"
+        lo = 0
+        while lo < m:
+            hi = lo + self.segment_rows
+            if hi > m and not done:
+                break
+            part = {k: v[lo:hi] for k, v in rows.items()}
+            self.acc.add(part["t"], part["q"] - part["xd"], part["tau"], part["omega"], part,
+                         part, part["mu"])
+            lo = hi
+        self.pending = {k: v[lo:] for k, v in rows.items()} if lo < m else None
+        self.wall += time.perf_counter() - start
+        return seg
+
+    def prefix(self, seconds: float):
+        """The first ``seconds`` of the run (samples 0 .. round(seconds / dt)), as the result
+        of ``armctl.simulate`` over ``seconds`` with the same options. Call it first, once."""
+        from armctl.simulation import SIGNALS, SimulationResult
+
+        if self.cursor.started:
+            raise ValueError("prefix: must be the run's first segment")
+        if not (isinstance(seconds, (int, float)) and 0 < seconds <= self.duration
+                and round(seconds / self.dt) >= 1):
+            raise ValueError(f"seconds: must be in [dt, {self.duration:g}], got {seconds!r}")
+        n = int(round(seconds / self.dt))  # n_periods of a run of `seconds` (simulator.hpp)
+        start = time.perf_counter()
+        seg = self._segment(n + 1)
+        wall = time.perf_counter() - start
+        internals = {k: np.asarray(v) for k, v in seg.items()
+                     if k not in SIGNALS and k not in ("status", "failed_step")}
+        return SimulationResult(
+            controller=self.controller, implementation="core",
+            config={**self.config, "duration": float(seconds)}, internals=internals,
+            status=str(seg["status"]), failed_step=int(seg["failed_step"]), wall_time=wall,
+            n_adaptive_parameters=self.n_params,
+            **{name: np.asarray(seg[name]) for name in SIGNALS})
+
+    def finish(self) -> dict:
+        """Runs the rest of the horizon; returns the dict of :func:`run_long`."""
+        while not self.cursor.done and self.status == "ok":
+            if self.stop is not None and self.stop.is_set():
+                self.status = "interrupted"
+                break
+            # after a prefix, the first segment completes the pending chunk (no more copies)
+            self._segment(self.segment_rows - (len(self.pending["t"]) if self.pending else 0))
+        if self.pending:  # interrupted: fold what was computed
+            p = self.pending
+            self.acc.add(p["t"], p["q"] - p["xd"], p["tau"], p["omega"], p, p, p["mu"])
+            self.pending = None
+        windows = self.acc.windows()
+        failed_time = self.failed_step * self.dt if self.failed_step >= 0 else None
+        status, duration = self.status, self.duration
+        return {
+            "controller": self.controller, "dt": self.dt, "rate_hz": 1.0 / self.dt,
+            "hardened": self.hardened, "duration": duration, "window": self.window,
+            "n_adaptive_parameters": self.n_params, "status": status,
+            "failed_step": self.failed_step, "failed_time": failed_time,
+            "windows": windows, "envelope": self.acc.envelope(),
+            "error_trend": metrics.error_trend(windows, duration, status, failed_time),
+            "estimate_trend": metrics.estimate_trend(windows, duration, status, failed_time),
+            "wall_time_s": self.wall,
+        }
 
 
 def run_long(controller: str, dt: float, duration: float = LONG_HORIZON, *,
@@ -257,48 +380,24 @@ def run_long(controller: str, dt: float, duration: float = LONG_HORIZON, *,
     ``threading.Event``; when set, the run ends after the current segment with status
     ``"interrupted"``.
     """
-    import armctl_core as core
-
-    ctrl, arm, dist, ref, settings, n_params = _core_setup(controller, dt, duration, hardened,
-                                                           disturbance)
-    names = ESTIMATES.get(controller, ())
-    acc = WindowAccumulator(duration, window, bin, names)
-    cursor = core.SimCursor()
-    max_rows = int(segment_rows)
-    status, failed_step = "ok", -1
-    start = time.perf_counter()
-    while not cursor.done:
-        if stop is not None and stop.is_set():
-            status = "interrupted"
-            break
-        seg = core.simulate_segment(ctrl, cursor, max_rows, arm, dist, ref, settings)
-        if len(seg["t"]):
-            signals = {k: v for k, v in seg.items() if k not in ("status", "failed_step")}
-            acc.add(seg["t"], seg["q"] - seg["xd"], seg["tau"], seg["omega"], signals,
-                    seg, seg["mu"])
-        if seg["status"] != "ok":
-            status, failed_step = seg["status"], int(seg["failed_step"])
-            break
-    wall = time.perf_counter() - start
-    windows = acc.windows()
-    failed_time = failed_step * dt if failed_step >= 0 else None
-    return {
-        "controller": controller, "dt": dt, "rate_hz": 1.0 / dt, "hardened": hardened,
-        "duration": duration, "window": window, "n_adaptive_parameters": n_params,
-        "status": status, "failed_step": failed_step, "failed_time": failed_time,
-        "windows": windows, "envelope": acc.envelope(),
-        "error_trend": metrics.error_trend(windows, duration, status, failed_time),
-        "estimate_trend": metrics.estimate_trend(windows, duration, status, failed_time),
-        "wall_time_s": wall,
-    }
+    return LongRun(controller, dt, duration, hardened=hardened, disturbance=disturbance,
+                   window=window, bin=bin, segment_rows=segment_rows, stop=stop).finish()
 
 
 def run_study(duration: float = LONG_HORIZON, workers: int = 2, runs=RUNS,
-              cases=tuple(CASES), progress=None, stop=None) -> dict:
+              cases=tuple(CASES), progress=None, stop=None, started=None,
+              short: float | None = None) -> dict:
     """Every run of :data:`RUNS` in every case of :data:`CASES` over ``duration`` s, on
     ``workers`` threads (the core releases the GIL in its loop). Returns
     ``{case: {run name: run_long(...)}}``. ``stop`` (a ``threading.Event``) ends every run
-    after its current segment."""
+    after its current segment.
+
+    ``started``: ``{(case, name): LongRun}`` of runs already advanced (by
+    :meth:`LongRun.prefix`), continued here instead of run again from t = 0. ``short`` (s):
+    every run not started gets its first ``short`` seconds summarised by
+    :func:`armctl.metrics.summarize` (steady part from min(10 s, short / 2)) under the key
+    ``"short"`` of its dict: the paper-horizon run, without simulating it again."""
+    started = dict(started or {})
     jobs = [(case, name, controller, dt, hardened) for case in cases
             for name, controller, dt, hardened in runs]
     # longest first, so the two workers finish together
@@ -306,8 +405,17 @@ def run_study(duration: float = LONG_HORIZON, workers: int = 2, runs=RUNS,
 
     def one(job):
         case, name, controller, dt, hardened = job
-        r = run_long(controller, dt, duration, hardened=hardened,
-                     disturbance=CASES[case][1] or None, stop=stop)
+        lr = started.get((case, name))
+        summary = None
+        if lr is None:
+            lr = LongRun(controller, dt, duration, hardened=hardened,
+                         disturbance=CASES[case][1] or None, stop=stop)
+            if short:
+                summary = metrics.summarize(lr.prefix(short),
+                                            t_from=min(metrics.T_FROM, short / 2))
+        r = lr.finish()
+        if summary is not None:
+            r["short"] = summary
         if progress:
             progress(f"      long run {case}/{name}: {r['status']}, "
                      f"{r['error_trend']['verdict']} ({r['wall_time_s']:.2f} s)")

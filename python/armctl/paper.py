@@ -220,40 +220,34 @@ PAPER_TIMING_STEPS = 20000
 PAPER_DATA_RATE = 1000.0
 
 
-def _short_runs(duration: float, implementation: str, known: dict) -> dict:
-    """The paper-horizon runs the long-horizon table compares with, beyond summary["runs"]:
-    hardened FV and baselines in the paper's case (taken from ``known``, the comparison runs
-    already simulated, when there), every run in the persistent case. Each is summarised and
-    dropped at once (only one run's arrays are alive at a time)."""
-    from armctl import longrun
-
-    out: dict[str, dict] = {}
-    t_from = min(metrics.T_FROM, duration / 2)
-    for case, (_, dist) in longrun.CASES.items():
-        out[case] = {}
-        for name, controller, dt, hardened in longrun.RUNS:
-            if case == "paper" and not hardened and controller in PAPER_CONTROLLERS:
-                continue  # the paper's own runs, in summary["runs"]
-            if case == "paper" and name in known:
-                out[case][name] = known[name]
-                continue
-            r = simulate(controller, implementation=implementation, dt=dt, duration=duration,
-                         hardened=hardened, disturbance=dist or None)
-            out[case][name] = metrics.summarize(r, t_from=t_from)
-            del r
-    return out
-
-
-def _long_study(long_horizon: float, duration: float, implementation: str, known: dict,
+def _long_study(long_horizon: float, duration: float, started: dict, known: dict,
                 fig_dir: Path, formats, out: Path, stop) -> tuple[dict, list[str]]:
     """Every claim over ``long_horizon`` (armctl.longrun, two worker threads: its loops release
     the GIL), for both disturbance cases; returns summary["long"] and its figure files.
-    Setting ``stop`` ends it after the current segments (on an error or Ctrl-C)."""
+
+    ``started``: the paper-case runs of the 20 s study as :class:`armctl.longrun.LongRun`
+    paused at ``duration``, continued here; every other run's first ``duration`` seconds are
+    summarised on the way for the paper-horizon column of the table (the hardened FV and the
+    baselines of the paper's case come from ``known``, the comparison runs). Setting ``stop``
+    ends it after the current segments (on an error or Ctrl-C)."""
     from armctl import longrun
 
-    output.progress(f"paper-horizon runs for the long-horizon table ({duration:g} s) ...")
-    short = _short_runs(duration, implementation, known)
-    study = longrun.run_study(long_horizon, 2, progress=output.progress, stop=stop)
+    output.progress(f"long horizon: every run over {long_horizon:g} s (the 20 s runs "
+                    "continued) ...")
+    study = longrun.run_study(long_horizon, 2, progress=output.progress, stop=stop,
+                              started={("paper", n): lr for n, lr in started.items()},
+                              short=duration)
+    short: dict[str, dict] = {}
+    for case in study:
+        short[case] = {}
+        for name, controller, _, hardened in longrun.RUNS:
+            s = study[case].get(name, {}).pop("short", None)
+            if case == "paper" and not hardened and controller in PAPER_CONTROLLERS:
+                continue  # the paper's own runs, in summary["runs"]
+            if case == "paper" and name in known:
+                s = known[name]
+            if s is not None:
+                short[case][name] = s
     long = {"horizon": float(long_horizon), "window": longrun.WINDOW,
             "envelope_bin": longrun.ENVELOPE_BIN,
             "cases": {case: {"description": longrun.CASES[case][0],
@@ -261,7 +255,7 @@ def _long_study(long_horizon: float, duration: float, implementation: str, known
                              "runs": study[case], "short": short.get(case, {})}
                       for case in study}}
     figs = [output.rel(p, out) for p in longrun.save_figure(study, long_horizon, fig_dir,
-                                                      formats=formats)]
+                                                            formats=formats)]
     return long, figs
 
 
@@ -305,14 +299,25 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
     n_paper = len(plan)
     plan += [(dict(kw), COMPARISON_DT) for kw in COMPARISON_RUNS]
     comparison_runs = {}
+    started: dict = {}  # name -> longrun.LongRun paused at `duration` (with a long horizon)
     drawer = FigureDrawer(jobs)
     tasks: list = []
+    long = None
     try:
         for i, (kw, dt) in enumerate(plan, 1):
             name = output.run_name(kw["controller"], dt, kw.get("hardened", False))
             output.progress(f"[{i}/{len(plan)}] {name}: {duration:g} s simulated ...")
             t0 = time.perf_counter()
-            result = simulate(implementation=implementation, dt=dt, duration=duration, **kw)
+            if long_horizon:  # the first `duration` s of the long run (bit-identical)
+                from armctl import longrun
+
+                started[name] = longrun.LongRun(kw["controller"], dt, long_horizon,
+                                                hardened=kw.get("hardened", False),
+                                                stop=stop)
+                result = started[name].prefix(duration)
+            else:
+                result = simulate(implementation=implementation, dt=dt, duration=duration,
+                                  **kw)
             sim_s = time.perf_counter() - t0
             m = metrics.summarize(result, t_from=min(metrics.T_FROM, duration / 2))
             (runs if i <= n_paper else comparison_runs)[name] = m
@@ -336,8 +341,19 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
             if batch:
                 drawer.submit(batch)
                 tasks += batch
+            del result
+        # every figure process is forked (they hold their copies of the runs): the worker
+        # threads of the long study may start, and the 20 s arrays are no longer needed here
+        results.clear()
+        _FIG_RESULTS.clear()
         output.progress(f"drawing {len(tasks)} figures ({jobs} "
                         f"process{'es' if jobs > 1 else ''}) ...")
+        if long_horizon:
+            t_long = time.perf_counter()
+            long, long_figs = _long_study(long_horizon, duration, started, comparison_runs,
+                                          fig_dir, formats, out, stop)
+            started.clear()
+            long_s = time.perf_counter() - t_long
         t_plot = time.perf_counter()
         drawn = drawer.finish()
     finally:
@@ -352,13 +368,9 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
             times[key]["plot_s"] += secs
         else:
             times.setdefault("comparison", {"plot_s": 0.0})["plot_s"] += secs
-    long = None
-    if long_horizon:
-        t_long = time.perf_counter()
-        long, long_figs = _long_study(long_horizon, duration, implementation, comparison_runs,
-                                      fig_dir, formats, out, stop)
+    if long is not None:
         files["long_horizon"] = {"figures": long_figs}
-        times["long_horizon"] = {"total_s": time.perf_counter() - t_long}
+        times["long_horizon"] = {"total_s": long_s}
     summary = {
         "generated_by": "armctl paper",
         "armctl_version": _version(),
