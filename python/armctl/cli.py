@@ -26,7 +26,7 @@ import sys
 import time
 from pathlib import Path
 
-from armctl import metrics, output, plots, scenario
+from armctl import metrics, output, scenario
 from armctl.output import CliError
 from armctl.output import progress as _progress
 from armctl.output import rel as _rel
@@ -223,7 +223,7 @@ def cmd_simulate(args) -> int:
     output.clear_previous(out)
     data_dir = _writable_dir(out / "data") if args.data != "none" else None
     fig_dir = None if args.no_figures else _writable_dir(out / "figures")
-    _progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
+    _progress(f"{sc['controller']} at {output.rate_label(sc['dt'])} "
               f"({sc['implementation']}), {sc['duration']:g} s simulated ...")
     t0 = time.perf_counter()
     result = simulate(**scenario.to_simulate_kwargs(sc))

@@ -48,11 +48,23 @@ def writable_dir(path: str | Path) -> Path:
     return path
 
 
+def rate_label(dt: float) -> str:
+    """'10 kHz', '1 kHz', '2.5 kHz', '500 Hz' for a control period dt (s)."""
+    rate = 1.0 / dt
+    if rate >= 1000:
+        k = rate / 1000
+        return f"{k:g} kHz"
+    return f"{rate:g} Hz"
+
+
+def rate_tag(dt: float) -> str:
+    """File-name tag for a control period: '10kHz', '1kHz', '500Hz'."""
+    return rate_label(dt).replace(" ", "")
+
+
 def run_name(controller: str, dt: float, hardened: bool = False) -> str:
     """File stem of a run: ``fv_1kHz``, ``fv_hardened_1kHz`` (the rate always in the name)."""
-    from armctl import plots
-
-    return f"{controller}{'_hardened' if hardened else ''}_{plots.rate_tag(dt)}"
+    return f"{controller}{'_hardened' if hardened else ''}_{rate_tag(dt)}"
 
 
 def progress(msg: str) -> None:

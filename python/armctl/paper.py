@@ -12,14 +12,17 @@ and checks the options.
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
+import sys
+import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
-from armctl import metrics, output, plots
+from armctl import metrics, output
 from armctl.output import CliError
 from armctl.simulation import DEFAULT_GAINS, simulate
 
@@ -41,10 +44,43 @@ def _version() -> str:
 
 # figures are drawn in worker processes (fork) that read the runs from this module global
 _FIG_RESULTS: list = []
+# the thread importing armctl.plots (matplotlib) in the background, see _preload_plots
+_plots_loader: threading.Thread | None = None
+
+
+def _import_quietly(name: str) -> None:
+    try:
+        importlib.import_module(name)
+    except BaseException:  # noqa: BLE001 - the main thread's own import reports it
+        pass
+
+
+def _preload_plots() -> None:
+    """Starts importing matplotlib (through :mod:`armctl.plots`) on a thread, so the import
+    (a quarter of a second, the largest part of the start-up) overlaps the first run's loop,
+    which releases the GIL. :func:`_plots` joins it before anything draws or forks."""
+    global _plots_loader
+    if _plots_loader is None and "armctl.plots" not in sys.modules:
+        _plots_loader = threading.Thread(target=_import_quietly, args=("armctl.plots",),
+                                         name="armctl-import-plots", daemon=True)
+        _plots_loader.start()
+
+
+def _plots():
+    """:mod:`armctl.plots`, once the background import (if any) has ended: no thread of
+    this module runs after this returns, so a fork is safe."""
+    global _plots_loader
+    if _plots_loader is not None:
+        _plots_loader.join()
+        _plots_loader = None
+    from armctl import plots
+
+    return plots
 
 
 def _draw_task(task) -> tuple[list[str], float]:
     kind, index, stem, fig_dir, formats = task
+    plots = _plots()
     t0 = time.process_time()  # CPU time: the processes share the machine with the runs
     if kind == "comparison":
         fig = plots.error_comparison([_FIG_RESULTS[i] for i in index])
@@ -85,6 +121,7 @@ class FigureDrawer:
         self.n = 0
 
     def submit(self, tasks: list) -> None:
+        _plots()  # imported before the fork, and no import thread left running
         number, self.n = self.n, self.n + 1
         if self.ctx is None:
             self.results[number] = [_draw_task(t) for t in tasks]
@@ -128,6 +165,7 @@ def _draw_all(tasks: list, jobs: int) -> list[tuple[list[str], float]]:
 
 def _figure_tasks(results: list, fig_dir: Path, formats, rated: bool) -> list:
     """One task per figure of each run; stems carry the rate when ``rated``."""
+    plots = _plots()
     tasks = []
     for i, r in enumerate(results):
         for stem, _ in plots.figure_specs(r):
@@ -295,6 +333,7 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
     # timed first, alone: the figure processes below would disturb it
     output.progress("timing one control step of each controller ...")
     timing = measure_step_times(PAPER_CONTROLLERS, n_steps=PAPER_TIMING_STEPS)
+    _preload_plots()  # after the timing, which runs alone
     plan = [({"controller": c}, dt) for c in PAPER_CONTROLLERS for dt in PAPER_DTS]
     n_paper = len(plan)
     plan += [(dict(kw), COMPARISON_DT) for kw in COMPARISON_RUNS]

@@ -28,6 +28,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from armctl.output import rate_label, rate_tag  # noqa: F401  (part of this module's API)
+
 #: Resolution of every written figure (dots per inch).
 DPI = 150
 #: Default figure size (inches): 1080 x 690 px at :data:`DPI`.
@@ -38,20 +40,6 @@ LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8,
           "borderaxespad": 0.0, "frameon": False}
 #: Floor of log-scale error panels (rad): values below are drawn at the floor.
 LOG_FLOOR = 1e-7
-
-
-def rate_label(dt: float) -> str:
-    """'10 kHz', '1 kHz', '2.5 kHz', '500 Hz' for a control period dt (s)."""
-    rate = 1.0 / dt
-    if rate >= 1000:
-        k = rate / 1000
-        return f"{k:g} kHz"
-    return f"{rate:g} Hz"
-
-
-def rate_tag(dt: float) -> str:
-    """File-name tag for a control period: '10kHz', '1kHz', '500Hz'."""
-    return rate_label(dt).replace(" ", "")
 
 
 # --------------------------------------------------------------------------------------------
@@ -250,18 +238,28 @@ def bs_adaptive(result, number: str = "7") -> Figure:
     return fig
 
 
-def fv_bound(result, number: str = "12") -> Figure:
-    """Fig. 12: ‖μ̄‖ (eq. 17) against its adaptive bound â φ."""
+def _estimate_pair(result, number: str, what: str, ylabel: str, solid, dashed,
+                   solid_lw: float = 1.2) -> Figure:
+    """One panel of two curves, ``solid`` and ``dashed`` = (signal, colour, label); the
+    dashed one 1.2 pt wide."""
     fig, axes = _new()
     ax = axes[0, 0]
-    _plot(ax, result.t, np.linalg.norm(result.mu, axis=1), color="tab:red", lw=0.8,
-          label="$\\|\\bar\\mu\\|$")
-    _plot(ax, result.t, result.internals["a_phi"], color="tab:blue", lw=1.2, ls="--",
-          label="$\\hat a\\,\\varphi$")
-    ax.set_ylabel("$\\|\\bar\\mu\\|$, $\\hat a\\,\\varphi$ (N·m)")
+    for (x, colour, label), style in ((solid, {"lw": solid_lw}),
+                                      (dashed, {"lw": 1.2, "ls": "--"})):
+        _plot(ax, result.t, x, color=colour, label=label, **style)
+    ax.set_ylabel(ylabel)
     ax.legend(**LEGEND)
-    _title(fig, number, "$\\|\\bar\\mu\\|$ against $\\hat a\\varphi$", result)
+    _title(fig, number, what, result)
     return fig
+
+
+def fv_bound(result, number: str = "12") -> Figure:
+    """Fig. 12: ‖μ̄‖ (eq. 17) against its adaptive bound â φ."""
+    return _estimate_pair(result, number, "$\\|\\bar\\mu\\|$ against $\\hat a\\varphi$",
+                          "$\\|\\bar\\mu\\|$, $\\hat a\\,\\varphi$ (N·m)",
+                          (np.linalg.norm(result.mu, axis=1), "tab:red", "$\\|\\bar\\mu\\|$"),
+                          (result.internals["a_phi"], "tab:blue", "$\\hat a\\,\\varphi$"),
+                          solid_lw=0.8)
 
 
 def fv_adaptive(result, number: str = "12b") -> Figure:
@@ -269,15 +267,10 @@ def fv_adaptive(result, number: str = "12b") -> Figure:
 
     â φ bounds ‖μ̄‖ (N·m) with φ a pure number, and θ̂ bounds a disturbance term of τ, so both
     are in N·m."""
-    fig, axes = _new()
-    ax = axes[0, 0]
-    _plot(ax, result.t, result.internals["a_hat"], color="tab:blue", lw=1.2, label="$\\hat a$")
-    _plot(ax, result.t, result.internals["theta_hat"], color="tab:purple", lw=1.2, ls="--",
-          label="$\\hat\\theta$")
-    ax.set_ylabel("$\\hat a$, $\\hat\\theta$ (N·m)")
-    ax.legend(**LEGEND)
-    _title(fig, number, "adaptive parameters", result)
-    return fig
+    return _estimate_pair(result, number, "adaptive parameters",
+                          "$\\hat a$, $\\hat\\theta$ (N·m)",
+                          (result.internals["a_hat"], "tab:blue", "$\\hat a$"),
+                          (result.internals["theta_hat"], "tab:purple", "$\\hat\\theta$"))
 
 
 def figure_specs(result) -> list[tuple[str, object]]:

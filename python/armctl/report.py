@@ -92,6 +92,15 @@ def _run(summary: dict, controller: str, rate_hz: float) -> dict | None:
     return None
 
 
+def _need(summary: dict, controller: str, rate_hz: float, key: str | None = None) -> dict:
+    """The run of ``controller`` at ``rate_hz`` (having ``key``, when given); KeyError naming
+    the controller when there is none (the verdict is then "no data")."""
+    r = _run(summary, controller, rate_hz)
+    if r is None or (key is not None and not r.get(key)):
+        raise KeyError(controller)
+    return r
+
+
 def _windows_text(run: dict) -> str:
     return "; ".join(f"{w['from']:g}-{w['to']:g} s: {_g(max(w['max_abs_e']))}"
                      for w in run["windows"])
@@ -110,6 +119,8 @@ def evaluate_claims(summary: dict) -> list[dict]:
     claims = _claims_at_paper_horizon(summary)
     long = summary.get("long")
     if long:
+        from armctl.report_long import _add_long_horizon
+
         _add_long_horizon(claims, summary, long)
     return claims
 
@@ -120,152 +131,109 @@ def _claims_at_paper_horizon(summary: dict) -> list[dict]:
     tf = _t_from(summary)
     claims = []
 
-    def per_rate(fn):
-        out = {}
-        for rate in rates:
-            try:
-                out[_rate_label(rate)] = fn(rate)
-            except KeyError as exc:
-                out[_rate_label(rate)] = {"held": None, "evidence": f"no data ({exc})"}
-        return out
+    def claim(cid: str, text: str, criterion: str):
+        """Registers the decorated ``verdict(rate)`` as claim ``cid``, ruled at every rate
+        (a KeyError inside it means no data), in the order of definition."""
+        def register(verdict):
+            out = {}
+            for rate in rates:
+                try:
+                    out[_rate_label(rate)] = verdict(rate)
+                except KeyError as exc:
+                    out[_rate_label(rate)] = {"held": None, "evidence": f"no data ({exc})"}
+            claims.append({"id": cid, "claim": text, "criterion": criterion, "verdicts": out})
+            return verdict
+        return register
 
-    def bounded(controller):
-        def fn(rate):
-            r = _run(summary, controller, rate)
-            if r is None:
-                raise KeyError(controller)
-            ev = (f"status {r['status']}; largest |signal| {_g(r['max_abs_signal'])}; "
-                  f"max|e| (t ≥ {r['t_from']:g} s) {_pair(r['max_abs_e'])} rad; max|τ| "
-                  f"{_pair(r['max_abs_tau'])} N·m")
-            return {"held": bool(r["bounded"]), "evidence": ev}
-        return fn
+    @claim("theorem1",
+           "Theorem 1 (backstepping, (9)): all closed-loop signals bounded (objective Q1)",
+           "run completes; every recorded signal finite and below 1e6")
+    def theorem1(rate):
+        r = _need(summary, "backstepping", rate)
+        return {"held": bool(r["bounded"]),
+                "evidence": f"status {r['status']}; largest |signal| {_g(r['max_abs_signal'])}; "
+                            f"max|e| (t ≥ {r['t_from']:g} s) {_pair(r['max_abs_e'])} rad; "
+                            f"max|τ| {_pair(r['max_abs_tau'])} N·m"}
 
-    claims.append({
-        "id": "theorem1",
-        "claim": "Theorem 1 (backstepping, (9)): all closed-loop signals bounded (objective Q1)",
-        "criterion": "run completes; every recorded signal finite and below 1e6",
-        "verdicts": per_rate(bounded("backstepping")),
-    })
-
+    @claim("fig6", "Fig. 6: the RBF network approximates μ (ŴᵀS ≈ μ)",
+           f"RMS of μ − ŴᵀS over t ≥ {tf:g} s below the RMS of μ on both joints (better than "
+           "no estimate)")
     def fig6(rate):
-        r = _run(summary, "backstepping", rate)
-        if r is None or not r.get("nn_approximation"):
-            raise KeyError("backstepping")
+        r = _need(summary, "backstepping", rate, "nn_approximation")
         a = r["nn_approximation"]
-        held = all(e < m for e, m in zip(a["error_rms"], a["mu_rms"]))
-        ev = (f"RMS of μ − ŴᵀS {_pair(a['error_rms'])} N·m against RMS of μ "
-              f"{_pair(a['mu_rms'])} N·m (t ≥ {r['t_from']:g} s)")
-        return {"held": held, "evidence": ev}
+        return {"held": all(e < m for e, m in zip(a["error_rms"], a["mu_rms"])),
+                "evidence": f"RMS of μ − ŴᵀS {_pair(a['error_rms'])} N·m against RMS of μ "
+                            f"{_pair(a['mu_rms'])} N·m (t ≥ {r['t_from']:g} s)"}
 
-    claims.append({
-        "id": "fig6",
-        "claim": "Fig. 6: the RBF network approximates μ (ŴᵀS ≈ μ)",
-        "criterion": f"RMS of μ − ŴᵀS over t ≥ {tf:g} s below the RMS of μ on both joints (better "
-                     "than no estimate)",
-        "verdicts": per_rate(fig6),
-    })
-
+    @claim("theorem2", "Theorem 2 (FV, (19)): all signals bounded and the error tends to zero",
+           "bounded, and max |e| (worse joint) strictly decreases from each 5 s window to the "
+           "next after the first (the transient)")
     def theorem2(rate):
-        r = _run(summary, "fv", rate)
-        if r is None:
-            raise KeyError("fv")
-        held = bool(r["bounded"] and r["error_decreasing"])
-        ev = (f"{'bounded' if r['bounded'] else 'not bounded'} (largest |signal| "
-              f"{_g(r['max_abs_signal'])}); max|e| per window: {_windows_text(r)} rad")
-        return {"held": held, "evidence": ev}
+        r = _need(summary, "fv", rate)
+        return {"held": bool(r["bounded"] and r["error_decreasing"]),
+                "evidence": f"{'bounded' if r['bounded'] else 'not bounded'} (largest |signal| "
+                            f"{_g(r['max_abs_signal'])}); max|e| per window: {_windows_text(r)} "
+                            "rad"}
 
-    claims.append({
-        "id": "theorem2",
-        "claim": "Theorem 2 (FV, (19)): all signals bounded and the error tends to zero",
-        "criterion": "bounded, and max |e| (worse joint) strictly decreases from each 5 s "
-                     "window to the next after the first (the transient)",
-        "verdicts": per_rate(theorem2),
-    })
-
-    def remark1(rate):
-        bs, fv = _run(summary, "backstepping", rate), _run(summary, "fv", rate)
-        if bs is None or fv is None:
-            raise KeyError("backstepping and fv")
-        held = all(f < b for f, b in zip(fv["max_abs_e"], bs["max_abs_e"])) and \
-            all(f < b for f, b in zip(fv["rms_e"], bs["rms_e"]))
-        ev = (f"max|e| FV {_pair(fv['max_abs_e'])} vs backstepping {_pair(bs['max_abs_e'])} "
-              f"rad; RMS e FV {_pair(fv['rms_e'])} vs {_pair(bs['rms_e'])} rad")
-        return {"held": held, "evidence": ev}
-
+    @claim("theorem2_estimates",
+           "Theorem 2 (FV), objective Q1 for the adaptive estimates: â and θ̂ bounded",
+           "the laws (19) only ever increase â, θ̂; bounded needs ∫‖s‖dt finite, so the growth "
+           "over the last 5 s window must be below the one before (or none at all)")
     def estimates_settle(rate):
-        r = _run(summary, "fv", rate)
-        if r is None:
-            raise KeyError("fv")
         from armctl.metrics import growth_falling
 
+        r = _need(summary, "fv", rate)
         ch = r["estimate_changes"]
-        held = bool(r["bounded"] and growth_falling(ch))
         ev = "; ".join(f"{_sym(k)} grew by " + ", ".join(_g(x) for x in v) + " per 5 s window"
                        for k, v in ch.items())
         ev += "; final " + ", ".join(f"{_sym(k)} = {_g(v)}"
                                      for k, v in r["final_estimates"].items())
-        return {"held": held, "evidence": ev}
+        return {"held": bool(r["bounded"] and growth_falling(ch)), "evidence": ev}
 
-    claims.append({
-        "id": "theorem2_estimates",
-        "claim": "Theorem 2 (FV), objective Q1 for the adaptive estimates: â and θ̂ bounded",
-        "criterion": "the laws (19) only ever increase â, θ̂; bounded needs ∫‖s‖dt finite, so "
-                     "the growth over the last 5 s window must be below the one before (or "
-                     "none at all)",
-        "verdicts": per_rate(estimates_settle),
-    })
+    @claim("remark1", "Remark 1: FV tracks more precisely than backstepping",
+           f"FV's max |e| and RMS e over t ≥ {tf:g} s below backstepping's on both joints")
+    def remark1(rate):
+        bs, fv = _need(summary, "backstepping", rate), _need(summary, "fv", rate)
+        held = all(f < b for f, b in zip(fv["max_abs_e"], bs["max_abs_e"])) and \
+            all(f < b for f, b in zip(fv["rms_e"], bs["rms_e"]))
+        return {"held": held,
+                "evidence": f"max|e| FV {_pair(fv['max_abs_e'])} vs backstepping "
+                            f"{_pair(bs['max_abs_e'])} rad; RMS e FV {_pair(fv['rms_e'])} vs "
+                            f"{_pair(bs['rms_e'])} rad"}
 
-    claims.append({
-        "id": "remark1",
-        "claim": "Remark 1: FV tracks more precisely than backstepping",
-        "criterion": f"FV's max |e| and RMS e over t ≥ {tf:g} s below backstepping's on both "
-                     "joints",
-        "verdicts": per_rate(remark1),
-    })
-
+    @claim("remark2", "Remark 2 and contribution 1: FV needs less computation than backstepping",
+           "FV's time per control step faster beyond the timing noise (its upper quartile over "
+           "the repeats below backstepping's lower quartile), and fewer adaptive parameters")
     def remark2(rate):
         bs, fv = _run(summary, "backstepping", rate), _run(summary, "fv", rate)
         if bs is None or fv is None or "backstepping" not in timing or "fv" not in timing:
             raise KeyError("timing")
-        tb, tf = timing["backstepping"], timing["fv"]
+        tb, tf_ = timing["backstepping"], timing["fv"]
         sb = tb.get("samples_ns", [tb["median_ns"]])
-        sf = tf.get("samples_ns", [tf["median_ns"]])
+        sf = tf_.get("samples_ns", [tf_["median_ns"]])
         qf, qb = _quartiles(sf), _quartiles(sb)
         faster = qf[1] < qb[0]  # FV's upper quartile below backstepping's lower quartile
         held = faster and fv["n_adaptive_parameters"] < bs["n_adaptive_parameters"]
-        ev = (f"time per step FV {_g(tf['median_ns'])} ns (quartiles {_g(qf[0])}-{_g(qf[1])}) "
+        ev = (f"time per step FV {_g(tf_['median_ns'])} ns (quartiles {_g(qf[0])}-{_g(qf[1])}) "
               f"vs backstepping {_g(tb['median_ns'])} ns ({_g(qb[0])}-{_g(qb[1])}), "
-              f"{len(sf)} repeats of {tf['n_steps']} steps each, {tf['method']}, the same at "
+              f"{len(sf)} repeats of {tf_['n_steps']} steps each, {tf_['method']}, the same at "
               f"every rate{'' if faster else ': the quartile ranges overlap or FV is slower'}; "
               "adaptive parameters "
               f"FV {fv['n_adaptive_parameters']} vs backstepping "
               f"{bs['n_adaptive_parameters']} (2N+1, N = {bs['n_nodes']})")
         return {"held": held, "evidence": ev}
 
-    claims.append({
-        "id": "remark2",
-        "claim": "Remark 2 and contribution 1: FV needs less computation than backstepping",
-        "criterion": "FV's time per control step faster beyond the timing noise (its upper "
-                     "quartile over the repeats below backstepping's lower quartile), and "
-                     "fewer adaptive parameters",
-        "verdicts": per_rate(remark2),
-    })
-
+    @claim("fig12", "Fig. 12: ‖μ̄‖ ≤ âφ holds as time goes on",
+           f"holds at every sample over t ≥ {tf:g} s")
     def fig12(rate):
-        r = _run(summary, "fv", rate)
-        if r is None or "mu_bar_le_a_phi_fraction" not in r:
+        r = _need(summary, "fv", rate)
+        if "mu_bar_le_a_phi_fraction" not in r:
             raise KeyError("fv")
         frac = r["mu_bar_le_a_phi_fraction"]
         ev = (f"‖μ̄‖ ≤ âφ at {100 * frac:.4g} % of the samples over t ≥ {r['t_from']:g} s; "
               f"final â = {_g(r['final_estimates'].get('a_hat', math.nan))}")
         return {"held": bool(frac == 1.0), "evidence": ev}
 
-    claims.append({
-        "id": "fig12",
-        "claim": "Fig. 12: ‖μ̄‖ ≤ âφ holds as time goes on",
-        "criterion": f"holds at every sample over t ≥ {tf:g} s",
-        "verdicts": per_rate(fig12),
-    })
     return claims
 
 
@@ -399,6 +367,8 @@ def render(summary: dict, fig_prefix: str = "figures") -> str:
         f"{CONTROLLER_NAMES.get(k, k)} {_g(v['median_ns'])} ns (median of {v['repeats']} "
         f"repeats of {v['n_steps']} steps, {v['method']})" for k, v in timing.items()) + ".", ""]
     if summary.get("long"):
+        from armctl.report_long import _long_section
+
         out += _long_section(summary, claims, fig_prefix)[1:] + [""]
     out += ["## Metrics", "", f"Over the steady part t ≥ {_t_from(summary):g} s unless stated; "
             "e = q − x_d (z1 of sec. 3.1, e of sec. 3.2). The total variation of τ per second "
@@ -468,218 +438,19 @@ def write_report(summary: dict, source_dir: Path, docs_dir: Path) -> Path:
     return doc
 
 
-# --------------------------------------------------------------------------------------------
-# the claims at two horizons (armctl.longrun)
-
-#: The claims that concern the FV controller, ruled for the hardened FV too.
-_FV_CLAIMS = ("theorem2", "theorem2_estimates", "remark1", "fig12")
-HARDENED = "1 kHz, hardened FV"
-
 
 def _horizon_label(seconds: float) -> str:
     return f"{seconds:g} s"
 
 
-def _long_bounded(r: dict) -> bool:
-    from armctl.metrics import BOUND
-
-    return r["status"] == "ok" and all(w["max_abs_signal"] < BOUND for w in r["windows"])
+#: Names of :mod:`armctl.report_long` (the claims at two horizons) also reachable here.
+_LONG_NAMES = ("HARDENED", "LONG_CRITERIA", "_FV_CLAIMS", "_long_bounded", "_long_claim")
 
 
-def _trend_text(r: dict) -> str:
-    tr = r["error_trend"]
-    if tr["verdict"] == "diverged":
-        peak = max((max(w["max_abs_tau"]) for w in r["windows"]), default=math.nan)
-        return (f"diverged at t = {tr['t']:.1f} s (status {r['status']}; max|τ| before "
-                f"{_g(peak)} N·m)")
-    if tr["verdict"] == "undetermined":
-        return f"trend undetermined ({tr['windows']} windows in the last half)"
-    if tr["verdict"] == "interrupted":
-        return "run interrupted: no trend"
-    a, b = tr["first_window"], tr["last_window"]
-    return (f"error {tr['verdict']}: max|e| {_pair(tr['first'])} rad over {a[0]:g}-{a[1]:g} s "
-            f"→ {_pair(tr['last'])} over {b[0]:g}-{b[1]:g} s (fitted change over the last "
-            f"half ×{_pair(tr['change'])})")
+def __getattr__(name: str):
+    # armctl.report_long imports this module's helpers, so it is imported on first use
+    if name in _LONG_NAMES:
+        from armctl import report_long
 
-
-def _estimates_text(r: dict) -> str:
-    et = r["estimate_trend"]
-    if et["verdict"] in ("none", "undetermined", "interrupted"):
-        return f"estimates: {et['verdict']}"
-    if et["verdict"] == "diverged":
-        return f"estimates: diverged at t = {et['t']:.1f} s"
-    return "estimates " + et["verdict"] + ": " + ", ".join(
-        f"{_sym(k)} {_g(v['half'])} (t = {et['t_half']:g} s) → {_g(v['end'])} (×{_g(v['ratio'])})"
-        for k, v in et["estimates"].items())
-
-
-def _long_claim(cid: str, runs: dict, tag: str, hardened: bool, horizon: float) -> dict:
-    from armctl.longrun import span
-
-    bs = runs.get(f"backstepping_{tag}")
-    fv = runs.get("fv_hardened_1kHz" if hardened else f"fv_{tag}")
-    half = horizon / 2
-    if cid in ("theorem1", "fig6"):
-        r = bs
-    else:
-        r = fv
-    if r is None or (cid == "remark1" and (bs is None or fv is None)):
-        return {"held": None, "evidence": "no data"}
-    if cid == "theorem1":
-        peak = max(w["max_abs_signal"] for w in r["windows"]) if r["windows"] else math.nan
-        return {"held": _long_bounded(r),
-                "evidence": f"status {r['status']}; largest |signal| {_g(peak)}; "
-                            + _trend_text(r)}
-    if cid == "theorem2":
-        held = _long_bounded(r) and r["error_trend"]["verdict"] == "decaying"
-        return {"held": held, "evidence": _trend_text(r)}
-    if cid == "theorem2_estimates":
-        held = _long_bounded(r) and r["estimate_trend"]["verdict"] == "bounded"
-        return {"held": held, "evidence": _estimates_text(r)}
-    if cid == "fig6":
-        sp = span(r["windows"], half)
-        if not _long_bounded(r) or "mu_rms" not in sp:
-            return {"held": False, "evidence": _trend_text(r)}
-        held = all(e < m for e, m in zip(sp["nn_error_rms"], sp["mu_rms"]))
-        return {"held": held, "evidence": f"RMS of μ − ŴᵀS {_pair(sp['nn_error_rms'])} N·m "
-                f"against RMS of μ {_pair(sp['mu_rms'])} N·m (t ≥ {half:g} s)"}
-    if cid == "fig12":
-        sp = span(r["windows"], half)
-        if not _long_bounded(r) or "bound_fraction" not in sp:
-            return {"held": False, "evidence": _trend_text(r)}
-        frac = sp["bound_fraction"]
-        return {"held": bool(frac == 1.0),
-                "evidence": f"‖μ̄‖ ≤ âφ at {100 * frac:.4g} % of the samples over t ≥ {half:g} s"}
-    if cid == "remark1":
-        if not (_long_bounded(bs) and _long_bounded(fv)):
-            who = "FV" if not _long_bounded(fv) else "backstepping"
-            src = fv if who == "FV" else bs
-            return {"held": False, "evidence": f"{who}: {_trend_text(src)}"}
-        a, b = span(fv["windows"], half), span(bs["windows"], half)
-        held = all(f < x for f, x in zip(a["max_abs_e"], b["max_abs_e"])) and \
-            all(f < x for f, x in zip(a["rms_e"], b["rms_e"]))
-        return {"held": held, "evidence": f"t ≥ {half:g} s: max|e| FV {_pair(a['max_abs_e'])} "
-                f"vs backstepping {_pair(b['max_abs_e'])} rad; RMS e FV {_pair(a['rms_e'])} vs "
-                f"{_pair(b['rms_e'])} rad"}
-    return {"held": None, "evidence": "no long-horizon criterion"}
-
-
-#: Criteria of the claims over the long horizon H (windows of the long-horizon study).
-LONG_CRITERIA = {
-    "theorem1": "run completes; every recorded signal finite and below 1e6 up to H",
-    "fig6": "RMS of μ − ŴᵀS over t ≥ H/2 below the RMS of μ on both joints",
-    "theorem2": "bounded, and the error trend over the last half is decaying",
-    "theorem2_estimates": "bounded, and the estimate trend over the last half is bounded",
-    "remark1": "FV's max |e| and RMS e over t ≥ H/2 below backstepping's on both joints",
-    "remark2": "as at the paper's horizon (the time per step does not depend on it)",
-    "fig12": "holds at every sample over t ≥ H/2",
-}
-
-
-def _short_pseudo(short: dict, timing: dict, hardened: bool) -> dict:
-    runs = {k: v for k, v in short.items()
-            if k in ("backstepping_10kHz", "backstepping_1kHz", "fv_10kHz", "fv_1kHz")}
-    if hardened:
-        runs = {"backstepping_1kHz": short.get("backstepping_1kHz"),
-                "fv_1kHz": short.get("fv_hardened_1kHz")}
-        runs = {k: v for k, v in runs.items() if v is not None}
-    return {"runs": runs, "timing": timing}
-
-
-def _add_long_horizon(claims: list[dict], summary: dict, long: dict) -> None:
-    h0 = _horizon_label(summary.get("scenario", {}).get("duration", 20.0))
-    h1 = _horizon_label(long["horizon"])
-    timing = summary.get("timing", {})
-    rates = _rates(summary)
-    for case, data in long["cases"].items():
-        short = dict(data.get("short", {}))
-        if case == "paper":
-            short = {**summary["runs"], **short}
-        c20 = {c["id"]: c for c in _claims_at_paper_horizon(_short_pseudo(short, timing,
-                                                                            False))}
-        c20h = {c["id"]: c for c in _claims_at_paper_horizon(_short_pseudo(short, timing, True))}
-        for c in claims:
-            c["criterion_long"] = LONG_CRITERIA.get(c["id"], "")
-            per = c.setdefault("horizons", {}).setdefault(case, {})
-            variants = [(_rate_label(r), _rate_label(r).replace(" ", ""), False) for r in rates]
-            if c["id"] in _FV_CLAIMS:
-                variants.append((HARDENED, "1kHz", True))
-            for label, tag, hardened in variants:
-                src = c20h if hardened else c20
-                v20 = src.get(c["id"], {}).get("verdicts", {}).get(
-                    "1 kHz" if hardened else label, {"held": None, "evidence": "no data"})
-                if c["id"] == "remark2":
-                    v_long = {"held": v20["held"], "evidence": "the time per step does not "
-                              "depend on the horizon: " + v20["evidence"]}
-                else:
-                    v_long = _long_claim(c["id"], data["runs"], tag, hardened, long["horizon"])
-                per[label] = {h0: v20, h1: v_long}
-
-
-def _long_section(summary: dict, claims: list[dict], fig_prefix: str) -> list[str]:
-    from armctl import longrun, metrics
-
-    long = summary["long"]
-    h0 = _horizon_label(summary.get("scenario", {}).get("duration", 20.0))
-    h1 = _horizon_label(long["horizon"])
-    out = ["", f"## The claims at two horizons: {h0} and {h1}", "",
-           f"The paper simulates {h0}. A loop embedded in a machine runs for much longer, so "
-           f"every claim is also ruled over {h1} (`armctl paper --long-horizon`), in two "
-           "disturbance cases: " + "; ".join(f"**{k}**: {d}" for k, d in
-                                             ((k, v["description"])
-                                              for k, v in long["cases"].items())) + ".",
-           "",
-           f"The {h1} runs keep only summaries per window of {long['window']:g} s (max |e|, "
-           "RMS e and max |τ| per joint, the range of ‖ω‖, the largest recorded signal, the "
-           "estimates at the window's end) and, for the figure, max |e| per "
-           f"{long['envelope_bin']:g} s; they run on the compiled core segment by segment, "
-           "bit-identical to one long run. Their verdicts:",
-           "",
-           "- **error trend** over the last half (windows starting at or after H/2): for each "
-           "joint a least-squares fit of log(max |e| per window) against time gives a rate r "
-           "and a fitted change g = exp(r·H/2) over the last half; **growing** when a joint has "
-           f"g > {metrics.TREND_GROWING:g}, **decaying** when both have g < "
-           f"{metrics.TREND_DECAYING:g}, **settling** otherwise; **diverged** (with its time) "
-           "when the run stopped or a signal reached 1e6; at least "
-           f"{metrics.TREND_MIN_WINDOWS} windows needed;",
-           "- **estimate trend**: an adaptive estimate is **growing** when |x(H)| > "
-           f"{metrics.TREND_GROWING:g} |x(H/2)|, **bounded** otherwise.",
-           "",
-           f"The {h0} column uses the criteria of the table above, on {h0} runs (for the "
-           "paper's disturbance, the very runs above). The "
-           f"{h1} column uses these criteria, with H = {h1}:", ""]
-    out += [f"- {c['claim']}: {c.get('criterion_long', '')}" for c in claims]
-    for case, data in long["cases"].items():
-        out += ["", f"### {data['description'][0].upper()}{data['description'][1:]}", "",
-                f"| claim | variant | {h0} | {h1} |", "|---|---|---|---|"]
-        for c in claims:
-            for variant, v in c.get("horizons", {}).get(case, {}).items():
-                out.append(f"| {_cell(c['claim'])} | {variant} | "
-                           f"{_verdict(v[h0])} | {_verdict(v[h1])} |")
-    out += ["", f"### Every run over {h1}", "",
-            f"| case | run | {h0}: max \\|e\\| over t ≥ {_t_from(summary):g} s (rad) | "
-            f"{h1}: error trend | "
-            f"{h1}: estimates | {h1}: max \\|τ\\| over t ≥ H/2 (N·m) | ‖ω‖ over the run |",
-            "|---|---|---|---|---|---|---|"]
-    for case, data in long["cases"].items():
-        short = dict(data.get("short", {}))
-        if case == "paper":
-            short = {**summary["runs"], **short}
-        for name, r in data["runs"].items():
-            s = short.get(name)
-            s_txt = (f"{_pair(s['max_abs_e'])} ({'bounded' if s['bounded'] else 'not bounded'})"
-                     if s else "–")
-            sp = longrun.span(r["windows"], long["horizon"] / 2)
-            tau = _pair(sp["max_abs_tau"]) if sp else "–"
-            om = [w["omega_norm"] for w in r["windows"] if "omega_norm" in w]
-            om_txt = f"{_g(min(o[0] for o in om), 6)} to {_g(max(o[1] for o in om), 6)}" \
-                if om else "–"
-            out.append(f"| {case} | {longrun.LABELS.get(name, name)} | {s_txt} | "
-                       f"{_cell(_trend_text(r))} | {_cell(_estimates_text(r))} | {tau} | "
-                       f"{om_txt} |")
-    figs = [Path(p).name for p in summary["files"].get("long_horizon", {}).get("figures", [])
-            if p.endswith(".png")]
-    for name in figs:
-        out += ["", f"![max |e| per {long['envelope_bin']:g} s of every controller and rate "
-                f"up to {h1}, both disturbance cases]({fig_prefix}/{name})"]
-    return out
+        return getattr(report_long, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
