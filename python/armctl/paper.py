@@ -270,8 +270,8 @@ def _long_study(long_horizon: float, duration: float, started: dict, known: dict
     ends it after the current segments (on an error or Ctrl-C)."""
     from armctl import longrun
 
-    output.progress(f"long horizon: every run over {long_horizon:g} s (the 20 s runs "
-                    "continued) ...")
+    output.progress(f"long horizon: every run over {long_horizon:g} s (the {duration:g} s "
+                    "runs continued) ...")
     study = longrun.run_study(long_horizon, 2, progress=output.progress, stop=stop,
                               started={("paper", n): lr for n, lr in started.items()},
                               short=duration)
