@@ -43,7 +43,7 @@
 #include <vector>
 
 #include "armctl/armctl.hpp"
-#include "bench_inputs.hpp"
+#include "armctl/bench_inputs.hpp"
 
 // -------------------------------------------------------------------------------------------
 // Counting allocator: every global operator new bumps g_allocs (replaceable functions, C++17).

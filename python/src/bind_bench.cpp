@@ -2,7 +2,7 @@
 //
 //   armctl_core.time_step(controller, n_steps=100000, repeats=7, dt=1e-3)
 //       Times `n_steps` calls of the controller's C++ step in a loop, with the GIL released, on
-//       the fixed input sequence of bench/bench_inputs.hpp (precomputed before timing). Each
+//       the fixed input sequence of armctl/bench_inputs.hpp (precomputed before timing). Each
 //       repeat starts from a fresh copy of `controller` (which is left untouched), so every
 //       repeat does the same work. Returns dict(median_ns, samples_ns, n_steps): ns per step.
 //   armctl_core.bench_inputs(n, dt=1e-3)
@@ -15,7 +15,7 @@
 #include <chrono>
 #include <vector>
 
-#include "../../bench/bench_inputs.hpp"
+#include "armctl/bench_inputs.hpp"
 #include "bind_common.hpp"
 
 namespace armctl_py {
@@ -138,7 +138,7 @@ void bind_bench_all(py::module_& m) {
         return d;
       },
       py::arg("n"), py::arg("dt") = 1e-3,
-      "The benchmark input sequence (bench/bench_inputs.hpp): dict of float64 arrays t (n,), "
+      "The benchmark input sequence (armctl/bench_inputs.hpp): dict of float64 arrays t (n,), "
       "q, qd, xd, xd_dot, xd_ddot (n, 2). time_step cycles through its first 1000 samples.");
   m.attr("BENCH_RING") = armctl_bench::kRing;
 }

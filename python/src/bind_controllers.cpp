@@ -20,19 +20,32 @@ StateField<S, M> state_field(const char* name, M S::*member, const char* doc) {
 }
 
 // --- the registry ----------------------------------------------------------------------------
-// Each entry: the C++ controller (a template over the node count N when per_n), the Python
-// prefix, the docs, the state fields and any params extras.
+// Each entry: the C++ controller (a template over the node count N when per_n), its Python
+// names and docs, its state fields and any params extras (the defaults below: none).
 
-struct FVEntry {
+/// The Python prefix of an entry's classes (Params, State, Controller) and their docstrings.
+struct Docs {
+  const char* prefix;
+  const char* params;
+  const char* state;
+  const char* controller;
+};
+
+struct NoExtras {
+  static constexpr bool per_n = false;
+  template <class S, class V>
+  static void state_fields(V&&) {}
+  template <class P>
+  static void params_extras(py::class_<P>&) {}
+};
+
+struct FVEntry : NoExtras {
   template <int N>
   using Ctrl = armctl::FVController<N>;
   static constexpr bool per_n = true;
-  static constexpr const char* prefix = "FV";
-  static constexpr const char* params_doc =
-      "Constant parameters of the FV controller (sec. 3.2, defaults sec. 4.2).";
-  static constexpr const char* state_doc = "Adaptive state of the FV controller.";
-  static constexpr const char* ctrl_doc =
-      "Filtered-variable adaptive robust controller (sec. 3.2, eq. 19).";
+  static constexpr Docs docs{"FV", "Constant parameters of the FV controller (sec. 3.2, defaults "
+                             "sec. 4.2).", "Adaptive state of the FV controller.",
+                             "Filtered-variable adaptive robust controller (sec. 3.2, eq. 19)."};
   template <class S, class V>
   static void state_fields(V&& v) {
     v(state_field("a_hat", &S::a_hat, "a_hat, the estimate of a in |mu_bar| <= a phi."));
@@ -61,60 +74,44 @@ struct FVEntry {
   }
 };
 
-struct BacksteppingEntry {
+struct BacksteppingEntry : NoExtras {
   template <int N>
   using Ctrl = armctl::BacksteppingController<N>;
   static constexpr bool per_n = true;
-  static constexpr const char* prefix = "Backstepping";
-  static constexpr const char* params_doc =
-      "Constant parameters of the backstepping controller (sec. 3.1, defaults sec. 4.1).";
-  static constexpr const char* state_doc = "Adaptive state of the backstepping controller.";
-  static constexpr const char* ctrl_doc =
-      "NN-based adaptive backstepping controller (sec. 3.1, eqs. 7 and 9).";
+  static constexpr Docs docs{
+      "Backstepping",
+      "Constant parameters of the backstepping controller (sec. 3.1, defaults sec. 4.1).",
+      "Adaptive state of the backstepping controller.",
+      "NN-based adaptive backstepping controller (sec. 3.1, eqs. 7 and 9)."};
   template <class S, class V>
   static void state_fields(V&& v) {
     v(state_field("W_hat", &S::W_hat, "NN weight estimate (N, 2), one column per joint."));
     v(state_field("theta_hat", &S::theta_hat, "Estimate of the disturbance bound."));
   }
-  template <class P>
-  static void params_extras(py::class_<P>&) {}
 };
 
-struct PDEntry {
+inline constexpr const char* kBaselineState =
+    "State of a baseline: nothing is adapted; the last good torque only.";
+
+struct PDEntry : NoExtras {
   template <int>
   using Ctrl = armctl::PDController;
-  static constexpr bool per_n = false;
-  static constexpr const char* prefix = "PD";
-  static constexpr const char* params_doc =
-      "Constant parameters of the PD + nominal gravity compensation baseline "
-      "tau = -kp e - kd e_dot + G_bar(q).";
-  static constexpr const char* state_doc =
-      "State of a baseline: nothing is adapted; the last good torque only.";
-  static constexpr const char* ctrl_doc =
-      "Baseline: PD feedback plus nominal gravity compensation, tau = -kp e - kd e_dot + "
-      "G_bar(q) (not in the paper; docs/STUDIES.md).";
-  template <class S, class V>
-  static void state_fields(V&&) {}
-  template <class P>
-  static void params_extras(py::class_<P>&) {}
+  static constexpr Docs docs{"PD", "Constant parameters of the PD + nominal gravity "
+                             "compensation baseline tau = -kp e - kd e_dot + G_bar(q).",
+                             kBaselineState, "Baseline: PD feedback plus nominal gravity "
+                             "compensation, tau = -kp e - kd e_dot + G_bar(q) (not in the paper; "
+                             "docs/STUDIES.md)."};
 };
 
-struct ComputedTorqueEntry {
+struct ComputedTorqueEntry : NoExtras {
   template <int>
   using Ctrl = armctl::ComputedTorqueController;
-  static constexpr bool per_n = false;
-  static constexpr const char* prefix = "ComputedTorque";
-  static constexpr const char* params_doc =
-      "Constant parameters of the computed-torque baseline "
-      "tau = M_bar (xd_ddot - kd e_dot - kp e) + C_bar qd + G_bar.";
-  static constexpr const char* state_doc = PDEntry::state_doc;
-  static constexpr const char* ctrl_doc =
+  static constexpr Docs docs{
+      "ComputedTorque",
+      "Constant parameters of the computed-torque baseline tau = M_bar (xd_ddot - kd e_dot - kp "
+      "e) + C_bar qd + G_bar.", kBaselineState,
       "Baseline: computed torque on the nominal model, tau = M_bar (xd_ddot - kd e_dot - kp e) "
-      "+ C_bar qd + G_bar (not in the paper; docs/STUDIES.md).";
-  template <class S, class V>
-  static void state_fields(V&&) {}
-  template <class P>
-  static void params_extras(py::class_<P>&) {}
+      "+ C_bar qd + G_bar (not in the paper; docs/STUDIES.md)."};
 };
 
 template <class... E>
@@ -152,7 +149,7 @@ py::object state_value(const M& v) {
 /// __repr__ and copies.
 template <class Entry, class S>
 void bind_state(py::module_& m, const std::string& name) {
-  py::class_<S> s(m, name.c_str(), Entry::state_doc);
+  py::class_<S> s(m, name.c_str(), Entry::docs.state);
   s.def(py::init<>());
   std::vector<std::string> names;
   Entry::template state_fields<S>([&](auto f) {
@@ -204,10 +201,10 @@ void bind_entry(py::module_& m, Dicts& d, py::dict& nets) {
   using P = typename Ctrl::Params;
   using S = typename Ctrl::State;
   const std::string sfx = Entry::per_n ? "_N" + std::to_string(N) : "";
-  const std::string base = Entry::prefix;
+  const std::string base = Entry::docs.prefix;
   if constexpr (has_network<P>::value) bind_network<N, P::Network::kInputs>(m, nets);
   static const std::string pname = base + "Params" + sfx;
-  py::class_<P> p(m, pname.c_str(), Entry::params_doc);
+  py::class_<P> p(m, pname.c_str(), Entry::docs.params);
   bind_fields(p);
   if constexpr (Entry::per_n) {
     p.def_property_readonly_static("n_nodes", [](py::object) { return N; });
@@ -220,7 +217,7 @@ void bind_entry(py::module_& m, Dicts& d, py::dict& nets) {
     bind_state<Entry, S>(m, base + "State" + (state_per_n ? sfx : ""));
   }
   static const std::string cname = base + "Controller" + sfx;
-  py::class_<Ctrl> c(m, cname.c_str(), Entry::ctrl_doc);
+  py::class_<Ctrl> c(m, cname.c_str(), Entry::docs.controller);
   bind_controller<Ctrl>(c, pname.c_str());
   Entry::template state_fields<S>([&](auto f) {
     auto member = f.member;
@@ -241,7 +238,7 @@ void bind_entry(py::module_& m, Dicts& d, py::dict& nets) {
 
 template <class Entry, int... Ns>
 void bind_entry_all(py::module_& m, py::dict& nets, std::integer_sequence<int, Ns...>) {
-  const std::string base = Entry::prefix;
+  const std::string base = Entry::docs.prefix;
   Dicts d;
   if constexpr (Entry::per_n) {
     (bind_entry<Entry, Ns>(m, d, nets), ...);

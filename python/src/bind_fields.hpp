@@ -71,46 +71,44 @@ void after_set(armctl::FVParams<N>& p, const char* name) {
   if (r1 || nominal) p.robust_gain_max = armctl::hardened_robust_gain_max(p, p.hardened_dt);
 }
 
+/// The Python type hint of a field of type M (the keyword constructor's signature).
 template <class M>
-struct Conv;  // M <-> Python for one field type: hint, getter value, setter conversion
+const char* hint_of() {
+  if constexpr (std::is_same_v<M, double>) return "float";
+  else if constexpr (std::is_same_v<M, int>) return "int";
+  else if constexpr (std::is_same_v<M, bool>) return "bool";
+  else return "numpy.ndarray";
+}
 
-template <>
-struct Conv<double> {
-  using Arg = Real;
-  static const char* hint() { return "float"; }
-  static py::object get(double v) { return py::float_(v); }
-  static double set(py::handle v, const std::string& path, const fl::Rule&) {
+/// The argument type of the setter of a field of type M (a typed hint for signatures, stubs).
+template <class M>
+using ArgOf =
+    std::conditional_t<std::is_same_v<M, double>, Real,
+                       std::conditional_t<std::is_same_v<M, int>, Int,
+                                          std::conditional_t<std::is_same_v<M, bool>, Bool, Vec>>>;
+
+/// A field's value for Python: a float, int or bool, or a read-only array.
+template <class M>
+auto to_python(const M& v) {
+  if constexpr (fl::is_eigen<M>::value) return to_numpy_ro(v, M::ColsAtCompileTime == 1);
+  else return v;
+}
+
+/// A Python value as a field of type M, or TypeError/ValueError naming `path` (the rule gives
+/// an int field's range; values are otherwise checked by the validator, on the whole object).
+template <class M>
+M from_python(py::handle v, const std::string& path, const fl::Rule& r) {
+  if constexpr (std::is_same_v<M, double>) {
     return to_scalar(v, path.c_str(), false);
-  }
-};
-template <>
-struct Conv<int> {
-  using Arg = Int;
-  static const char* hint() { return "int"; }
-  static py::object get(int v) { return py::int_(v); }
-  static int set(py::handle v, const std::string& path, const fl::Rule& r) {
+  } else if constexpr (std::is_same_v<M, int>) {
     return int(to_int(v, path, static_cast<long long>(r.min), static_cast<long long>(r.max)));
-  }
-};
-template <>
-struct Conv<bool> {
-  using Arg = Bool;
-  static const char* hint() { return "bool"; }
-  static py::object get(bool v) { return py::bool_(v); }
-  static bool set(py::handle v, const std::string& path, const fl::Rule&) {
+  } else if constexpr (std::is_same_v<M, bool>) {
     return to_bool(v, path);
+  } else {
+    constexpr int cols = M::ColsAtCompileTime;
+    return to_fixed<M::RowsAtCompileTime, (cols == 1 ? 0 : cols)>(v, path.c_str(), false);
   }
-};
-template <int R, int C>
-struct Conv<Eigen::Matrix<double, R, C>> {
-  using Arg = Vec;
-  using M = Eigen::Matrix<double, R, C>;
-  static const char* hint() { return "numpy.ndarray"; }
-  static py::object get(const M& v) { return to_numpy_ro(v, C == 1); }
-  static M set(py::handle v, const std::string& path, const fl::Rule&) {
-    return to_fixed<R, (C == 1 ? 0 : C)>(v, path.c_str(), false);
-  }
-};
+}
 
 /// Name of an enum value (its enum_list, fields.hpp), or "" when it is none of them.
 template <class E>
@@ -130,27 +128,18 @@ struct FieldBinder {
   py::list described;
   T defaults{};
 
+  /// One entry of `__fields__` (the keys of the schema, in its order); rule, bounds and
+  /// choices are filled in by the caller for the kinds that have them.
   static py::dict entry(const char* name, const char* kind, const std::string& type,
                         py::object def, py::object shape, const char* unit, const char* doc,
                         const char* equation) {
-    py::dict d;
-    d["name"] = name;
-    d["kind"] = kind;
-    d["type"] = type;
-    d["default"] = def;
-    d["shape"] = shape;
-    d["unit"] = unit;
-    d["rule"] = "";
-    d["min"] = py::none();
-    d["max"] = py::none();
-    d["min_inclusive"] = false;
-    d["max_inclusive"] = false;
-    d["allow_inf"] = false;
-    d["choices"] = py::none();
-    d["doc"] = doc;
-    d["equation"] = equation;
-    d["settable"] = true;
-    return d;
+    return py::dict(py::arg("name") = name, py::arg("kind") = kind, py::arg("type") = type,
+                    py::arg("default") = def, py::arg("shape") = shape, py::arg("unit") = unit,
+                    py::arg("rule") = "", py::arg("min") = py::none(),
+                    py::arg("max") = py::none(), py::arg("min_inclusive") = false,
+                    py::arg("max_inclusive") = false, py::arg("allow_inf") = false,
+                    py::arg("choices") = py::none(), py::arg("doc") = doc,
+                    py::arg("equation") = equation, py::arg("settable") = true);
   }
 
   static std::string docstring(const char* doc, const char* unit, const char* rule,
@@ -181,8 +170,9 @@ struct FieldBinder {
       kind = "enumeration";
       hint = type;
     } else {
-      def = Conv<M>::get(defaults.*member);
-      hint = Conv<M>::hint();
+      if constexpr (fl::is_eigen<M>::value) def = to_python(defaults.*member);
+      else def = py::cast(defaults.*member);
+      hint = hint_of<M>();
       if constexpr (fl::is_eigen<M>::value) {
         def = def.attr("tolist")();
         constexpr int rows = M::RowsAtCompileTime, cols = M::ColsAtCompileTime;
@@ -236,17 +226,12 @@ struct FieldBinder {
           },
           doc.c_str());
     } else {
-      using Arg = typename Conv<M>::Arg;
       cls.def_property(
-          f.name,
-          [member](const T& s) {
-            if constexpr (fl::is_eigen<M>::value) return to_numpy_ro(s.*member, M::ColsAtCompileTime == 1);
-            else return s.*member;
-          },
-          [member, cn, name, rule](T& s, Arg v) {
+          f.name, [member](const T& s) { return to_python(s.*member); },
+          [member, cn, name, rule](T& s, ArgOf<M> v) {
             check_not_busy(&s, cn.c_str());
             T copy = s;
-            copy.*member = Conv<M>::set(v, cn + "." + name, rule);
+            copy.*member = from_python<M>(v, cn + "." + name, rule);
             after_set(copy, name.c_str());
             check_or_throw(copy, cn);
             s = copy;

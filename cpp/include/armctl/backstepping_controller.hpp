@@ -75,11 +75,11 @@ struct BacksteppingParams {
     using P = BacksteppingParams;
     v(field("r1", &P::r1, fields::positive(), "1/s", "gain of the virtual control alpha", "(7)"));
     v(field("r2", &P::r2, fields::positive(), "N m s/rad", "gain on z2", "(9)"));
-    v(field("kappa", &P::kappa, fields::positive(), "1",
+    v(field("kappa", &P::kappa, fields::positive(), "s/rad",
             "robust gain, the paper's l1 (renamed: not a link length)", "(9)"));
-    v(field("sigma1", &P::sigma1, fields::non_negative(), "1", "sigma-modification of W_hat",
+    v(field("sigma1", &P::sigma1, fields::non_negative(), "1/s", "sigma-modification of W_hat",
             "(9)"));
-    v(field("sigma2", &P::sigma2, fields::non_negative(), "1",
+    v(field("sigma2", &P::sigma2, fields::non_negative(), "1/s",
             "sigma-modification of theta_hat", "(9)"));
     v(group("nominal", &P::nominal, "the known (nominal) model for C_bar, G_bar", "sec. 4"));
     v(group("network", &P::network, "the RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs)",

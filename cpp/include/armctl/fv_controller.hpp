@@ -112,8 +112,8 @@ struct FVParams {
     v(field("r1", &P::r1, fields::positive(), "N m s/rad", "gain on the filtered variable s",
             "(19)"));
     v(field("beta", &P::beta, fields::positive(), "1/s", "beta1 of s = beta1 e + e_dot",
-            "(12), sec. 4.2"));
-    v(field("o0", &P::o0, fields::positive(), "1", "o(0) of o(t) = o0 exp(-o_rate t)",
+            "sec. 3.2, sec. 4.2"));
+    v(field("o0", &P::o0, fields::positive(), "N m rad/s", "o(0) of o(t) = o0 exp(-o_rate t)",
             "(19), sec. 4.2"));
     v(field("o_rate", &P::o_rate, fields::non_negative(), "1/s", "decay rate of o(t)",
             "(19), sec. 4.2"));
@@ -123,13 +123,13 @@ struct FVParams {
     v(group("nominal", &P::nominal, "the known (nominal) model for M_bar, C_bar, G_bar",
             "sec. 4"));
     v(group("network", &P::network, "the RBF network on x = [q, qd] (4 inputs)", "sec. 2.2"));
-    v(field("a_hat0", &P::a_hat0, fields::finite(), "1", "initial a_hat", "sec. 4.2"));
+    v(field("a_hat0", &P::a_hat0, fields::finite(), "N m", "initial a_hat", "sec. 4.2"));
     v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
             "sec. 4.2"));
-    v(field("a_min", &P::a_min, fields::lower_end(), "1",
+    v(field("a_min", &P::a_min, fields::lower_end(), "N m",
             "projection of a_hat: lower end (not in the paper)", ""));
     v(field("a_max", &P::a_max, fields::upper_end("a_min", ">= a_min and not -inf (+inf allowed)"),
-            "1", "projection of a_hat: upper end (not in the paper)", ""));
+            "N m", "projection of a_hat: upper end (not in the paper)", ""));
     v(field("theta_min", &P::theta_min, fields::lower_end(), "N m",
             "projection of theta_hat: lower end (not in the paper)", ""));
     v(field("theta_max", &P::theta_max,
@@ -140,7 +140,7 @@ struct FVParams {
     v(field("sigma_theta", &P::sigma_theta, fields::non_negative(), "1/s",
             "leakage of theta_hat: theta_hat_dot = 2|s| - sigma_theta theta_hat (not in the "
             "paper)", ""));
-    v(field("o_min", &P::o_min, fields::non_negative(), "1",
+    v(field("o_min", &P::o_min, fields::non_negative(), "N m rad/s",
             "floor on o(t) (not in the paper)", ""));
     v(field("robust_gain_max", &P::robust_gain_max,
             fields::positive_or_inf().with_text(

@@ -1,8 +1,9 @@
-// bench/bench_inputs.hpp — the fixed, realistic input sequence every armctl benchmark times.
+// armctl/bench_inputs.hpp — the fixed, realistic input sequence every armctl benchmark times.
 //
-// Shared by the C++ benchmark (bench/armctl_bench.cpp) and armctl_core.time_step /
-// armctl_core.bench_inputs (python/src/bind_bench.cpp), so the C++, the bound core, the NumPy
-// reference and the Numba step are all timed on exactly the same samples.
+// Shared by the C++ benchmark (bench/armctl_bench.cpp) and the shipped module's
+// armctl_core.time_step / armctl_core.bench_inputs (python/src/bind_bench.cpp), so the C++, the
+// bound core, the NumPy reference and the Numba step are all timed on exactly the same samples.
+// Not on the real-time path (it builds a std::vector); not included by armctl.hpp.
 //
 // Sample k (k = 0..K−1) is taken at t_k = k dt on the paper's reference x_d = [sin t, cos t]
 // (sec. 4): the arm state is the reference plus a small deterministic perturbation (a few
