@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from armctl import metrics, output, plots, scenario
-from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, SimulationResult, simulate
+from armctl.cli_simulate import add_simulate, cmd_simulate, scenario_from_args  # noqa: F401
+from armctl.simulation import DEFAULT_GAINS, SimulationResult, simulate
 
 #: Modules that add a subcommand; a module is skipped only when it does not exist.
 EXTRA_COMMANDS = ("armctl.sweep",)
@@ -602,126 +603,6 @@ def cmd_report(args) -> int:
     return 0
 
 
-# --------------------------------------------------------------------------------------------
-# armctl simulate
-
-
-def _parse_gain(text: str) -> tuple[str, object]:
-    if "=" not in text:
-        raise CliError(f"--gain: expected NAME=VALUE, got {text!r}")
-    name, value = (s.strip() for s in text.split("=", 1))
-    if value.lower() in ("true", "false"):
-        return name, value.lower() == "true"
-    try:
-        return name, float(value)
-    except ValueError:
-        return name, value
-
-
-def scenario_from_args(args) -> dict:
-    """The validated scenario: the TOML file (if any), then the options on top of it."""
-    raw = scenario.load(args.scenario) if args.scenario else {}
-    raw = dict(raw)
-    for key in ("controller", "implementation", "duration", "known_fraction", "omega0", "q0",
-                "qd0", "nodes", "width", "substeps", "hardened"):
-        value = getattr(args, key)
-        if value is not None:
-            raw[key] = value
-    if args.dt is not None:
-        raw.pop("rate", None)
-        raw["dt"] = args.dt
-    if args.rate is not None:
-        raw.pop("dt", None)
-        raw["rate"] = args.rate
-    gains = raw.get("gains", {})
-    gains = dict(gains) if isinstance(gains, dict) else gains  # a non-table fails validate()
-    for text in args.gain or ():
-        if not isinstance(gains, dict):
-            break
-        name, value = _parse_gain(text)
-        gains[name] = value
-    if args.adaptive_law is not None and isinstance(gains, dict):
-        gains["adaptive_law"] = args.adaptive_law
-    if gains:
-        raw["gains"] = gains
-    try:
-        return scenario.validate(raw)
-    except scenario.ScenarioError as exc:
-        where = f"{args.scenario}: " if args.scenario else ""
-        raise scenario.ScenarioError(f"{where}{exc}") from None
-
-
-def cmd_simulate(args) -> int:
-    if str(args.out).strip() == "":
-        raise CliError("--out: an empty path")
-    sc = scenario_from_args(args)
-    if sc["implementation"] == "core" and sc["controller"] in ("backstepping", "fv"):
-        import armctl_core
-
-        if sc["nodes"] not in armctl_core.NODE_COUNTS:
-            raise scenario.ScenarioError(
-                f"nodes: the compiled core is built for N in {armctl_core.NODE_COUNTS}, got "
-                f"{sc['nodes']} (implementation = \"reference\" takes any N)")
-    where = f"{args.scenario}: " if args.scenario and args.duration is None else ""
-    try:
-        scenario.check_memory(sc["duration"], sc["dt"], controller=sc["controller"])
-    except scenario.ScenarioError as exc:
-        raise scenario.ScenarioError(f"{where}{exc}") from None
-    _check_data_options(args)
-    out = _writable_dir(args.out)
-    output.clear_previous(out)
-    data_dir = _writable_dir(out / "data") if args.data != "none" else None
-    fig_dir = None if args.no_figures else _writable_dir(out / "figures")
-    _progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
-              f"({sc['implementation']}), {sc['duration']:g} s simulated ...")
-    t0 = time.perf_counter()
-    result = simulate(**scenario.to_simulate_kwargs(sc))
-    _progress(f"      {result.status}; simulated in {time.perf_counter() - t0:.2f} s")
-    formats = ("png", "pdf") if args.pdf else ("png",)
-    name = _run_name(result.controller, result.config["dt"], bool(sc.get("hardened")))
-    files: dict = {"figures": []}
-    if data_dir is not None:
-        files.update(_write_data(result, out, data_dir, name, args.data, args.csv_every))
-    if fig_dir is not None:
-        _FIG_RESULTS[:] = [result]
-        try:
-            drawn = _draw_all(_figure_tasks([result], fig_dir, formats, rated=True), 1)
-        finally:
-            _FIG_RESULTS.clear()
-        files["figures"] = [_rel(Path(p), out) for paths, _ in drawn for p in paths]
-    # steady window t >= 10 s as in the paper run; for runs of 20 s or less, the second half
-    t_from = min(metrics.T_FROM, sc["duration"] / 2)
-    summary = {"generated_by": "armctl simulate", "armctl_version": _version(),
-               "scenario": sc, "metrics": metrics.summarize(result, t_from=t_from),
-               "tracks": metrics.tracks_report(result, t_from=t_from),
-               "files": files}
-    summary_path = out / "summary.json"
-    summary_path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
-    written = ["summary.json", *files["figures"]] + ([files["data"]] if files.get("data")
-                                                      else [])
-    output.write_manifest(out, "armctl simulate", written)
-    m = summary["metrics"]
-    tr = summary["tracks"]
-    print(f"status:   {result.status}; max|e| over t >= {m['t_from']:g} s = "
-          f"{m['max_abs_e'][0]:.3g}, {m['max_abs_e'][1]:.3g} rad; tracks: "
-          f"{'yes' if tr['tracks'] else 'no'} (|e| <= {tr['e_tol']:g} rad, "
-          f"|tau| <= {tr['tau_limit']:g} N·m)")
-    if fig_dir is not None:
-        print(f"figures:  {fig_dir}/ ({len(files['figures'])} files)")
-    if files.get("data"):
-        print(f"data:     {out / files['data']}")
-    print(f"summary:  {summary_path}")
-    return 0 if result.ok else 1
-
-
-def _gain_help() -> str:
-    parts = []
-    for c, gains in DEFAULT_GAINS.items():
-        if gains:
-            parts.append(f"{c}: " + ", ".join(f"{k}={v}" for k, v in gains.items()))
-    return "; ".join(parts)
-
-
 def _add_data_options(p, default_note: str = "") -> None:
     p.add_argument("--data", choices=output.DATA_FORMATS, default="npz",
                    help="data file per run: npz (uncompressed, float64, reads back with "
@@ -730,61 +611,6 @@ def _add_data_options(p, default_note: str = "") -> None:
     p.add_argument("--csv-every", type=int, default=1, metavar="K",
                    help="with --data csv, write every K-th sample only (default: 1, every "
                    "sample)")
-
-
-def _add_simulate(sub) -> None:
-    d = scenario.DEFAULTS
-    p = sub.add_parser(
-        "simulate", help="run one closed loop and write its figures, data and metrics",
-        description="Run one closed loop of the sec. 4 scenario (or a variation of it). "
-        "Options override the values of --scenario FILE.toml, whose keys are the option names "
-        "with '_' for '-' (and a [gains] table). The output folder gets figures/, data/, "
-        "summary.json and manifest.json; a rerun into the same folder first deletes what the "
-        "previous run listed in its manifest.")
-    p.add_argument("--scenario", metavar="FILE.toml", help="TOML scenario file (same keys as "
-                   "the options; options given here override it) (default: none, the sec. 4 "
-                   "scenario)")
-    p.add_argument("--controller", choices=CONTROLLERS,
-                   help=f"{scenario.DESCRIPTIONS['controller']} (default: {d['controller']})")
-    p.add_argument("--implementation", choices=("core", "reference"),
-                   help=f"{scenario.DESCRIPTIONS['implementation']} "
-                   f"(default: {d['implementation']})")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--rate", type=float, metavar="HZ",
-                   help=f"{scenario.DESCRIPTIONS['rate']} (default: {d['rate']:g})")
-    g.add_argument("--dt", type=float, metavar="S",
-                   help=f"{scenario.DESCRIPTIONS['dt']} (default: 1/rate = {1 / d['rate']:g})")
-    p.add_argument("--duration", type=float, metavar="S",
-                   help=f"{scenario.DESCRIPTIONS['duration']} (default: {d['duration']:g})")
-    p.add_argument("--known-fraction", type=float, metavar="F",
-                   help=f"{scenario.DESCRIPTIONS['known_fraction']} "
-                   f"(default: {d['known_fraction']})")
-    for key in ("omega0", "q0", "qd0"):
-        p.add_argument(f"--{key}", type=float, nargs=2, metavar=("X1", "X2"),
-                       help=f"{scenario.DESCRIPTIONS[key]} (default: {d[key][0]:g} "
-                       f"{d[key][1]:g})")
-    p.add_argument("--nodes", type=int, metavar="N",
-                   help=f"{scenario.DESCRIPTIONS['nodes']} (default: {d['nodes']})")
-    p.add_argument("--width", type=float, metavar="B",
-                   help=f"{scenario.DESCRIPTIONS['width']} (default: {d['width']:g})")
-    p.add_argument("--substeps", type=int, metavar="K",
-                   help=f"{scenario.DESCRIPTIONS['substeps']} (default: {d['substeps']})")
-    p.add_argument("--gain", action="append", metavar="NAME=VALUE",
-                   help="override one controller gain (repeatable) (default: the gains of "
-                   "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")
-    p.add_argument("--adaptive-law", choices=("consistent", "printed"),
-                   help="FV adaptive laws: consistent with the paper's proof (the printed "
-                   "(19) swaps the rates of a and theta) or as printed (default: consistent)")
-    p.add_argument("--hardened", action="store_true", default=None,
-                   help=f"{scenario.DESCRIPTIONS['hardened']} (default: off, the paper's FV)")
-    p.add_argument("--out", default="armctl-simulate", metavar="DIR",
-                   help="output folder, created if needed (default: armctl-simulate)")
-    _add_data_options(p)
-    p.add_argument("--pdf", action="store_true",
-                   help="also write every figure as PDF (default: PNG only)")
-    p.add_argument("--no-figures", action="store_true",
-                   help="write data and metrics only (default: figures too)")
-    p.set_defaults(func=cmd_simulate)
 
 
 def _add_paper(sub) -> None:
@@ -859,7 +685,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"armctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     _add_paper(sub)
-    _add_simulate(sub)
+    add_simulate(sub)
     _add_report(sub)
     _add_extra_commands(sub)
     return parser
@@ -933,5 +759,7 @@ def _main(argv: list[str] | None) -> int:
     return int(status or 0)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # run the imported module, whose classes the commands raise
+    from armctl.cli import main as _main_of_module
+
+    sys.exit(_main_of_module())

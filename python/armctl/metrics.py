@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from armctl.registry import REGISTRY
+
 #: Steady-state window start (s): the tracking bounds and reported metrics use t ≥ 10 s.
 T_FROM = 10.0
 #: Magnitude below which a signal counts as bounded (rad, rad/s, N·m, estimates): a loop whose
@@ -74,9 +76,9 @@ def torque_variation_rate(result, t_from: float | None = T_FROM) -> list[float]:
 
 def final_estimates(result) -> dict[str, float]:
     """The adaptive estimates at the last sample: θ̂ and ‖Ŵ‖_F (backstepping), â and θ̂ (FV)."""
-    names = {"backstepping": ("theta_hat", "W_norm"), "fv": ("a_hat", "theta_hat")}
+    spec = REGISTRY.get(result.controller)
     out = {}
-    for name in names.get(result.controller, ()):
+    for name in spec.estimates if spec is not None else ():
         if name in result.internals and len(result.internals[name]):
             out[name] = float(np.asarray(result.internals[name])[-1])
     return out
@@ -208,9 +210,10 @@ def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
         "error_decreasing": error_decreasing(windows),
         "estimate_changes": estimate_changes(result),
     }
-    if result.controller == "backstepping":
+    extra = REGISTRY[result.controller].extra_metrics if result.controller in REGISTRY else ()
+    if "nn_approximation" in extra:
         out["nn_approximation"] = nn_approximation(result, t_from)
-    if result.controller == "fv":
+    if "mu_bar_le_a_phi_fraction" in extra:
         out["mu_bar_le_a_phi_fraction"] = bound_fraction(result, t_from)
     return out
 

@@ -28,6 +28,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from armctl import registry
+from armctl.registry import PAPER_CONTROLLERS, PRESET_COLOURS, REGISTRY
+
 #: Resolution of every written figure (dots per inch).
 DPI = 150
 #: Default figure size (inches): 1080 x 690 px at :data:`DPI`.
@@ -115,9 +118,7 @@ def _plot(ax, t, x, **kw):
 # layout
 
 
-CONTROLLER_NAMES = {"backstepping": "backstepping (sec. 3.1)", "fv": "FV (sec. 3.2)",
-                    "pd": "PD + gravity", "computed_torque": "computed torque",
-                    "zero": "zero torque"}
+CONTROLLER_NAMES = {name: s.title for name, s in REGISTRY.items()}
 
 
 def _title(fig: Figure, number: str, what: str, result) -> None:
@@ -285,7 +286,9 @@ def figure_specs(result) -> list[tuple[str, object]]:
     ``draw(result)`` returns the figure (so each can be drawn on its own, e.g. in a worker)."""
     from functools import partial as p
 
-    if result.controller == "backstepping":
+    figure_set = REGISTRY[result.controller].figures if result.controller in REGISTRY \
+        else "basic"
+    if figure_set == "bs":
         return [
             ("fig03_bs_states", p(states, number="3")),
             ("fig04_bs_z1", p(error_signal, number="4", key="z1", symbol="z_1", unit="rad",
@@ -297,7 +300,7 @@ def figure_specs(result) -> list[tuple[str, object]]:
             ("fig08_bs_tau", p(signal, number="8", key="tau", symbol="\\tau", unit="N·m",
                                what="control torque")),
         ]
-    if result.controller == "fv":
+    if figure_set == "fv":
         return [
             ("fig09_fv_states", p(states, number="9")),
             ("fig10_fv_e", p(error_signal, number="10", key="e", symbol="e", unit="rad",
@@ -327,20 +330,20 @@ def figures_for(result) -> list[tuple[str, Figure]]:
 
 def run_label(r) -> str:
     """'FV, 1 kHz', 'FV hardened, 1 kHz', 'PD + gravity, 1 kHz' ..."""
-    name = {"backstepping": "backstepping", "fv": "FV", "pd": "PD + gravity",
-            "computed_torque": "computed torque", "zero": "zero torque"}.get(r.controller,
-                                                                             r.controller)
+    name = registry.label(r.controller)
     if r.config.get("hardened"):
         name += " hardened"
     return f"{name}, {rate_label(r.config['dt'])}"
 
 
-_COMPARISON_COLOURS = {"backstepping": "tab:blue", "fv": "tab:red", "fv_hardened": "tab:green",
-                       "pd": "tab:gray", "computed_torque": "tab:brown", "zero": "k"}
+_COMPARISON_COLOURS = {name: s.colour for name, s in REGISTRY.items()}
+_COMPARISON_COLOURS.update({f"{c}_{p}": colour for (c, p), colour in PRESET_COLOURS.items()})
 
 
 def _comparison_key(r) -> str:
-    return "fv_hardened" if r.controller == "fv" and r.config.get("hardened") else r.controller
+    spec = REGISTRY.get(r.controller)
+    hardened = r.config.get("hardened") and spec is not None and "hardened" in spec.presets
+    return f"{r.controller}_hardened" if hardened else r.controller
 
 
 def error_comparison(results: Iterable) -> Figure:
@@ -353,7 +356,7 @@ def error_comparison(results: Iterable) -> Figure:
     """
     results = list(results)
     fig, axes = _new(2, 1, figsize=(8.4, 6.2))
-    paper = [r for r in results if r.controller in ("backstepping", "fv")
+    paper = [r for r in results if r.controller in PAPER_CONTROLLERS
              and not r.config.get("hardened")]
     slow_dt = max(r.config["dt"] for r in results) if results else 1e-3
     fast_dt = min((r.config["dt"] for r in paper), default=slow_dt)

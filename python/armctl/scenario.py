@@ -42,7 +42,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
-from armctl import _limits
+from armctl import _limits, schema
 from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, IMPLEMENTATIONS
 from armctl.simulation import MAX_NODES as _simulation_MAX_NODES
 
@@ -181,20 +181,19 @@ def check_memory(duration: float, dt: float, key: str = "duration",
 
 
 def _number(key: str, value: Any, *, positive: bool = False, integer: bool = False) -> float:
-    if integer:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"{key}: expected an integer, got {value!r}")
-    elif isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ScenarioError(f"{key}: expected a number, got {value!r}")
+    """A finite number (an integer when ``integer``), by the rules of :mod:`armctl.schema`;
+    :class:`ScenarioError` naming ``key``."""
     try:
-        finite = math.isfinite(value)
-    except OverflowError:  # an integer beyond float range
-        finite = False
-    if not finite:
-        raise ScenarioError(f"{key}: must be finite, got {value!r}")
-    if positive and value <= 0:
+        out = schema.integer(key, value) if integer else schema.real(key, value)
+        if integer and not math.isfinite(float(out)):
+            raise ValueError(f"{key}: must be finite, got {value!r}")
+    except OverflowError:
+        raise ScenarioError(f"{key}: must be finite, got {value!r}") from None
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(str(exc)) from None
+    if positive and out <= 0:
         raise ScenarioError(f"{key}: must be > 0, got {value!r}")
-    return int(value) if integer else float(value)
+    return out
 
 
 def _pair(key: str, value: Any) -> list[float]:

@@ -16,11 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from armctl import _limits
+from armctl import _limits, schema
+from armctl.registry import BASELINES, CONTROLLERS, REGISTRY  # noqa: F401  (re-exported)
 
-CONTROLLERS = ("backstepping", "fv", "zero", "pd", "computed_torque")
-#: The baselines (not in the paper; docs/STUDIES.md): no network, nothing adapted.
-BASELINES = ("pd", "computed_torque")
 IMPLEMENTATIONS = ("core", "reference")
 
 #: Names of the plant/trajectory signals every result carries, each (n, 2) except ``t`` (n,).
@@ -35,14 +33,9 @@ DEFAULT_GAINS = {
     "pd": {"kp": 100.0, "kd": 20.0},
     "computed_torque": {"kp": 400.0, "kd": 40.0},
 }
-#: Initial adaptive estimates and their defaults, as accepted in ``initial=``.
-DEFAULT_INITIAL = {
-    "backstepping": {"theta_hat0": 0.0},  # W_hat0 = zeros (N, 2)
-    "fv": {"a_hat0": 0.5, "theta_hat0": 0.5},
-    "zero": {},
-    "pd": {},
-    "computed_torque": {},
-}
+#: Initial adaptive estimates and their defaults, as accepted in ``initial=`` (backstepping's
+#: W_hat0 defaults to zeros (N, 2)).
+DEFAULT_INITIAL = {name: dict(s.initial) for name, s in REGISTRY.items()}
 
 
 @dataclass
@@ -275,13 +268,13 @@ def simulate(
     qd0 = _vec_arg("qd0", qd0)
     _limits.check_settings(dt, substeps, duration)
     _limits.check_memory(dt, duration, _limits.INTERNALS[controller], memory_budget)
-    if hardened and controller != "fv":
+    spec = REGISTRY[controller]
+    if hardened and "hardened" not in spec.presets:
         raise ValueError(
             f"hardened: only the FV controller has a hardened preset, not {controller!r}")
     gains_v = _merge("gains", DEFAULT_GAINS[controller], gains)
     init_fields = dict(DEFAULT_INITIAL[controller])
-    if controller == "backstepping":
-        init_fields["W_hat0"] = None
+    init_fields.update(dict.fromkeys(spec.initial_arrays))
     init_v = _merge("initial", init_fields, initial)
     arm_v = _merge("arm", _arm_fields(), arm)
     if arm and ("l1" in arm and "lc1" not in arm):
@@ -332,19 +325,11 @@ def _jsonable(x):
 
 
 def _int_arg(name: str, value) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name}: expected an int, got {type(value).__name__} {value!r}")
-    return int(value)
+    return schema.integer(name, value)
 
 
 def _real_arg(name: str, value) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(
-            value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name}: expected a real number, got {type(value).__name__} {value!r}")
-    try:
-        return float(value)
-    except OverflowError:
-        raise ValueError(f"{name}: integer too large for a float") from None
+    return schema.real(name, value, finite=False)
 
 
 def _vec_arg(name: str, value) -> list:
@@ -380,22 +365,13 @@ def core_objects(controller, cfg, centres, widths, init):
     ref = core.SinusoidReference(**cfg["reference"])
     settings = core.SimSettings(dt=cfg["dt"], substeps=cfg["substeps"],
                                 duration=cfg["duration"], q0=cfg["q0"], qd0=cfg["qd0"])
-    n = cfg["n_nodes"]
-    if controller == "zero":
-        return core.ZeroController(), arm, dist, ref, settings, 0
-    if controller in BASELINES:
-        params = (core.PDParams if controller == "pd" else core.ComputedTorqueParams)(
-            **cfg["gains"])
-        params.nominal = core.nominal(arm, cfg["known_fraction"])
-        ctrl = (core.PDController if controller == "pd" else core.ComputedTorqueController)(
-            params)
-        return ctrl, arm, dist, ref, settings, 0
-    table = core.BacksteppingParams_ if controller == "backstepping" else core.FVParams_
-    if n not in table:
-        raise ValueError(f"n_nodes: the core is built for N in {core.NODE_COUNTS}, got {n}")
-    params = table[n]()
+    spec = REGISTRY[controller]
+    if spec.core_params is None:
+        return spec.core_controller_class()(), arm, dist, ref, settings, 0
+    n = cfg["n_nodes"] if spec.has_network else None
+    params = spec.core_params_class(n)()
     gains = dict(cfg["gains"])
-    if controller == "fv":
+    if "adaptive_law" in gains:
         law = _check_choice("gains.adaptive_law", gains.pop("adaptive_law"),
                             ("consistent", "printed"))
         params.adaptive_law = getattr(core.AdaptiveLaw, law)
@@ -405,13 +381,12 @@ def core_objects(controller, cfg, centres, widths, init):
         if v is not None:
             setattr(params, k, v)
     params.nominal = core.nominal(arm, cfg["known_fraction"])
-    net_cls = core.RbfNetwork_[(n, 8 if controller == "backstepping" else 4)]
-    params.network = net_cls(centres=centres, widths=widths, width=cfg["width"])
+    if spec.has_network:
+        net_cls = core.RbfNetwork_[(n, spec.network_inputs)]
+        params.network = net_cls(centres=centres, widths=widths, width=cfg["width"])
     if cfg["hardened"]:
-        params = table[n].hardened(cfg["dt"], params)
-    ctrl_table = core.BacksteppingController_ if controller == "backstepping" \
-        else core.FVController_
-    ctrl = ctrl_table[n](params)
+        params = spec.core_params_class(n).hardened(cfg["dt"], params)
+    ctrl = spec.core_controller_class(n)(params)
     return ctrl, arm, dist, ref, settings, ctrl.n_adaptive_parameters
 
 
@@ -426,36 +401,27 @@ def _run_reference(controller, cfg, centres, widths, init, memory_budget=None):
     n = cfg["n_nodes"]
     kw = dict(dt=cfg["dt"], substeps=cfg["substeps"], duration=cfg["duration"],
               q0=cfg["q0"], qd0=cfg["qd0"])
-    if controller == "zero":
-        ctrl = R.ZeroController()
-        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref,
-                          memory_budget=memory_budget, **kw), 0
-    if controller in BASELINES:
-        nom = R.nominal(arm, cfg["known_fraction"])
-        ctrl = R.PDController(R.PDParams(nominal=nom, **cfg["gains"])) if controller == "pd" \
-            else R.ComputedTorqueController(R.ComputedTorqueParams(nominal=nom, **cfg["gains"]))
-        return R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref,
-                          memory_budget=memory_budget, **kw), 0
-    n_in = 8 if controller == "backstepping" else 4
+    spec = REGISTRY[controller]
+    run = dict(arm=arm, disturbance=dist, reference=ref, memory_budget=memory_budget, **kw)
+    if spec.reference_params is None:
+        return R.simulate(spec.reference_controller_class()(), **run), 0
+    fields = dict(nominal=R.nominal(arm, cfg["known_fraction"]), **cfg["gains"])
+    if spec.has_network:
+        fields["network"] = _reference_network(R, spec.network_inputs, n, cfg["width"],
+                                               centres, widths)
+    params_cls = spec.reference_params_class()
+    params = params_cls.hardened(cfg["dt"], **fields) if cfg["hardened"] \
+        else params_cls(**fields)
+    ctrl = spec.reference_controller_class()(params, **init)
+    return R.simulate(ctrl, **run), ctrl.n_adaptive_parameters
+
+
+def _reference_network(R, n_in, n, width, centres, widths):
     c = R._real("RbfNetwork.centres", centres) if centres is not None \
         else R.default_centres(n_in, n)
     if c.shape != (n_in, n):  # the core's message: centres named, with the shape it needs
         raise ValueError(f"RbfNetwork.centres: expected shape {(n_in, n)}, got {c.shape}")
-    w = R._real("RbfNetwork.widths", widths) if widths is not None \
-        else np.full(n, cfg["width"])
+    w = R._real("RbfNetwork.widths", widths) if widths is not None else np.full(n, width)
     if w.shape != (n,):
         raise ValueError(f"RbfNetwork.widths: expected shape {(n,)}, got {w.shape}")
-    net = R.RbfNetwork(c, w)
-    nom = R.nominal(arm, cfg["known_fraction"])
-    if controller == "backstepping":
-        params = R.BacksteppingParams(nominal=nom, network=net, **cfg["gains"])
-        ctrl = R.BacksteppingController(params, W_hat0=init.get("W_hat0"),
-                                        theta_hat0=init["theta_hat0"])
-    else:
-        make = R.FVParams.hardened if cfg["hardened"] else None
-        params = (make(cfg["dt"], nominal=nom, network=net, **cfg["gains"]) if make
-                  else R.FVParams(nominal=nom, network=net, **cfg["gains"]))
-        ctrl = R.FVController(params, a_hat0=init["a_hat0"], theta_hat0=init["theta_hat0"])
-    out = R.simulate(ctrl, arm=arm, disturbance=dist, reference=ref,
-                     memory_budget=memory_budget, **kw)
-    return out, ctrl.n_adaptive_parameters
+    return R.RbfNetwork(c, w)

@@ -1,0 +1,191 @@
+"""``armctl simulate``: one closed loop from options and/or a TOML scenario, written as
+figures, data, ``summary.json`` and ``manifest.json`` (registered by :mod:`armctl.cli`)."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from armctl import metrics, output, plots, scenario
+from armctl.registry import CONTROLLERS, REGISTRY
+from armctl.simulation import DEFAULT_GAINS, simulate
+
+
+def _parse_gain(text: str) -> tuple[str, object]:
+    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
+
+    if "=" not in text:
+        raise _cli.CliError(f"--gain: expected NAME=VALUE, got {text!r}")
+    name, value = (s.strip() for s in text.split("=", 1))
+    if value.lower() in ("true", "false"):
+        return name, value.lower() == "true"
+    try:
+        return name, float(value)
+    except ValueError:
+        return name, value
+
+
+def scenario_from_args(args) -> dict:
+    """The validated scenario: the TOML file (if any), then the options on top of it."""
+    raw = scenario.load(args.scenario) if args.scenario else {}
+    raw = dict(raw)
+    for key in ("controller", "implementation", "duration", "known_fraction", "omega0", "q0",
+                "qd0", "nodes", "width", "substeps", "hardened"):
+        value = getattr(args, key)
+        if value is not None:
+            raw[key] = value
+    if args.dt is not None:
+        raw.pop("rate", None)
+        raw["dt"] = args.dt
+    if args.rate is not None:
+        raw.pop("dt", None)
+        raw["rate"] = args.rate
+    gains = raw.get("gains", {})
+    gains = dict(gains) if isinstance(gains, dict) else gains  # a non-table fails validate()
+    for text in args.gain or ():
+        if not isinstance(gains, dict):
+            break
+        name, value = _parse_gain(text)
+        gains[name] = value
+    if args.adaptive_law is not None and isinstance(gains, dict):
+        gains["adaptive_law"] = args.adaptive_law
+    if gains:
+        raw["gains"] = gains
+    try:
+        return scenario.validate(raw)
+    except scenario.ScenarioError as exc:
+        where = f"{args.scenario}: " if args.scenario else ""
+        raise scenario.ScenarioError(f"{where}{exc}") from None
+
+
+def cmd_simulate(args) -> int:
+    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
+
+    if str(args.out).strip() == "":
+        raise _cli.CliError("--out: an empty path")
+    sc = scenario_from_args(args)
+    if sc["implementation"] == "core" and REGISTRY[sc["controller"]].has_network:
+        import armctl_core
+
+        if sc["nodes"] not in armctl_core.NODE_COUNTS:
+            raise scenario.ScenarioError(
+                f"nodes: the compiled core is built for N in {armctl_core.NODE_COUNTS}, got "
+                f"{sc['nodes']} (implementation = \"reference\" takes any N)")
+    where = f"{args.scenario}: " if args.scenario and args.duration is None else ""
+    try:
+        scenario.check_memory(sc["duration"], sc["dt"], controller=sc["controller"])
+    except scenario.ScenarioError as exc:
+        raise scenario.ScenarioError(f"{where}{exc}") from None
+    _cli._check_data_options(args)
+    out = _cli._writable_dir(args.out)
+    output.clear_previous(out)
+    data_dir = _cli._writable_dir(out / "data") if args.data != "none" else None
+    fig_dir = None if args.no_figures else _cli._writable_dir(out / "figures")
+    _cli._progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
+              f"({sc['implementation']}), {sc['duration']:g} s simulated ...")
+    t0 = time.perf_counter()
+    result = simulate(**scenario.to_simulate_kwargs(sc))
+    _cli._progress(f"      {result.status}; simulated in {time.perf_counter() - t0:.2f} s")
+    formats = ("png", "pdf") if args.pdf else ("png",)
+    name = _cli._run_name(result.controller, result.config["dt"], bool(sc.get("hardened")))
+    files: dict = {"figures": []}
+    if data_dir is not None:
+        files.update(_cli._write_data(result, out, data_dir, name, args.data, args.csv_every))
+    if fig_dir is not None:
+        tag = plots.rate_tag(result.config["dt"])
+        files["figures"] = [_cli._rel(Path(path), out)
+                            for stem, draw in plots.figure_specs(result)
+                            for path in plots.save(draw(result), fig_dir, f"{stem}_{tag}",
+                                                   formats)]
+    # steady window t >= 10 s as in the paper run; for runs of 20 s or less, the second half
+    t_from = min(metrics.T_FROM, sc["duration"] / 2)
+    summary = {"generated_by": "armctl simulate", "armctl_version": _cli._version(),
+               "scenario": sc, "metrics": metrics.summarize(result, t_from=t_from),
+               "tracks": metrics.tracks_report(result, t_from=t_from),
+               "files": files}
+    summary_path = out / "summary.json"
+    summary_path.write_text(json.dumps(summary, indent=2, default=_cli._json_default) + "\n")
+    written = ["summary.json", *files["figures"]] + ([files["data"]] if files.get("data")
+                                                      else [])
+    output.write_manifest(out, "armctl simulate", written)
+    m = summary["metrics"]
+    tr = summary["tracks"]
+    print(f"status:   {result.status}; max|e| over t >= {m['t_from']:g} s = "
+          f"{m['max_abs_e'][0]:.3g}, {m['max_abs_e'][1]:.3g} rad; tracks: "
+          f"{'yes' if tr['tracks'] else 'no'} (|e| <= {tr['e_tol']:g} rad, "
+          f"|tau| <= {tr['tau_limit']:g} N·m)")
+    if fig_dir is not None:
+        print(f"figures:  {fig_dir}/ ({len(files['figures'])} files)")
+    if files.get("data"):
+        print(f"data:     {out / files['data']}")
+    print(f"summary:  {summary_path}")
+    return 0 if result.ok else 1
+
+
+def _gain_help() -> str:
+    parts = []
+    for c, gains in DEFAULT_GAINS.items():
+        if gains:
+            parts.append(f"{c}: " + ", ".join(f"{k}={v}" for k, v in gains.items()))
+    return "; ".join(parts)
+
+
+
+def _numbers(p, options) -> None:
+    """One ``--key`` option per (scenario key, type, metavar), its help from the scenario."""
+    for key, typ, metavar in options:
+        p.add_argument("--" + key.replace("_", "-"), type=typ, metavar=metavar,
+                       help=f"{scenario.DESCRIPTIONS[key]} "
+                       f"(default: {scenario.DEFAULTS[key]:g})")
+
+
+def add_simulate(sub) -> None:
+    """Registers ``simulate`` on the subparsers of :func:`armctl.cli.build_parser`."""
+    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
+
+    d = scenario.DEFAULTS
+    p = sub.add_parser(
+        "simulate", help="run one closed loop and write its figures, data and metrics",
+        description="Run one closed loop of the sec. 4 scenario (or a variation of it). "
+        "Options override the values of --scenario FILE.toml, whose keys are the option names "
+        "with '_' for '-' (and a [gains] table). The output folder gets figures/, data/, "
+        "summary.json and manifest.json; a rerun into the same folder first deletes what the "
+        "previous run listed in its manifest.")
+    p.add_argument("--scenario", metavar="FILE.toml", help="TOML scenario file (same keys as "
+                   "the options; options given here override it) (default: none, the sec. 4 "
+                   "scenario)")
+    p.add_argument("--controller", choices=CONTROLLERS,
+                   help=f"{scenario.DESCRIPTIONS['controller']} (default: {d['controller']})")
+    p.add_argument("--implementation", choices=("core", "reference"),
+                   help=f"{scenario.DESCRIPTIONS['implementation']} "
+                   f"(default: {d['implementation']})")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--rate", type=float, metavar="HZ",
+                   help=f"{scenario.DESCRIPTIONS['rate']} (default: {d['rate']:g})")
+    g.add_argument("--dt", type=float, metavar="S",
+                   help=f"{scenario.DESCRIPTIONS['dt']} (default: 1/rate = {1 / d['rate']:g})")
+    _numbers(p, (("duration", float, "S"), ("known_fraction", float, "F")))
+    for key in ("omega0", "q0", "qd0"):
+        p.add_argument(f"--{key}", type=float, nargs=2, metavar=("X1", "X2"),
+                       help=f"{scenario.DESCRIPTIONS[key]} (default: {d[key][0]:g} "
+                       f"{d[key][1]:g})")
+    _numbers(p, (("nodes", int, "N"), ("width", float, "B"), ("substeps", int, "K")))
+    p.add_argument("--gain", action="append", metavar="NAME=VALUE",
+                   help="override one controller gain (repeatable) (default: the gains of "
+                   "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")
+    p.add_argument("--adaptive-law", choices=("consistent", "printed"),
+                   help="FV adaptive laws: consistent with the paper's proof (the printed "
+                   "(19) swaps the rates of a and theta) or as printed (default: consistent)")
+    p.add_argument("--hardened", action="store_true", default=None,
+                   help=f"{scenario.DESCRIPTIONS['hardened']} (default: off, the paper's FV)")
+    p.add_argument("--out", default="armctl-simulate", metavar="DIR",
+                   help="output folder, created if needed (default: armctl-simulate)")
+    _cli._add_data_options(p)
+    p.add_argument("--pdf", action="store_true",
+                   help="also write every figure as PDF (default: PNG only)")
+    p.add_argument("--no-figures", action="store_true",
+                   help="write data and metrics only (default: figures too)")
+    p.set_defaults(func=_cli.cmd_simulate)
+
+

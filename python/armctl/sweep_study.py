@@ -1,0 +1,394 @@
+"""The specification of a study of ``armctl sweep`` (see :mod:`armctl.sweep`): its options,
+the sweepable parameters and how their values are given, checked, drawn and expanded into runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from armctl.registry import CONTROLLERS
+from armctl.simulation import IMPLEMENTATIONS
+
+#: Sweepable parameters and their sec. 4 values, in the order random draws use.
+PARAMETERS: dict[str, float] = {
+    "known_fraction": 0.6,
+    "disturbance_scale": 1.0,
+    "omega0_1": 1.0,
+    "omega0_2": 1.0,
+    "q0_1": 0.3,
+    "q0_2": 0.7,
+    "qd0_1": 0.0,
+    "qd0_2": 0.0,
+    "rate_hz": 1000.0,
+    "n_nodes": 7,
+}
+INT_PARAMETERS = ("n_nodes",)
+#: The four controllers a study compares by default (``zero`` is allowed too).
+DEFAULT_CONTROLLERS = ("pd", "computed_torque", "backstepping", "fv")
+
+#: Metrics columns of a row (NaN when the run did not complete). Per joint j = 1, 2:
+#: max |e_j| and RMS e_j over t ≥ t_from; max |τ_j| over the run and over t ≥ t_from;
+#: total variation of τ_j per second over t ≥ t_from (chattering); ``bounded`` as
+#: :func:`armctl.metrics.is_bounded` (the theorems' notion); ``tracks`` as
+#: :func:`armctl.metrics.tracks` with the study's ``track_tol`` and ``track_tau`` (late
+#: max |e| and max |τ| within limits: what the green region of the plots shows).
+METRICS = (
+    "max_abs_e1", "max_abs_e2", "rms_e1", "rms_e2",
+    "max_abs_tau1", "max_abs_tau2", "max_abs_tau_steady1", "max_abs_tau_steady2",
+    "tau_tv1", "tau_tv2",
+)
+_ID_COLUMNS = ("run_id", "draw", "controller", "seed")
+_STATUS_COLUMNS = ("status", "failed_step", "failed_time", "message")
+COLUMNS = _ID_COLUMNS + tuple(PARAMETERS) + _STATUS_COLUMNS + METRICS + ("bounded", "tracks")
+
+JOURNAL = "journal.csv"
+STUDY_FILE = "study.json"
+
+#: Most runs (draws x controllers) one study may have, and most values one grid range
+#: (``num``) may give: larger studies are refused up front, before any list is built (a study
+#: of this size already needs hours on a cluster and a journal of tens of MB).
+MAX_RUNS = 100_000
+#: Most workers a local pool may start.
+MAX_WORKERS = 1024
+
+
+# ---------------------------------------------------------------------------------------------
+# Study specification
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Study:
+    """A normalised study: what to run, independent of how.
+
+    ``t_from`` starts the steady window of the metrics: by default 10 s (the reproduction's
+    t ≥ 10 s) or half the duration when the runs are shorter than 20 s; it must be below the
+    duration (an empty window would make every metric NaN).
+
+    ``parameters`` maps a parameter name to a fixed value, a list of values (grid: the values;
+    random: a uniform choice among them) or ``{"low": a, "high": b}`` (random: uniform on
+    [a, b]; grid: needs ``"num"`` and means ``linspace(a, b, num)``). Parameters not given keep
+    their sec. 4 value (:data:`PARAMETERS`).
+    """
+
+    controllers: tuple = DEFAULT_CONTROLLERS
+    mode: str = "grid"
+    runs: int = 1
+    seed: int = 0
+    parameters: dict = None  # type: ignore[assignment]
+    gains: dict = None  # type: ignore[assignment]
+    duration: float = 20.0
+    substeps: int = 4
+    implementation: str = "core"
+    t_from: float | None = None
+    bound: float = 1e6
+    track_tol: float = 0.2
+    track_tau: float = 100.0
+
+    def __post_init__(self) -> None:
+        if self.parameters is None:
+            self.parameters = {}
+        if not isinstance(self.parameters, dict):
+            raise ValueError(f"parameters: expected a table of parameter = spec, got "
+                             f"{self.parameters!r}")
+        self.parameters = dict(self.parameters)
+        if self.gains is None:
+            self.gains = {}
+        if not isinstance(self.gains, dict):
+            raise ValueError(f"gains: expected a table of [gains.<controller>] tables, got "
+                             f"{self.gains!r}")
+        for c, g in self.gains.items():
+            if not isinstance(g, dict):
+                raise ValueError(f"gains.{c}: expected a table of name = value, got {g!r}")
+        self.gains = {k: dict(v) for k, v in self.gains.items()}
+        if isinstance(self.controllers, str) or not isinstance(self.controllers,
+                                                                 (list, tuple)):
+            raise ValueError(f"controllers: expected a list of names, got {self.controllers!r}")
+        self.controllers = tuple(self.controllers)
+        self.validate()
+
+    def validate(self) -> None:
+        """ValueError naming the first bad field."""
+        for c in self.controllers:
+            if not isinstance(c, str):
+                raise ValueError(f"controllers: expected names, got {c!r}")
+        if not self.controllers:
+            raise ValueError("controllers: at least one controller is needed")
+        for c in self.controllers:
+            if c not in CONTROLLERS:
+                raise ValueError(f"controllers: unknown controller {c!r} "
+                                 f"(known: {', '.join(CONTROLLERS)})")
+        if len(set(self.controllers)) != len(self.controllers):
+            raise ValueError("controllers: listed twice")
+        if not isinstance(self.mode, str) or self.mode not in ("grid", "random"):
+            raise ValueError(f"mode: expected 'grid' or 'random', got {self.mode!r}")
+        self.runs = _integer("runs", self.runs, 1, MAX_RUNS)
+        self.seed = _integer("seed", self.seed, 0, 2**128 - 1)
+        for name, value in (("duration", self.duration), ("t_from", self.t_from),
+                            ("bound", self.bound), ("track_tol", self.track_tol),
+                            ("track_tau", self.track_tau)):
+            if value is None and name == "t_from":
+                continue
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and _finite(value) and value >= 0):
+                raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
+        if self.t_from is None:
+            self.t_from = min(10.0, 0.5 * float(self.duration))
+        if self.duration <= 0:
+            raise ValueError("duration: must be > 0")
+        if not self.t_from < self.duration:
+            raise ValueError(f"t_from: must be < duration ({self.duration:g} s), got "
+                             f"{self.t_from:g}: the metrics window t >= t_from would be empty")
+        from armctl.scenario import MAX_SUBSTEPS, check_gains
+
+        self.substeps = _integer("substeps", self.substeps, 1, MAX_SUBSTEPS)
+        if not isinstance(self.implementation, str) \
+                or self.implementation not in IMPLEMENTATIONS:
+            raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}, "
+                             f"got {self.implementation!r}")
+        for c, g in self.gains.items():
+            if c not in CONTROLLERS:
+                raise ValueError(f"gains.{c}: unknown controller "
+                                 f"(known: {', '.join(CONTROLLERS)})")
+            check_gains(c, g, key=f"gains.{c}")  # types and names; values kept as given,
+            # so the fingerprint of a study does not change with this check
+        for name, spec in self.parameters.items():
+            if name not in PARAMETERS:
+                raise ValueError(f"parameters.{name}: unknown parameter "
+                                 f"(known: {', '.join(PARAMETERS)})")
+            self.parameters[name] = _normalise_spec(name, spec, self.mode)
+        n_runs = self.n_runs()
+        if n_runs > MAX_RUNS:
+            raise ValueError(f"{self._size_key()}: the study would have {n_runs:.3g} runs, more "
+                             f"than the {MAX_RUNS} a study may have (MAX_RUNS)")
+        _check_periods(self)
+
+    def n_draws(self) -> int:
+        """Number of parameter sets: the grid's size, or ``runs`` in random mode."""
+        if self.mode != "grid":
+            return self.runs
+        return math.prod(len(self.parameters[p]) for p in self.swept)
+
+    def n_runs(self) -> int:
+        """Number of closed loops: draws x controllers (computed without building them)."""
+        return self.n_draws() * len(self.controllers)
+
+    def _size_key(self) -> str:
+        if self.mode != "grid":
+            return "runs"
+        return "parameters." + ",".join(self.swept) if self.swept else "controllers"
+
+    @property
+    def swept(self) -> list[str]:
+        """Names of the parameters that vary, in :data:`PARAMETERS` order."""
+        return [p for p in PARAMETERS if p in self.parameters
+                and not isinstance(self.parameters[p], (int, float))]
+
+    def as_dict(self) -> dict:
+        return {"controllers": list(self.controllers), "mode": self.mode, "runs": self.runs,
+                "seed": self.seed, "parameters": self.parameters, "gains": self.gains,
+                "duration": float(self.duration), "substeps": int(self.substeps),
+                "implementation": self.implementation, "t_from": float(self.t_from),
+                "bound": float(self.bound), "track_tol": float(self.track_tol),
+                "track_tau": float(self.track_tau)}
+
+    def fingerprint(self) -> str:
+        """SHA-256 of the canonical JSON of the study: a resumed sweep must match it."""
+        blob = json.dumps(self.as_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Study:
+        known = {"controllers", "mode", "runs", "seed", "parameters", "gains", "duration",
+                 "substeps", "implementation", "t_from", "bound", "track_tol", "track_tau"}
+        if not isinstance(d, dict):
+            raise ValueError(f"study: expected a table of options, got {d!r}")
+        for k in d:
+            if k not in known:
+                raise ValueError(f"study: unknown field {k!r} (known: {', '.join(sorted(known))})")
+        return cls(**d)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Study:
+        """Reads a TOML study: top-level options, ``[parameters]`` and ``[gains.<controller>]``
+        (an optional ``[study]`` table holds the options too)."""
+        return cls.from_dict(read_toml(path))
+
+
+def read_toml(path: str | Path) -> dict:
+    """The raw study dict of a TOML file (an optional ``[study]`` table merged in).
+    ValueError names the file: missing, unreadable, not TOML, too large or nested too deep
+    (the limits of :func:`armctl.scenario.read_toml_file`), or ``study`` not a table."""
+    from armctl.scenario import read_toml_file
+
+    d = dict(read_toml_file(path, "study"))
+    extra = d.pop("study", {})
+    if not isinstance(extra, dict):
+        raise ValueError(f"{path}: study: expected a [study] table of options, got {extra!r}")
+    twice = sorted(set(extra) & set(d))
+    if twice:
+        raise ValueError(f"{path}: study.{twice[0]}: given both in [study] and at the top")
+    d.update(extra)
+    return d
+
+
+def _finite(v) -> bool:
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # an integer beyond float range
+        return False
+
+
+def _integer(name: str, v, low: int, high: int) -> int:
+    """An integer field: a Python or NumPy integer (never a float, a string or a bool) in
+    [low, high]."""
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+        raise ValueError(f"{name}: expected an integer, got {v!r}")
+    if not low <= v <= high:
+        raise ValueError(f"{name}: expected an integer in [{low}, {high}], got {v!r}")
+    return int(v)
+
+
+def _spec_range(spec) -> tuple[float, float]:
+    if isinstance(spec, dict):
+        return spec["low"], spec["high"]
+    if isinstance(spec, list):
+        return min(spec), max(spec)
+    return spec, spec
+
+
+def _check_periods(study) -> None:
+    """Every run at least one control period long (duration >= dt), within the simulator's
+    cap on control periods and within the memory budget (as ``armctl simulate``). A node
+    count the core is not built for stays a run-time error row, as any failing run."""
+    from armctl.scenario import MAX_PERIODS, ScenarioError, check_memory
+
+    low, rate = _spec_range(study.parameters.get("rate_hz", PARAMETERS["rate_hz"]))
+    if study.duration * low < 1.0:
+        raise ValueError(f"parameters.rate_hz: {low:g} Hz over duration = {study.duration:g} s "
+                         "is less than one control period (the run needs duration >= 1/rate)")
+    if study.duration * rate > MAX_PERIODS:
+        raise ValueError(f"parameters.rate_hz: {rate:g} Hz over duration = "
+                         f"{study.duration:g} s is {study.duration * rate:.3g} control periods, "
+                         f"more than the {MAX_PERIODS:.0e} a run may have")
+    try:
+        check_memory(study.duration, 1.0 / rate, key="parameters.rate_hz")
+    except ScenarioError as exc:
+        raise ValueError(str(exc)) from None
+
+
+#: What each parameter accepts beyond "a finite number": (test, text of the rule).
+_PARAMETER_RULES = {
+    # > 0 as the nominal model requires, <= 1 as in a scenario: a fraction of the arm
+    "known_fraction": (lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
+    "disturbance_scale": (lambda v: v >= 0.0, ">= 0"),
+    "rate_hz": (lambda v: 0.0 < v <= 1e300, "> 0 Hz"),
+    "n_nodes": (lambda v: 1 <= v <= 10_000, "an integer in [1, 10000]"),
+}
+
+
+def _number(name: str, v):
+    if name in INT_PARAMETERS:
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise ValueError(f"parameters.{name}: expected integers, got {v!r}")
+    elif isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise ValueError(f"parameters.{name}: expected finite numbers, got {v!r}")
+    if not _finite(v):
+        raise ValueError(f"parameters.{name}: expected finite numbers, got {v!r}")
+    rule = _PARAMETER_RULES.get(name)
+    if rule is not None and not rule[0](v):
+        raise ValueError(f"parameters.{name}: must be {rule[1]}, got {v!r}")
+    return int(v) if name in INT_PARAMETERS else float(v)
+
+
+def _normalise_spec(name: str, spec, mode: str):
+    if isinstance(spec, dict):
+        spec = dict(spec)
+        if "values" in spec:
+            if set(spec) != {"values"}:
+                raise ValueError(f"parameters.{name}: 'values' goes alone")
+            return _normalise_spec(name, spec["values"], mode)
+        if not {"low", "high"} <= set(spec) or not set(spec) <= {"low", "high", "num"}:
+            raise ValueError(f"parameters.{name}: expected a value, a list of values or "
+                             "{low, high[, num]}")
+        low, high = _number(name, spec["low"]), _number(name, spec["high"])
+        if not high >= low:
+            raise ValueError(f"parameters.{name}: high must be >= low")
+        if "num" in spec or mode == "grid":
+            if "num" not in spec:
+                raise ValueError(f"parameters.{name}: a grid range needs 'num' (low:high:num)")
+            num = _integer(f"parameters.{name}.num", spec["num"], 1, MAX_RUNS)
+            # 12 significant digits: 0.2:1.0:5 gives 0.6, not linspace's 0.6000000000000001
+            values = [float(f"{v:.12g}") for v in np.linspace(low, high, num)]
+            if name in INT_PARAMETERS:
+                if not all(v.is_integer() for v in values):
+                    raise ValueError(f"parameters.{name}: low:high:num = {low}:{high}:{num} "
+                                     "gives values that are not integers")
+                values = [int(v) for v in values]
+            return _normalise_spec(name, values, mode)
+        if name in INT_PARAMETERS:
+            raise ValueError(f"parameters.{name}: an integer parameter takes a list of values")
+        return {"low": float(low), "high": float(high)}
+    if isinstance(spec, (list, tuple)):
+        if not spec:
+            raise ValueError(f"parameters.{name}: empty list")
+        if len(spec) > MAX_RUNS:
+            raise ValueError(f"parameters.{name}: {len(spec)} values, more than the "
+                             f"{MAX_RUNS} a study may have (MAX_RUNS)")
+        values = [_number(name, v) for v in spec]
+        return values[0] if len(values) == 1 else values
+    return _number(name, spec)
+
+
+def draw_parameters(study: Study, seed: int, grid_point: dict | None = None) -> dict:
+    """The parameters of one draw: sec. 4 values, overridden by the study's fixed values, then
+    by the grid point (grid mode) or by draws from ``default_rng(seed)`` in
+    :data:`PARAMETERS` order (random mode). Reproduces any row of a table from its seed."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for name, default in PARAMETERS.items():
+        spec = study.parameters.get(name, default)
+        if grid_point is not None and name in grid_point:
+            value = grid_point[name]
+        elif isinstance(spec, dict):
+            value = float(rng.uniform(spec["low"], spec["high"]))
+        elif isinstance(spec, list):
+            if study.mode == "grid":
+                raise ValueError(f"draw_parameters: grid point misses {name!r}")
+            value = spec[int(rng.integers(len(spec)))]
+        else:
+            value = spec
+        out[name] = int(value) if name in INT_PARAMETERS else float(value)
+    return out
+
+
+def _seed_of(child: np.random.SeedSequence) -> int:
+    # 63 bits, so the seed fits a signed 64-bit column (Parquet, pandas) exactly.
+    return int(child.generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def build_runs(study: Study) -> list[dict]:
+    """Every run of the study, in ``run_id`` order (draw-major, controller-minor)."""
+    if study.mode == "grid":
+        swept = study.swept
+        points = [dict(zip(swept, combo))
+                  for combo in itertools.product(*(study.parameters[p] for p in swept))]
+    else:
+        points = [None] * study.runs
+    children = np.random.SeedSequence(study.seed).spawn(len(points))
+    runs = []
+    for d, (point, child) in enumerate(zip(points, children)):
+        seed = _seed_of(child)
+        params = draw_parameters(study, seed, point if point is not None else None)
+        for ci, controller in enumerate(study.controllers):
+            runs.append({"run_id": d * len(study.controllers) + ci, "draw": d,
+                         "controller": controller, "seed": seed, **params})
+    return runs
+

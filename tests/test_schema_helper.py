@@ -1,0 +1,128 @@
+"""armctl.schema over the ``__fields__`` format, on small stand-in classes that follow it (a
+group returned as a copy, as some bindings do, and a leaf that refuses bad values)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from armctl import schema
+
+
+def _entry(name, kind="real", type_="float", default=1.0, **kw):
+    d = {"name": name, "kind": kind, "type": type_, "default": default, "shape": None,
+         "unit": "1", "rule": "finite and > 0", "min": 0.0, "max": None,
+         "min_inclusive": False, "max_inclusive": False, "allow_inf": False, "choices": None,
+         "doc": f"the {name}", "equation": "(19)", "settable": True}
+    d.update(kw)
+    return d
+
+
+class Inner:
+    __fields__ = (_entry("tau_max", kind="vector", type_="ndarray", default=[1.0, 2.0],
+                         shape=(2,), unit="N m", allow_inf=True, rule="> 0 (or +inf)"),
+                  _entry("gain"))
+
+    def __init__(self):
+        self._tau_max = [1.0, 2.0]
+        self._gain = 1.0
+
+    @property
+    def gain(self):
+        return self._gain
+
+    @gain.setter
+    def gain(self, v):
+        if not (isinstance(v, float) and math.isfinite(v) and v > 0):
+            raise ValueError(f"Inner.gain: must be finite and > 0 (got {v!r})")
+        self._gain = v
+
+    tau_max = property(lambda self: list(self._tau_max),
+                       lambda self, v: setattr(self, "_tau_max", list(v)))
+
+
+class Outer:
+    __fields__ = (_entry("r1"), _entry("n", kind="int", type_="int", default=3),
+                  _entry("law", kind="enum", type_="Law", default="consistent",
+                         choices=["consistent", "printed"], unit=""),
+                  _entry("safety", kind="group", type_="Inner", default=None, unit=""))
+
+    def __init__(self):
+        self.r1, self.n, self.law = 1.0, 3, "consistent"
+        self._safety = Inner()
+
+    @property
+    def safety(self):  # a copy, as a by-value binding returns it
+        c = Inner()
+        c._tau_max, c._gain = list(self._safety._tau_max), self._safety._gain
+        return c
+
+    @safety.setter
+    def safety(self, v):
+        self._safety = v
+
+
+def test_fields_flatten_groups_in_order_from_class_and_object():
+    for src in (Outer, Outer()):
+        paths = [f.path for f in schema.fields(src)]
+        assert paths == ["r1", "n", "law", "safety.tau_max", "safety.gain"]
+    with_groups = [f.path for f in schema.fields(Outer, groups=True)]
+    assert with_groups == ["r1", "n", "law", "safety", "safety.tau_max", "safety.gain"]
+    f = schema.field_map(Outer)["safety.tau_max"]
+    assert f.shape == (2,) and f.allow_inf and f.group == "safety" and not f.numeric
+    assert schema.field_map(Outer, )["n"].numeric
+
+
+def test_no_fields_is_a_type_error():
+    with pytest.raises(TypeError, match="no __fields__"):
+        schema.fields(object)
+
+
+def test_set_path_through_a_copied_group_and_error_renamed():
+    o = Outer()
+    schema.set_path(o, "safety.gain", 4.0)
+    assert schema.get_path(o, "safety.gain") == 4.0
+    with pytest.raises(ValueError, match=r"^safety\.gain: must be finite and > 0"):
+        schema.set_path(o, "safety.gain", -1.0)
+    assert schema.get_path(o, "safety.gain") == 4.0  # unchanged
+
+
+@pytest.mark.parametrize("path, value, exc", [
+    ("r1", True, TypeError), ("r1", "1", TypeError), ("r1", math.nan, ValueError),
+    ("n", 3.0, TypeError), ("n", True, TypeError), ("law", "other", ValueError),
+    ("law", 1, TypeError), ("safety.tau_max", [1.0], ValueError),
+    ("safety.tau_max", [1.0, math.nan], ValueError), ("safety.tau_max", "ab", TypeError),
+    ("safety.tau_max", [True, 1.0], TypeError),
+])
+def test_check_refuses_and_names_the_field(path, value, exc):
+    f = schema.field_map(Outer)[path]
+    with pytest.raises(exc, match=f"^{path}:"):
+        schema.check(f, value)
+
+
+def test_check_accepts_and_normalises():
+    fm = schema.field_map(Outer)
+    assert schema.check(fm["r1"], 2) == 2.0 and isinstance(schema.check(fm["r1"], 2), float)
+    assert schema.check(fm["safety.tau_max"], (math.inf, 3)) == [math.inf, 3.0]
+    assert schema.check(fm["law"], "printed") == "printed"
+
+
+@pytest.mark.parametrize("path, text, value", [
+    ("r1", "2.5", 2.5), ("n", "4", 4), ("law", "printed", "printed"),
+    ("safety.tau_max", "50,inf", [50.0, math.inf]),
+])
+def test_parse_text(path, text, value):
+    assert schema.parse_text(schema.field_map(Outer)[path], text) == value
+
+
+@pytest.mark.parametrize("path, text", [("r1", "x"), ("n", "4.5"), ("law", "no"),
+                                        ("safety.tau_max", "1"), ("r1", "nan")])
+def test_parse_text_errors_name_the_field(path, text):
+    with pytest.raises(ValueError, match=f"^{path}:"):
+        schema.parse_text(schema.field_map(Outer)[path], text)
+
+
+def test_markdown_table_has_one_table_per_group():
+    text = schema.markdown_table(Outer, "Outer")
+    assert "### Outer\n" in text and "### Outer — `safety`" in text
+    assert "| `safety.tau_max` | [1.0, 2.0] | N m | > 0 (or +inf) | the tau_max | (19) |" in text
