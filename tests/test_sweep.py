@@ -287,3 +287,22 @@ def test_metrics_window_follows_short_durations():
         S.Study.from_dict({"duration": 4.0, "t_from": 4.0})
     t = S.run_sweep({"controllers": ["pd"], "duration": 1.0}, None, progress=False).table
     assert np.isfinite(t[list(S.METRICS)].to_numpy()).all()
+
+
+def test_a_study_runs_a_preset_beside_its_controller(tmp_path):
+    """``fv:hardened`` is the hardened FV (the 1 kHz-safe preset), run on the same draws as
+    the FV as designed; its row equals a direct ``simulate("fv", hardened=True)``."""
+    from armctl import metrics, simulate
+
+    study = S.Study(controllers=["fv", "fv:hardened"], duration=0.5, t_from=0.25)
+    res = S.run_sweep(study, tmp_path / "out", progress=False, plots=True)
+    t = res.table
+    assert list(t["controller"]) == ["fv", "fv:hardened"]
+    direct = simulate("fv", hardened=True, duration=0.5)
+    want = metrics.max_abs_error(direct, 0.25)
+    row = t[t["controller"] == "fv:hardened"].iloc[0]
+    assert [row["max_abs_e1"], row["max_abs_e2"]] == want
+    plain = t[t["controller"] == "fv"].iloc[0]
+    assert plain["max_abs_e1"] != row["max_abs_e1"]  # a different controller ran
+    with pytest.raises(ValueError, match="controllers: unknown controller 'pd:hardened'"):
+        S.Study(controllers=["pd:hardened"])

@@ -145,10 +145,37 @@ def spec(name: str) -> ControllerSpec:
                          f"got {name!r}") from None
 
 
+def run_names() -> tuple:
+    """Every name a study may run: each controller, and ``<controller>:<preset>`` for each
+    of its presets (``"fv:hardened"``)."""
+    return tuple(n for name, s in REGISTRY.items()
+                 for n in (name, *(f"{name}:{p}" for p in s.presets)))
+
+
+def split_preset(text: str) -> tuple[str, str | None]:
+    """``"fv:hardened"`` -> ``("fv", "hardened")``, ``"pd"`` -> ``("pd", None)``; ValueError
+    naming ``controllers`` for an unknown controller or preset."""
+    if not isinstance(text, str) or text not in run_names():
+        raise ValueError(f"controllers: unknown controller {text!r} "
+                         f"(known: {', '.join(run_names())})")
+    name, _, preset = text.partition(":")
+    return name, preset or None
+
+
 def label(name: str) -> str:
     """Short display name of a controller (its own name when unknown)."""
-    s = REGISTRY.get(name)
-    return s.label if s is not None else name
+    base, _, preset = name.partition(":")
+    s = REGISTRY.get(base)
+    return (s.label + (f" {preset}" if preset else "")) if s is not None else name
+
+
+def colour(name: str) -> str:
+    """Colour of a controller or ``controller:preset`` (black when unknown)."""
+    base, _, preset = name.partition(":")
+    if preset:
+        return PRESET_COLOURS.get((base, preset), "k")
+    s = REGISTRY.get(base)
+    return s.colour if s is not None else "k"
 
 
 def title(name: str) -> str:

@@ -59,6 +59,7 @@ from armctl.metrics import (  # the reproduction's metrics, so the tables agree
     rms_error,
     torque_variation_rate,
 )
+from armctl.registry import split_preset
 from armctl.sweep_journal import (  # noqa: F401  (re-exported: the journal's API)
     _append_row,
     _dtypes,
@@ -95,6 +96,12 @@ from armctl.sweep_study import (  # noqa: F401  (re-exported: the study's API)
 # ---------------------------------------------------------------------------------------------
 
 
+def _gains_of(study: dict, name: str):
+    """The gains of a run: those of ``[gains."fv:hardened"]``, else of ``[gains.fv]``."""
+    gains = study["gains"]
+    return gains.get(name, gains.get(split_preset(name)[0]))
+
+
 def _simulate_kwargs(run: dict, study: dict) -> dict:
     from armctl.simulation import _dist_fields
 
@@ -105,7 +112,8 @@ def _simulate_kwargs(run: dict, study: dict) -> dict:
     dist["omega0"] = [run["omega0_1"], run["omega0_2"]]
     return dict(
         implementation=study["implementation"], n_nodes=run["n_nodes"],
-        gains=study["gains"].get(run["controller"]), known_fraction=run["known_fraction"],
+        gains=_gains_of(study, run["controller"]), known_fraction=run["known_fraction"],
+        hardened=split_preset(run["controller"])[1] == "hardened",
         disturbance=dist, dt=1.0 / run["rate_hz"], substeps=study["substeps"],
         duration=study["duration"], q0=(run["q0_1"], run["q0_2"]),
         qd0=(run["qd0_1"], run["qd0_2"]),
@@ -127,7 +135,7 @@ def run_one(run: dict, study: dict) -> dict:
     try:
         kw = _simulate_kwargs(run, study)
         with np.errstate(all="ignore"):
-            result = simulate(run["controller"], **kw)
+            result = simulate(split_preset(run["controller"])[0], **kw)
     except Exception as exc:  # noqa: BLE001 - a bad run is a row, not a crash of the sweep
         row.update(status="error", message=f"{type(exc).__name__}: {exc}".replace("\n", " "))
         return row

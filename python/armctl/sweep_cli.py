@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from armctl.registry import CONTROLLERS
+from armctl.registry import run_names
 from armctl.simulation import IMPLEMENTATIONS
 from armctl.sweep import _sigint_once, run_sweep
 from armctl.sweep_plots import PARAMETER_TEXT
@@ -50,7 +50,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "[parameters] table; options given here override it (default: "
                         "none)")
     parser.add_argument("--controllers", metavar="A,B",
-                        help=f"comma-separated subset of {', '.join(CONTROLLERS)} "
+                        help=f"comma-separated subset of {', '.join(run_names())} "
+                        "(a preset after the colon: fv:hardened is the 1 kHz-safe FV) "
                         f"(default: {','.join(DEFAULT_CONTROLLERS)})")
     parser.add_argument("--mode", choices=("grid", "random"),
                         help="grid: every combination of the listed values; random: --runs "

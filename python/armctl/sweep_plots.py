@@ -67,9 +67,8 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
     files = []
     swept = [p for p in study.swept if table[p].nunique() > 1]
     err = table[["max_abs_e1", "max_abs_e2"]].max(axis=1)
-    palette = ("tab:gray", "tab:brown", "tab:blue", "tab:red", "k")
-    colours = dict(zip(study.controllers, palette))
-    markers = dict(zip(study.controllers, "osD^v"))
+    colours = {c: registry.colour(c) for c in study.controllers}
+    markers = dict(zip(study.controllers, "osD^v<>ph*"))
     tol = f"{study.track_tol:g} rad, {study.track_tau:g} N·m"
     for p in swept:
         fig = Figure(figsize=(8.0, 4.8), dpi=dpi)
@@ -77,7 +76,7 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
         ax = fig.subplots()
         ax.grid(True, lw=0.4, alpha=0.5)
         for c in study.controllers:
-            name = CONTROLLER_LABELS.get(c, c)
+            name = registry.label(c)
             sel = (table["controller"] == c) & table["tracks"]
             if sel.any():
                 ax.scatter(table.loc[sel, p], err[sel], s=16, label=f"{name}: tracks",
@@ -126,7 +125,7 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
             ax.bar(["tracks", "does not"], [ok.sum(), (~ok).sum()],
                    color=["tab:green", "tab:red"])
             ax.set_ylabel("runs (1)")
-        ax.set_title(CONTROLLER_LABELS.get(c, c), fontsize=9)
+        ax.set_title(registry.label(c), fontsize=9)
     if len(swept) >= 2:
         axes[0][0].legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.12),
                           ncols=2, frameon=False)

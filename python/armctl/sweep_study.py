@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from armctl.registry import CONTROLLERS
+from armctl.registry import run_names, split_preset
 from armctl.simulation import IMPLEMENTATIONS
 
 #: Sweepable parameters and their sec. 4 values, in the order random draws use.
@@ -122,9 +122,7 @@ class Study:
         if not self.controllers:
             raise ValueError("controllers: at least one controller is needed")
         for c in self.controllers:
-            if c not in CONTROLLERS:
-                raise ValueError(f"controllers: unknown controller {c!r} "
-                                 f"(known: {', '.join(CONTROLLERS)})")
+            split_preset(c)
         if len(set(self.controllers)) != len(self.controllers):
             raise ValueError("controllers: listed twice")
         if not isinstance(self.mode, str) or self.mode not in ("grid", "random"):
@@ -154,11 +152,11 @@ class Study:
             raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}, "
                              f"got {self.implementation!r}")
         for c, g in self.gains.items():
-            if c not in CONTROLLERS:
+            if c not in run_names():
                 raise ValueError(f"gains.{c}: unknown controller "
-                                 f"(known: {', '.join(CONTROLLERS)})")
-            check_gains(c, g, key=f"gains.{c}")  # types and names; values kept as given,
-            # so the fingerprint of a study does not change with this check
+                                 f"(known: {', '.join(run_names())})")
+            # types and names; values kept as given, so the fingerprint does not change
+            check_gains(split_preset(c)[0], g, key=f"gains.{c}")
         for name, spec in self.parameters.items():
             if name not in PARAMETERS:
                 raise ValueError(f"parameters.{name}: unknown parameter "
