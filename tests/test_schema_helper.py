@@ -126,3 +126,78 @@ def test_markdown_table_has_one_table_per_group():
     text = schema.markdown_table(Outer, "Outer")
     assert "### Outer\n" in text and "### Outer — `safety`" in text
     assert "| `safety.tau_max` | [1.0, 2.0] | N m | > 0 (or +inf) | the tau_max | (19) |" in text
+
+
+# ---------------------------------------------------------------------------------------------
+# armctl.overrides: nested or dotted overrides, checked against the schema, built whole
+
+
+class Limits:
+    __fields__ = (_entry("lo", default=0.0, rule="finite", min=None),
+                  _entry("hi", default=1.0, rule=">= lo", min="lo"))
+
+    def __init__(self, lo=0.0, hi=1.0):
+        if not hi >= lo:  # a cross-field rule: only a whole-object check sees it right
+            raise ValueError(f"Limits.hi: must be >= lo (got {hi!r})")
+        self.lo, self.hi = lo, hi
+
+
+class Params:
+    __fields__ = (_entry("r1", default=10.0),
+                  _entry("law", kind="enum", type_="Law", default="consistent",
+                         choices=["consistent", "printed"], unit=""),
+                  _entry("limits", kind="group", type_="Limits", default=None, unit=""),
+                  _entry("derived", settable=False))
+
+    def __init__(self, r1=10.0, law=None, limits=None):
+        if not r1 > 0:
+            raise ValueError(f"Params.r1: must be finite and > 0 (got {r1!r})")
+        self.r1, self.law = r1, law if law is not None else Law.consistent
+        self.limits = limits if limits is not None else Limits()
+        self.derived = 2 * r1
+
+
+class Law:
+    consistent, printed = "Law.consistent", "Law.printed"
+
+
+def test_flatten_nested_and_dotted_are_one_form():
+    from armctl import overrides
+
+    assert overrides.flatten("gains", {"limits": {"hi": 5}, "r1": 2}) == \
+        overrides.flatten("gains", {"limits.hi": 5, "r1": 2})
+    with pytest.raises(ValueError, match=r"gains\.limits\.hi: given twice"):
+        overrides.flatten("gains", {"limits": {"hi": 5}, "limits.hi": 6})
+    with pytest.raises(TypeError, match="gains: expected a dict"):
+        overrides.flatten("gains", [("r1", 2)])
+
+
+@pytest.mark.parametrize("given, message", [
+    ({"r2": 1.0}, r"gains\.r2: unknown field \(known: r1, law, limits\.lo, limits\.hi\)"),
+    ({"derived": 1.0}, r"gains\.derived: read-only field"),
+    ({"limits": {"hi": "5"}}, r"gains\.limits\.hi: expected a number"),
+    ({"law": "other"}, r"gains\.law: expected one of consistent, printed"),
+])
+def test_check_names_group_and_path(given, message):
+    from armctl import overrides
+
+    with pytest.raises((TypeError, ValueError), match=message):
+        overrides.check("gains", given, schema.field_map(Params))
+
+
+def test_build_core_is_whole_object_and_order_free():
+    from armctl import overrides
+
+    fm = schema.field_map(Params)
+    # lo above the default hi: set one at a time in this order it would fail; whole, it holds
+    for given in ({"limits.lo": 3.0, "limits.hi": 4.0}, {"limits.hi": 4.0, "limits.lo": 3.0}):
+        p = overrides.build_core(Params, overrides.check("gains", given, fm), where="gains.")
+        assert (p.limits.lo, p.limits.hi, p.r1) == (3.0, 4.0, 10.0)
+    base = Params(r1=7.0, law=Law.printed)
+    p = overrides.build_core(Params, {"limits.hi": 2.0}, base)
+    assert (p.r1, p.law, p.limits.hi) == (7.0, Law.printed, 2.0)  # the base kept
+    assert overrides.build_core(Params, {"law": "printed"}).law == Law.printed
+    with pytest.raises(ValueError, match=r"^gains\.limits\.hi: must be >= lo"):
+        overrides.build_core(Params, {"limits.lo": 3.0}, where="gains.")
+    with pytest.raises(ValueError, match=r"^gains\.r1: must be finite and > 0"):
+        overrides.build_core(Params, {"r1": -1.0}, where="gains.")
