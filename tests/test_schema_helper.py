@@ -3,6 +3,7 @@ group returned as a copy, as some bindings do, and a leaf that refuses bad value
 
 from __future__ import annotations
 
+import enum
 import math
 
 import pytest
@@ -92,7 +93,7 @@ def test_set_path_through_a_copied_group_and_error_renamed():
     ("n", 3.0, TypeError), ("n", True, TypeError), ("law", "other", ValueError),
     ("law", 1, TypeError), ("safety.tau_max", [1.0], ValueError),
     ("safety.tau_max", [1.0, math.nan], ValueError), ("safety.tau_max", "ab", TypeError),
-    ("safety.tau_max", [True, 1.0], TypeError),
+    ("safety.tau_max", [True, 1.0], TypeError), ("safety.gain", math.inf, ValueError),
 ])
 def test_check_refuses_and_names_the_field(path, value, exc):
     f = schema.field_map(Outer)[path]
@@ -105,6 +106,10 @@ def test_check_accepts_and_normalises():
     assert schema.check(fm["r1"], 2) == 2.0 and isinstance(schema.check(fm["r1"], 2), float)
     assert schema.check(fm["safety.tau_max"], (math.inf, 3)) == [math.inf, 3.0]
     assert schema.check(fm["law"], "printed") == "printed"
+    inf_ok = schema.Field(**{**schema.field_map(Outer)["r1"].__dict__, "allow_inf": True})
+    assert schema.check(inf_ok, -math.inf) == -math.inf
+    with pytest.raises(ValueError, match="r1: must not be NaN"):
+        schema.check(inf_ok, math.nan)
 
 
 @pytest.mark.parametrize("path, text, value", [
@@ -157,8 +162,9 @@ class Params:
         self.derived = 2 * r1
 
 
-class Law:
-    consistent, printed = "Law.consistent", "Law.printed"
+class Law(enum.Enum):  # a bound enum: members by name
+    consistent = 0
+    printed = 1
 
 
 def test_flatten_nested_and_dotted_are_one_form():

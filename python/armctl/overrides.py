@@ -81,17 +81,16 @@ def build_core(cls, values: dict, base=None, where: str = ""):
     top, nested = _split(values)
     raw = {d["name"]: d for d in schema.raw_fields(cls)}
     kw = {}
+    model = base if base is not None else cls()  # its values' classes (enums, groups)
     if base is not None:
         kw.update({n: getattr(base, n) for n, d in raw.items() if d["settable"]})
     for name, v in top.items():
-        d = raw[name]
-        if d["kind"] == "enum":
-            v = getattr(schema._nested_class(cls, d["type"]), v)
+        if raw[name]["kind"] == "enum":
+            v = getattr(type(getattr(model, name)), v)
         kw[name] = v
     for name, sub in nested.items():
-        d = raw[name]
-        group_base = getattr(base, name) if base is not None else None
-        kw[name] = build_core(schema._nested_class(cls, d["type"]), sub, group_base,
+        group = getattr(model, name)
+        kw[name] = build_core(type(group), sub, group if base is not None else None,
                               f"{where}{name}.")
     try:
         return cls(**kw)

@@ -97,6 +97,11 @@ def fields(cls_or_obj, prefix: str = "", *, groups: bool = False) -> list[Field]
     expanded to dotted paths (``prefix`` + "safety.tau_max"). ``groups=True`` also lists each
     group itself (kind "group") just before its fields."""
     out: list[Field] = []
+    if isinstance(cls_or_obj, type):  # walk a default object: its groups' real classes
+        try:
+            cls_or_obj = cls_or_obj()
+        except Exception:  # noqa: BLE001 - not default-constructible: walk the classes
+            pass
     # depth first, in order: an explicit stack of iterators instead of recursion
     iters = [iter(raw_fields(cls_or_obj))]
     owners = [(cls_or_obj, prefix)]
@@ -170,9 +175,10 @@ def _is_bool(value) -> bool:
     return isinstance(value, (bool, np.bool_))
 
 
-def real(name: str, value, *, finite: bool = True) -> float:
+def real(name: str, value, *, finite: bool = True, allow_inf: bool = False) -> float:
     """A real number (int or float, never a bool or a string) as a float; ``finite`` refuses
-    NaN and +-Inf."""
+    NaN and +-Inf, ``allow_inf`` NaN only (a field accepting +-inf); with neither, any float
+    (the caller checks)."""
     if _is_bool(value) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{name}: expected a number, got {type(value).__name__} {value!r}")
     try:
@@ -181,6 +187,8 @@ def real(name: str, value, *, finite: bool = True) -> float:
         raise ValueError(f"{name}: integer too large for a float, got {value!r}") from None
     if finite and not math.isfinite(out):
         raise ValueError(f"{name}: must be finite, got {value!r}")
+    if allow_inf and math.isnan(out):
+        raise ValueError(f"{name}: must not be NaN, got {value!r}")
     return out
 
 
@@ -238,7 +246,7 @@ def check(field: Field, value, name: str | None = None):
     name, or nested lists."""
     name = name or field.path
     if field.kind == "real":
-        return real(name, value, finite=not field.allow_inf)
+        return real(name, value, finite=not field.allow_inf, allow_inf=field.allow_inf)
     if field.kind == "int":
         return integer(name, value)
     if field.kind == "bool":
