@@ -52,11 +52,69 @@ def scenario_from_args(args) -> dict:
         gains["adaptive_law"] = args.adaptive_law
     if gains:
         raw["gains"] = gains
+    for text in args.set or ():
+        _apply_set(raw, text)
     try:
         return scenario.validate(raw)
     except scenario.ScenarioError as exc:
         where = f"{args.scenario}: " if args.scenario else ""
         raise scenario.ScenarioError(f"{where}{exc}") from None
+
+
+def _apply_set(raw: dict, text: str) -> None:
+    """``--set group.field=value`` into the raw scenario: ``gains.safety.tau_max=50,20``,
+    ``arm.m1=2.5``, ``nominal.m2=0.5``, ``disturbance.fd_frequency=2``, ``settings.duration=5``;
+    a group of the controller's params may drop the ``gains.`` (``safety.tau_max=...``).
+    The value is parsed for the field's type (docs/PARAMETERS.md); errors name the field."""
+    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
+    from armctl import schema
+    from armctl.simulation import group_fields
+
+    path, eq, value = text.partition("=")
+    path = path.strip()
+    if not eq or not path:
+        raise _cli.CliError(f"--set: expected GROUP.FIELD=VALUE, got {text!r}")
+    group, _, rest = path.partition(".")
+    controller = raw.get("controller", scenario.DEFAULTS["controller"])
+    if controller not in CONTROLLERS:
+        return  # refused by the scenario's check, naming the controller
+    if group == "settings":
+        key = rest
+        if key not in (*scenario.DEFAULTS, "dt") or key in ("controller", "implementation"):
+            raise _cli.CliError(f"--set {path}: unknown setting (known: dt, "
+                                f"{', '.join(scenario.DEFAULTS)})")
+        raw[key] = _setting(path, key, value)
+        return
+    if group not in scenario.GROUPS:
+        group, rest = "gains", path
+    fields = group_fields(group, controller)
+    if rest not in fields:
+        raise _cli.CliError(f"--set {group}.{rest}: unknown field (known: "
+                            f"{', '.join(group + '.' + p for p in fields) or 'none'})")
+    table = raw.get(group, {})
+    table = dict(table) if isinstance(table, dict) else {}
+    table[rest] = schema.parse_text(fields[rest], value, name=f"{group}.{rest}")
+    raw[group] = table
+
+
+def _setting(path: str, key: str, text: str):
+    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
+
+    default = scenario.DEFAULTS.get(key, 1.0)
+    t = text.strip()
+    try:
+        if isinstance(default, bool):
+            if t.lower() not in ("true", "false"):
+                raise ValueError
+            return t.lower() == "true"
+        if isinstance(default, int):
+            return int(t)
+        if isinstance(default, list):
+            return [float(v) for v in t.split(",")]
+        return float(t)
+    except ValueError:
+        raise _cli.CliError(f"--set {path}: expected a value like {default!r}, got "
+                            f"{text!r}") from None
 
 
 def cmd_simulate(args) -> int:
@@ -174,6 +232,12 @@ def add_simulate(sub) -> None:
     p.add_argument("--gain", action="append", metavar="NAME=VALUE",
                    help="override one controller gain (repeatable) (default: the gains of "
                    "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")
+    p.add_argument("--set", action="append", metavar="GROUP.FIELD=VALUE",
+                   help="set any field of a group (repeatable): gains.<field> (any field of "
+                   "the controller's params, e.g. gains.safety.tau_max=50,20 or "
+                   "safety.tau_max=50,20), arm.<field> (the plant), nominal.<field> (the "
+                   "controller's model), disturbance.<field>, reference.<field>, "
+                   "settings.<key>; the fields: docs/PARAMETERS.md (default: none)")
     p.add_argument("--adaptive-law", choices=("consistent", "printed"),
                    help="FV adaptive laws: consistent with the paper's proof (the printed "
                    "(19) swaps the rates of a and theta) or as printed (default: consistent)")

@@ -14,9 +14,21 @@ A scenario is a flat table (plus an optional ``[gains]`` table)::
     width = 2.0                  # RBF width b (the paper gives none; our choice)
     substeps = 4                 # RK4 steps per control period
 
-    [gains]
+    [gains]                      # any field of the controller's params
     r1 = 10.0
     beta = 10.0
+
+    [gains.safety]               # a nested group (or [safety]); dotted keys work too
+    tau_max = [50.0, 20.0]
+
+    [arm]                        # the plant (Table 1); [nominal]: the controller's model
+    m1 = 2.5
+
+    [disturbance]                # also [reference]; [settings] holds dt, duration, ...
+    fd_frequency = 2.0
+
+The fields of every table are those of docs/PARAMETERS.md; an unknown key is one error naming
+``table.key``.
 
 Every value is checked here, so a bad file fails with :class:`ScenarioError` naming the field,
 before anything runs. :func:`to_simulate_kwargs` maps a scenario onto :func:`armctl.simulate`.
@@ -43,7 +55,7 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
 from armctl import _limits, schema
-from armctl.simulation import CONTROLLERS, DEFAULT_GAINS, IMPLEMENTATIONS
+from armctl.simulation import CONTROLLERS, IMPLEMENTATIONS
 from armctl.simulation import MAX_NODES as _simulation_MAX_NODES
 
 
@@ -142,7 +154,12 @@ DESCRIPTIONS: dict[str, str] = {
     "hardened": "FV only: the 1 kHz-safe preset FVParams.hardened(dt) (docs/REALTIME.md)",
 }
 
-KEYS = (*DEFAULTS, "dt", "gains")
+#: The parameter groups a scenario takes as tables, each the argument of
+#: :func:`armctl.simulate` of the same name (docs/PARAMETERS.md lists their fields). A table
+#: named after a group of the controller's params (``[safety]``, ``[observer]``) means
+#: ``[gains.safety]``...; ``[settings]`` holds run settings (``dt``, ``duration``, ...).
+GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
+KEYS = (*DEFAULTS, "dt", *GROUPS, "settings")
 
 #: Upper limits of the integer fields and of the run length, checked here so a bad value is
 #: refused before anything is allocated: the same caps as the compiled core and the reference
@@ -216,6 +233,7 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
     """
     if not isinstance(raw, dict):
         raise ScenarioError(f"scenario: expected a table of key = value, got {raw!r}")
+    raw = _merged_tables(raw)
     unknown = [k for k in raw if k not in KEYS]
     if unknown:
         raise ScenarioError(f"{unknown[0]}: unknown key (known: {', '.join(KEYS)})")
@@ -264,38 +282,76 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
                             f"not {out['controller']}")
     out["hardened"] = sc["hardened"]
     out["gains"] = check_gains(out["controller"], sc.get("gains"))
+    for group in GROUPS[1:]:
+        out[group] = _check_group(group, sc.get(group), out["controller"])
+    if "omega0" in out["disturbance"]:  # the exosystem's omega(0), in its group
+        if raw.get("omega0") is not None:
+            raise ScenarioError("disturbance.omega0: given twice (omega0 and "
+                                "disturbance.omega0)")
+        out["omega0"] = out["disturbance"].pop("omega0")
     return out
 
 
+def _merged_tables(raw: dict) -> dict:
+    """``raw`` with ``[settings]`` merged into the top level and a table named after a group
+    of the controller's params (``[safety]``) moved under ``[gains]``."""
+    raw = dict(raw)
+    settings = raw.pop("settings", None)
+    if settings is not None:
+        if not isinstance(settings, dict):
+            raise ScenarioError(f"settings: expected a table of key = value, got {settings!r}")
+        for k, v in settings.items():
+            if k in raw:
+                raise ScenarioError(f"settings.{k}: given both in [settings] and at the top")
+            if k not in DEFAULTS and k != "dt":
+                raise ScenarioError(f"settings.{k}: unknown key (known: dt, "
+                                    f"{', '.join(DEFAULTS)})")
+            raw[k] = v
+    controller = raw.get("controller", DEFAULTS["controller"])
+    if controller not in CONTROLLERS:
+        return raw  # refused by validate, naming the controller
+    from armctl.simulation import group_fields
+
+    subgroups = {p.split(".")[0] for p in group_fields("gains", controller) if "." in p}
+    for name in sorted(subgroups & set(raw)):
+        gains = raw.get("gains", {})
+        if not isinstance(gains, dict) or name in gains:
+            raise ScenarioError(f"{name}: given both as [{name}] and as [gains.{name}]")
+        raw["gains"] = {**gains, name: raw.pop(name)}
+    return raw
+
+
+def _check_group(group: str, table: Any, controller: str) -> dict[str, Any]:
+    """The checked overrides ``{path: value}`` of one group table; ScenarioError naming
+    ``group.key``."""
+    from armctl import overrides
+    from armctl.simulation import group_fields
+
+    if table is None:
+        return {}
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{group}: expected a table of key = value, got {table!r}")
+    try:
+        return overrides.check(group, table, group_fields(group, controller))
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(str(exc)) from None
+
+
 def check_gains(controller: str, gains: Any, key: str = "gains") -> dict[str, Any]:
-    """Checks a table of gain overrides for ``controller`` (names of
-    :data:`armctl.simulation.DEFAULT_GAINS`, each of its default's type: a number, true or
-    false, or ``adaptive_law`` = "consistent" | "printed"); returns a checked copy.
-    :class:`ScenarioError` names ``<key>.<gain>``."""
+    """Checks a table of gain overrides for ``controller``: any field of its params
+    (docs/PARAMETERS.md), nested tables or dotted names, each of its field's type; returns
+    the checked ``{path: value}``. :class:`ScenarioError` names ``<key>.<path>``."""
     gains = {} if gains is None else gains
     if not isinstance(gains, dict):
         raise ScenarioError(f"{key}: expected a table of name = value, got {gains!r}")
-    known = DEFAULT_GAINS[controller]
-    checked: dict[str, Any] = {}
-    for name, value in gains.items():
-        if name not in known:
-            raise ScenarioError(
-                f"{key}.{name}: unknown gain for {controller} "
-                f"(known: {', '.join(known) or 'none'})")
-        default = known[name]
-        if name == "adaptive_law":
-            checked[name] = _choice(f"{key}.adaptive_law", value, ("consistent", "printed"))
-        elif isinstance(default, bool):
-            if not isinstance(value, bool):
-                raise ScenarioError(f"{key}.{name}: expected true or false, got {value!r}")
-            checked[name] = value
-        elif isinstance(default, str):
-            if not isinstance(value, str):
-                raise ScenarioError(f"{key}.{name}: expected a string, got {value!r}")
-            checked[name] = value
-        else:
-            checked[name] = _number(f"{key}.{name}", value)
-    return checked
+    from armctl import overrides
+    from armctl.simulation import group_fields
+
+    try:
+        return overrides.check(key, gains, group_fields("gains", controller))
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(str(exc).replace("unknown field", f"unknown gain for {controller}")
+                            ) from None
 
 
 def load(path: str | Path) -> dict[str, Any]:
@@ -316,7 +372,10 @@ def to_simulate_kwargs(sc: dict[str, Any]) -> dict[str, Any]:
         "n_nodes": sc["nodes"],
         "gains": dict(sc["gains"]),
         "known_fraction": sc["known_fraction"],
-        "disturbance": {"omega0": list(sc["omega0"])},
+        "arm": dict(sc.get("arm", {})),
+        "nominal": dict(sc.get("nominal", {})),
+        "disturbance": {**sc.get("disturbance", {}), "omega0": list(sc["omega0"])},
+        "reference": dict(sc.get("reference", {})),
         "dt": sc["dt"],
         "substeps": sc["substeps"],
         "duration": sc["duration"],

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from armctl import _limits, schema
+from armctl import _limits, overrides, schema
 from armctl.registry import BASELINES, CONTROLLERS, REGISTRY  # noqa: F401  (re-exported)
 
 IMPLEMENTATIONS = ("core", "reference")
@@ -183,19 +183,27 @@ def _merge(name: str, defaults: dict, overrides: dict | None) -> dict:
     return out
 
 
-def _arm_fields() -> dict:
-    return {"m1": 2.0, "m2": 0.85, "l1": 0.35, "l2": 0.31, "lc1": 0.175, "lc2": 0.155,
-            "I1": 61.25e-3, "I2": 20.42e-3, "g": 9.8}
+def group_fields(group: str, controller: str = "fv", n_nodes: int = 7) -> dict:
+    """The schema's fields of one argument group of :func:`simulate` (``{path: Field}``):
+    ``arm`` and ``nominal`` (ArmParams), ``disturbance``, ``reference``, ``settings``, or
+    ``gains`` (the controller's params, without what other arguments set: ``nominal``,
+    ``network`` and the initial estimates)."""
+    import armctl_core as core
 
-
-def _dist_fields() -> dict:
-    return {"F": [[10.0, 20.0], [5.0, 6.0]], "Mexo": [[-0.5, 0.0], [0.0, -0.1]],
-            "omega0": [1.0, 1.0], "fd_amplitude": [0.1, 0.1], "fd_frequency": 1.0}
-
-
-def _ref_fields() -> dict:
-    return {"amplitude": [1.0, 1.0], "frequency": [1.0, 1.0], "phase": [0.0, np.pi / 2],
-            "offset": [0.0, 0.0]}
+    if group == "gains":
+        spec = REGISTRY[controller]
+        if spec.core_params is None:
+            return {}
+        fm = schema.field_map(spec.core_params_class(n_nodes if spec.has_network else None))
+        skip = ("nominal", "network", *spec.initial, *spec.initial_arrays)
+        return {p: f for p, f in fm.items() if p.split(".")[0] not in skip}
+    classes = {"arm": core.ArmParams, "nominal": core.ArmParams,
+               "disturbance": core.DisturbanceParams, "reference": core.SinusoidReference,
+               "settings": core.SimSettings}
+    if group not in classes:
+        raise ValueError(f"{group}: not a parameter group (known: gains, "
+                         f"{', '.join(classes)})")
+    return schema.field_map(classes[group])
 
 
 def simulate(
@@ -207,6 +215,7 @@ def simulate(
     initial: dict | None = None,
     known_fraction: float = 0.6,
     arm: dict | None = None,
+    nominal: dict | None = None,
     disturbance: dict | None = None,
     reference: dict | None = None,
     dt: float = 1e-3,
@@ -226,12 +235,18 @@ def simulate(
         controller: ``"backstepping"`` (sec. 3.1), ``"fv"`` (sec. 3.2) or ``"zero"`` (τ = 0).
         implementation: ``"core"`` (C++, ``armctl_core``) or ``"reference"`` (NumPy).
         n_nodes: RBF node count N (the core supports ``armctl_core.NODE_COUNTS``).
-        gains: overrides of :data:`DEFAULT_GAINS` for the controller.
+        gains: overrides of any field of the controller's params (``armctl_core.FVParams_[N]``
+            and the others, docs/PARAMETERS.md), nested groups included: as nested dicts
+            (``{"safety": {"tau_max": [50, 20]}}``) or dotted names (``{"safety.tau_max":
+            [50, 20]}``), the two forms meaning the same.
         initial: overrides of :data:`DEFAULT_INITIAL` (``W_hat0`` (N, 2) allowed too).
         known_fraction: the fraction of M, C, G the controller knows (sec. 4: 0.6).
-        arm: overrides of the true arm's parameters (Table 1; lc_i = l_i/2).
-        disturbance: overrides of ``F, Mexo, omega0, fd_amplitude, fd_frequency`` (sec. 4).
-        reference: overrides of ``amplitude, frequency, phase, offset`` of x_d (sec. 4).
+        arm: overrides of the plant's parameters (ArmParams, Table 1; lc_i = l_i/2 unless
+            given).
+        nominal: overrides of the controller's model of the arm (ArmParams), on top of
+            ``known_fraction`` × the plant (sec. 4: 0.6 of M, C, G); the plant is unchanged.
+        disturbance: overrides of DisturbanceParams (``F, Mexo, omega0, ...``, sec. 4).
+        reference: overrides of SinusoidReference (``amplitude, frequency, ...`` of x_d).
         dt: control period (s); substeps: RK4 steps per period; duration: simulated time (s).
         q0, qd0: initial joint angles and velocities.
         width, centres, widths: the RBF network (default centres spread over [−1.5, 1.5]).
@@ -272,21 +287,23 @@ def simulate(
     if hardened and "hardened" not in spec.presets:
         raise ValueError(
             f"hardened: only the FV controller has a hardened preset, not {controller!r}")
-    gains_v = _merge("gains", DEFAULT_GAINS[controller], gains)
+    n_fields = n_nodes if not spec.has_network or n_nodes in _node_counts() else 7
+    gains_v = overrides.check("gains", gains, group_fields("gains", controller, n_fields))
     init_fields = dict(DEFAULT_INITIAL[controller])
     init_fields.update(dict.fromkeys(spec.initial_arrays))
     init_v = _merge("initial", init_fields, initial)
-    arm_v = _merge("arm", _arm_fields(), arm)
-    if arm and ("l1" in arm and "lc1" not in arm):
-        arm_v["lc1"] = arm_v["l1"] / 2
-    if arm and ("l2" in arm and "lc2" not in arm):
-        arm_v["lc2"] = arm_v["l2"] / 2
-    dist_v = _merge("disturbance", _dist_fields(), disturbance)
-    ref_v = _merge("reference", _ref_fields(), reference)
+    arm_v = overrides.check("arm", arm, group_fields("arm"))
+    for i in ("1", "2"):  # the centre of mass in the middle of a link given alone (Table 1)
+        if f"l{i}" in arm_v and f"lc{i}" not in arm_v:
+            arm_v[f"lc{i}"] = arm_v[f"l{i}"] / 2
+    nominal_v = overrides.check("nominal", nominal, group_fields("nominal"))
+    dist_v = overrides.check("disturbance", disturbance, group_fields("disturbance"))
+    ref_v = overrides.check("reference", reference, group_fields("reference"))
     config: dict[str, Any] = {
         "controller": controller, "n_nodes": int(n_nodes), "gains": gains_v,
         "initial": {k: v for k, v in init_v.items() if v is not None},
-        "known_fraction": float(known_fraction), "arm": arm_v, "disturbance": dist_v,
+        "known_fraction": float(known_fraction), "arm": arm_v, "nominal": nominal_v,
+        "disturbance": dist_v,
         "reference": ref_v, "dt": float(dt), "substeps": int(substeps),
         "duration": float(duration), "q0": list(map(float, q0)), "qd0": list(map(float, qd0)),
         "width": float(width), "hardened": bool(hardened),
@@ -295,11 +312,7 @@ def simulate(
     start = time.perf_counter()
     try:
         raw, n_params = runner(controller, config, centres, widths, init_v, memory_budget)
-    except (ValueError, TypeError) as exc:  # a gain the controller's params refuse
-        msg = str(exc)
-        bad = [k for k in (gains or {}) if isinstance(gains, Mapping) and f".{k}:" in msg]
-        if bad and not msg.startswith("gains"):
-            raise type(exc)(f"gains.{bad[0]}: {msg}") from None
+    except (ValueError, TypeError):  # a value the params refuse: named group.path there
         raise
     wall = time.perf_counter() - start
     config = _jsonable(config)
@@ -360,44 +373,45 @@ def core_objects(controller, cfg, centres, widths, init):
     of :func:`simulate`): ``(ctrl, arm, disturbance, reference, settings, n_adaptive)``."""
     import armctl_core as core
 
-    arm = core.ArmParams(**cfg["arm"])
-    dist = core.DisturbanceParams(**cfg["disturbance"])
-    ref = core.SinusoidReference(**cfg["reference"])
+    arm = overrides.build_core(core.ArmParams, cfg["arm"], where="arm.")
+    dist = overrides.build_core(core.DisturbanceParams, cfg["disturbance"],
+                                where="disturbance.")
+    ref = overrides.build_core(core.SinusoidReference, cfg["reference"], where="reference.")
     settings = core.SimSettings(dt=cfg["dt"], substeps=cfg["substeps"],
                                 duration=cfg["duration"], q0=cfg["q0"], qd0=cfg["qd0"])
     spec = REGISTRY[controller]
     if spec.core_params is None:
         return spec.core_controller_class()(), arm, dist, ref, settings, 0
     n = cfg["n_nodes"] if spec.has_network else None
-    params = spec.core_params_class(n)()
-    gains = dict(cfg["gains"])
-    if "adaptive_law" in gains:
-        law = _check_choice("gains.adaptive_law", gains.pop("adaptive_law"),
-                            ("consistent", "printed"))
-        params.adaptive_law = getattr(core.AdaptiveLaw, law)
-    for k, v in gains.items():
-        setattr(params, k, v)
-    for k, v in init.items():
-        if v is not None:
-            setattr(params, k, v)
-    params.nominal = core.nominal(arm, cfg["known_fraction"])
+    cls = spec.core_params_class(n)
+    base = cls()
+    base.nominal = overrides.build_core(core.ArmParams, cfg.get("nominal", {}),
+                                        core.nominal(arm, cfg["known_fraction"]),
+                                        where="nominal.")
     if spec.has_network:
         net_cls = core.RbfNetwork_[(n, spec.network_inputs)]
-        params.network = net_cls(centres=centres, widths=widths, width=cfg["width"])
+        base.network = net_cls(centres=centres, widths=widths, width=cfg["width"])
+    values = dict(cfg["gains"])
+    values.update({k: v for k, v in init.items() if v is not None})
+    params = overrides.build_core(cls, values, base, where="gains.")
     if cfg["hardened"]:
-        params = spec.core_params_class(n).hardened(cfg["dt"], params)
+        params = cls.hardened(cfg["dt"], params)
     ctrl = spec.core_controller_class(n)(params)
     return ctrl, arm, dist, ref, settings, ctrl.n_adaptive_parameters
+
+
+def _node_counts() -> tuple:
+    import armctl_core as core
+
+    return tuple(core.NODE_COUNTS)
 
 
 def _run_reference(controller, cfg, centres, widths, init, memory_budget=None):
     from armctl import reference as R
 
-    arm = R.ArmParams(**cfg["arm"])
-    dist = R.DisturbanceParams(**{k: np.asarray(v, dtype=float) if k != "fd_frequency" else v
-                                  for k, v in cfg["disturbance"].items()})
-    ref = R.SinusoidReference(**{k: np.asarray(v, dtype=float)
-                                 for k, v in cfg["reference"].items()})
+    arm = overrides.build_reference(R.ArmParams, cfg["arm"])
+    dist = overrides.build_reference(R.DisturbanceParams, cfg["disturbance"])
+    ref = overrides.build_reference(R.SinusoidReference, cfg["reference"])
     n = cfg["n_nodes"]
     kw = dict(dt=cfg["dt"], substeps=cfg["substeps"], duration=cfg["duration"],
               q0=cfg["q0"], qd0=cfg["qd0"])
@@ -405,11 +419,13 @@ def _run_reference(controller, cfg, centres, widths, init, memory_budget=None):
     run = dict(arm=arm, disturbance=dist, reference=ref, memory_budget=memory_budget, **kw)
     if spec.reference_params is None:
         return R.simulate(spec.reference_controller_class()(), **run), 0
-    fields = dict(nominal=R.nominal(arm, cfg["known_fraction"]), **cfg["gains"])
+    fixed = {"nominal": overrides.build_reference(
+        R.ArmParams, cfg.get("nominal", {}), R.nominal(arm, cfg["known_fraction"]))}
     if spec.has_network:
-        fields["network"] = _reference_network(R, spec.network_inputs, n, cfg["width"],
-                                               centres, widths)
+        fixed["network"] = _reference_network(R, spec.network_inputs, n, cfg["width"],
+                                              centres, widths)
     params_cls = spec.reference_params_class()
+    fields = overrides.reference_kwargs(params_cls, cfg["gains"], fixed)
     params = params_cls.hardened(cfg["dt"], **fields) if cfg["hardened"] \
         else params_cls(**fields)
     ctrl = spec.reference_controller_class()(params, **init)

@@ -103,14 +103,13 @@ def _gains_of(study: dict, name: str):
 
 
 def _simulate_kwargs(run: dict, study: dict) -> dict:
-    from armctl.simulation import _dist_fields
+    from armctl.simulation import group_fields
 
-    dist = _dist_fields()
+    defaults = group_fields("disturbance")
     scale = run["disturbance_scale"]
-    dist["F"] = (scale * np.asarray(dist["F"])).tolist()
-    dist["fd_amplitude"] = (scale * np.asarray(dist["fd_amplitude"])).tolist()
+    dist = {k: (scale * np.asarray(defaults[k].default)).tolist() for k in ("F", "fd_amplitude")}
     dist["omega0"] = [run["omega0_1"], run["omega0_2"]]
-    return dict(
+    kw = dict(
         implementation=study["implementation"], n_nodes=run["n_nodes"],
         gains=_gains_of(study, run["controller"]), known_fraction=run["known_fraction"],
         hardened=split_preset(run["controller"])[1] == "hardened",
@@ -118,6 +117,10 @@ def _simulate_kwargs(run: dict, study: dict) -> dict:
         duration=study["duration"], q0=(run["q0_1"], run["q0_2"]),
         qd0=(run["qd0_1"], run["qd0_2"]),
     )
+    for name, value in json.loads(run.get("fields", "{}")).items():
+        group, _, path = name.partition(".")
+        kw[group] = {**(kw.get(group) or {}), path: value}
+    return kw
 
 
 def run_one(run: dict, study: dict) -> dict:
@@ -127,7 +130,7 @@ def run_one(run: dict, study: dict) -> dict:
     ship it."""
     from armctl.simulation import simulate
 
-    row = {k: run[k] for k in _ID_COLUMNS + tuple(PARAMETERS)}
+    row = {k: run[k] for k in _ID_COLUMNS + tuple(PARAMETERS) + ("fields",)}
     row.update(status="ok", failed_step=-1, failed_time=math.nan, message="")
     row.update({m: math.nan for m in METRICS})
     row["bounded"] = False

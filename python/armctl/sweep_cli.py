@@ -13,10 +13,10 @@ from armctl.sweep import _sigint_once, run_sweep
 from armctl.sweep_plots import PARAMETER_TEXT
 from armctl.sweep_study import (
     DEFAULT_CONTROLLERS,
-    INT_PARAMETERS,
     MAX_WORKERS,
     PARAMETERS,
     Study,
+    _is_int,
     read_toml,
 )
 
@@ -26,7 +26,7 @@ _CLI_PARAMS = {p: "--" + p.replace("_", "-") for p in PARAMETERS}
 def _parse_values(name: str, text: str):
     """``v`` fixed; ``a,b,c`` values; ``lo:hi`` uniform range (random); ``lo:hi:num`` grid."""
     # an integer parameter (n_nodes) takes integers only: "7.9" is refused, never truncated
-    num = int if name in INT_PARAMETERS else float
+    num = int if _is_int(name) else float
     try:
         if ":" in text:
             parts = text.split(":")
@@ -39,7 +39,8 @@ def _parse_values(name: str, text: str):
         return vals[0] if len(vals) == 1 else vals
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"{_CLI_PARAMS[name]}: expected v, a,b,c, lo:hi or lo:hi:num, got {text!r}"
+            f"{_CLI_PARAMS.get(name, '--field ' + name)}: expected v, a,b,c, lo:hi or "
+            f"lo:hi:num, got {text!r}"
         ) from None
 
 
@@ -81,6 +82,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                             help=f"{PARAMETER_TEXT.get(name, name)}: v, a,b,c, lo:hi "
                             f"(random) or lo:hi:num (grid) (default: {PARAMETERS[name]:g}, "
                             "the paper's value)")
+    parser.add_argument("--field", action="append", metavar="GROUP.FIELD=SPEC",
+                        help="set or sweep any numeric field (repeatable): gains.<field> of "
+                        "every controller of the study (e.g. gains.r1=5:20:4), arm.<field> "
+                        "(the plant), nominal.<field>, disturbance.<field>, "
+                        "reference.<field>; fields: docs/PARAMETERS.md (default: none)")
     parser.add_argument("--out", default="sweep_out", metavar="DIR",
                         help="output folder: study.json, journal.csv, runs.csv, "
                         "runs.parquet and the plots (default: sweep_out)")
@@ -126,6 +132,11 @@ def study_from_args(args) -> Study:
         text = getattr(args, f"p_{name}")
         if text is not None:
             params[name] = _parse_values(name, text)
+    for text in getattr(args, "field", None) or ():
+        name, eq, spec = text.partition("=")
+        if not eq or not name.strip():
+            raise ValueError(f"--field: expected GROUP.FIELD=SPEC, got {text!r}")
+        params[name.strip()] = _parse_values(name.strip(), spec)
     d["parameters"] = params
     return Study.from_dict(d)
 

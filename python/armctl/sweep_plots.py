@@ -65,7 +65,7 @@ def plot_summary(table, study: Study, out: str | Path) -> list[Path]:
     dpi = 150
     out = Path(out)
     files = []
-    swept = [p for p in study.swept if table[p].nunique() > 1]
+    swept = [p for p in study.swept if p in table and table[p].nunique() > 1]
     err = table[["max_abs_e1", "max_abs_e2"]].max(axis=1)
     colours = {c: registry.colour(c) for c in study.controllers}
     markers = dict(zip(study.controllers, "osD^v<>ph*"))

@@ -46,7 +46,13 @@ METRICS = (
 )
 _ID_COLUMNS = ("run_id", "draw", "controller", "seed")
 _STATUS_COLUMNS = ("status", "failed_step", "failed_time", "message")
-COLUMNS = _ID_COLUMNS + tuple(PARAMETERS) + _STATUS_COLUMNS + METRICS + ("bounded", "tracks")
+#: The groups whose numeric fields a study may set or sweep as ``"<group>.<path>"``
+#: (``"gains.r1"``, ``"gains.safety.tau_rate_max"``, ``"arm.m1"``, ``"nominal.m2"``): the
+#: arguments of :func:`armctl.simulate` of the same name (docs/PARAMETERS.md). Their values
+#: are the row's ``fields`` column (JSON), in the order of their names.
+FIELD_GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
+COLUMNS = (_ID_COLUMNS + tuple(PARAMETERS) + ("fields",) + _STATUS_COLUMNS + METRICS
+           + ("bounded", "tracks"))
 
 JOURNAL = "journal.csv"
 STUDY_FILE = "study.json"
@@ -159,8 +165,7 @@ class Study:
             check_gains(split_preset(c)[0], g, key=f"gains.{c}")
         for name, spec in self.parameters.items():
             if name not in PARAMETERS:
-                raise ValueError(f"parameters.{name}: unknown parameter "
-                                 f"(known: {', '.join(PARAMETERS)})")
+                _check_field_parameter(name, self.controllers)
             self.parameters[name] = _normalise_spec(name, spec, self.mode)
         n_runs = self.n_runs()
         if n_runs > MAX_RUNS:
@@ -186,8 +191,8 @@ class Study:
     @property
     def swept(self) -> list[str]:
         """Names of the parameters that vary, in :data:`PARAMETERS` order."""
-        return [p for p in PARAMETERS if p in self.parameters
-                and not isinstance(self.parameters[p], (int, float))]
+        return [p for p in parameter_names(self) if not isinstance(self.parameters[p],
+                                                                   (int, float))]
 
     def as_dict(self) -> dict:
         return {"controllers": list(self.controllers), "mode": self.mode, "runs": self.runs,
@@ -235,6 +240,53 @@ def read_toml(path: str | Path) -> dict:
         raise ValueError(f"{path}: study.{twice[0]}: given both in [study] and at the top")
     d.update(extra)
     return d
+
+
+def parameter_names(study) -> list[str]:
+    """The study's parameters in draw order: :data:`PARAMETERS`, then its field parameters
+    (``"gains.r1"``...) by name."""
+    return [p for p in PARAMETERS if p in study.parameters] + sorted(
+        p for p in study.parameters if p not in PARAMETERS)
+
+
+def field_parameters(study) -> list[str]:
+    """The study's field parameters (``"<group>.<path>"``), by name."""
+    return sorted(p for p in study.parameters if p not in PARAMETERS)
+
+
+def _field_of(name: str, controller: str):
+    from armctl.simulation import group_fields
+
+    group, _, path = name.partition(".")
+    return group_fields(group, controller).get(path)
+
+
+def _check_field_parameter(name: str, controllers) -> None:
+    """ValueError naming ``parameters.<name>`` unless it is a numeric field of its group for
+    every controller of the study (a gain every controller has)."""
+    group = name.partition(".")[0]
+    if "." not in name or group not in FIELD_GROUPS:
+        raise ValueError(f"parameters.{name}: unknown parameter (known: "
+                         f"{', '.join(PARAMETERS)}, or a numeric field "
+                         f"{'|'.join(FIELD_GROUPS)}.<field> of docs/PARAMETERS.md)")
+    for c in controllers:
+        f = _field_of(name, split_preset(c)[0])
+        if f is None or not f.numeric or not f.settable:
+            what = "not a field" if f is None else "not a numeric field"
+            raise ValueError(f"parameters.{name}: {what} of {c} (a study sweeps numbers; "
+                             "see docs/PARAMETERS.md)")
+
+
+def _is_int(name: str) -> bool:
+    if name in PARAMETERS:
+        return name in INT_PARAMETERS
+    from armctl.registry import CONTROLLERS
+
+    for c in CONTROLLERS:
+        f = _field_of(name, c)
+        if f is not None:
+            return f.kind == "int"
+    return False
 
 
 def _finite(v) -> bool:
@@ -293,7 +345,7 @@ _PARAMETER_RULES = {
 
 
 def _number(name: str, v):
-    if name in INT_PARAMETERS:
+    if _is_int(name):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
             raise ValueError(f"parameters.{name}: expected integers, got {v!r}")
     elif isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
@@ -303,7 +355,7 @@ def _number(name: str, v):
     rule = _PARAMETER_RULES.get(name)
     if rule is not None and not rule[0](v):
         raise ValueError(f"parameters.{name}: must be {rule[1]}, got {v!r}")
-    return int(v) if name in INT_PARAMETERS else float(v)
+    return int(v) if _is_int(name) else float(v)
 
 
 def _normalise_spec(name: str, spec, mode: str):
@@ -325,13 +377,13 @@ def _normalise_spec(name: str, spec, mode: str):
             num = _integer(f"parameters.{name}.num", spec["num"], 1, MAX_RUNS)
             # 12 significant digits: 0.2:1.0:5 gives 0.6, not linspace's 0.6000000000000001
             values = [float(f"{v:.12g}") for v in np.linspace(low, high, num)]
-            if name in INT_PARAMETERS:
+            if _is_int(name):
                 if not all(v.is_integer() for v in values):
                     raise ValueError(f"parameters.{name}: low:high:num = {low}:{high}:{num} "
                                      "gives values that are not integers")
                 values = [int(v) for v in values]
             return _normalise_spec(name, values, mode)
-        if name in INT_PARAMETERS:
+        if _is_int(name):
             raise ValueError(f"parameters.{name}: an integer parameter takes a list of values")
         return {"low": float(low), "high": float(high)}
     if isinstance(spec, (list, tuple)):
@@ -351,7 +403,8 @@ def draw_parameters(study: Study, seed: int, grid_point: dict | None = None) -> 
     :data:`PARAMETERS` order (random mode). Reproduces any row of a table from its seed."""
     rng = np.random.default_rng(seed)
     out = {}
-    for name, default in PARAMETERS.items():
+    defaults = {**PARAMETERS, **{p: None for p in field_parameters(study)}}
+    for name, default in defaults.items():
         spec = study.parameters.get(name, default)
         if grid_point is not None and name in grid_point:
             value = grid_point[name]
@@ -363,7 +416,7 @@ def draw_parameters(study: Study, seed: int, grid_point: dict | None = None) -> 
             value = spec[int(rng.integers(len(spec)))]
         else:
             value = spec
-        out[name] = int(value) if name in INT_PARAMETERS else float(value)
+        out[name] = int(value) if _is_int(name) else float(value)
     return out
 
 
@@ -385,8 +438,11 @@ def build_runs(study: Study) -> list[dict]:
     for d, (point, child) in enumerate(zip(points, children)):
         seed = _seed_of(child)
         params = draw_parameters(study, seed, point if point is not None else None)
+        fields = json.dumps({p: params.pop(p) for p in field_parameters(study)},
+                            sort_keys=True)
         for ci, controller in enumerate(study.controllers):
             runs.append({"run_id": d * len(study.controllers) + ci, "draw": d,
-                         "controller": controller, "seed": seed, **params})
+                         "controller": controller, "seed": seed, **params,
+                         "fields": fields})
     return runs
 
