@@ -25,6 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SHORT = {"duration": 0.005, "dt": 1e-3}
 CONTROLLERS = [n for n, s in REGISTRY.items() if s.core_params is not None]
 GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
+#: Fields valid off their default only together with another (a cross-field rule): set both.
+#: hardened_dt > 0 marks hardened params, whose robust_gain_max must be below the preset's cap.
+COMPANIONS = {("gains", "hardened_dt"): {"robust_gain_max": 0.05}}
 
 
 def _bounds(f: schema.Field, fm: dict):
@@ -128,27 +131,31 @@ def test_every_field_reaches_the_core_by_every_route(controller, group, path, tm
     f = fm[path]
     value = schema.check(f, nondefault(f, fm))
     assert value != f.default
+    extra = COMPANIONS.get((group, path), {})
     # 1. armctl.simulate, dotted
-    r = simulate(controller, **SHORT, **{group: {path: value}})
+    r = simulate(controller, **SHORT, **{group: {path: value, **extra}})
     _reached(r.config, controller, group, path, value)
     # 2. a TOML scenario, a table per group
     head, _, leaf = path.rpartition(".")
     table = f"[{group}.{head}]" if head else f"[{group}]"
     (tmp_path / "s.toml").write_text(
         f'controller = "{controller}"\nduration = 0.005\nrate = 1000.0\n{table}\n'
-        f"{leaf} = {_toml(value)}\n")
+        f"{leaf} = {_toml(value)}\n" + "".join(f"{k} = {_toml(v)}\n" for k, v in extra.items()))
     args = build_parser().parse_args(["simulate", "--scenario", str(tmp_path / "s.toml")])
     r = simulate(**to_simulate_kwargs(scenario_from_args(args)))
     _reached(r.config, controller, group, path, value)
     # 3. --set group.field=value
     args = build_parser().parse_args(["simulate", "--controller", controller, "--duration",
-                                      "0.005", "--set", f"{group}.{path}={_text(value)}"])
+                                      "0.005", "--set", f"{group}.{path}={_text(value)}",
+                                      *[a for k, v in extra.items()
+                                        for a in ("--set", f"{group}.{k}={_text(v)}")]])
     r = simulate(**to_simulate_kwargs(scenario_from_args(args)))
     _reached(r.config, controller, group, path, value)
     # 4. a one-row sweep: numeric fields through the study, the run's own kwargs checked
     if f.numeric:
         study = S.Study(controllers=[controller], duration=0.005, t_from=0.0,
-                        parameters={f"{group}.{path}": value})
+                        parameters={f"{group}.{path}": value,
+                                    **{f"{group}.{k}": v for k, v in extra.items()}})
         (run,) = S.build_runs(study)
         kw = S._simulate_kwargs(run, study.as_dict())
         r = simulate(controller, **kw)

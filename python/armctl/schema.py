@@ -123,6 +123,8 @@ def fields(cls_or_obj, prefix: str = "", *, groups: bool = False) -> list[Field]
             child = _nested_class(owner, f.type)
         else:
             child = getattr(owner, f.name)
+        if not isinstance(getattr(child, "__fields__", None), tuple):
+            continue  # an object without a field list (the RBF network): set as a whole
         iters.append(iter(raw_fields(child)))
         owners.append((child, f.path + "."))
     return out
@@ -335,7 +337,8 @@ def parameter_classes() -> list[tuple[str, str, object]]:
             core.ArmParams),
            ("Disturbance (`disturbance=`)", "disturbance", core.DisturbanceParams),
            ("Reference trajectory (`reference=`)", "reference", core.SinusoidReference),
-           ("Run settings (`settings=`)", "settings", core.SimSettings)]
+           ("Run settings (the arguments `dt`, `substeps`, `duration`, `q0`, `qd0`; `[settings]` "
+            "in a scenario)", "settings", core.SimSettings)]
     for name, spec in REGISTRY.items():
         if spec.core_params is not None:
             n = 7 if spec.has_network else None
