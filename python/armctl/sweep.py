@@ -130,7 +130,8 @@ def run_one(run: dict, study: dict) -> dict:
     ship it."""
     from armctl.simulation import simulate
 
-    row = {k: run[k] for k in _ID_COLUMNS + tuple(PARAMETERS) + ("fields",)}
+    row = {k: run[k] for k in _ID_COLUMNS + tuple(PARAMETERS)}
+    row["fields"] = run.get("fields", "{}")  # a run made by hand may have no field parameters
     row.update(status="ok", failed_step=-1, failed_time=math.nan, message="")
     row.update({m: math.nan for m in METRICS})
     row["bounded"] = False
