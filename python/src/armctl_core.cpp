@@ -267,7 +267,8 @@ PYBIND11_MODULE(armctl_core, m) {
   m.def(
       "simulate",
       [](py::object controller, Obj<ArmParams> arm, Obj<DisturbanceParams> disturbance,
-         Obj<SinusoidReference> reference, Obj<SimSettings> settings, Budget memory_budget) {
+         Obj<SinusoidReference> reference, Obj<SimSettings> settings, Budget memory_budget,
+         py::object record) {
         auto& impls = simulate_impls();
         auto it = impls.find(Py_TYPE(controller.ptr()));
         if (it == impls.end()) {
@@ -276,17 +277,21 @@ PYBIND11_MODULE(armctl_core, m) {
                                "ComputedTorqueController, ZeroController), got " +
                                type_name(controller));
         }
-        return it->second(controller, arm, disturbance, reference, settings, memory_budget);
+        return it->second(controller, arm, disturbance, reference, settings, memory_budget,
+                          record);
       },
       py::arg("controller"), py::arg("arm") = ArmParams{},
       py::arg("disturbance") = DisturbanceParams{},
       py::arg("reference") = SinusoidReference{}, py::arg("settings") = SimSettings{},
-      py::kw_only(), py::arg("memory_budget") = py::none(),
+      py::kw_only(), py::arg("memory_budget") = py::none(), py::arg("record") = py::none(),
       "Runs the closed loop of sec. 4 (controller used as it is: reset() it for a fresh run) "
       "with the GIL released.\n\n"
       "Returns a dict of float64 arrays: t (n+1,), q, qd, omega, xd, xd_dot, xd_ddot, tau, f, "
       "mu (n+1, 2), the controller's internals by name, 'status' (a Status name) and "
-      "'failed_step' (-1 when ok).\n\n"
+      "'failed_step' (-1 when ok). record (None: every signal) names the signals to keep, "
+      "from t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals: the others are "
+      "neither stored nor returned, and f and mu are not even computed (the trajectories are "
+      "the same bit for bit).\n\n"
       "Before anything is allocated the settings are validated (ValueError naming the "
       "SimSettings field) and the outputs' size is checked against the memory budget: "
       "memory_budget (bytes, or a size such as '2GiB'), else the environment variable "

@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
@@ -942,11 +943,12 @@ inline std::string human_bytes(double b) {
   return buf;
 }
 
-/// Checks the settings and the memory budget before anything is allocated: ValueError naming
-/// the SimSettings field, or MemoryError stating the memory the outputs would need.
-inline void check_run(const armctl::SimSettings& set, int internals, py::handle budget_arg) {
+/// Checks the settings and the memory budget (`columns` doubles a sample) before anything is
+/// allocated: ValueError naming the SimSettings field, or MemoryError stating the memory the
+/// outputs would need.
+inline void check_run(const armctl::SimSettings& set, int columns, py::handle budget_arg) {
   check_or_throw(set, "SimSettings");
-  const double need = armctl::output_bytes(set, internals);
+  const double need = armctl::output_bytes_columns(set, columns);
   const double budget = memory_budget(budget_arg);
   if (need > budget) {
     const std::string msg =
@@ -970,52 +972,95 @@ struct SignalPoll {
   }
 };
 
+/// The signals a closed-loop run can record, in the order of the result dict (record= of
+/// simulate() names a subset; "internals" stands for all of the controller's internals).
+inline constexpr const char* kSignalNames[] = {"t",   "q",  "qd", "omega", "xd",       "xd_dot",
+                                               "xd_ddot", "tau", "f", "mu", "internals"};
+inline constexpr int kSignals = 11;
+
+/// record= of simulate(): None records everything (the default); otherwise a list or tuple of
+/// names from kSignalNames. Anything else raises TypeError/ValueError naming `record`.
+inline std::array<bool, kSignals> parse_record(py::handle record) {
+  std::array<bool, kSignals> on{};
+  if (record.is_none()) {
+    on.fill(true);
+    return on;
+  }
+  if (!(PyList_Check(record.ptr()) || PyTuple_Check(record.ptr())))
+    throw py::type_error("record: expected None or a list of signal names, got " +
+                         std::string(Py_TYPE(record.ptr())->tp_name));
+  for (py::handle item : record) {
+    if (!PyUnicode_Check(item.ptr()))
+      throw py::type_error("record: expected signal names (str), got " +
+                           std::string(Py_TYPE(item.ptr())->tp_name));
+    const std::string name = item.cast<std::string>();
+    int i = 0;
+    while (i < kSignals && name != kSignalNames[i]) ++i;
+    if (i == kSignals) {
+      std::string known;
+      for (const char* k : kSignalNames) known += std::string(known.empty() ? "" : ", ") + k;
+      throw py::value_error("record: unknown signal '" + name + "' (known: " + known + ")");
+    }
+    on[i] = true;
+  }
+  return on;
+}
+
 /// The NumPy outputs of a closed-loop run of `rows` samples, allocated here (GIL held, before
 /// the loop), the SimOutputView the loop writes through, and the result dict of simulate() for
 /// the rows a run wrote: t (rows,), q … mu (rows, 2), the controller's internals by name,
-/// 'status' and 'failed_step'. Used by simulate() and simulate_segment().
+/// 'status' and 'failed_step'. Signals not in `on` get no storage (an empty map: the loop
+/// skips them) and no key. Used by simulate() and simulate_segment().
 template <class Ctrl>
 struct SimArrays {
   static constexpr int K = Ctrl::Output::kInternals;
+  std::array<bool, kSignals> on;
   py::array_t<double> t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals;
   armctl::SimOutputView view;
 
-  explicit SimArrays(std::int64_t rows)
-      : t({py::ssize_t(rows)}), q(pair(rows)), qd(pair(rows)), omega(pair(rows)),
-        xd(pair(rows)), xd_dot(pair(rows)), xd_ddot(pair(rows)), tau(pair(rows)),
-        f(pair(rows)), mu(pair(rows)), internals({py::ssize_t(rows), py::ssize_t(K)}) {
+  explicit SimArrays(std::int64_t rows, const std::array<bool, kSignals>& record = all())
+      : on(record), t({py::ssize_t(on[0] ? rows : 0)}), q(pair(rows, on[1])),
+        qd(pair(rows, on[2])), omega(pair(rows, on[3])), xd(pair(rows, on[4])),
+        xd_dot(pair(rows, on[5])), xd_ddot(pair(rows, on[6])), tau(pair(rows, on[7])),
+        f(pair(rows, on[8])), mu(pair(rows, on[9])),
+        internals({py::ssize_t(on[10] ? rows : 0), py::ssize_t(K)}) {
     using M2 = armctl::SimOutputView::Map2;
-    new (&view.t) armctl::SimOutputView::MapV(t.mutable_data(), rows);
-    new (&view.q) M2(q.mutable_data(), rows, 2);
-    new (&view.qd) M2(qd.mutable_data(), rows, 2);
-    new (&view.omega) M2(omega.mutable_data(), rows, 2);
-    new (&view.xd) M2(xd.mutable_data(), rows, 2);
-    new (&view.xd_dot) M2(xd_dot.mutable_data(), rows, 2);
-    new (&view.xd_ddot) M2(xd_ddot.mutable_data(), rows, 2);
-    new (&view.tau) M2(tau.mutable_data(), rows, 2);
-    new (&view.f) M2(f.mutable_data(), rows, 2);
-    new (&view.mu) M2(mu.mutable_data(), rows, 2);
-    new (&view.internals) armctl::SimOutputView::MapX(internals.mutable_data(), rows, K);
+    new (&view.t) armctl::SimOutputView::MapV(t.mutable_data(), t.shape(0));
+    py::array_t<double>* const pairs[] = {&q, &qd, &omega, &xd, &xd_dot, &xd_ddot, &tau, &f, &mu};
+    M2* const maps[] = {&view.q,      &view.qd,  &view.omega, &view.xd, &view.xd_dot,
+                        &view.xd_ddot, &view.tau, &view.f,     &view.mu};
+    for (int i = 0; i < 9; ++i) new (maps[i]) M2(pairs[i]->mutable_data(), pairs[i]->shape(0), 2);
+    new (&view.internals)
+        armctl::SimOutputView::MapX(internals.mutable_data(), internals.shape(0), K);
+  }
+
+  /// Doubles a sample of the recorded signals takes (the memory budget's unit).
+  static int columns(const std::array<bool, kSignals>& record) {
+    int c = record[0] ? 1 : 0;
+    for (int i = 1; i < 10; ++i) c += record[i] ? 2 : 0;
+    return c + (record[10] ? K : 0);
   }
 
   py::dict result(const armctl::SimStatus& st) const {
     py::dict out;
     const py::slice keep(0, st.rows, 1);
-    const std::pair<const char*, const py::array_t<double>*> signals[] = {
-        {"t", &t}, {"q", &q}, {"qd", &qd}, {"omega", &omega}, {"xd", &xd},
-        {"xd_dot", &xd_dot}, {"xd_ddot", &xd_ddot}, {"tau", &tau}, {"f", &f}, {"mu", &mu}};
-    for (const auto& [key, a] : signals) out[key] = (*a)[keep];
-    py::object inter = internals[keep];
-    const py::slice all{py::none(), py::none(), py::none()};
-    int col = 0;
-    for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
-      const int w = Ctrl::internal_width(g);
-      if (w == 1) {
-        out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, col)];
-      } else {
-        out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, py::slice(col, col + w, 1))];
+    const py::array_t<double>* const signals[] = {&t,  &q,       &qd,  &omega, &xd,
+                                                   &xd_dot, &xd_ddot, &tau, &f,     &mu};
+    for (int i = 0; i < 10; ++i)
+      if (on[i]) out[kSignalNames[i]] = (*signals[i])[keep];
+    if (on[10]) {
+      py::object inter = internals[keep];
+      const py::slice all{py::none(), py::none(), py::none()};
+      int col = 0;
+      for (int g = 0; g < Ctrl::kInternalGroups; ++g) {
+        const int w = Ctrl::internal_width(g);
+        if (w == 1) {
+          out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, col)];
+        } else {
+          out[Ctrl::internal_name(g)] = inter[py::make_tuple(all, py::slice(col, col + w, 1))];
+        }
+        col += w;
       }
-      col += w;
     }
     out["status"] = armctl::status_name(st.status);
     out["failed_step"] = st.failed_step;
@@ -1023,26 +1068,31 @@ struct SimArrays {
   }
 
  private:
-  static py::array_t<double> pair(std::int64_t rows) {
-    return py::array_t<double>({py::ssize_t(rows), py::ssize_t(2)});
+  static std::array<bool, kSignals> all() {
+    std::array<bool, kSignals> a{};
+    a.fill(true);
+    return a;
+  }
+  static py::array_t<double> pair(std::int64_t rows, bool on) {
+    return py::array_t<double>({py::ssize_t(on ? rows : 0), py::ssize_t(2)});
   }
 };
 
 template <class Ctrl>
 py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParams dist,
                      armctl::SinusoidReference ref, armctl::SimSettings set,
-                     py::handle budget_arg) {
+                     py::handle budget_arg, py::handle record_arg) {
   // The arguments are copies (taken with the GIL held): another thread changing the Python
   // objects during the loop cannot change this run.
   check_or_throw(arm, "ArmParams");
   check_or_throw(dist, "DisturbanceParams");
   check_or_throw(ref, "SinusoidReference");
-  constexpr int K = Ctrl::Output::kInternals;
-  check_run(set, K, budget_arg);
+  const std::array<bool, kSignals> record = parse_record(record_arg);
+  check_run(set, SimArrays<Ctrl>::columns(record), budget_arg);
   if constexpr (has_params_fn<Ctrl>::value) check_or_throw(ctrl.params(), "controller.params");
   BusyGuard busy(&ctrl, sizeof(Ctrl), "simulate");
   const std::int64_t rows = armctl::n_periods(set) + 1;
-  SimArrays<Ctrl> a(rows);
+  SimArrays<Ctrl> a(rows, record);
   // Python runs signal handlers in the main thread only: poll there, and nowhere else (a poll
   // waits for the GIL, which a busy Python thread may hold for a switch interval).
   static const unsigned long main_ident = py::module_::import("threading")
@@ -1063,7 +1113,8 @@ py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParam
 /// One simulate() for every controller: the implementation for each bound controller type,
 /// looked up by the controller's Python type (armctl_core.cpp defines the dispatcher).
 using SimulateImpl = py::dict (*)(py::handle ctrl, py::handle arm, py::handle dist,
-                                  py::handle ref, py::handle set, py::handle budget);
+                                  py::handle ref, py::handle set, py::handle budget,
+                                  py::handle record);
 inline std::unordered_map<PyTypeObject*, SimulateImpl>& simulate_impls() {
   static auto* m = new std::unordered_map<PyTypeObject*, SimulateImpl>();
   return *m;
@@ -1074,12 +1125,12 @@ template <class Ctrl>
 void def_simulate(py::module_&, const char* = "") {
   auto* type = reinterpret_cast<PyTypeObject*>(bound_type<Ctrl>().ptr());
   simulate_impls()[type] = [](py::handle c, py::handle arm, py::handle dist, py::handle ref,
-                              py::handle set, py::handle budget) {
+                              py::handle set, py::handle budget, py::handle record) {
     Ctrl& ctrl = c.cast<Ctrl&>();
     return simulate_py(ctrl, as_bound<armctl::ArmParams>(arm, "simulate.arm"),
                        as_bound<armctl::DisturbanceParams>(dist, "simulate.disturbance"),
                        as_bound<armctl::SinusoidReference>(ref, "simulate.reference"),
-                       as_bound<armctl::SimSettings>(set, "simulate.settings"), budget);
+                       as_bound<armctl::SimSettings>(set, "simulate.settings"), budget, record);
   };
 }
 

@@ -48,11 +48,17 @@ inline std::int64_t n_periods(const SimSettings& s) noexcept {
   return static_cast<std::int64_t>(std::llround(s.duration / s.dt));
 }
 
-/// Bytes of the output a run of `s` records: n + 1 rows of t, nine 2-vectors and `internals`
+/// Bytes of the output a run of `s` records when it keeps `columns` doubles a sample (n + 1
+/// rows). Valid settings only.
+inline double output_bytes_columns(const SimSettings& s, int columns) noexcept {
+  return (static_cast<double>(n_periods(s)) + 1.0) * columns * sizeof(double);
+}
+
+/// Bytes of the whole output of a run of `s`: n + 1 rows of t, nine 2-vectors and `internals`
 /// doubles (what simulate() allocates, and what the Python binding checks against its memory
 /// budget before allocating anything). Valid settings only.
 inline double output_bytes(const SimSettings& s, int internals) noexcept {
-  return (static_cast<double>(n_periods(s)) + 1.0) * (1.0 + 18.0 + internals) * sizeof(double);
+  return output_bytes_columns(s, 1 + 18 + internals);
 }
 
 /// The default poll hook of simulate_into: never asks the run to stop.
@@ -134,8 +140,106 @@ inline void rk4_step(const ArmParams& arm, const DisturbanceParams& dist, double
   omega = x.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega);
 }
 
+namespace detail {
+/// True when map `m` is absent (0 rows: the signal is not recorded) or has at least `rows` rows.
+template <class Map>
+inline bool absent_or_fits(const Map& m, std::int64_t rows) noexcept {
+  return m.rows() == 0 || m.rows() >= rows;
+}
+
+/// The output check of both simulate_into overloads: every signal map either absent (0 rows, or
+/// 0 columns for the internals) or with ≥ `rows` rows, the internals with kInternals columns.
+template <class Controller>
+inline bool output_fits(const SimOutputView& out, std::int64_t rows) noexcept {
+  const bool internals_ok =
+      out.internals.size() == 0 ||
+      (out.internals.rows() >= rows && out.internals.cols() == Controller::Output::kInternals);
+  return (out.t.size() == 0 || out.t.size() >= rows) && absent_or_fits(out.q, rows) &&
+         absent_or_fits(out.qd, rows) && absent_or_fits(out.omega, rows) &&
+         absent_or_fits(out.xd, rows) && absent_or_fits(out.xd_dot, rows) &&
+         absent_or_fits(out.xd_ddot, rows) && absent_or_fits(out.tau, rows) &&
+         absent_or_fits(out.f, rows) && absent_or_fits(out.mu, rows) && internals_ok;
+}
+
+/// Which signals a view records (decided once per run, so the loop tests a bool per signal).
+struct Recorded {
+  bool t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals;
+  explicit Recorded(const SimOutputView& o) noexcept
+      : t(o.t.size() > 0), q(o.q.rows() > 0), qd(o.qd.rows() > 0), omega(o.omega.rows() > 0),
+        xd(o.xd.rows() > 0), xd_dot(o.xd_dot.rows() > 0), xd_ddot(o.xd_ddot.rows() > 0),
+        tau(o.tau.rows() > 0), f(o.f.rows() > 0), mu(o.mu.rows() > 0),
+        internals(o.internals.size() > 0) {}
+};
+
+/// The sampled loop of sec. 4 shared by both simulate_into overloads: samples k = k .. k_last
+/// (row k − k0 of `out`), from the plant state (q, q̇, ω) at t_k, updated in place. `k` ends at
+/// the sample where the run stopped or after the last one computed; `finished` tells whether
+/// sample n was computed. f and μ are only computed when they are recorded (neither feeds back).
+template <class Controller, class Reference, class Poll>
+inline SimStatus sample_loop(const ArmParams& arm, const DisturbanceParams& dist,
+                             const Reference& reference, Controller& ctrl, const SimSettings& set,
+                             std::int64_t k0, std::int64_t k_last, Vec2& q, Vec2& qd,
+                             Vec2& omega, SimOutputView& out, Poll& poll, std::int64_t& k,
+                             bool& finished) noexcept {
+  SimStatus st;
+  const Recorded rec(out);
+  const std::int64_t n = n_periods(set);
+  Vec2 tau;
+  const double h = set.dt / set.substeps;
+  std::int64_t work = 0;  // RK4 steps since the last poll
+  finished = false;
+  for (k = k0; k <= k_last; ++k) {
+    const double t = double(k) * set.dt;
+    if (!(all_finite(q) && all_finite(qd) && all_finite(omega))) {
+      st.status = Status::diverged;
+      st.failed_step = k;
+      return st;
+    }
+    const ReferenceSample ref = reference.sample(t);
+    const Status s = ctrl.step(t, q, qd, ref, set.dt, tau);
+    if (s != Status::ok) {
+      st.status = s;
+      st.failed_step = k;
+      return st;
+    }
+    const std::int64_t r = k - k0;
+    if (rec.t) out.t(r) = t;
+    if (rec.q) out.q.row(r) = q.transpose();
+    if (rec.qd) out.qd.row(r) = qd.transpose();
+    if (rec.omega) out.omega.row(r) = omega.transpose();
+    if (rec.xd) out.xd.row(r) = ref.xd.transpose();
+    if (rec.xd_dot) out.xd_dot.row(r) = ref.xd_dot.transpose();
+    if (rec.xd_ddot) out.xd_ddot.row(r) = ref.xd_ddot.transpose();
+    if (rec.tau) out.tau.row(r) = tau.transpose();
+    if (rec.f) out.f.row(r) = disturbance(dist, t, omega).transpose();
+    if (rec.mu) out.mu.row(r) = ctrl.lumped_uncertainty(arm, t, q, qd, ref).transpose();
+    if (rec.internals) ctrl.write_internals(out.internals.row(r).data());
+    st.rows = r + 1;
+    if (k == n) {
+      finished = true;
+      return st;
+    }
+    for (int i = 0; i < set.substeps; ++i) {
+      rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
+      if (++work == kPollInterval) {
+        work = 0;
+        if (!poll()) {
+          st.status = Status::interrupted;
+          st.failed_step = k + 1;
+          ++k;
+          return st;
+        }
+      }
+    }
+  }
+  return st;
+}
+}  // namespace detail
+
 /// Runs the closed loop into caller-owned storage `out` (n + 1 rows, see SimOutputView; the
-/// internals map must have Controller::Output::kInternals columns, or 0 columns to skip them).
+/// internals map must have Controller::Output::kInternals columns). A signal whose map is
+/// empty (0 rows; 0 columns for the internals) is not recorded, and the true disturbance f and
+/// lumped uncertainty μ are then not even computed: recording changes no result, only cost.
 /// The controller is used as it is (call reset() first for a fresh run). Never allocates.
 /// `poll` is called every kPollInterval RK4 steps; when it returns false the run stops with
 /// Status::interrupted (a noexcept functor; the default NoPoll never stops the run).
@@ -150,61 +254,15 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
     return st;
   }
   const std::int64_t n = n_periods(set);
-  const bool sized = out.t.size() >= n + 1 && out.q.rows() >= n + 1 && out.qd.rows() >= n + 1 &&
-                     out.omega.rows() >= n + 1 && out.xd.rows() >= n + 1 &&
-                     out.xd_dot.rows() >= n + 1 && out.xd_ddot.rows() >= n + 1 &&
-                     out.tau.rows() >= n + 1 && out.f.rows() >= n + 1 && out.mu.rows() >= n + 1 &&
-                     (out.internals.cols() == 0 ||
-                      (out.internals.rows() >= n + 1 &&
-                       out.internals.cols() == Controller::Output::kInternals));
-  if (!sized) {
+  if (!detail::output_fits<Controller>(out, n + 1)) {
     st.status = Status::invalid_parameter;
     return st;
   }
-  const bool internals = out.internals.cols() > 0;
-  Vec2 q = set.q0, qd = set.qd0, omega = dist.omega0, tau;
-  const double h = set.dt / set.substeps;
-  std::int64_t work = 0;  // RK4 steps since the last poll
-  for (std::int64_t k = 0; k <= n; ++k) {
-    const double t = double(k) * set.dt;
-    if (!(all_finite(q) && all_finite(qd) && all_finite(omega))) {
-      st.status = Status::diverged;
-      st.failed_step = k;
-      return st;
-    }
-    const ReferenceSample ref = reference.sample(t);
-    const Status s = ctrl.step(t, q, qd, ref, set.dt, tau);
-    if (s != Status::ok) {
-      st.status = s;
-      st.failed_step = k;
-      return st;
-    }
-    out.t(k) = t;
-    out.q.row(k) = q.transpose();
-    out.qd.row(k) = qd.transpose();
-    out.omega.row(k) = omega.transpose();
-    out.xd.row(k) = ref.xd.transpose();
-    out.xd_dot.row(k) = ref.xd_dot.transpose();
-    out.xd_ddot.row(k) = ref.xd_ddot.transpose();
-    out.tau.row(k) = tau.transpose();
-    out.f.row(k) = disturbance(dist, t, omega).transpose();
-    out.mu.row(k) = ctrl.lumped_uncertainty(arm, t, q, qd, ref).transpose();
-    if (internals) ctrl.write_internals(out.internals.row(k).data());
-    st.rows = k + 1;
-    if (k == n) break;
-    for (int i = 0; i < set.substeps; ++i) {
-      rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);
-      if (++work == kPollInterval) {
-        work = 0;
-        if (!poll()) {
-          st.status = Status::interrupted;
-          st.failed_step = k + 1;
-          return st;
-        }
-      }
-    }
-  }
-  return st;
+  Vec2 q = set.q0, qd = set.qd0, omega = dist.omega0;
+  std::int64_t k;
+  bool finished;
+  return detail::sample_loop(arm, dist, reference, ctrl, set, 0, n, q, qd, omega, out, poll, k,
+                             finished);
 }
 
 /// Where a run continued segment by segment stands: the next sample index k and the plant
@@ -222,29 +280,19 @@ struct SimCursor {
 };
 
 /// Runs the next at most `max_rows` samples of the closed loop from `cur` (samples k .. k + rows
-/// − 1, clipped at n), writing them to rows 0 .. rows − 1 of `out` (which needs ≥ max_rows rows,
-/// see SimOutputView), then advances `cur`. Returns the status of this segment; `rows` is the
-/// number of rows written. A stopped or finished cursor writes nothing. Never allocates, never
-/// throws: the long-horizon runs keep only per-window summaries of these rows.
+/// − 1, clipped at n), writing them to rows 0 .. rows − 1 of `out` (which needs ≥ max_rows rows
+/// for every signal it records, see SimOutputView), then advances `cur`. Returns the status of
+/// this segment; `rows` is the number of rows written. A stopped or finished cursor writes
+/// nothing. Never allocates, never throws: the long-horizon runs keep only per-window
+/// summaries of these rows.
 template <class Controller, class Reference>
 inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& dist,
                                const Reference& reference, Controller& ctrl,
                                const SimSettings& set, SimCursor& cur, std::int64_t max_rows,
                                SimOutputView& out) noexcept {
   SimStatus st;
-  if (invalid_field(set) || invalid_field(arm) || invalid_field(dist) || max_rows < 1) {
-    st.status = Status::invalid_parameter;
-    return st;
-  }
-  const bool sized = out.t.size() >= max_rows && out.q.rows() >= max_rows &&
-                     out.qd.rows() >= max_rows && out.omega.rows() >= max_rows &&
-                     out.xd.rows() >= max_rows && out.xd_dot.rows() >= max_rows &&
-                     out.xd_ddot.rows() >= max_rows && out.tau.rows() >= max_rows &&
-                     out.f.rows() >= max_rows && out.mu.rows() >= max_rows &&
-                     (out.internals.cols() == 0 ||
-                      (out.internals.rows() >= max_rows &&
-                       out.internals.cols() == Controller::Output::kInternals));
-  if (!sized) {
+  if (invalid_field(set) || invalid_field(arm) || invalid_field(dist) || max_rows < 1 ||
+      !detail::output_fits<Controller>(out, max_rows)) {
     st.status = Status::invalid_parameter;
     return st;
   }
@@ -263,49 +311,11 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
   const std::int64_t n = n_periods(set);
   const std::int64_t k0 = cur.k;
   const std::int64_t k_last = (n - k0 < max_rows - 1) ? n : k0 + max_rows - 1;
-  const bool internals = out.internals.cols() > 0;
-  Vec2 q = cur.q, qd = cur.qd, omega = cur.omega, tau;
-  const double h = set.dt / set.substeps;
-  std::int64_t k = k0;
-  bool finished = false;  // sample n computed
-  for (; k <= k_last; ++k) {
-    const double t = double(k) * set.dt;  // the same t_k as simulate_into() above
-    if (!(all_finite(q) && all_finite(qd) && all_finite(omega))) {
-      st.status = Status::diverged;
-      st.failed_step = k;
-      break;
-    }
-    const ReferenceSample ref = reference.sample(t);
-    const Status s = ctrl.step(t, q, qd, ref, set.dt, tau);
-    if (s != Status::ok) {
-      st.status = s;
-      st.failed_step = k;
-      break;
-    }
-    const std::int64_t r = k - k0;
-    out.t(r) = t;
-    out.q.row(r) = q.transpose();
-    out.qd.row(r) = qd.transpose();
-    out.omega.row(r) = omega.transpose();
-    out.xd.row(r) = ref.xd.transpose();
-    out.xd_dot.row(r) = ref.xd_dot.transpose();
-    out.xd_ddot.row(r) = ref.xd_ddot.transpose();
-    out.tau.row(r) = tau.transpose();
-    out.f.row(r) = disturbance(dist, t, omega).transpose();
-    out.mu.row(r) = ctrl.lumped_uncertainty(arm, t, q, qd, ref).transpose();
-    if (internals) ctrl.write_internals(out.internals.row(r).data());
-    st.rows = r + 1;
-    if (k == n) {
-      finished = true;
-      break;
-    }
-    for (int i = 0; i < set.substeps; ++i) {
-      rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
-    }
-  }
-  cur.q = q;
-  cur.qd = qd;
-  cur.omega = omega;
+  NoPoll poll;
+  std::int64_t k;
+  bool finished;
+  st = detail::sample_loop(arm, dist, reference, ctrl, set, k0, k_last, cur.q, cur.qd, cur.omega,
+                           out, poll, k, finished);
   if (st.status != Status::ok) {
     cur.k = k;
     cur.done = true;
