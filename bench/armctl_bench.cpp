@@ -43,97 +43,16 @@
 #include <vector>
 
 #include "armctl/armctl.hpp"
+#include "armctl/timing.hpp"
 #include "bench_inputs.hpp"
 
-// -------------------------------------------------------------------------------------------
-// Counting allocator: every global operator new bumps g_allocs (replaceable functions, C++17).
-// -------------------------------------------------------------------------------------------
-static std::atomic<long long> g_allocs{0};
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept {
-  return operator new(n, t);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "bench_alloc.hpp"
+#include "bench_presets.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using armctl_bench::StepInput;
-
-// Keeps a value alive and opaque to the optimiser (the idiom of Google Benchmark).
-template <class T>
-inline void do_not_optimize(const T& v) {
-  asm volatile("" : : "r,m"(v) : "memory");
-}
-inline void clobber() { asm volatile("" : : : "memory"); }
-
-inline double ns_between(Clock::time_point a, Clock::time_point b) {
-  return double(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count());
-}
-
-struct Stats {
-  double median = 0, p99 = 0, p9999 = 0, min = 0, max = 0, mean = 0;
-  std::size_t n = 0;
-};
-
-Stats stats(std::vector<double> v) {
-  Stats s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) {
-    const double idx = p * double(v.size() - 1);
-    const std::size_t i = std::size_t(idx);
-    const double f = idx - double(i);
-    return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-  };
-  s.n = v.size();
-  s.median = q(0.5);
-  s.p99 = q(0.99);
-  s.p9999 = q(0.9999);
-  s.min = v.front();
-  s.max = v.back();
-  double sum = 0;
-  for (double x : v) sum += x;
-  s.mean = sum / double(v.size());
-  return s;
-}
-
-std::string num(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
-}
-
-std::string stats_json(const Stats& s) {
-  return "{\"median_ns\": " + num(s.median) + ", \"p99_ns\": " + num(s.p99) +
-         ", \"p9999_ns\": " + num(s.p9999) + ", \"min_ns\": " + num(s.min) +
-         ", \"max_ns\": " + num(s.max) + ", \"mean_ns\": " + num(s.mean) +
-         ", \"samples\": " + std::to_string(s.n) + "}";
-}
+using namespace armctl_bench::util;  // NOLINT: this file only
 
 // Every measurement runs in `rounds` rounds, round-robin over all measurements, and the
 // samples of all rounds are pooled: a burst of load from other processes then hits a part of
@@ -296,7 +215,7 @@ Measurement bench_step(const Config& cfg, const std::vector<StepInput>& in, cons
 }
 
 struct LoopResult {
-  std::string controller;
+  std::string controller, record;  // record: "all" (every signal) or "q,tau"
   int nodes;
   std::vector<double> ms_raw;  // whole-loop wall times (ms), pooled over rounds
   Stats ms;                    // their statistics (in ms, despite the field names)
@@ -305,8 +224,16 @@ struct LoopResult {
   std::string status;
 };
 
+// One closed loop (simulate_into, cfg.loop_duration at 1 kHz, 4 RK4 substeps), recording every
+// signal (record_all) or only q and τ (what the Numba loop of bench_python.py logs: f, μ and
+// the internals are then not computed). With the ZeroController (τ = 0, no work) the q,τ loop
+// is the plant alone: RK4 and the loop's own bookkeeping, the floor of the other rows.
+struct ZeroLoopController : armctl::ZeroController {  // τ = 0; kNodes for the JSON
+  static constexpr int kNodes = 0;
+};
+
 template <class Ctrl>
-LoopResult bench_loop(const Config& cfg, const char* label) {
+LoopResult bench_loop(const Config& cfg, const char* label, bool record_all) {
   armctl::SimSettings set;
   set.duration = cfg.loop_duration;
   const std::int64_t rows = armctl::n_periods(set) + 1;
@@ -315,13 +242,18 @@ LoopResult bench_loop(const Config& cfg, const char* label) {
   double* p = buf.data();
   armctl::SimOutputView v;
   using M2 = armctl::SimOutputView::Map2;
-  new (&v.t) armctl::SimOutputView::MapV(p, rows);
-  p += rows;
-  for (M2* mp : {&v.q, &v.qd, &v.omega, &v.xd, &v.xd_dot, &v.xd_ddot, &v.tau, &v.f, &v.mu}) {
-    new (mp) M2(p, rows, 2);
-    p += 2 * rows;
+  if (record_all) {
+    new (&v.t) armctl::SimOutputView::MapV(p, rows);
+    p += rows;
+    for (M2* mp : {&v.q, &v.qd, &v.omega, &v.xd, &v.xd_dot, &v.xd_ddot, &v.tau, &v.f, &v.mu}) {
+      new (mp) M2(p, rows, 2);
+      p += 2 * rows;
+    }
+    new (&v.internals) armctl::SimOutputView::MapX(p, rows, K);
+  } else {
+    new (&v.q) M2(p, rows, 2);
+    new (&v.tau) M2(p + 2 * rows, rows, 2);
   }
-  new (&v.internals) armctl::SimOutputView::MapX(p, rows, K);
   const armctl::ArmParams arm{};
   const armctl::DisturbanceParams dist{};
   const armctl::SinusoidReference ref{};
@@ -340,172 +272,12 @@ LoopResult bench_loop(const Config& cfg, const char* label) {
       ms.push_back(ns_between(t0, t1) * 1e-6);
     }
   }
-  LoopResult lr{label, Ctrl::kNodes, ms, stats(ms), allocs, (long long)(rows - 1),
-                armctl::status_name(st.status)};
+  LoopResult lr{label, record_all ? "all" : "q,tau", Ctrl::kNodes, ms, stats(ms), allocs,
+                (long long)(rows - 1), armctl::status_name(st.status)};
   return lr;
 }
 
-// -------------------------------------------------------------------------------------------
-// Every controller and preset at N = 7, hot and cold, against an empty function (the floor).
-// -------------------------------------------------------------------------------------------
-
-// The floor: a call with the step's signature that does nothing but write τ. Not inlined, so
-// the harness pays a real call; everything else (clock reads, input ring, scheduling) is the
-// same as for the controllers, so a step's tail minus the floor's is the step's own share.
-struct EmptyController {
-  static constexpr int kNodes = 0;
-  __attribute__((noinline)) armctl::Status step(double, const armctl::Vec2&,
-                                                const armctl::Vec2&,
-                                                const armctl::ReferenceSample&, double,
-                                                armctl::Vec2& tau) noexcept {
-    tau.setZero();
-    asm volatile("" : : : "memory");
-    return armctl::Status::ok;
-  }
-};
-
-// hot: calls back to back (each bracketed by its own clock reads);
-// sleep: before each call the thread sleeps to the next absolute 1 ms deadline
-//        (clock_nanosleep, CLOCK_MONOTONIC, TIMER_ABSTIME), as examples/rt_loop lives;
-// evict: before each call a buffer of twice the L2 size is written line by line, which
-//        evicts L1 and L2 (this VM reports a 480 MB L3, too big to evict per call).
-enum class Mode { hot, sleep, evict };
-const char* mode_name(Mode m) {
-  return m == Mode::hot ? "hot" : m == Mode::sleep ? "sleep" : "evict";
-}
-
-struct PresetResult {
-  std::string label, mode;
-  int nodes = 0;
-  std::size_t object_bytes = 0;  // sizeof the controller (params + state + last output)
-  std::vector<double> raw;       // per-call times (ns), pooled over rounds
-  Stats s;
-  long long allocations = 0, calls = 0;
-};
-
-std::vector<unsigned char>& evict_buffer() {
-  static std::vector<unsigned char> buf = [] {
-    long l2 = sysconf(_SC_LEVEL2_CACHE_SIZE);
-    if (l2 <= 0) l2 = 2L << 20;
-    return std::vector<unsigned char>(std::size_t(2 * l2), 1);
-  }();
-  return buf;
-}
-
-inline void evict_caches() {
-  std::vector<unsigned char>& b = evict_buffer();
-  for (std::size_t i = 0; i < b.size(); i += 64) b[i] = (unsigned char)(b[i] + 1);
-  clobber();
-}
-
-inline void add_ns(timespec& t, long ns) {
-  t.tv_nsec += ns;
-  while (t.tv_nsec >= 1000000000L) {
-    t.tv_nsec -= 1000000000L;
-    ++t.tv_sec;
-  }
-}
-
-template <class Ctrl>
-PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, const char* label,
-                          Mode mode, std::size_t calls) {
-  Ctrl c = proto;
-  armctl::Vec2 tau;
-  const double dt = 1e-3;
-  const std::size_t K = armctl_bench::kRing;
-  std::size_t j = 0;
-  long long bad = 0;
-  for (std::size_t w = 0; w < 2000; ++w) {  // warm-up
-    bad += c.step(in[j].t, in[j].q, in[j].qd, in[j].ref, dt, tau) != armctl::Status::ok;
-    if (++j == K) j = 0;
-  }
-  std::vector<double> v(calls);
-  (void)evict_buffer();  // allocated before the timed region
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  const long long a0 = g_allocs.load();
-  for (std::size_t s = 0; s < calls; ++s) {
-    if (mode == Mode::sleep) {
-      add_ns(next, 1000000L);
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
-      }
-    } else if (mode == Mode::evict) {
-      evict_caches();
-    }
-    const StepInput& x = in[j];
-    const auto t0 = Clock::now();
-    bad += c.step(x.t, x.q, x.qd, x.ref, dt, tau) != armctl::Status::ok;
-    do_not_optimize(tau);
-    const auto t1 = Clock::now();
-    v[s] = ns_between(t0, t1);
-    if (++j == K) j = 0;
-  }
-  PresetResult r;
-  r.allocations = g_allocs.load() - a0;
-  if (bad) {
-    std::fprintf(stderr, "armctl_bench: preset %s: %lld steps failed\n", label, bad);
-    std::exit(2);
-  }
-  r.label = label;
-  r.mode = mode_name(mode);
-  r.nodes = Ctrl::kNodes;
-  r.object_bytes = sizeof(Ctrl);
-  r.raw = std::move(v);
-  r.calls = (long long)calls;
-  return r;
-}
-
-// The presets, in a fixed order (the JSON and the report keep it). N = 7, paper gains unless
-// named otherwise; the observer rows switch only the disturbance observer.
-template <class F>
-void for_each_preset(F&& f) {
-  using armctl::FVParams;
-  f(EmptyController{}, "empty");
-  f(armctl::BacksteppingController<7>{}, "backstepping");
-  f(armctl::FVController<7>{}, "fv");
-  FVParams<7> obs{};
-  obs.observer.enabled = true;
-  f(armctl::FVController<7>(obs), "fv_observer");
-  f(armctl::FVController<7>(FVParams<7>::hardened(1e-3)), "fv_hardened");
-  FVParams<7> hno = FVParams<7>::hardened(1e-3);
-  hno.observer.enabled = false;
-  f(armctl::FVController<7>(hno), "fv_hardened_no_observer");
-  armctl::BacksteppingParams<7> bobs{};
-  bobs.observer.enabled = true;
-  f(armctl::BacksteppingController<7>(bobs), "backstepping_observer");
-  f(armctl::PDController{}, "pd");
-  f(armctl::ComputedTorqueController{}, "computed_torque");
-}
-
-std::string preset_json(const PresetResult& r) {
-  return "{\"controller\": \"" + r.label + "\", \"mode\": \"" + r.mode +
-         "\", \"nodes\": " + std::to_string(r.nodes) +
-         ", \"object_bytes\": " + std::to_string(r.object_bytes) + ", \"single\": " +
-         stats_json(r.s) + ", \"calls\": " + std::to_string(r.calls) +
-         ", \"allocations\": " + std::to_string(r.allocations) + "}";
-}
-
-// --probe LABEL MODE COUNT: COUNT calls of one preset and nothing else (no timing output), for
-// running under valgrind --tool=cachegrind: the difference to the `empty` preset's counts is
-// the step's own instructions, cache misses and branch mispredictions per call.
-int probe(const std::vector<StepInput>& in, const std::string& label, const std::string& mode,
-          long count) {
-  bool found = false;
-  for_each_preset([&](const auto& proto, const char* name) {
-    if (label != name) return;
-    found = true;
-    auto c = proto;
-    armctl::Vec2 tau;
-    std::size_t j = 0;
-    for (long s = 0; s < count; ++s) {
-      if (mode == "evict") evict_caches();
-      c.step(in[j].t, in[j].q, in[j].qd, in[j].ref, 1e-3, tau);
-      do_not_optimize(tau);
-      if (++j == armctl_bench::kRing) j = 0;
-    }
-  });
-  return found ? 0 : 1;
-}
+using namespace armctl_bench::presets;  // NOLINT
 
 std::string measurement_json(const Measurement& m) {
   std::string s = "{\"group\": \"" + m.group + "\", \"name\": \"" + m.name + "\"";
@@ -637,19 +409,22 @@ int main(int argc, char** argv) {
   }
   bench_all_n(cfg, in, ms, std::integer_sequence<int, 7, 16, 32, 64, 128>{});
 
-  LoopResult lb = bench_loop<armctl::BacksteppingController<7>>(cfg, "backstepping");
-  LoopResult lf = bench_loop<armctl::FVController<7>>(cfg, "fv");
+  LoopResult lr[] = {
+      bench_loop<armctl::BacksteppingController<7>>(cfg, "backstepping", true),
+      bench_loop<armctl::FVController<7>>(cfg, "fv", true),
+      bench_loop<armctl::BacksteppingController<7>>(cfg, "backstepping", false),
+      bench_loop<armctl::FVController<7>>(cfg, "fv", false),
+      bench_loop<ZeroLoopController>(cfg, "zero", false)};
   if (round == 0) {
     all = std::move(ms);
-    loops.push_back(std::move(lb));
-    loops.push_back(std::move(lf));
+    for (LoopResult& l : lr) loops.push_back(std::move(l));
   } else {
     for (std::size_t i = 0; i < all.size(); ++i) pool(all[i], std::move(ms[i]));
-    for (LoopResult* l : {&lb, &lf}) {
-      LoopResult& acc = loops[l == &lb ? 0 : 1];
-      acc.ms_raw.insert(acc.ms_raw.end(), l->ms_raw.begin(), l->ms_raw.end());
-      acc.allocations += l->allocations;
-      if (l->status != "ok") acc.status = l->status;
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      LoopResult& acc = loops[i];
+      acc.ms_raw.insert(acc.ms_raw.end(), lr[i].ms_raw.begin(), lr[i].ms_raw.end());
+      acc.allocations += lr[i].allocations;
+      if (lr[i].status != "ok") acc.status = lr[i].status;
     }
   }
   }  // rounds
@@ -682,7 +457,8 @@ int main(int argc, char** argv) {
   js << "  ],\n  \"loops\": [\n";
   for (std::size_t i = 0; i < loops.size(); ++i) {
     const LoopResult& l = loops[i];
-    js << "    {\"controller\": \"" << l.controller << "\", \"nodes\": " << l.nodes
+    js << "    {\"controller\": \"" << l.controller << "\", \"record\": \"" << l.record
+       << "\", \"nodes\": " << l.nodes
        << ", \"duration_s\": " << num(cfg.loop_duration) << ", \"periods\": " << l.periods
        << ", \"substeps\": 4, \"repeats\": " << l.ms.n << ", \"median_ms\": " << num(l.ms.median)
        << ", \"min_ms\": " << num(l.ms.min) << ", \"max_ms\": " << num(l.ms.max)

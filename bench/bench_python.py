@@ -179,14 +179,21 @@ if numba is not None:
         est[0] = est[0] + dt * ns * phi
 
     @njit(cache=False)
-    def _bs_loop(n_steps, q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta, dt, tau):
+    def _step_loop(kind, n_steps, t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta,
+                   est, dt, tau):
+        # kind 0: backstepping (W, theta), 1: FV (est); the branch is loop-invariant (unswitched)
         K = q.shape[0]
         j = 0
         acc = 0.0
         for _ in range(n_steps):
-            _bs_step(q[j, 0], q[j, 1], qd[j, 0], qd[j, 1], xd[j, 0], xd[j, 1], xdd[j, 0],
-                     xdd[j, 1], xddd[j, 0], xddd[j, 1], gains, arm, centres, nib, W, theta, dt,
-                     tau)
+            if kind == 0:
+                _bs_step(q[j, 0], q[j, 1], qd[j, 0], qd[j, 1], xd[j, 0], xd[j, 1], xdd[j, 0],
+                         xdd[j, 1], xddd[j, 0], xddd[j, 1], gains, arm, centres, nib, W, theta,
+                         dt, tau)
+            else:
+                _fv_step(t[j], q[j, 0], q[j, 1], qd[j, 0], qd[j, 1], xd[j, 0], xd[j, 1],
+                         xdd[j, 0], xdd[j, 1], xddd[j, 0], xddd[j, 1], gains, arm, centres, nib,
+                         est, dt, tau)
             acc += tau[0]
             j += 1
             if j == K:
@@ -194,33 +201,15 @@ if numba is not None:
         return acc
 
     @njit(cache=False)
-    def _fv_loop(n_steps, t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, est, dt, tau):
-        K = q.shape[0]
-        j = 0
-        acc = 0.0
-        for _ in range(n_steps):
-            _fv_step(t[j], q[j, 0], q[j, 1], qd[j, 0], qd[j, 1], xd[j, 0], xd[j, 1], xdd[j, 0],
-                     xdd[j, 1], xddd[j, 0], xddd[j, 1], gains, arm, centres, nib, est, dt, tau)
-            acc += tau[0]
-            j += 1
-            if j == K:
-                j = 0
-        return acc
-
-    @njit(cache=False)
-    def _bs_call(q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta, dt):
+    def _step_call(kind, t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta, est, dt):
         tau = np.empty(2)
-        _bs_step(q[0], q[1], qd[0], qd[1], xd[0], xd[1], xdd[0], xdd[1], xddd[0], xddd[1], gains,
-                 arm, centres, nib, W, theta, dt, tau)
+        if kind == 0:
+            _bs_step(q[0], q[1], qd[0], qd[1], xd[0], xd[1], xdd[0], xdd[1], xddd[0], xddd[1],
+                     gains, arm, centres, nib, W, theta, dt, tau)
+        else:
+            _fv_step(t, q[0], q[1], qd[0], qd[1], xd[0], xd[1], xdd[0], xdd[1], xddd[0],
+                     xddd[1], gains, arm, centres, nib, est, dt, tau)
         return tau
-
-    @njit(cache=False)
-    def _fv_call(t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, est, dt):
-        tau = np.empty(2)
-        _fv_step(t, q[0], q[1], qd[0], qd[1], xd[0], xd[1], xdd[0], xdd[1], xddd[0], xddd[1],
-                 gains, arm, centres, nib, est, dt, tau)
-        return tau
-
 
     # -----------------------------------------------------------------------------------------
     # The whole closed loop in Numba: the plant (closed-form 2-link model, F omega + f_d(t), the
@@ -340,22 +329,16 @@ class NumbaCase:
         self.tau = np.empty(2)
 
     def loop(self, inp: dict, n_steps: int) -> float:
-        if self.kind == "backstepping":
-            return _bs_loop(n_steps, inp["q"], inp["qd"], inp["xd"], inp["xd_dot"],
-                            inp["xd_ddot"], self.gains, self.arm, self.centres, self.nib, self.W,
-                            self.theta, DT, self.tau)
-        return _fv_loop(n_steps, inp["t"], inp["q"], inp["qd"], inp["xd"], inp["xd_dot"],
-                        inp["xd_ddot"], self.gains, self.arm, self.centres, self.nib, self.est,
-                        DT, self.tau)
+        return _step_loop(0 if self.kind == "backstepping" else 1, n_steps, inp["t"], inp["q"],
+                          inp["qd"], inp["xd"], inp["xd_dot"], inp["xd_ddot"], self.gains,
+                          self.arm, self.centres, self.nib, self.W, self.theta, self.est, DT,
+                          self.tau)
 
     def call(self, inp: dict, k: int) -> np.ndarray:
-        if self.kind == "backstepping":
-            return _bs_call(inp["q_rows"][k], inp["qd_rows"][k], inp["xd"][k], inp["xd_dot"][k],
-                            inp["xd_ddot"][k], self.gains, self.arm, self.centres, self.nib,
-                            self.W, self.theta, DT)
-        return _fv_call(inp["t_list"][k], inp["q_rows"][k], inp["qd_rows"][k], inp["xd"][k],
-                        inp["xd_dot"][k], inp["xd_ddot"][k], self.gains, self.arm, self.centres,
-                        self.nib, self.est, DT)
+        return _step_call(0 if self.kind == "backstepping" else 1, inp["t_list"][k],
+                          inp["q_rows"][k], inp["qd_rows"][k], inp["xd"][k], inp["xd_dot"][k],
+                          inp["xd_ddot"][k], self.gains, self.arm, self.centres, self.nib,
+                          self.W, self.theta, self.est, DT)
 
 
 class NumbaClosedLoop:
@@ -397,8 +380,9 @@ def agreement_horizon(q_a: np.ndarray, q_b: np.ndarray, tol: float) -> float:
 
 
 def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
-    """The same closed loop three ways, timed in interleaved rounds (medians over the rounds):
-    the Numba loop above, ``armctl.simulate`` (the front end) and ``armctl_core.simulate``;
+    """The same closed loop four ways, timed in interleaved rounds (medians over the rounds):
+    the Numba loop above, ``armctl.simulate`` (the front end), ``armctl_core.simulate`` (every
+    signal) and ``armctl_core.simulate(record=["q", "tau"])`` (the signals the Numba loop logs);
     plus the largest |q| and |tau| differences of the Numba loop to ``armctl.simulate``."""
     import armctl
 
@@ -407,7 +391,7 @@ def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
     q_nb, tau_nb = loop.run(duration)
     res = armctl.simulate(kind, duration=duration)
     settings = core.SimSettings(duration=duration)
-    samples: dict = {"numba_ms": [], "simulate_ms": [], "core_ms": []}
+    samples: dict = {"numba_ms": [], "simulate_ms": [], "core_ms": [], "core_q_tau_ms": []}
     for _ in range(rounds):
         t0 = time.perf_counter_ns()
         loop.run(duration)
@@ -419,6 +403,10 @@ def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
         t0 = time.perf_counter_ns()
         core.simulate(c, settings=settings)
         samples["core_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
+        c = core_controller(kind, 7)
+        t0 = time.perf_counter_ns()
+        core.simulate(c, settings=settings, record=["q", "tau"])
+        samples["core_q_tau_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
     periods = int(round(duration / DT))
     row = {"controller": kind, "nodes": 7, "duration_s": duration, "periods": periods,
            "substeps": 4, "rounds": rounds, "samples_ms": samples,
@@ -432,6 +420,7 @@ def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
         row[key.replace("_ms", "_per_period_ns")] = med * 1e6 / periods
     row["ratio_numba_to_simulate"] = row["numba_ms"] / row["simulate_ms"]
     row["ratio_numba_to_core"] = row["numba_ms"] / row["core_ms"]
+    row["ratio_numba_to_core_q_tau"] = row["numba_ms"] / row["core_q_tau_ms"]
     return row
 
 

@@ -29,6 +29,20 @@ FIG_DIR = ROOT / "bench" / "figures"
 PAPER_MD = ROOT / "bench" / "paper_timing.md"
 NODES = (7, 16, 32, 64, 128)
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # report_sections beside this file
+from report_sections import (  # noqa: E402
+    _short_path,
+    fmt,
+    ok,
+    parse_rt_loop,  # noqa: F401  (re-exported: tests/test_bench.py reads it from here)
+    preset_sections,
+    run_cachegrind,
+    run_codegen_probes,
+    run_rt_loop,
+    spread,
+    step_table,
+)
+
 # The speed targets (benchmarks, not tests).
 T_FV7, T_BS7, T_PER_NODE = 50.0, 60.0, 3.0
 T_NUMPY_RATIO, T_NUMBA_RATIO, T_CALL_OVERHEAD = 500.0, 3.0, 1000.0
@@ -68,39 +82,6 @@ def run_py(quick: bool, out: Path) -> dict:
     subprocess.run([sys.executable, str(ROOT / "bench" / "bench_python.py"),
                     *(["--quick"] if quick else []), "--json", str(out)], check=True)
     return json.loads(out.read_text())
-
-
-def _short_path(p) -> str:
-    """A path as the report may print it: relative to the repository, else the file name only
-    (no absolute path of the machine that ran the benchmark)."""
-    if not p:
-        return "?"
-    try:
-        return str(Path(p).resolve().relative_to(ROOT))
-    except ValueError:
-        return Path(p).name
-
-
-def fmt(x, nd=1) -> str:
-    if x is None:
-        return "–"
-    if abs(x) >= 1e5:
-        return f"{x:,.0f}"
-    return f"{x:.{nd}f}"
-
-
-def spread(m: dict) -> str:
-    r = m.get("round_medians_ns") or []
-    return f"{fmt(min(r))}–{fmt(max(r))}" if len(r) > 1 else "–"
-
-
-def ok(cond: bool) -> str:
-    return "met" if cond else "**not met**"
-
-
-def step_table(cpp: dict, kind: str) -> dict:
-    return {m["nodes"]: m for m in cpp["measurements"]
-            if m["group"] == "step" and m["controller"] == kind}
 
 
 def make_figures(cpp: dict, py: dict, fig_dir: Path = FIG_DIR) -> list[Path]:
@@ -174,334 +155,6 @@ def adaptive_counts() -> list[tuple[int, int, int]]:
 # and why the native build is slower at N = 7. New sections only (appended to the report).
 # ---------------------------------------------------------------------------------------------
 
-PRESET_LABELS = {
-    "empty": "empty function (the floor)",
-    "backstepping": "backstepping (paper)",
-    "backstepping_observer": "backstepping + observer",
-    "fv": "FV (paper)",
-    "fv_observer": "FV + observer",
-    "fv_hardened": "FV hardened (`FVParams::hardened(dt)`)",
-    "fv_hardened_no_observer": "FV hardened, observer off",
-    "pd": "PD",
-    "computed_torque": "computed torque",
-}
-MODE_LABELS = {"hot": "hot", "sleep": "cold: 1 ms sleep", "evict": "cold: L1+L2 evicted"}
-
-
-def run_cachegrind(build_dir: Path, presets=("backstepping", "fv", "fv_hardened", "pd",
-                                             "computed_torque"), calls: int = 200) -> dict | None:
-    """Per-call instructions, D1 misses and mispredicted branches of each preset minus the empty
-    function's, from two cachegrind runs (calls and 2 calls) in evict mode (set-up cancels)."""
-    exe = build_dir / "bench" / "armctl_bench"
-    if not shutil.which("valgrind") or not exe.exists():
-        return None
-    out_dir = build_dir / "cachegrind"
-    out_dir.mkdir(exist_ok=True)
-
-    def counts(name: str, n: int) -> dict:
-        f = out_dir / f"cg.{name}.{n}"
-        subprocess.run(["valgrind", "--tool=cachegrind", "--cache-sim=yes", "--branch-sim=yes",
-                        f"--cachegrind-out-file={f}", str(exe), "--probe", name, "evict", str(n)],
-                       check=True, capture_output=True)
-        ev = summ = None
-        for line in f.read_text().splitlines():
-            if line.startswith("events:"):
-                ev = line.split()[1:]
-            elif line.startswith("summary:"):
-                summ = [int(x) for x in line.split()[1:]]
-        return dict(zip(ev or [], summ or []))
-
-    base = {n: counts("empty", n) for n in (calls, 2 * calls)}
-    rows = []
-    for p in presets:
-        c = {n: counts(p, n) for n in (calls, 2 * calls)}
-
-        def per_call(*keys, c=c):
-            return sum(((c[2 * calls][k] - c[calls][k]) - (base[2 * calls][k] - base[calls][k]))
-                       for k in keys) / calls
-
-        rows.append({"controller": p, "instructions": per_call("Ir"),
-                     "data_accesses": per_call("Dr", "Dw"),
-                     "d1_misses": per_call("D1mr", "D1mw"),
-                     "branch_mispredicts": per_call("Bcm", "Bim"),
-                     "code_lines": c[calls]["I1mr"] - base[calls]["I1mr"]})
-    return {"calls": calls, "rows": rows}
-
-
-def run_rt_loop(build_dir: Path, seconds: float = 3.0) -> list[dict]:
-    """examples/rt_loop (hardened FV, backstepping), each after its floor run; parsed output."""
-    exe = build_dir / "bench" / "armctl_rt_loop"
-    if not exe.exists():
-        subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_rt_loop",
-                        "-j", "2"], check=True)
-    rows = []
-    for ctrl in ("fv", "backstepping"):
-        p = subprocess.run([str(exe), "--seconds", str(seconds), "--controller", ctrl],
-                           capture_output=True, text=True)
-        rows.append(parse_rt_loop(p.stdout, ctrl, p.returncode))
-    return rows
-
-
-def parse_rt_loop(text: str, ctrl: str, returncode: int = 0) -> dict:
-    row: dict = {"controller": ctrl, "returncode": returncode, "setup": []}
-    keys = {"period jitter (wake-up - deadline)": "jitter", "step time": "step",
-            "floor: period jitter with the empty step": "floor_jitter",
-            "floor: empty step time": "floor_step", "step time minus floor": "step_minus_floor"}
-    for line in text.splitlines():
-        if line.startswith(("mlockall", "SCHED_FIFO", "real-time")):
-            row["setup"].append(line.strip())
-        for prefix, key in keys.items():
-            if line.startswith(prefix + " us:"):
-                parts = line.split("us:", 1)[1].split()
-                row[key] = {parts[i]: float(parts[i + 1]) for i in range(0, len(parts) - 1, 2)}
-        if line.startswith("result:"):
-            row["result"] = line.split(":", 1)[1].strip()
-    return row
-
-
-def run_codegen_probes(build_dir: Path, native_dir: Path | None) -> list[dict]:
-    rows = []
-    for d, name in ((build_dir, "armctl_codegen_probe"), (native_dir, "armctl_codegen_probe"),
-                    (native_dir, "armctl_codegen_probe_noavx512")):
-        if d is None:
-            continue
-        exe = d / "bench" / name
-        if not exe.exists():
-            subprocess.run(["cmake", "--build", str(d), "--target", name, "-j", "2"], check=True)
-        rows.append(json.loads(subprocess.run([str(exe)], capture_output=True, text=True,
-                                              check=True).stdout))
-    return rows
-
-
-def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None,
-                    extra: dict) -> None:
-    def table(d: dict, title: str) -> None:
-        got = {(p["controller"], p["mode"]): p for p in d.get("presets", [])}
-        if not got:
-            return
-        w(f"#### {title}")
-        w("")
-        w("| controller | bytes | mode | calls | p50 | p99 | p99.99 | max | p50 − floor "
-          "| p99 − floor | p99.99 − floor | allocations |")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|")
-        for ctrl in PRESET_LABELS:
-            for mode in MODE_LABELS:
-                p = got.get((ctrl, mode))
-                if p is None:
-                    continue
-                s, f = p["single"], got[("empty", mode)]["single"]
-                diff = ("–", "–", "–") if ctrl == "empty" else tuple(
-                    fmt(s[k] - f[k]) for k in ("median_ns", "p99_ns", "p9999_ns"))
-                w(f"| {PRESET_LABELS[ctrl]} | {p['object_bytes']} | {MODE_LABELS[mode]} | "
-                  f"{p['calls']:,} | {fmt(s['median_ns'])} | {fmt(s['p99_ns'])} | "
-                  f"{fmt(s['p9999_ns'])} | {fmt(s['max_ns'])} | {diff[0]} | {diff[1]} | "
-                  f"{diff[2]} | {p['allocations']} |")
-        w("")
-
-    if not cpp.get("presets"):
-        return
-    w("## Every controller and preset, hot and cold, against the floor")
-    w("")
-    w("N = 7, paper gains unless named; each call bracketed by its own two `steady_clock` reads "
-      "(per-call times in ns, pooled over the rounds; the clock reads are inside every figure, "
-      "the floor's included). Modes: **hot** = calls back to back; **cold: 1 ms sleep** = "
-      "before each call the thread sleeps to the next absolute 1 ms deadline "
-      "(`clock_nanosleep`, as `examples/rt_loop` lives); **cold: L1+L2 evicted** = before each "
-      f"call a {cpp.get('evict_bytes', 0) / 2**20:.0f} MiB buffer (twice L2) is written line "
-      "by line (the L3 this VM reports, 480 MiB, is too large to evict per call). The **floor** "
-      "is an empty function (same signature, not inlined) through the same harness, mode and "
-      "scheduling in the same run; `− floor` columns subtract the floor's quantile from the "
-      "step's. `bytes` = `sizeof` the controller object (parameters, state, last output). With "
-      "a few thousand cold samples the p99.99 is close to the maximum: read it as an upper "
-      "figure.")
-    w("")
-    table(cpp, "Default scheduler (CFS), shared machine")
-    if rt:
-        table(rt, "SCHED_FIFO (`chrt -f 10`), same binary, run right after")
-        got = {(p["controller"], p["mode"]): p for p in rt.get("presets", [])}
-        if got:
-            worst = max(((p["single"]["p9999_ns"] - got[("empty", m)]["single"]["p9999_ns"], c, m)
-                         for (c, m), p in got.items() if c != "empty" and m == "hot"),
-                        default=None)
-            fv_cold = got.get(("fv_hardened", "sleep"))
-            if worst:
-                w(f"Under SCHED_FIFO, hot, the largest p99.99 − floor is {fmt(worst[0])} ns "
-                  f"({PRESET_LABELS[worst[1]]}; the issue's bound: ≤ 200 ns "
-                  f"{'— met' if worst[0] <= 200 else '— **not met**'}). "
-                  + (f"The hardened FV's cold (sleep) p50 here is "
-                     f"{fmt(fv_cold['single']['median_ns'])} ns (bound for rt_loop: ≤ 300 ns)."
-                     if fv_cold else ""))
-                w("")
-
-    cg = extra.get("cachegrind")
-    w("### What the cold step waits for")
-    w("")
-    if cg:
-        w(f"This VM exposes no hardware performance counters (`perf stat -e instructions true` "
-          "reports them as not supported), so the step's footprint was counted with "
-          "`valgrind --tool=cachegrind --cache-sim=yes --branch-sim=yes` on "
-          f"`armctl_bench --probe PRESET evict {cg['calls']}` and `... {2 * cg['calls']}` "
-          "(eviction between calls; per call = difference of the two runs, minus the same "
-          "difference for the empty function). Cachegrind simulates the caches and a simple "
-          "branch predictor; its counts are exact for the instructions and the lines touched.")
-        w("")
-        w("| controller | instructions / call | data accesses / call | D1 misses / cold call "
-          "(lines, 64 B) | mispredicted branches / call | code lines (I1 misses of the whole "
-          "run) |")
-        w("|---|---|---|---|---|---|")
-        for r in cg["rows"]:
-            w(f"| {PRESET_LABELS.get(r['controller'], r['controller'])} | "
-              f"{fmt(r['instructions'], 0)} | {fmt(r['data_accesses'], 0)} | "
-              f"{fmt(r['d1_misses'], 1)} | {fmt(r['branch_mispredicts'], 1)} | "
-              f"{r['code_lines']} |")
-        w("")
-    got = {(p["controller"], p["mode"]): p["single"]["median_ns"] for p in cpp["presets"]}
-
-    def dd(c, m):
-        return got.get((c, m), float("nan")) - got.get(("empty", m), float("nan"))
-
-    w(f"Reading: a step touches about {cg['rows'][0]['d1_misses']:.0f}–"
-      f"{max(r['d1_misses'] for r in cg['rows']):.0f} data lines (3–4 KiB: parameters, state, "
-      "the RBF centres and widths, the stack) and runs from "
-      f"{min(r['code_lines'] for r in cg['rows'])}–{max(r['code_lines'] for r in cg['rows'])} "
-      "lines of code (the adaptive laws with their checks are larger than the baselines'), with "
-      "about one mispredicted branch. " if cg else "")
-    w(f"Evicting L1 and L2 (data only) adds {fmt(dd('fv', 'evict') - dd('fv', 'hot'))} ns to "
-      f"the FV step's p50 and {fmt(dd('backstepping', 'evict') - dd('backstepping', 'hot'))} ns "
-      "to backstepping's: the ~50–60 data lines come back from L3 a few at a time. A 1 ms sleep "
-      f"costs much more: {fmt(dd('fv', 'sleep') - dd('fv', 'hot'))} ns (FV) and "
-      f"{fmt(dd('backstepping', 'sleep') - dd('backstepping', 'hot'))} ns (backstepping) above "
-      "hot, after the floor is subtracted. So the cold step in `rt_loop` does not wait mainly "
-      "for its data. After the sleep the vCPU has most likely been idle (halted by the "
-      "hypervisor), so the code lines, the instruction TLB and the branch predictors are cold "
-      "as well. Sleep-mode p50 minus hot p50 (floor subtracted in both), ns: "
-      + ", ".join(f"{PRESET_LABELS[c]} {fmt(dd(c, 'sleep') - dd(c, 'hot'))}"
-                  for c in PRESET_LABELS if c != "empty" and (c, "sleep") in got)
-      + ". The baselines, with about a third of the adaptive laws' code, lose a fraction of "
-      "what the adaptive laws lose; among the adaptive presets the loss does not follow the "
-      "footprint closely and moves between runs. Shrinking the cold step therefore means less "
-      "code on the step's path (fewer separate checks, the observer fused into the step) more "
-      "than smaller data. Not measured here: how the loss splits between code fetch, the "
-      "instruction TLB and the predictors, which needs hardware counters. A negative "
-      "`− floor` tail means the floor's own tail was the larger (a preemption landed in it).")
-    w("")
-
-    # ------------------------------------------------ closed loop vs Numba
-    cls = py.get("closed_loops") or []
-    if cls:
-        w("## The whole closed loop against the same loop written in Numba")
-        w("")
-        w("`bench/bench_python.py`: the paper's 20 s run at 1 kHz (4 RK4 substeps, N = 7, paper "
-          "gains) three ways, timed in the same interleaved rounds (median over rounds): "
-          "written directly in Numba (both laws, the closed-form 2-link plant, F ω + f_d(t), the "
-          "exosystem, RK4 with τ held, the reference; logging q and τ only — about a hundred "
-          "lines), through `armctl.simulate` (the front end, result assembly included) and "
-          "through `armctl_core.simulate` (which records every signal, μ, f and the "
-          "internals).")
-        w("")
-        w("| controller | rounds | Numba | armctl.simulate | core.simulate | Numba per period "
-          "| simulate per period | core per period | simulate / Numba | core / Numba | "
-          "max abs q − q_simulate | agree to 1e-12 rad until |")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|")
-        for r in cls:
-            w(f"| {r['controller']} | {r['rounds']} | {fmt(r['numba_ms'], 2)} ms | "
-              f"{fmt(r['simulate_ms'], 2)} ms | {fmt(r['core_ms'], 2)} ms | "
-              f"{fmt(r['numba_per_period_ns'])} ns | {fmt(r['simulate_per_period_ns'])} ns | "
-              f"{fmt(r['core_per_period_ns'])} ns | "
-              f"{fmt(r['simulate_ms'] / r['numba_ms'], 2)}× | "
-              f"{fmt(r['core_ms'] / r['numba_ms'], 2)}× | {r['max_abs_diff_q_rad']:.1e} rad | "
-              f"{fmt(r['agree_1e12_until_s'], 2)} s |")
-        w("")
-        w("A ratio above 1× means the core is slower than the Numba script. The backstepping "
-          "trajectories agree to 1e-12 rad over the whole run (checked in tests/test_bench.py). "
-          "The paper's FV loop at 1 kHz amplifies any rounding difference by about 1.35× per "
-          "period from t ≈ 1.13 s on (its robust gain grows past the one-period bound as o(t) "
-          "decays; the core and the NumPy reference part there in the same way), so two "
-          "implementations that differ by one ulp in a sin or exp agree to 1e-12 rad only until "
-          "then; the test checks FV over the first 1.1 s.")
-        w("")
-
-    # ------------------------------------------------ rt_loop
-    rtl = extra.get("rt_loop") or []
-    if rtl:
-        w("## `examples/rt_loop` beside the floor")
-        w("")
-        w("Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
-          "step, 4 RK4 substeps of the plant) with the empty function for the same time, then "
-          "with the controller; µs. Setup: " + "; ".join(rtl[0].get("setup", [])) + ".")
-        w("")
-        w("| controller | what | p50 | p99 | p99.9 | max |")
-        w("|---|---|---|---|---|---|")
-        for r in rtl:
-            name = "FV, hardened preset" if r["controller"] == "fv" else r["controller"]
-            for key, what in (("jitter", "wake-up jitter (wake − deadline)"),
-                              ("floor_jitter", "wake-up jitter, floor run"),
-                              ("step", "step time"), ("floor_step", "empty step time (floor)"),
-                              ("step_minus_floor", "step − floor")):
-                q = r.get(key)
-                if q:
-                    nd = 2 if "jitter" in key else 3
-                    w(f"| {name} | {what} | {fmt(q.get('p50'), nd)} | {fmt(q.get('p99'), nd)} | "
-                      f"{fmt(q.get('p99.9'), nd)} | {fmt(q.get('max'), nd)} |")
-        w("")
-
-    # ------------------------------------------------ native
-    probes = extra.get("codegen") or []
-    if native is not None or probes:
-        w("## Why the native build is slower at N = 7")
-        w("")
-    if native is not None:
-        nb = {m["name"]: m["batch"]["median_ns"] for m in native["measurements"]}
-        db = {m["name"]: m["batch"]["median_ns"] for m in cpp["measurements"]}
-        w("Both builds in this run (batch medians, ns):")
-        w("")
-        w("| measurement | default (SSE2) | `-DARMCTL_NATIVE=ON` |")
-        w("|---|---|---|")
-        for name in ("rbf_In4_N7", "rbf_In8_N7", "model_MCG", "forward_dynamics",
-                     "backstepping_step_N7", "fv_step_N7", "rbf_In4_N64", "fv_step_N64",
-                     "backstepping_step_N64"):
-            if name in nb and name in db:
-                w(f"| {name} | {fmt(db[name])} | {fmt(nb[name])} |")
-        w("")
-    if probes:
-        w("`armctl_codegen_probe` (bench/codegen_probe.cpp): the FV network's S(x) (In = 4, "
-          "N = 7) in three code contexts, each build's flags, ns per call:")
-        w("")
-        w("| flags | evaluate() inlined, result stored | inlined, result consumed | "
-          "exp_n<8> in its own function |")
-        w("|---|---|---|---|")
-        for p in probes:
-            w(f"| `{p['flags']}` | {fmt(p['inlined_stored_ns'])} | "
-              f"{fmt(p['inlined_consumed_ns'])} | {fmt(p['exp8_call_ns'])} |")
-        w("")
-    if native is not None or probes:
-        w("Finding (GCC 12.2 on this AVX-512 CPU; read from `objdump -d` of the two "
-          "`armctl_bench` binaries): with `-march=native` the RBF layer's exponential loop "
-          "(`detail::exp_n<8>`, the 7 nodes padded to 8) is no longer vectorised where it is "
-          "inlined into the step. With 512-bit vectors the table lookup `kExp2Table64[k & 63]` "
-          "needs a gather, which GCC's cost model for this CPU rejects; what is left is scalar "
-          "code (in the native binary's N = 7 RBF benchmark: 33 `vfmadd132sd` against 13 packed "
-          "FMAs), and the range test that picks the libm fallback becomes eight scalar compares "
-          "and branches, each after extracting a lane of the argument vector from a zmm "
-          "register (`vextractf64x2`, `valignq`). The SSE2 build vectorises the same loop two "
-          "lanes wide (packed `mulpd`/`addpd`). Not an AVX–SSE transition penalty "
-          "(`vzeroupper` is emitted before every "
-          "call into libm or the clock), and not libm's exp (called only on the out-of-range "
-          "fallback path). The probe shows it in isolation: the same `evaluate()` costs about "
-          "twice as much natively when its result is stored (as the benchmark and the step do) "
-          "but not when it is consumed at once, or when `exp_n` is a function of its own; "
-          "`-mno-avx512f` (AVX2 + FMA) restores it. Without AVX-512 the backstepping and FV "
-          "steps come back most of the way (an `armctl_bench` built with `-march=native "
-          "-mno-avx512f`, run beside the two builds on this machine: backstepping 92 ns, FV "
-          "83–103 ns, against 78 and 75 ns default and 132 and 114 ns native), so AVX-512 code "
-          "generation explains most but not all of the gap; the rest was not traced. At N = 64 "
-          "the native build is faster. A "
-          "runtime-dispatched kernel would therefore target AVX2/FMA, written so the lookup "
-          "stays a pair of scalar loads per lane or a small in-register table, not AVX-512 "
-          "gathers.")
-        w("")
-
-
 def report(cpp: dict, py: dict, load_before, load_after, command: str,
            native: dict | None = None, rt: dict | None = None,
            out: Path = ROOT / "BENCHMARKS.md", fig_dir: Path = FIG_DIR,
@@ -511,7 +164,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     rbf = {(m["inputs"], m["nodes"], m.get("centres", "uniform")): m
            for m in cpp["measurements"] if m["group"] == "rbf"}
     model = {m["name"]: m for m in cpp["measurements"] if m["group"] == "model"}
-    loops = {lp["controller"]: lp for lp in cpp["loops"]}
+    loops = {lp["controller"]: lp for lp in cpp["loops"] if lp.get("record", "all") == "all"}
     pyrows = {(r["controller"], r["nodes"]): r for r in py["steps"]}
     quick = cpp.get("quick") or py.get("quick")
     L: list[str] = []
@@ -676,18 +329,40 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
               f"{fmt(s['p99_ns'])} | {fmt(s['p9999_ns'])} | {fmt(s['max_ns'])} | "
               f"{d[n]['allocations']} |")
     w("")
-    w("| closed loop (N = 7) | simulated | periods | runs | median | min | max | allocations "
-      "| status |")
-    w("|---|---|---|---|---|---|---|---|---|")
-    for kind, lp in loops.items():
-        w(f"| {kind} | {fmt(lp['duration_s'], 0)} s | {lp['periods']:,} | {lp['repeats']} | "
-          f"{fmt(lp['median_ms'], 2)} ms | {fmt(lp['min_ms'], 2)} ms | {fmt(lp['max_ms'], 2)} ms "
-          f"| {lp['allocations']} | {lp['status']} |")
+    w("| closed loop (N = 7) | records | simulated | periods | runs | median | per period "
+      "| min | max | allocations | status |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|")
+    for lp in cpp["loops"]:
+        w(f"| {lp['controller']} | {lp.get('record', 'all')} | {fmt(lp['duration_s'], 0)} s | "
+          f"{lp['periods']:,} | {lp['repeats']} | {fmt(lp['median_ms'], 2)} ms | "
+          f"{fmt(lp['median_ms'] * 1e6 / lp['periods'])} ns | {fmt(lp['min_ms'], 2)} ms | "
+          f"{fmt(lp['max_ms'], 2)} ms | {lp['allocations']} | {lp['status']} |")
     w("")
-    w("The loop includes everything `simulate_into` does per period: the controller step, "
-      "the reference sample, recording 10 signals and the internals, the true lumped "
-      "uncertainty, and 4 RK4 substeps (16 evaluations of the forward dynamics).")
+    w("`all`: everything `simulate_into` does per period when every signal is recorded: the "
+      "controller step, the reference sample, recording 10 signals and the internals, the true "
+      "disturbance f and lumped uncertainty μ, and 4 RK4 substeps (16 evaluations of the "
+      "forward dynamics). `q,tau`: the same loop recording only q and τ (`record=['q', 'tau']` "
+      "from Python; f, μ and the internals are then not computed). `zero`: the ZeroController "
+      "(τ = 0, no work) recording q and τ, i.e. the plant's RK4 and the loop's bookkeeping "
+      "alone.")
     w("")
+    parts = {(lp["controller"], lp.get("record", "all")): lp["median_ms"] * 1e6 / lp["periods"]
+             for lp in cpp["loops"]}
+    if ("zero", "q,tau") in parts:
+        z = parts[("zero", "q,tau")]
+        txt = []
+        for kind in ("backstepping", "fv"):
+            d = bs if kind == "backstepping" else fv
+            if (kind, "all") in parts and (kind, "q,tau") in parts:
+                step = d[7]["batch"]["median_ns"] if 7 in d else float("nan")
+                txt.append(f"{kind}: {fmt(parts[(kind, 'all')])} ns a period = plant "
+                           f"{fmt(z)} + step {fmt(step)} (batch median above) + the rest "
+                           f"{fmt(parts[(kind, 'q,tau')] - z - step)} (reference sample, the "
+                           f"step in its loop context) + recording f, μ, the internals and "
+                           "the other signals "
+                           f"{fmt(parts[(kind, 'all')] - parts[(kind, 'q,tau')])}")
+        w("Where a period goes (medians of the rows above): " + "; ".join(txt) + ".")
+        w("")
     if "backstepping" in loops and 7 in bs:
         lp = loops["backstepping"]
         per_period = lp["median_ms"] * 1e6 / lp["periods"]
@@ -705,7 +380,8 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
 
     if native:
         nbs, nfv = step_table(native, "backstepping"), step_table(native, "fv")
-        nloops = {lp["controller"]: lp for lp in native["loops"]}
+        nloops = {lp["controller"]: lp for lp in native["loops"]
+                  if lp.get("record", "all") == "all"}
         w("### Opt-in `-DARMCTL_NATIVE=ON` (`-march=native`), same run")
         w("")
         w(f"Flags `{native.get('flags')}`, SIMD in use: {native.get('simd')}. Not the default "

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <armctl/armctl.hpp>
+#include <armctl/timing.hpp>
 
 namespace {
 
@@ -35,27 +36,8 @@ double to_us(const timespec& a, const timespec& b) {  // a − b in microseconds
   return (double(a.tv_sec - b.tv_sec) * 1e9 + double(a.tv_nsec - b.tv_nsec)) * 1e-3;
 }
 
-void add_ns(timespec& t, long ns) {
-  t.tv_nsec += ns;
-  while (t.tv_nsec >= 1000000000L) {
-    t.tv_nsec -= 1000000000L;
-    ++t.tv_sec;
-  }
-}
-
-struct Quantiles {
-  double p50, p99, p999, max;
-};
-
-Quantiles quantiles(std::vector<double> v) {
-  if (v.empty()) return {0, 0, 0, 0};
-  std::sort(v.begin(), v.end());
-  auto at = [&](double p) {
-    const std::size_t i = std::min(v.size() - 1, std::size_t(std::ceil(p * double(v.size()))) - 1);
-    return v[i];
-  };
-  return {at(0.50), at(0.99), at(0.999), v.back()};
-}
+using armctl::timing::add_ns;
+using Quantiles = armctl::timing::Summary;  // p50 is its median
 
 int usage(const char* argv0) {
   std::fprintf(stderr,
@@ -65,19 +47,10 @@ int usage(const char* argv0) {
   return 2;
 }
 
-// The floor: a call with the step's signature that does nothing but write τ (not inlined).
-// The same loop runs it first, so the controller's figures can be read against what the
-// clock reads, the wake-up and this machine cost on their own.
-struct EmptyController {
-  __attribute__((noinline)) armctl::Status step(double, const armctl::Vec2&,
-                                                const armctl::Vec2&,
-                                                const armctl::ReferenceSample&, double,
-                                                armctl::Vec2& tau) noexcept {
-    tau.setZero();
-    asm volatile("" : : : "memory");
-    return armctl::Status::ok;
-  }
-};
+// The floor (armctl::timing::EmptyController): the same loop runs it first, so the
+// controller's figures can be read against what the clock reads, the wake-up and this machine
+// cost on their own.
+using armctl::timing::EmptyController;
 
 struct LoopStats {
   Quantiles jitter, step;
@@ -156,8 +129,8 @@ LoopStats run_loop(Ctrl& ctrl, double seconds, double rate) {
   }
 
   LoopStats r;
-  r.jitter = quantiles(lateness);
-  r.step = quantiles(step_us);
+  r.jitter = armctl::timing::summarize(lateness);
+  r.step = armctl::timing::summarize(step_us);
   r.overruns = overruns;
   r.failures = failures;
   r.e_max[0] = e_max[0];
@@ -168,7 +141,7 @@ LoopStats run_loop(Ctrl& ctrl, double seconds, double rate) {
 }
 
 void print_quantiles(const char* what, const Quantiles& a, int digits) {
-  std::printf("%s us: p50 %.*f p99 %.*f p99.9 %.*f max %.*f\n", what, digits, a.p50, digits,
+  std::printf("%s us: p50 %.*f p99 %.*f p99.9 %.*f max %.*f\n", what, digits, a.median, digits,
               a.p99, digits, a.p999, digits, a.max);
 }
 
@@ -190,8 +163,11 @@ int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt,
   if (floor) {
     print_quantiles("floor: period jitter with the empty step", f.jitter, 2);
     print_quantiles("floor: empty step time", f.step, 3);
-    const Quantiles d{r.step.p50 - f.step.p50, r.step.p99 - f.step.p99,
-                      r.step.p999 - f.step.p999, r.step.max - f.step.max};
+    Quantiles d;
+    d.median = r.step.median - f.step.median;
+    d.p99 = r.step.p99 - f.step.p99;
+    d.p999 = r.step.p999 - f.step.p999;
+    d.max = r.step.max - f.step.max;
     print_quantiles("step time minus floor", d, 3);
   }
   std::printf("overruns: %ld, failed steps: %ld\n", r.overruns, r.failures);

@@ -134,7 +134,9 @@ def test_cpp_bench_reports_every_measurement(cpp_bench):
         if m["group"] == "step":
             _check_stats(m["single"])
             assert m["single"]["samples"] == d["single_calls"]
-    assert {lp["controller"] for lp in d["loops"]} == {"backstepping", "fv"}
+    assert {(lp["controller"], lp["record"]) for lp in d["loops"]} == {
+        ("backstepping", "all"), ("fv", "all"), ("backstepping", "q,tau"), ("fv", "q,tau"),
+        ("zero", "q,tau")}
     for lp in d["loops"]:
         assert lp["status"] == "ok"
         assert _finite_pos(lp["median_ms"])
@@ -213,7 +215,7 @@ def test_python_bench_quick(py_bench):
     if have_numba:  # the closed loop three ways, timed in the same run
         assert {r["controller"] for r in d["closed_loops"]} == {"backstepping", "fv"}
         for r in d["closed_loops"]:
-            for k in ("numba_ms", "simulate_ms", "core_ms", "numba_per_period_ns"):
+            for k in ("numba_ms", "simulate_ms", "core_ms", "core_q_tau_ms", "numba_per_period_ns"):
                 assert _finite_pos(r[k]), (k, r)
             assert r["ratio_numba_to_core"] == pytest.approx(r["numba_ms"] / r["core_ms"])
             assert len(r["samples_ms"]["numba_ms"]) == r["rounds"]
