@@ -21,7 +21,7 @@ from armctl.registry import REGISTRY
 from armctl.scenario import to_simulate_kwargs
 from armctl.simulation import core_objects, group_fields
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SHORT = {"duration": 0.005, "dt": 1e-3}
 CONTROLLERS = [n for n, s in REGISTRY.items() if s.core_params is not None]
 GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
