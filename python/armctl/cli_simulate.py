@@ -136,23 +136,23 @@ def cmd_simulate(args) -> int:
     except scenario.ScenarioError as exc:
         raise scenario.ScenarioError(f"{where}{exc}") from None
     _cli._check_data_options(args)
-    out = _cli._writable_dir(args.out)
+    out = output.writable_dir(args.out)
     output.clear_previous(out)
-    data_dir = _cli._writable_dir(out / "data") if args.data != "none" else None
-    fig_dir = None if args.no_figures else _cli._writable_dir(out / "figures")
-    _cli._progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
+    data_dir = output.writable_dir(out / "data") if args.data != "none" else None
+    fig_dir = None if args.no_figures else output.writable_dir(out / "figures")
+    output.progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
               f"({sc['implementation']}), {sc['duration']:g} s simulated ...")
     t0 = time.perf_counter()
     result = simulate(**scenario.to_simulate_kwargs(sc))
-    _cli._progress(f"      {result.status}; simulated in {time.perf_counter() - t0:.2f} s")
+    output.progress(f"      {result.status}; simulated in {time.perf_counter() - t0:.2f} s")
     formats = ("png", "pdf") if args.pdf else ("png",)
-    name = _cli._run_name(result.controller, result.config["dt"], bool(sc.get("hardened")))
+    name = output.run_name(result.controller, result.config["dt"], bool(sc.get("hardened")))
     files: dict = {"figures": []}
     if data_dir is not None:
-        files.update(_cli._write_data(result, out, data_dir, name, args.data, args.csv_every))
+        files.update(output.write_run_data(result, out, data_dir, name, args.data, args.csv_every))
     if fig_dir is not None:
         tag = plots.rate_tag(result.config["dt"])
-        files["figures"] = [_cli._rel(Path(path), out)
+        files["figures"] = [output.rel(Path(path), out)
                             for stem, draw in plots.figure_specs(result)
                             for path in plots.save(draw(result), fig_dir, f"{stem}_{tag}",
                                                    formats)]

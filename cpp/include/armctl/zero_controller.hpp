@@ -14,12 +14,15 @@ namespace armctl {
 /// The zero controller has no parameters; the safety layer stays at its defaults (only the
 /// finiteness check is on, and the fault torque is zero).
 struct ZeroParams {
-  SafetyParams safety{};
+  SafetyParams safety{};  ///< only for the skeleton's checks; stays at its defaults
+
+  /// The field list (fields.hpp): the safety group only.
+  template <class V>
+  static void visit_fields(V&& v) {
+    v(fields::group("safety", &ZeroParams::safety,
+                    "accepted measurement ranges (defaults: finiteness only; not in the paper)", ""));
+  }
 };
-/// Name of the first invalid field, or nullptr (only `safety`, which stays valid at its defaults).
-inline const char* invalid_field(const ZeroParams& p) noexcept {
-  return invalid_field(p.safety) ? "safety" : nullptr;
-}
 /// Nothing is adapted; last_tau (always zero) for the skeleton's fault torque.
 struct ZeroState {
   Vec2 last_tau = Vec2::Zero();
