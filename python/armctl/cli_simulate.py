@@ -8,15 +8,14 @@ import time
 from pathlib import Path
 
 from armctl import metrics, output, plots, scenario
+from armctl.output import CliError
 from armctl.registry import CONTROLLERS, REGISTRY
 from armctl.simulation import DEFAULT_GAINS, simulate
 
 
 def _parse_gain(text: str) -> tuple[str, object]:
-    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
-
     if "=" not in text:
-        raise _cli.CliError(f"--gain: expected NAME=VALUE, got {text!r}")
+        raise CliError(f"--gain: expected NAME=VALUE, got {text!r}")
     name, value = (s.strip() for s in text.split("=", 1))
     if value.lower() in ("true", "false"):
         return name, value.lower() == "true"
@@ -66,14 +65,13 @@ def _apply_set(raw: dict, text: str) -> None:
     ``arm.m1=2.5``, ``nominal.m2=0.5``, ``disturbance.fd_frequency=2``, ``settings.duration=5``;
     a group of the controller's params may drop the ``gains.`` (``safety.tau_max=...``).
     The value is parsed for the field's type (docs/PARAMETERS.md); errors name the field."""
-    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
     from armctl import schema
     from armctl.simulation import group_fields
 
     path, eq, value = text.partition("=")
     path = path.strip()
     if not eq or not path:
-        raise _cli.CliError(f"--set: expected GROUP.FIELD=VALUE, got {text!r}")
+        raise CliError(f"--set: expected GROUP.FIELD=VALUE, got {text!r}")
     group, _, rest = path.partition(".")
     controller = raw.get("controller", scenario.DEFAULTS["controller"])
     if controller not in CONTROLLERS:
@@ -81,7 +79,7 @@ def _apply_set(raw: dict, text: str) -> None:
     if group == "settings":
         key = rest
         if key not in (*scenario.DEFAULTS, "dt") or key in ("controller", "implementation"):
-            raise _cli.CliError(f"--set {path}: unknown setting (known: dt, "
+            raise CliError(f"--set {path}: unknown setting (known: dt, "
                                 f"{', '.join(scenario.DEFAULTS)})")
         raw[key] = _setting(path, key, value)
         return
@@ -89,7 +87,7 @@ def _apply_set(raw: dict, text: str) -> None:
         group, rest = "gains", path
     fields = group_fields(group, controller)
     if rest not in fields:
-        raise _cli.CliError(f"--set {group}.{rest}: unknown field (known: "
+        raise CliError(f"--set {group}.{rest}: unknown field (known: "
                             f"{', '.join(group + '.' + p for p in fields) or 'none'})")
     table = raw.get(group, {})
     table = dict(table) if isinstance(table, dict) else {}
@@ -98,8 +96,6 @@ def _apply_set(raw: dict, text: str) -> None:
 
 
 def _setting(path: str, key: str, text: str):
-    from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
-
     default = scenario.DEFAULTS.get(key, 1.0)
     t = text.strip()
     try:
@@ -113,7 +109,7 @@ def _setting(path: str, key: str, text: str):
             return [float(v) for v in t.split(",")]
         return float(t)
     except ValueError:
-        raise _cli.CliError(f"--set {path}: expected a value like {default!r}, got "
+        raise CliError(f"--set {path}: expected a value like {default!r}, got "
                             f"{text!r}") from None
 
 
@@ -121,7 +117,7 @@ def cmd_simulate(args) -> int:
     from armctl import cli as _cli  # the CLI's helpers (imported late: it imports us)
 
     if str(args.out).strip() == "":
-        raise _cli.CliError("--out: an empty path")
+        raise CliError("--out: an empty path")
     sc = scenario_from_args(args)
     if sc["implementation"] == "core" and REGISTRY[sc["controller"]].has_network:
         import armctl_core
@@ -163,7 +159,7 @@ def cmd_simulate(args) -> int:
                "tracks": metrics.tracks_report(result, t_from=t_from),
                "files": files}
     summary_path = out / "summary.json"
-    summary_path.write_text(json.dumps(summary, indent=2, default=_cli._json_default) + "\n")
+    summary_path.write_text(json.dumps(summary, indent=2, default=output._json_default) + "\n")
     written = ["summary.json", *files["figures"]] + ([files["data"]] if files.get("data")
                                                       else [])
     output.write_manifest(out, "armctl simulate", written)
