@@ -28,3 +28,11 @@ add_test(NAME test_semantics_options COMMAND test_semantics_options)
 add_executable(test_fields test_fields.cpp)
 target_link_libraries(test_fields PRIVATE armctl::armctl)
 add_test(NAME test_fields COMMAND test_fields)
+
+# test_n_joint (doctest): the core generic over the joint count n and the model, with the
+# 3-joint test model of toy_model.hpp: each law against the paper's equations for n joints,
+# allocation-free steps and loop, per-joint safety, the disturbance pattern, the gain bound.
+add_executable(test_n_joint test_n_joint.cpp)
+target_link_libraries(test_n_joint PRIVATE armctl::armctl)
+target_compile_definitions(test_n_joint PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+add_test(NAME test_n_joint COMMAND test_n_joint)

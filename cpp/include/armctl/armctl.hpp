@@ -7,6 +7,7 @@
 #include "armctl/disturbance.hpp"
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/fv_controller.hpp"
+#include "armctl/gain_bound.hpp"
 #include "armctl/model.hpp"
 #include "armctl/pd_controller.hpp"
 #include "armctl/rbf_network.hpp"

@@ -45,19 +45,23 @@ constexpr fields::EnumList<WeightProjection, 3> enum_list(WeightProjection) {
   return {{W::none, W::box, W::ball}, {"none", "box", "ball"}};
 }
 
-/// Constant parameters of the backstepping controller (sec. 4.1 defaults).
-template <int N>
+/// Constant parameters of the backstepping controller (sec. 4.1 defaults) with N RBF nodes on
+/// the nominal model type `Model` (ArmParams: the paper's 2-link arm; any model of
+/// n = dof_v<Model> joints, docs/DESIGN.md "n joints and other models"). The network's input
+/// is Z = [q, q̇, α, α̇] (4n entries, sec. 3.1); Ŵ is N×n (one column per joint).
+template <int N, class Model = ArmParams>
 struct BacksteppingParams {
-  using Network = RbfNetwork<N, 8>;
-  using Weights = Eigen::Matrix<double, N, 2>;
+  static constexpr int kDof = dof_v<Model>;  ///< joint count n
+  using Network = RbfNetwork<N, 4 * kDof>;
+  using Weights = Eigen::Matrix<double, N, kDof>;
   double r1 = 10.0;      ///< gain of the virtual control (7), > 0
   double r2 = 10.0;      ///< gain of the z2 feedback (9), > 0
   double kappa = 0.3;    ///< robust gain, the paper's `l1` of (9), > 0
   double sigma1 = 0.002; ///< σ-modification of Ŵ, ≥ 0
   double sigma2 = 0.1;   ///< σ-modification of θ̂, ≥ 0
-  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model C̄, Ḡ (60 %, sec. 4)
-  Network network{};                                      ///< RBF network on Z (8 inputs)
-  Weights W_hat0 = Weights::Zero();                       ///< Ŵ(0) (N×2), sec. 4.1: 0
+  Model nominal = default_nominal<Model>();  ///< known model C̄, Ḡ (ArmParams: 60 %, sec. 4)
+  Network network{};                         ///< RBF network on Z (4n inputs)
+  Weights W_hat0 = Weights::Zero();          ///< Ŵ(0) (N×n), sec. 4.1: 0
   double theta_hat0 = 0.0;                                ///< θ̂(0), sec. 4.1: 0
 
   // --- bounded adaptation and safety (not in the paper; off by default) --------------------
@@ -66,7 +70,11 @@ struct BacksteppingParams {
   WeightProjection W_projection = WeightProjection::none;       ///< projection of Ŵ
   double W_bound = std::numeric_limits<double>::infinity();     ///< box half-width / ball radius
   DisturbanceObserverParams observer{};  ///< lumped-disturbance observer (off by default)
-  SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
+  SafetyParamsT<kDof> safety{};          ///< limits and measurement ranges (off by default)
+
+  BacksteppingParams() = default;
+  /// The sec. 4.1 defaults with the known model `nominal_model`.
+  explicit BacksteppingParams(const Model& nominal_model) : nominal(nominal_model) {}
 
   /// The field list (fields.hpp); the defaults are the member initializers above.
   template <class V>
@@ -83,9 +91,12 @@ struct BacksteppingParams {
     v(field("sigma2", &P::sigma2, fields::non_negative(), "1/s",
             "sigma-modification of theta_hat", "(9)"));
     v(group("nominal", &P::nominal, "the known (nominal) model for C_bar, G_bar", "sec. 4"));
-    v(group("network", &P::network, "the RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs)",
+    v(group("network", &P::network,
+            kDof == 2 ? "the RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs)"
+                      : "the RBF network on Z = [q, qd, alpha, alpha_dot] (4n inputs)",
             "sec. 2.2"));
-    v(field("W_hat0", &P::W_hat0, fields::finite(), "N m", "initial W_hat (N, 2)", "sec. 4.1"));
+    v(field("W_hat0", &P::W_hat0, fields::finite(), "N m",
+            kDof == 2 ? "initial W_hat (N, 2)" : "initial W_hat (N, n)", "sec. 4.1"));
     v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
             "sec. 4.1"));
     v(field("theta_min", &P::theta_min, fields::lower_end(), "N m",
@@ -105,49 +116,57 @@ struct BacksteppingParams {
   }
 };
 
-/// Mutable state: the adaptive estimates.
-template <int N>
+/// Mutable state of N nodes and NJ joints: the adaptive estimates.
+template <int N, int NJ = 2>
 struct BacksteppingState {
-  Eigen::Matrix<double, N, 2> W_hat = Eigen::Matrix<double, N, 2>::Zero();  ///< Ŵ (N×2)
-  double theta_hat = 0.0;                                                   ///< θ̂
-  DisturbanceObserverState observer{};  ///< used only when params.observer.enabled
-  Vec2 last_tau = Vec2::Zero();         ///< the torque of the last successful step
+  Eigen::Matrix<double, N, NJ> W_hat = Eigen::Matrix<double, N, NJ>::Zero();  ///< Ŵ (N×n)
+  double theta_hat = 0.0;                                                     ///< θ̂
+  DisturbanceObserverStateT<NJ> observer{};  ///< used only when params.observer.enabled
+  Vec<NJ> last_tau = Vec<NJ>::Zero();        ///< the torque of the last successful step
 };
 
-/// What one step computed (the quantities the paper plots).
-struct BacksteppingOutput {
-  Vec2 tau = Vec2::Zero();        ///< control torque (N m)
-  Vec2 z1 = Vec2::Zero();         ///< position error q − x_d
-  Vec2 z2 = Vec2::Zero();         ///< velocity error q̇ − α
-  Vec2 alpha = Vec2::Zero();      ///< virtual control α (7)
-  Vec2 alpha_dot = Vec2::Zero();  ///< α̇
-  Vec2 nn_output = Vec2::Zero();  ///< Ŵᵀ S, the estimate of μ
-  double theta_hat = 0.0;         ///< θ̂ after the update
-  double W_norm = 0.0;            ///< ‖Ŵ‖ (Frobenius) after the update
-  bool saturated = false;         ///< some joint hit its torque limit (adaptation frozen if set)
-  Vec2 d_hat = Vec2::Zero();      ///< observer estimate added to τ (zero when off)
-  static constexpr int kInternals = 12;
+/// What one step of NJ joints computed (the quantities the paper plots).
+template <int NJ>
+struct BacksteppingOutputT {
+  Vec<NJ> tau = Vec<NJ>::Zero();        ///< control torque (N m)
+  Vec<NJ> z1 = Vec<NJ>::Zero();         ///< position error q − x_d
+  Vec<NJ> z2 = Vec<NJ>::Zero();         ///< velocity error q̇ − α
+  Vec<NJ> alpha = Vec<NJ>::Zero();      ///< virtual control α (7)
+  Vec<NJ> alpha_dot = Vec<NJ>::Zero();  ///< α̇
+  Vec<NJ> nn_output = Vec<NJ>::Zero();  ///< Ŵᵀ S, the estimate of μ
+  double theta_hat = 0.0;  ///< θ̂ after the update
+  double W_norm = 0.0;     ///< ‖Ŵ‖ (Frobenius) after the update
+  bool saturated = false;  ///< some joint hit its torque limit (adaptation frozen if set)
+  Vec<NJ> d_hat = Vec<NJ>::Zero();      ///< observer estimate added to τ (zero when off)
+  static constexpr int kInternals = 5 * NJ + 2;
 };
+/// The 2-link arm's backstepping output.
+using BacksteppingOutput = BacksteppingOutputT<2>;
 
 /// The initial state (Ŵ(0), θ̂(0)) of the parameters.
-template <int N>
-inline BacksteppingState<N> initial_state(const BacksteppingParams<N>& p) noexcept {
-  BacksteppingState<N> s;
+template <int N, class Model>
+inline BacksteppingState<N, dof_v<Model>> initial_state(
+    const BacksteppingParams<N, Model>& p) noexcept {
+  BacksteppingState<N, dof_v<Model>> s;
   s.W_hat = p.W_hat0;
   s.theta_hat = p.theta_hat0;
   return s;
 }
 
 /// The backstepping errors of (7) at (q, q̇, reference sample), with k1 = (1 + 2 r1)/2:
-/// z1 = q − x_d, α = ẋ_d − k1 z1, α̇ = ẍ_d − k1 (q̇ − ẋ_d), z2 = q̇ − α (dim 2 each).
-struct BacksteppingErrors {
-  Vec2 z1, alpha, alpha_dot, z2;
+/// z1 = q − x_d, α = ẋ_d − k1 z1, α̇ = ẍ_d − k1 (q̇ − ẋ_d), z2 = q̇ − α (dim n each).
+template <int NJ>
+struct BacksteppingErrorsT {
+  Vec<NJ> z1, alpha, alpha_dot, z2;
 };
-template <int N>
-inline BacksteppingErrors backstepping_errors(const BacksteppingParams<N>& p, const Vec2& q,
-                                              const Vec2& qd, const ReferenceSample& ref) noexcept {
+/// The 2-link arm's.
+using BacksteppingErrors = BacksteppingErrorsT<2>;
+template <int N, class Model>
+inline BacksteppingErrorsT<dof_v<Model>> backstepping_errors(
+    const BacksteppingParams<N, Model>& p, const Vec<dof_v<Model>>& q,
+    const Vec<dof_v<Model>>& qd, const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
   const double k1 = 0.5 + p.r1;
-  BacksteppingErrors b;
+  BacksteppingErrorsT<dof_v<Model>> b;
   b.z1 = q - ref.xd;
   b.alpha = ref.xd_dot - k1 * b.z1;
   b.alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
@@ -156,41 +175,48 @@ inline BacksteppingErrors backstepping_errors(const BacksteppingParams<N>& p, co
 }
 
 /// The true lumped uncertainty μ = −ΔC α − ΔG − M α̇ (5) that the network estimates, computed
-/// with the true arm `arm` and the nominal model of `p` at (q, q̇, reference).
-template <int N>
-inline Vec2 lumped_uncertainty(const BacksteppingParams<N>& p, const ArmParams& arm,
-                               const Vec2& q, const Vec2& qd,
-                               const ReferenceSample& ref) noexcept {
-  const BacksteppingErrors b = backstepping_errors(p, q, qd, ref);
-  const ArmTrig tr = arm_trig(q);
-  const Mat2 dC = coriolis(arm, tr, qd) - coriolis(p.nominal, tr, qd);
-  const Vec2 dG = gravity(arm, tr) - gravity(p.nominal, tr);
-  return -dC * b.alpha - dG - inertia(arm, tr) * b.alpha_dot;
+/// with the true model `plant` and the nominal model of `p` at (q, q̇, reference) (n joints).
+template <int N, class Model, class Plant>
+inline Vec<dof_v<Model>> lumped_uncertainty(const BacksteppingParams<N, Model>& p,
+                                            const Plant& plant, const Vec<dof_v<Model>>& q,
+                                            const Vec<dof_v<Model>>& qd,
+                                            const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
+  constexpr int NJ = dof_v<Model>;
+  const BacksteppingErrorsT<NJ> b = backstepping_errors(p, q, qd, ref);
+  const DynamicsTerms<NJ> tru = dynamics_terms(plant, q, qd);
+  const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
+  const Mat<NJ> dC = tru.C - nom.C;
+  const Vec<NJ> dG = tru.G - nom.G;
+  return -dC * b.alpha - dG - tru.M * b.alpha_dot;
 }
 
 /// The backstepping law (9) for the controller skeleton (controller.hpp): τ with the current
-/// estimates Ŵ, θ̂, then the candidate estimates of one forward-Euler step of the adaptive laws.
-template <int N>
+/// estimates Ŵ, θ̂, then the candidate estimates of one forward-Euler step of the adaptive laws;
+/// n = dof_v<Model>.
+template <int N, class Model = ArmParams>
 struct BacksteppingLaw {
-  using Params = BacksteppingParams<N>;
-  using State = BacksteppingState<N>;
-  using Output = BacksteppingOutput;
+  static constexpr int kDof = dof_v<Model>;
+  using Params = BacksteppingParams<N, Model>;
+  using State = BacksteppingState<N, kDof>;
+  using Output = BacksteppingOutputT<kDof>;
   using Weights = typename Params::Weights;
+  using V = Vec<kDof>;
   static constexpr bool kObserver = true;
   static constexpr int kNodes = N;
-  static constexpr int kAdaptiveParameters = 2 * N + 1;
+  static constexpr int kAdaptiveParameters = kDof * N + 1;
   static constexpr std::array<InternalGroup, 7> kInternalLayout = {
-      {{"z1", 2}, {"z2", 2}, {"alpha", 2}, {"alpha_dot", 2}, {"nn_output", 2}, {"theta_hat", 1},
-       {"W_norm", 1}}};
+      {{"z1", kDof}, {"z2", kDof}, {"alpha", kDof}, {"alpha_dot", kDof}, {"nn_output", kDof},
+       {"theta_hat", 1}, {"W_norm", 1}}};
 
-  /// What the torque computed: the errors of (7), S(Z) (dim N), Ŵᵀ S (dim 2), trig of q.
+  /// What the torque computed: the errors of (7), S(Z) (dim N), Ŵᵀ S (dim n), and the nominal
+  /// M̄, C̄, Ḡ at (q, q̇) (C̄, Ḡ for (9); M̄ for the observer).
   struct Terms {
-    BacksteppingErrors b;
+    BacksteppingErrorsT<kDof> b;
     typename Params::Network::Output S;
-    Vec2 nn;
-    ArmTrig tr;
+    V nn;
+    DynamicsTerms<kDof> nom;
   };
-  /// The candidate estimates Ŵ (N×2), θ̂, and ‖Ŵ‖² (set by finite()).
+  /// The candidate estimates Ŵ (N×n), θ̂, and ‖Ŵ‖² (set by finite()).
   struct Estimates {
     Weights W;
     double theta_hat;
@@ -201,17 +227,17 @@ struct BacksteppingLaw {
 
   /// τ of (9), −k2 z2 + C̄ α + Ḡ − Ŵᵀ S(Z) − 2κ(θ̂ + ½) z2 with Z = [q, q̇, α, α̇] and the
   /// current Ŵ, θ̂ of `state`, at (q, q̇, reference sample); t unused. Fills `k`; returns τ.
-  static Vec2 torque(const Params& p, const State& state, double /*t*/, const Vec2& q,
-                     const Vec2& qd, const ReferenceSample& ref, Terms& k) noexcept {
+  static V torque(const Params& p, const State& state, double /*t*/, const V& q, const V& qd,
+                  const ReferenceSampleT<kDof>& ref, Terms& k) noexcept {
     const double k2 = 0.5 + p.r2;
     k.b = backstepping_errors(p, q, qd, ref);
-    const Vec2& z2 = k.b.z2;
-    Eigen::Matrix<double, 8, 1> Z;
+    const V& z2 = k.b.z2;
+    Eigen::Matrix<double, 4 * kDof, 1> Z;
     Z << q, qd, k.b.alpha, k.b.alpha_dot;
     k.S = p.network.evaluate(Z);
     k.nn = state.W_hat.transpose() * k.S;
-    k.tr = arm_trig(q);
-    return -k2 * z2 + coriolis(p.nominal, k.tr, qd) * k.b.alpha + gravity(p.nominal, k.tr) - k.nn -
+    k.nom = dynamics_terms(p.nominal, q, qd);
+    return -k2 * z2 + k.nom.C * k.b.alpha + k.nom.G - k.nn -
            2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
   }
 
@@ -220,7 +246,7 @@ struct BacksteppingLaw {
   static void adapt(const Params& p, const State& state, const Terms& k, double dt,
                     Estimates& next) noexcept {
     const typename Params::Network::Output& S = k.S;
-    const Vec2& z2 = k.b.z2;
+    const V& z2 = k.b.z2;
     Weights W_new = state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
     double theta_new =
         state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
@@ -259,27 +285,34 @@ struct BacksteppingLaw {
   }
   /// The internals of `o` in the order of kInternalLayout.
   static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
-    return {o.z1(0),        o.z1(1),        o.z2(0),        o.z2(1),
-            o.alpha(0),     o.alpha(1),     o.alpha_dot(0), o.alpha_dot(1),
-            o.nn_output(0), o.nn_output(1), o.theta_hat,    o.W_norm};
+    std::array<double, Output::kInternals> r{};
+    const V* groups[5] = {&o.z1, &o.z2, &o.alpha, &o.alpha_dot, &o.nn_output};
+    for (int g = 0; g < 5; ++g)
+      for (int i = 0; i < kDof; ++i) r[g * kDof + i] = (*groups[g])(i);
+    r[5 * kDof] = o.theta_hat;
+    r[5 * kDof + 1] = o.W_norm;
+    return r;
   }
 };
 
 /// One control step of the backstepping controller (controller_step with BacksteppingLaw):
 /// the checks, τ (9), + d̂, saturation, adaptive laws (frozen while saturated, if so set) and
-/// projection, commit only when everything is finite. Arguments: t (s), q, q̇ (2, rad, rad/s),
+/// projection, commit only when everything is finite. Arguments: t (s), q, q̇ (n, rad, rad/s),
 /// the reference sample, the control period dt (s, > 0); `out` receives τ and the internals.
 /// Returns Status::ok, or a failure status with out.tau = the fault torque (zero by default)
 /// and `state` unchanged.
-template <int N>
-inline Status step(const BacksteppingParams<N>& p, BacksteppingState<N>& state, double t,
-                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-                   BacksteppingOutput& out) noexcept {
-  return controller_step<BacksteppingLaw<N>>(p, state, t, q, qd, ref, dt, out);
+template <int N, class Model>
+inline Status step(const BacksteppingParams<N, Model>& p,
+                   BacksteppingState<N, dof_v<Model>>& state, double t,
+                   const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
+                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
+                   BacksteppingOutputT<dof_v<Model>>& out) noexcept {
+  return controller_step<BacksteppingLaw<N, Model>>(p, state, t, q, qd, ref, dt, out);
 }
 
-/// The backstepping controller: constant parameters, adaptive state and the last output.
-template <int N>
-using BacksteppingController = Controller<BacksteppingLaw<N>>;
+/// The backstepping controller (N nodes; nominal model type Model, the 2-link arm by
+/// default): constant parameters, adaptive state and the last output.
+template <int N, class Model = ArmParams>
+using BacksteppingController = Controller<BacksteppingLaw<N, Model>>;
 
 }  // namespace armctl

@@ -29,79 +29,85 @@
 
 namespace armctl {
 
-/// Constant parameters of the computed-torque baseline.
-struct ComputedTorqueParams {
+/// Constant parameters of the computed-torque baseline on the nominal model type `Model`
+/// (ArmParams: the paper's 2-link arm; any model of docs/DESIGN.md, "n joints and other
+/// models").
+template <class Model = ArmParams>
+struct ComputedTorqueParamsT {
+  static constexpr int kDof = dof_v<Model>;  ///< joint count n
   double kp = 400.0;  ///< proportional gain Kp (s⁻², on the acceleration), > 0
   double kd = 40.0;   ///< derivative gain Kd (s⁻¹), ≥ 0
-  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model M̄, C̄, Ḡ (60 %)
-  SafetyParams safety{};  ///< torque limits and measurement ranges (safety.hpp; off by default)
+  Model nominal = default_nominal<Model>();  ///< known model M̄, C̄, Ḡ (ArmParams: 60 %)
+  SafetyParamsT<kDof> safety{};  ///< torque limits and measurement ranges (safety.hpp; off)
+
+  ComputedTorqueParamsT() = default;
+  /// The default gains with the known model `nominal_model`.
+  explicit ComputedTorqueParamsT(const Model& nominal_model) : nominal(nominal_model) {}
 
   /// The field list (fields.hpp), shared with the other baseline.
   template <class V>
   static void visit_fields(V&& v) {
-    fields::baseline_fields<ComputedTorqueParams>(
+    fields::baseline_fields<ComputedTorqueParamsT>(
         v, "1/s^2", "proportional gain Kp on the acceleration (a baseline, not in the paper)",
         "1/s", "derivative gain Kd on the acceleration (a baseline, not in the paper)",
         "the known (nominal) model for M_bar, C_bar, G_bar");
   }
 };
+/// The paper's 2-link arm.
+using ComputedTorqueParams = ComputedTorqueParamsT<ArmParams>;
 
-/// Mutable state: nothing is adapted; only the torque of the last successful step is kept
-/// (the FaultTorque::last_good fault torque of the safety layer).
-struct ComputedTorqueState {
-  Vec2 last_tau = Vec2::Zero();  ///< the torque of the last successful step
-};
+/// Mutable state (shared by the laws without adaptive estimates, controller.hpp): only the
+/// torque of the last successful step (the FaultTorque::last_good fault torque).
+using ComputedTorqueState = NonAdaptiveState<2>;
+/// What one step computed: τ, e, ė and the commanded acceleration v = ẍ_d − Kd ė − Kp e.
+using ComputedTorqueOutput = NonAdaptiveOutput<2, 3>;
 
-/// What one step computed.
-struct ComputedTorqueOutput {
-  Vec2 tau = Vec2::Zero();   ///< control torque (N m), after the torque limit
-  Vec2 e = Vec2::Zero();     ///< q − x_d
-  Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
-  Vec2 v = Vec2::Zero();     ///< commanded acceleration ẍ_d − Kd ė − Kp e
-  bool saturated = false;    ///< some joint hit its torque limit (safety.tau_max)
-  Vec2 d_hat = Vec2::Zero(); ///< always zero: no disturbance observer (uniform interface)
-  static constexpr int kInternals = 6;
-};
-
-/// The model error μ = −ΔM v − ΔC q̇ − ΔG at (q, q̇, reference) for the true arm `arm`.
-inline Vec2 lumped_uncertainty(const ComputedTorqueParams& p, const ArmParams& arm,
-                               const Vec2& q, const Vec2& qd,
-                               const ReferenceSample& ref) noexcept {
-  const Vec2 v = ref.xd_ddot - p.kd * (qd - ref.xd_dot) - p.kp * (q - ref.xd);
-  const ArmTrig tr = arm_trig(q);
-  const Mat2 dM = inertia(arm, tr) - inertia(p.nominal, tr);
-  const Mat2 dC = coriolis(arm, tr, qd) - coriolis(p.nominal, tr, qd);
-  const Vec2 dG = gravity(arm, tr) - gravity(p.nominal, tr);
+/// The model error μ = −ΔM v − ΔC q̇ − ΔG at (q, q̇, reference) for the true model `plant`
+/// (n joints).
+template <class Model, class Plant>
+inline Vec<dof_v<Model>> lumped_uncertainty(const ComputedTorqueParamsT<Model>& p,
+                                            const Plant& plant, const Vec<dof_v<Model>>& q,
+                                            const Vec<dof_v<Model>>& qd,
+                                            const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
+  constexpr int NJ = dof_v<Model>;
+  const Vec<NJ> v = ref.xd_ddot - p.kd * (qd - ref.xd_dot) - p.kp * (q - ref.xd);
+  const DynamicsTerms<NJ> tru = dynamics_terms(plant, q, qd);
+  const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
+  const Mat<NJ> dM = tru.M - nom.M;
+  const Mat<NJ> dC = tru.C - nom.C;
+  const Vec<NJ> dG = tru.G - nom.G;
   return -dM * v - dC * qd - dG;
 }
 
 /// The computed-torque law for the controller skeleton (controller.hpp); it adapts nothing and
-/// has no observer (NonAdaptiveLaw).
-struct ComputedTorqueLaw : NonAdaptiveLaw {
-  using Params = ComputedTorqueParams;
-  using State = ComputedTorqueState;
-  using Output = ComputedTorqueOutput;
+/// has no observer (NonAdaptiveLaw: internals e, ė, v).
+template <class Model = ArmParams>
+struct ComputedTorqueLawT : NonAdaptiveLaw<dof_v<Model>, 3> {
+  static constexpr int NJ = dof_v<Model>;
+  using Base = NonAdaptiveLaw<NJ, 3>;
+  using Params = ComputedTorqueParamsT<Model>;
+  using State = typename Base::State;
+  using Output = typename Base::Output;
+  using Estimates = typename Base::Estimates;
+  using V = Vec<NJ>;
   static constexpr std::array<InternalGroup, 3> kInternalLayout = {
-      {{"e", 2}, {"edot", 2}, {"v", 2}}};
+      {{"e", NJ}, {"edot", NJ}, {"v", NJ}}};
 
-  /// What the torque computed: e, ė and the commanded acceleration v (dim 2 each).
+  /// What the torque computed: e, ė and the commanded acceleration v (dim n each).
   struct Terms {
-    Vec2 e, edot, v;
+    V e, edot, v;
   };
-
-  static State initial_state(const Params&) noexcept { return State{}; }
 
   /// τ = M̄(q) v + C̄(q, q̇) q̇ + Ḡ(q), v = ẍ_d − Kd ė − Kp e, at (q, q̇, reference sample);
   /// t unused (time-invariant law).
-  static Vec2 torque(const Params& p, const State&, double /*t*/, const Vec2& q, const Vec2& qd,
-                     const ReferenceSample& ref, Terms& k) noexcept {
+  static V torque(const Params& p, const State&, double /*t*/, const V& q, const V& qd,
+                  const ReferenceSampleT<NJ>& ref, Terms& k) noexcept {
     k.e = q - ref.xd;
     k.edot = qd - ref.xd_dot;
     k.v = ref.xd_ddot - p.kd * k.edot - p.kp * k.e;
-    const Vec2& v = k.v;
-    const ArmTrig tr = arm_trig(q);
-    return inertia(p.nominal, tr) * v + coriolis(p.nominal, tr, qd) * qd +
-           gravity(p.nominal, tr);
+    const V& v = k.v;
+    const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
+    return nom.M * v + nom.C * qd + nom.G;
   }
   /// Writes e, ė, v into `out` (there is no state to update).
   static void commit(const Terms& k, const Estimates&, State&, Output& out) noexcept {
@@ -109,23 +115,26 @@ struct ComputedTorqueLaw : NonAdaptiveLaw {
     out.edot = k.edot;
     out.v = k.v;
   }
-  /// The internals of `o` in the order of kInternalLayout.
-  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
-    return {o.e(0), o.e(1), o.edot(0), o.edot(1), o.v(0), o.v(1)};
-  }
 };
+/// The 2-link arm's computed-torque law.
+using ComputedTorqueLaw = ComputedTorqueLawT<ArmParams>;
 
-/// One control step (controller_step with ComputedTorqueLaw). Arguments as the adaptive
+/// One control step (controller_step with ComputedTorqueLawT). Arguments as the adaptive
 /// controllers' step (t unused: the law is time-invariant; dt checked for the common
 /// interface, unused otherwise). Returns Status::ok, or a failure status with out.tau = the
 /// fault torque (zero by default) and `state` unchanged.
-inline Status step(const ComputedTorqueParams& p, ComputedTorqueState& state, double t,
-                   const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-                   ComputedTorqueOutput& out) noexcept {
-  return controller_step<ComputedTorqueLaw>(p, state, t, q, qd, ref, dt, out);
+template <class Model>
+inline Status step(const ComputedTorqueParamsT<Model>& p, NonAdaptiveState<dof_v<Model>>& state,
+                   double t, const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
+                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
+                   NonAdaptiveOutput<dof_v<Model>, 3>& out) noexcept {
+  return controller_step<ComputedTorqueLawT<Model>>(p, state, t, q, qd, ref, dt, out);
 }
 
-/// The computed-torque controller: constant parameters and the last output.
-using ComputedTorqueController = Controller<ComputedTorqueLaw>;
+/// The computed-torque controller on the nominal model type `Model`.
+template <class Model>
+using ComputedTorqueControllerT = Controller<ComputedTorqueLawT<Model>>;
+/// The 2-link arm's computed-torque controller.
+using ComputedTorqueController = ComputedTorqueControllerT<ArmParams>;
 
 }  // namespace armctl

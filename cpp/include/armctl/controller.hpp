@@ -26,15 +26,19 @@
 //   types      Params (with members `safety`, and `observer` + `nominal` when kObserver),
 //              State (with member `last_tau`, and `observer` when kObserver), Output (with
 //              members tau, saturated, d_hat and `static constexpr int kInternals`), Terms
-//              (what the torque hook computed and the output records; with `tr`, the ArmTrig
-//              of q, when kObserver), Estimates (the candidate adaptive estimates);
-//   constants  kObserver, kNodes (RBF nodes N, 0 without a network), kAdaptiveParameters,
+//              (what the torque hook computed and the output records; with `nom`, the
+//              nominal model's DynamicsTerms at q, q̇, when kObserver), Estimates (the
+//              candidate adaptive estimates);
+//   constants  kDof (the joint count n; every vector of the step has n entries), kObserver,
+//              kNodes (RBF nodes N, 0 without a network), kAdaptiveParameters,
 //              kInternalLayout (std::array<InternalGroup, G>: the internals' names and widths);
 //   hooks      initial_state, torque, adapt, hold, finite, commit, internals, each documented
-//              at the law. NonAdaptiveLaw supplies the constants and adapt, hold and finite for
-//              a law without adaptive estimates and without observer.
-// Besides the law, a free function lumped_uncertainty(params, arm, q, qd, ref) (found by
-// argument-dependent lookup) gives the true lumped uncertainty the simulator records.
+//              at the law. NonAdaptiveLaw supplies the constants, the shared State and Output,
+//              and adapt, hold, finite and internals for a law without adaptive estimates and
+//              without observer (the baselines, the zero controller).
+// Besides the law, a free function lumped_uncertainty(params, plant, q, qd, ref) (found by
+// argument-dependent lookup) gives the true lumped uncertainty the simulator records; `plant`
+// is the true model (any model type of docs/DESIGN.md, "n joints and other models").
 #pragma once
 
 #include <array>
@@ -47,20 +51,52 @@
 namespace armctl {
 
 /// One group of a controller's internals in a row of write_internals(): its name and how
-/// many consecutive doubles it takes (1 for a scalar, 2 for a per-joint 2-vector).
+/// many consecutive doubles it takes (1 for a scalar, n for a per-joint vector).
 struct InternalGroup {
   const char* name;
   int width;
 };
 
-/// The constants and adaptive-law hooks of a law that adapts nothing and has no observer (the
-/// baselines, the zero controller): the candidate estimates are empty, always finite, and
-/// nothing is frozen or advanced.
+/// The state of a law that adapts nothing (the baselines, the zero controller): only the
+/// torque of the last successful step (for FaultTorque::last_good).
+template <int NJ>
+struct NonAdaptiveState {
+  Vec<NJ> last_tau = Vec<NJ>::Zero();  ///< the torque of the last successful step
+};
+
+/// What one step of a law without adaptive estimates computed: τ (after the torque limit),
+/// e = q − x_d, ė = q̇ − ẋ_d and, for computed torque, the commanded acceleration v (zero for
+/// a law that has none). The first `Groups` of e, ė, v are its internals (PD: 2, computed
+/// torque: 3, zero: 0).
+template <int NJ, int Groups>
+struct NonAdaptiveOutput {
+  Vec<NJ> tau = Vec<NJ>::Zero();   ///< control torque (N m), after the torque limit
+  Vec<NJ> e = Vec<NJ>::Zero();     ///< q − x_d
+  Vec<NJ> edot = Vec<NJ>::Zero();  ///< q̇ − ẋ_d
+  Vec<NJ> v = Vec<NJ>::Zero();     ///< commanded acceleration (computed torque only)
+  bool saturated = false;          ///< some joint hit its torque limit (safety.tau_max)
+  Vec<NJ> d_hat = Vec<NJ>::Zero(); ///< always zero: no disturbance observer (uniform interface)
+  static constexpr int kInternals = Groups * NJ;
+};
+
+/// The constants, State, Output and adaptive-law hooks of a law of NJ joints that adapts
+/// nothing and has no observer (the baselines, the zero controller): the candidate estimates
+/// are empty, always finite, and nothing is frozen or advanced; the internals are the first
+/// `Groups` of e, ė, v.
+template <int NJ, int Groups>
 struct NonAdaptiveLaw {
+  static constexpr int kDof = NJ;
   static constexpr bool kObserver = false;
   static constexpr int kNodes = 0;
   static constexpr int kAdaptiveParameters = 0;
+  using State = NonAdaptiveState<NJ>;
+  using Output = NonAdaptiveOutput<NJ, Groups>;
   struct Estimates {};
+  /// Nothing adapted: the initial state holds a zero last torque.
+  template <class Params>
+  static State initial_state(const Params&) noexcept {
+    return State{};
+  }
   /// No adaptive law: nothing to advance.
   template <class Params, class State, class Terms>
   static void adapt(const Params&, const State&, const Terms&, double, Estimates&) noexcept {}
@@ -69,6 +105,14 @@ struct NonAdaptiveLaw {
   static void hold(const State&, Estimates&) noexcept {}
   /// Empty estimates are finite.
   static bool finite(const Estimates&) noexcept { return true; }
+  /// The internals of `o`: e, then ė, then v (the first Groups of them), each joint in order.
+  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
+    std::array<double, Output::kInternals> r{};
+    const Vec<NJ>* groups[3] = {&o.e, &o.edot, &o.v};
+    for (int g = 0; g < Groups; ++g)
+      for (int i = 0; i < NJ; ++i) r[g * NJ + i] = (*groups[g])(i);
+    return r;
+  }
 };
 
 /// One control step of the controller whose law is `Law` (the sequence at the top of this file).
@@ -76,18 +120,20 @@ struct NonAdaptiveLaw {
 /// \param[in]     p      the law's constant parameters (valid: invalid_field(p) == nullptr).
 /// \param[in,out] state  the law's adaptive state; written only when Status::ok is returned.
 /// \param[in]     t      time of the sample (s).
-/// \param[in]     q      joint positions (dim 2, rad).
-/// \param[in]     qd     joint velocities q̇ (dim 2, rad/s).
-/// \param[in]     ref    the desired trajectory's sample x_d, ẋ_d, ẍ_d (each dim 2).
+/// \param[in]     q      joint positions (dim n = Law::kDof, rad).
+/// \param[in]     qd     joint velocities q̇ (dim n, rad/s).
+/// \param[in]     ref    the desired trajectory's sample x_d, ẋ_d, ẍ_d (each dim n).
 /// \param[in]     dt     control period (s), finite, > 0 and ≤ kMaxDt.
-/// \param[out]    out    τ (dim 2, N m) and the law's internals; on failure only out.tau is
+/// \param[out]    out    τ (dim n, N m) and the law's internals; on failure only out.tau is
 ///                       written (the fault torque).
 /// \return Status::ok, or invalid_dt / non_finite_input / out_of_range_input /
 ///         non_finite_output with the state unchanged.
 template <class Law>
 inline Status controller_step(const typename Law::Params& p, typename Law::State& state, double t,
-                              const Vec2& q, const Vec2& qd, const ReferenceSample& ref,
-                              double dt, typename Law::Output& out) noexcept {
+                              const Vec<Law::kDof>& q, const Vec<Law::kDof>& qd,
+                              const ReferenceSampleT<Law::kDof>& ref, double dt,
+                              typename Law::Output& out) noexcept {
+  constexpr int NJ = Law::kDof;
   if (!valid_dt(dt)) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return Status::invalid_dt;
@@ -98,15 +144,15 @@ inline Status controller_step(const typename Law::Params& p, typename Law::State
     return bad;
   }
   typename Law::Terms terms;
-  Vec2 tau = Law::torque(p, state, t, q, qd, ref, terms);
+  Vec<NJ> tau = Law::torque(p, state, t, q, qd, ref, terms);
   // Observer compensation (disturbance_observer.hpp) and saturation (safety.hpp); both no-ops
   // by default.
-  DisturbanceObserverState obs_next;
+  DisturbanceObserverStateT<NJ> obs_next;
   bool observer_on = false;
   if constexpr (Law::kObserver) {
     observer_on = p.observer.enabled;
     if (observer_on) {
-      observer_update(p.observer, state.observer, p.nominal, terms.tr, qd, dt, obs_next);
+      observer_update(p.observer, state.observer, terms.nom, qd, dt, obs_next);
       tau += obs_next.d_hat;
     }
   }
@@ -137,10 +183,10 @@ inline Status controller_step(const typename Law::Params& p, typename Law::State
 
 namespace detail {
 // Unqualified, so that argument-dependent lookup finds the overload of Params at instantiation.
-template <class Params>
-inline Vec2 law_lumped_uncertainty(const Params& p, const ArmParams& arm, const Vec2& q,
-                                   const Vec2& qd, const ReferenceSample& ref) noexcept {
-  return lumped_uncertainty(p, arm, q, qd, ref);
+template <class Params, class Plant, int NJ>
+inline Vec<NJ> law_lumped_uncertainty(const Params& p, const Plant& plant, const Vec<NJ>& q,
+                                      const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref) noexcept {
+  return lumped_uncertainty(p, plant, q, qd, ref);
 }
 }  // namespace detail
 
@@ -154,6 +200,9 @@ class Controller {
   using Params = typename Law::Params;
   using State = typename Law::State;
   using Output = typename Law::Output;
+  static constexpr int kDof = Law::kDof;                                ///< joint count n
+  using Vector = Vec<kDof>;
+  using Reference = ReferenceSampleT<kDof>;
   static constexpr int kNodes = Law::kNodes;                            ///< RBF nodes N
   static constexpr int kAdaptiveParameters = Law::kAdaptiveParameters;  ///< adapted scalars
   static constexpr int kInternalGroups = static_cast<int>(Law::kInternalLayout.size());
@@ -161,20 +210,21 @@ class Controller {
   explicit Controller(const Params& params = Params{}) noexcept
       : params_(params), state_(Law::initial_state(params)) {}
 
-  /// One control step (controller_step); τ (dim 2, N m) is written to `tau`, also on failure
+  /// One control step (controller_step); τ (dim n, N m) is written to `tau`, also on failure
   /// (the fault torque).
-  Status step(double t, const Vec2& q, const Vec2& qd, const ReferenceSample& ref, double dt,
-              Vec2& tau) noexcept {
+  Status step(double t, const Vector& q, const Vector& qd, const Reference& ref, double dt,
+              Vector& tau) noexcept {
     const Status s = controller_step<Law>(params_, state_, t, q, qd, ref, dt, out_);
     tau = out_.tau;
     return s;
   }
-  /// The true lumped uncertainty (dim 2, N m) the law leaves to its adaptation, for the true
-  /// arm `arm` at (q, q̇, reference sample) (t unused: no law's μ depends on t); the
-  /// simulator records it as `mu`.
-  Vec2 lumped_uncertainty(const ArmParams& arm, double /*t*/, const Vec2& q, const Vec2& qd,
-                          const ReferenceSample& ref) const noexcept {
-    return detail::law_lumped_uncertainty(params_, arm, q, qd, ref);
+  /// The true lumped uncertainty (dim n, N m) the law leaves to its adaptation, for the true
+  /// model `plant` (ArmParams for the 2-link arm, or another model of n joints) at (q, q̇,
+  /// reference sample) (t unused: no law's μ depends on t); the simulator records it as `mu`.
+  template <class Plant>
+  Vector lumped_uncertainty(const Plant& plant, double /*t*/, const Vector& q, const Vector& qd,
+                            const Reference& ref) const noexcept {
+    return detail::law_lumped_uncertainty(params_, plant, q, qd, ref);
   }
   /// Writes the Output::kInternals internals of the last step into `row` (layout:
   /// internal_name(g), internal_width(g) for g = 0..kInternalGroups − 1, in order).

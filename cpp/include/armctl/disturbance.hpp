@@ -4,6 +4,12 @@
 //   f_d = [A1 sin(w t), A2 cos(w t)]
 //
 // ω(0) is not given by the paper; ω(0) = [1, 1] (DESIGN.md defaults) is the default and a parameter.
+//
+// For n joints (DisturbanceParamsT<n>) the paper's 2-joint pattern is repeated over the joints:
+// joint i uses the pattern of joint i mod 2 — f_d,i = A_i sin(w t) on even joints and
+// A_i cos(w t) on odd joints; the defaults of F and 𝓜 are block diagonal with the paper's 2×2
+// blocks (a last odd joint gets the first block's diagonal entry), ω(0) = 1, A_i = 0.1 N m.
+// For n = 2 this is exactly the paper's (bit for bit).
 #pragma once
 
 #include "armctl/fast_math.hpp"
@@ -12,19 +18,37 @@
 
 namespace armctl {
 
-/// Parameters of the disturbance (sec. 4 defaults).
-struct DisturbanceParams {
-  Mat2 F = (Mat2() << 10.0, 20.0, 5.0, 6.0).finished();     ///< exosystem output matrix F
-  Mat2 Mexo = (Mat2() << -0.5, 0.0, 0.0, -0.1).finished();  ///< exosystem matrix 𝓜
-  Vec2 omega0 = Vec2(1.0, 1.0);                             ///< exosystem state ω(0)
-  Vec2 fd_amplitude = Vec2(0.1, 0.1);                       ///< amplitudes of f_d (N m)
-  double fd_frequency = 1.0;                                ///< frequency of f_d (rad/s)
+/// Parameters of the disturbance of NJ joints (sec. 4 defaults, repeated over the joints).
+template <int NJ>
+struct DisturbanceParamsT {
+  static constexpr int kDof = NJ;
+  Mat<NJ> F = default_F();                      ///< exosystem output matrix F
+  Mat<NJ> Mexo = default_Mexo();                ///< exosystem matrix 𝓜
+  Vec<NJ> omega0 = Vec<NJ>::Ones();             ///< exosystem state ω(0)
+  Vec<NJ> fd_amplitude = Vec<NJ>::Constant(0.1);  ///< amplitudes of f_d (N m)
+  double fd_frequency = 1.0;                    ///< frequency of f_d (rad/s)
+
+  /// The paper's F = [10 20; 5 6] repeated block-diagonally (joint i: the block of i mod 2).
+  static Mat<NJ> default_F() noexcept {
+    return repeat_blocks((Mat2() << 10.0, 20.0, 5.0, 6.0).finished());
+  }
+  /// The paper's 𝓜 = diag(−0.5, −0.1) repeated block-diagonally.
+  static Mat<NJ> default_Mexo() noexcept {
+    return repeat_blocks((Mat2() << -0.5, 0.0, 0.0, -0.1).finished());
+  }
+  /// Block-diagonal repetition of a 2×2 block over the joints (a last odd joint: b(0, 0)).
+  static Mat<NJ> repeat_blocks(const Mat2& b) noexcept {
+    Mat<NJ> m = Mat<NJ>::Zero();
+    for (int i = 0; i < NJ; ++i)
+      for (int j = (i / 2) * 2; j < NJ && j < (i / 2) * 2 + 2; ++j) m(i, j) = b(i % 2, j % 2);
+    return m;
+  }
 
   /// The field list (fields.hpp): every entry finite.
   template <class V>
   static void visit_fields(V&& v) {
     using fields::field;
-    using P = DisturbanceParams;
+    using P = DisturbanceParamsT;
     v(field("F", &P::F, fields::finite(), "N m", "exosystem output matrix F of f_s = F omega",
             "sec. 4"));
     v(field("Mexo", &P::Mexo, fields::finite(), "1/s",
@@ -37,24 +61,37 @@ struct DisturbanceParams {
             "sec. 4"));
   }
 };
+/// The paper's disturbance of the 2-link arm (sec. 4).
+using DisturbanceParams = DisturbanceParamsT<2>;
 
-/// Disturbance torque f(t, ω) = F ω + f_d(t) (2).
-inline Vec2 disturbance(const DisturbanceParams& d, double t, const Vec2& omega) noexcept {
+/// f_d from sin(w t), cos(w t): A_i sin on even joints, A_i cos on odd joints (NJ).
+template <int NJ>
+inline Vec<NJ> disturbance_fd_from(const DisturbanceParamsT<NJ>& d, double s, double c) noexcept {
+  Vec<NJ> fd;
+  for (int i = 0; i < NJ; ++i) fd(i) = d.fd_amplitude(i) * ((i % 2 == 0) ? s : c);
+  return fd;
+}
+
+/// Disturbance torque f(t, ω) = F ω + f_d(t) (2) of NJ joints.
+template <int NJ>
+inline Vec<NJ> disturbance(const DisturbanceParamsT<NJ>& d, double t, const Vec<NJ>& omega) noexcept {
   double s, c;
   detail::sincos1(d.fd_frequency * t, s, c);  // one sin/cos evaluation (fast_math.hpp)
-  return d.F * omega + Vec2(d.fd_amplitude(0) * s, d.fd_amplitude(1) * c);
+  return d.F * omega + disturbance_fd_from(d, s, c);
 }
 
-/// The time-dependent part f_d(t) = [A1 sin(w t), A2 cos(w t)] alone (2), so a caller that
-/// needs f at several ω for the same t (RK4 stages 2 and 3) evaluates the trig once.
-inline Vec2 disturbance_fd(const DisturbanceParams& d, double t) noexcept {
+/// The time-dependent part f_d(t) = [A1 sin(w t), A2 cos(w t), ...] alone (NJ), so a caller
+/// that needs f at several ω for the same t (RK4 stages 2 and 3) evaluates the trig once.
+template <int NJ>
+inline Vec<NJ> disturbance_fd(const DisturbanceParamsT<NJ>& d, double t) noexcept {
   double s, c;
   detail::sincos1(d.fd_frequency * t, s, c);
-  return Vec2(d.fd_amplitude(0) * s, d.fd_amplitude(1) * c);
+  return disturbance_fd_from(d, s, c);
 }
 
-/// Exosystem rate ω̇ = 𝓜 ω (2).
-inline Vec2 exo_rate(const DisturbanceParams& d, const Vec2& omega) noexcept {
+/// Exosystem rate ω̇ = 𝓜 ω (NJ).
+template <int NJ>
+inline Vec<NJ> exo_rate(const DisturbanceParamsT<NJ>& d, const Vec<NJ>& omega) noexcept {
   return d.Mexo * omega;
 }
 

@@ -50,37 +50,54 @@ struct DisturbanceObserverParams {
   }
 };
 
-/// Observer state (part of the controller's State).
-struct DisturbanceObserverState {
-  Vec2 d_hat = Vec2::Zero();     ///< d̂ (N m), the estimate added to τ
-  Vec2 p_prev = Vec2::Zero();    ///< M̄(q_{k−1}) q̇_{k−1}
-  Vec2 g_prev = Vec2::Zero();    ///< C̄ᵀ q̇ − Ḡ at k−1
-  Vec2 tau_prev = Vec2::Zero();  ///< the torque applied over [t_{k−1}, t_k]
-  bool primed = false;           ///< false until the first successful step
+/// Observer state of NJ joints (part of the controller's State).
+template <int NJ>
+struct DisturbanceObserverStateT {
+  Vec<NJ> d_hat = Vec<NJ>::Zero();     ///< d̂ (N m), the estimate added to τ
+  Vec<NJ> p_prev = Vec<NJ>::Zero();    ///< M̄(q_{k−1}) q̇_{k−1}
+  Vec<NJ> g_prev = Vec<NJ>::Zero();    ///< C̄ᵀ q̇ − Ḡ at k−1
+  Vec<NJ> tau_prev = Vec<NJ>::Zero();  ///< the torque applied over [t_{k−1}, t_k]
+  bool primed = false;                 ///< false until the first successful step
 };
+/// The 2-link arm's observer state.
+using DisturbanceObserverState = DisturbanceObserverStateT<2>;
 
 /// One observer update at sample k (not yet committed): from the committed state `s`, the
-/// nominal model at (q_k, q̇_k) and dt, writes the candidate next state into `next` (its
-/// tau_prev is left for the caller to set to the applied torque).
-inline void observer_update(const DisturbanceObserverParams& p, const DisturbanceObserverState& s,
-                            const ArmParams& nominal, const ArmTrig& tr, const Vec2& qd,
-                            double dt, DisturbanceObserverState& next) noexcept {
-  const Vec2 pk = inertia(nominal, tr) * qd;
-  const Vec2 gk = coriolis(nominal, tr, qd).transpose() * qd - gravity(nominal, tr);
+/// nominal model's M̄, C̄, Ḡ at (q_k, q̇_k) (`nom`, from dynamics_terms), q̇_k (NJ) and dt,
+/// writes the candidate next state into `next` (its tau_prev is left for the caller to set to
+/// the applied torque).
+template <int NJ>
+inline void observer_update(const DisturbanceObserverParams& p,
+                            const DisturbanceObserverStateT<NJ>& s, const DynamicsTerms<NJ>& nom,
+                            const Vec<NJ>& qd, double dt,
+                            DisturbanceObserverStateT<NJ>& next) noexcept {
+  const Vec<NJ> pk = nom.M * qd;
+  const Vec<NJ> gk = nom.C.transpose() * qd - nom.G;
   next = s;
   if (s.primed) {
-    const Vec2 d_bar = s.tau_prev + 0.5 * (s.g_prev + gk) - (pk - s.p_prev) / dt;
+    const Vec<NJ> d_bar = s.tau_prev + 0.5 * (s.g_prev + gk) - (pk - s.p_prev) / dt;
     const double gamma = -std::expm1(-p.bandwidth * dt);  // 1 − exp(−K dt), accurate for small
     next.d_hat = s.d_hat + gamma * (d_bar - s.d_hat);
-    for (int i = 0; i < 2; ++i) next.d_hat(i) = std::min(std::max(next.d_hat(i), -p.d_max), p.d_max);
+    for (int i = 0; i < NJ; ++i)
+      next.d_hat(i) = std::min(std::max(next.d_hat(i), -p.d_max), p.d_max);
   }
   next.p_prev = pk;
   next.g_prev = gk;
   next.primed = true;
 }
 
+/// The same update for the 2-link arm from its trig terms (the nominal arm at q_k).
+inline void observer_update(const DisturbanceObserverParams& p, const DisturbanceObserverState& s,
+                            const ArmParams& nominal, const ArmTrig& tr, const Vec2& qd,
+                            double dt, DisturbanceObserverState& next) noexcept {
+  const DynamicsTerms<2> nom{inertia(nominal, tr), coriolis(nominal, tr, qd),
+                             gravity(nominal, tr)};
+  observer_update(p, s, nom, qd, dt, next);
+}
+
 /// True when every number of the observer state is finite.
-inline bool all_finite(const DisturbanceObserverState& s) noexcept {
+template <int NJ>
+inline bool all_finite(const DisturbanceObserverStateT<NJ>& s) noexcept {
   return all_finite(s.d_hat) && all_finite(s.p_prev) && all_finite(s.g_prev) &&
          all_finite(s.tau_prev);
 }

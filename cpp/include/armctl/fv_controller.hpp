@@ -62,17 +62,21 @@ inline constexpr double kHardenedSigma = 0.01;          ///< sigma_a = sigma_the
 inline constexpr bool kHardenedObserver = true;         ///< observer on
 inline constexpr double kHardenedObserverBandwidth = 50.0;  ///< rad/s
 
-/// Constant parameters of the FV controller (sec. 4.2 defaults).
-template <int N>
+/// Constant parameters of the FV controller (sec. 4.2 defaults) with N RBF nodes on the
+/// nominal model type `Model` (ArmParams: the paper's 2-link arm; any model of n = dof_v<Model>
+/// joints, docs/DESIGN.md "n joints and other models"). The network's input is x = [q, q̇]
+/// (2n entries, sec. 3.2); the core φ = ‖S(x)‖ + 1 stays a scalar.
+template <int N, class Model = ArmParams>
 struct FVParams {
-  using Network = RbfNetwork<N, 4>;
+  static constexpr int kDof = dof_v<Model>;  ///< joint count n
+  using Network = RbfNetwork<N, 2 * kDof>;
   double r1 = 10.0;      ///< gain on s (19), > 0
   double beta = 10.0;    ///< the paper's β1 in s = β e + ė, > 0
   double o0 = 1.0;       ///< o(0) of o(t) = o0 exp(−o_rate t), > 0 (sec. 4.2: exp(−0.2 t))
   double o_rate = 0.2;   ///< decay rate of o(t), ≥ 0
   AdaptiveLaw adaptive_law = AdaptiveLaw::consistent;
-  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model M̄, C̄, Ḡ (60 %, sec. 4)
-  Network network{};                                      ///< RBF network on x = [q, q̇] (4 inputs)
+  Model nominal = default_nominal<Model>();  ///< known model M̄, C̄, Ḡ (ArmParams: 60 %, sec. 4)
+  Network network{};                         ///< RBF network on x = [q, q̇] (2n inputs)
   double a_hat0 = 0.5;      ///< â(0) (sec. 4.2)
   double theta_hat0 = 0.5;  ///< θ̂(0) (sec. 4.2)
 
@@ -87,11 +91,15 @@ struct FVParams {
   /// Cap on the small-‖s‖ gain (2θ̂² + â²φ²)/o of the robust terms (N m s/rad), > 0; +inf = off.
   double robust_gain_max = std::numeric_limits<double>::infinity();
   DisturbanceObserverParams observer{};  ///< lumped-disturbance observer (off by default)
-  SafetyParams safety{};                 ///< limits and measurement ranges (off by default)
+  SafetyParamsT<kDof> safety{};          ///< limits and measurement ranges (off by default)
   /// The control period (s) the hardened preset computed robust_gain_max for; 0 when these
   /// params are not the preset. While > 0, invalid_field() refuses a robust_gain_max above the
   /// preset's cap for the current nominal model and r1 (a stale cap after either changed).
   double hardened_dt = 0.0;
+
+  FVParams() = default;
+  /// The sec. 4.2 defaults with the known model `nominal_model`.
+  explicit FVParams(const Model& nominal_model) : nominal(nominal_model) {}
 
   /// The hardened preset for control period `dt` (docs/REALTIME.md, "Hardened preset").
   static FVParams hardened(double dt, const FVParams& base = FVParams{}) noexcept;
@@ -100,7 +108,7 @@ struct FVParams {
   /// must not exceed the preset's cap for the current nominal model and r1.
   static bool hardened_cap_ok(const FVParams& p) noexcept {
     if (!(p.hardened_dt > 0.0 && p.hardened_dt <= kMaxDt)) return true;
-    if (invalid_field(p.nominal) != nullptr || !(std::isfinite(p.r1) && p.r1 > 0.0)) return true;
+    if (invalid_model(p.nominal) != nullptr || !(std::isfinite(p.r1) && p.r1 > 0.0)) return true;
     return !(p.robust_gain_max > hardened_robust_gain_max(p, p.hardened_dt) * (1.0 + 1e-12));
   }
 
@@ -123,7 +131,10 @@ struct FVParams {
             "(19)"));
     v(group("nominal", &P::nominal, "the known (nominal) model for M_bar, C_bar, G_bar",
             "sec. 4"));
-    v(group("network", &P::network, "the RBF network on x = [q, qd] (4 inputs)", "sec. 2.2"));
+    v(group("network", &P::network,
+            kDof == 2 ? "the RBF network on x = [q, qd] (4 inputs)"
+                      : "the RBF network on x = [q, qd] (2n inputs)",
+            "sec. 2.2"));
     v(field("a_hat0", &P::a_hat0, fields::finite(), "N m", "initial a_hat", "sec. 4.2"));
     v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
             "sec. 4.2"));
@@ -163,70 +174,69 @@ struct FVParams {
   }
 };
 
-/// Mutable state: the adaptive estimates, the observer state and the last good torque.
-struct FVState {
+/// Mutable state of an FV controller of NJ joints: the adaptive estimates, the observer state
+/// and the last good torque.
+template <int NJ>
+struct FVStateT {
   double a_hat = 0.5;      ///< â, estimate of a in ‖μ̄‖ ≤ a φ
   double theta_hat = 0.5;  ///< θ̂, estimate of the disturbance bound θ
-  DisturbanceObserverState observer{};  ///< used only when params.observer.enabled
-  Vec2 last_tau = Vec2::Zero();         ///< the torque of the last successful step
+  DisturbanceObserverStateT<NJ> observer{};  ///< used only when params.observer.enabled
+  Vec<NJ> last_tau = Vec<NJ>::Zero();        ///< the torque of the last successful step
 };
+/// The 2-link arm's FV state.
+using FVState = FVStateT<2>;
 
-/// What one step computed (the quantities the paper plots).
-struct FVOutput {
-  Vec2 tau = Vec2::Zero();   ///< control torque (N m)
-  Vec2 e = Vec2::Zero();     ///< q − x_d
-  Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
-  Vec2 s = Vec2::Zero();     ///< filtered variable β e + ė
+/// What one step of an FV controller of NJ joints computed (the quantities the paper plots).
+template <int NJ>
+struct FVOutputT {
+  Vec<NJ> tau = Vec<NJ>::Zero();    ///< control torque (N m)
+  Vec<NJ> e = Vec<NJ>::Zero();      ///< q − x_d
+  Vec<NJ> edot = Vec<NJ>::Zero();   ///< q̇ − ẋ_d
+  Vec<NJ> s = Vec<NJ>::Zero();      ///< filtered variable β e + ė
   double phi = 0.0;          ///< φ = ‖S‖ + 1
   double a_phi = 0.0;        ///< â φ (â before the update), the bound on ‖μ̄‖ (Fig. 12)
   double a_hat = 0.0;        ///< â after the update
   double theta_hat = 0.0;    ///< θ̂ after the update
   double o = 0.0;            ///< o(t) as used (after the floor and the gain cap)
   bool saturated = false;    ///< some joint hit its torque limit (adaptation frozen if set)
-  Vec2 d_hat = Vec2::Zero(); ///< observer estimate added to τ (zero when the observer is off)
-  static constexpr int kInternals = 11;
+  Vec<NJ> d_hat = Vec<NJ>::Zero();  ///< observer estimate added to τ (zero when it is off)
+  static constexpr int kInternals = 3 * NJ + 5;
 };
-
-inline double max_loop_gain(const ArmParams& nominal, double dt, double factor = 1.0) noexcept;
-
-/// The robust-gain cap of the hardened preset for p.nominal, p.r1 and dt (REALTIME.md): the
-/// one-period bound max_loop_gain(nominal, dt, kHardenedGainFactor) minus r1, never below
-/// kHardenedMinRobustGain.
-template <int N>
-inline double hardened_robust_gain_max(const FVParams<N>& p, double dt) noexcept {
-  return std::max(max_loop_gain(p.nominal, dt, kHardenedGainFactor) - p.r1,
-                  kHardenedMinRobustGain);
-}
-
-template <int N>
-inline FVState initial_state(const FVParams<N>& p) noexcept {
-  return FVState{p.a_hat0, p.theta_hat0};
-}
-
-/// The smallest eigenvalue of M(q) over all configurations (kg m²). M depends on q2 only, and
-/// affinely on cos q2, so λmin (a concave function of the matrix) is smallest at cos q2 = ±1.
-inline double min_inertia_eigenvalue(const ArmParams& arm) noexcept {
-  double lo = std::numeric_limits<double>::infinity();
-  for (double q2 : {0.0, 3.141592653589793}) {
-    const Mat2 M = inertia(arm, Vec2(0.0, q2));
-    const double tr = M(0, 0) + M(1, 1), det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
-    const double lmin = 0.5 * (tr - std::sqrt(std::max(tr * tr - 4.0 * det, 0.0)));
-    lo = std::min(lo, lmin);
-  }
-  return lo;
-}
+/// The 2-link arm's FV output.
+using FVOutput = FVOutputT<2>;
 
 /// The largest total linear gain on s, r1 + (2θ̂² + â²φ²)/o, that one control period allows with
 /// the given safety factor (REALTIME.md): the sampled loop s_{k+1} ≈ (I − dt M⁻¹K) s_k is stable
 /// for dt K / λmin(M) < 2; using the nominal M̄ (≤ the true M for known_fraction ≤ 1) and
-/// `factor` ≤ 2 gives K ≤ factor · λmin(M̄) / dt.
-inline double max_loop_gain(const ArmParams& nominal, double dt, double factor) noexcept {
+/// `factor` ≤ 2 gives K ≤ factor · λmin(M̄) / dt. λmin(M̄) comes from the model's free function
+/// min_inertia_eigenvalue (model.hpp for ArmParams; a model from a URDF computes it at
+/// configure time).
+template <class Model>
+inline double max_loop_gain(const Model& nominal, double dt, double factor = 1.0) noexcept {
   return factor * min_inertia_eigenvalue(nominal) / dt;
 }
 
-template <int N>
-inline FVParams<N> FVParams<N>::hardened(double dt, const FVParams<N>& base) noexcept {
-  FVParams<N> p = base;  // gains, nominal model and network from `base`; the cap uses them
+/// The robust-gain cap of the hardened preset for p.nominal, p.r1 and dt (REALTIME.md): the
+/// one-period bound max_loop_gain(nominal, dt, kHardenedGainFactor) minus r1, never below
+/// kHardenedMinRobustGain.
+template <int N, class Model>
+inline double hardened_robust_gain_max(const FVParams<N, Model>& p, double dt) noexcept {
+  return std::max(max_loop_gain(p.nominal, dt, kHardenedGainFactor) - p.r1,
+                  kHardenedMinRobustGain);
+}
+
+template <int N, class Model>
+inline FVStateT<dof_v<Model>> initial_state(const FVParams<N, Model>& p) noexcept {
+  FVStateT<dof_v<Model>> s;
+  s.a_hat = p.a_hat0;
+  s.theta_hat = p.theta_hat0;
+  return s;
+}
+
+template <int N, class Model>
+inline FVParams<N, Model> FVParams<N, Model>::hardened(double dt,
+                                                       const FVParams<N, Model>& base) noexcept {
+  FVParams<N, Model> p = base;  // gains, nominal model and network from `base`; the cap uses them
   // Keep the small-‖s‖ loop gain r1 + (2θ̂² + â²φ²)/o inside the one-period bound with factor 1
   // (dead-beat on the nominal inertia; the true inertia gives a further margin of 1/0.6).
   p.robust_gain_max = hardened_robust_gain_max(p, dt);
@@ -243,40 +253,47 @@ inline FVParams<N> FVParams<N>::hardened(double dt, const FVParams<N>& base) noe
   return p;
 }
 
-/// The true lumped uncertainty μ̄ = −ΔC q̇ − ΔG + ΔC s + ΔM L (17), with the true arm `arm` and
-/// the nominal model of `p`.
-template <int N>
-inline Vec2 lumped_uncertainty(const FVParams<N>& p, const ArmParams& arm, const Vec2& q,
-                               const Vec2& qd, const ReferenceSample& ref) noexcept {
-  const Vec2 edot = qd - ref.xd_dot;
-  const Vec2 s = p.beta * (q - ref.xd) + edot;
-  const Vec2 L = p.beta * edot - ref.xd_ddot;
-  const ArmTrig tr = arm_trig(q);
-  const Mat2 dC = coriolis(arm, tr, qd) - coriolis(p.nominal, tr, qd);
-  const Vec2 dG = gravity(arm, tr) - gravity(p.nominal, tr);
-  const Mat2 dM = inertia(arm, tr) - inertia(p.nominal, tr);
+/// The true lumped uncertainty μ̄ = −ΔC q̇ − ΔG + ΔC s + ΔM L (17), with the true model
+/// `plant` and the nominal model of `p` (n joints).
+template <int N, class Model, class Plant>
+inline Vec<dof_v<Model>> lumped_uncertainty(const FVParams<N, Model>& p, const Plant& plant,
+                                            const Vec<dof_v<Model>>& q,
+                                            const Vec<dof_v<Model>>& qd,
+                                            const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
+  constexpr int NJ = dof_v<Model>;
+  const Vec<NJ> edot = qd - ref.xd_dot;
+  const Vec<NJ> s = p.beta * (q - ref.xd) + edot;
+  const Vec<NJ> L = p.beta * edot - ref.xd_ddot;
+  const DynamicsTerms<NJ> tru = dynamics_terms(plant, q, qd);
+  const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
+  const Mat<NJ> dC = tru.C - nom.C;
+  const Vec<NJ> dG = tru.G - nom.G;
+  const Mat<NJ> dM = tru.M - nom.M;
   return -dC * qd - dG + dC * s + dM * L;
 }
 
 /// The FV law (19) for the controller skeleton (controller.hpp): τ with the current estimates,
-/// then the candidate â, θ̂ of one forward-Euler step of the adaptive laws.
-template <int N>
+/// then the candidate â, θ̂ of one forward-Euler step of the adaptive laws; n = dof_v<Model>.
+template <int N, class Model = ArmParams>
 struct FVLaw {
-  using Params = FVParams<N>;
-  using State = FVState;
-  using Output = FVOutput;
+  static constexpr int kDof = dof_v<Model>;
+  using Params = FVParams<N, Model>;
+  using State = FVStateT<kDof>;
+  using Output = FVOutputT<kDof>;
+  using V = Vec<kDof>;
   static constexpr bool kObserver = true;
   static constexpr int kNodes = N;
   static constexpr int kAdaptiveParameters = 2;
   static constexpr std::array<InternalGroup, 8> kInternalLayout = {
-      {{"e", 2}, {"edot", 2}, {"s", 2}, {"phi", 1}, {"a_phi", 1}, {"a_hat", 1},
+      {{"e", kDof}, {"edot", kDof}, {"s", kDof}, {"phi", 1}, {"a_phi", 1}, {"a_hat", 1},
        {"theta_hat", 1}, {"o", 1}}};
 
-  /// What the torque computed: e, ė, s (dim 2 each), φ, â φ, o as used, ‖s‖, trig of q.
+  /// What the torque computed: e, ė, s (dim n each), φ, â φ, o as used, ‖s‖, and the nominal
+  /// M̄, C̄, Ḡ at (q, q̇) (reused by the observer).
   struct Terms {
-    Vec2 e, edot, s;
+    V e, edot, s;
     double phi, a_phi, o, ns;
-    ArmTrig tr;
+    DynamicsTerms<kDof> nom;
   };
   /// The candidate estimates.
   struct Estimates {
@@ -286,14 +303,14 @@ struct FVLaw {
   static State initial_state(const Params& p) noexcept { return armctl::initial_state(p); }
 
   /// τ of (19) with the current estimates â, θ̂ of `state` at (t, q, q̇, reference sample); o(t)
-  /// floored by o_min and raised by the gain cap robust_gain_max. Fills `k`; returns τ (dim 2).
-  static Vec2 torque(const Params& p, const State& state, double t, const Vec2& q, const Vec2& qd,
-                     const ReferenceSample& ref, Terms& k) noexcept {
-    const Vec2 e = q - ref.xd;
-    const Vec2 edot = qd - ref.xd_dot;
-    const Vec2 s = p.beta * e + edot;
-    const Vec2 L = p.beta * edot - ref.xd_ddot;
-    Eigen::Matrix<double, 4, 1> x;
+  /// floored by o_min and raised by the gain cap robust_gain_max. Fills `k`; returns τ (dim n).
+  static V torque(const Params& p, const State& state, double t, const V& q, const V& qd,
+                  const ReferenceSampleT<kDof>& ref, Terms& k) noexcept {
+    const V e = q - ref.xd;
+    const V edot = qd - ref.xd_dot;
+    const V s = p.beta * e + edot;
+    const V L = p.beta * edot - ref.xd_ddot;
+    Eigen::Matrix<double, 2 * kDof, 1> x;
     x << q, qd;
     const double phi = p.network.evaluate(x).norm() + 1.0;
     double o = p.o0 * std::exp(-p.o_rate * t);
@@ -311,13 +328,12 @@ struct FVLaw {
     const double a_phi = state.a_hat * phi;
     const double ap2 = a_phi * a_phi;
     const double o2 = o * o;
-    const ArmTrig tr = arm_trig(q);
-    const Mat2 Cn = coriolis(p.nominal, tr, qd);
-    k = Terms{e, edot, s, phi, a_phi, o, ns, tr};
+    k = Terms{e, edot, s, phi, a_phi, o, ns, dynamics_terms(p.nominal, q, qd)};
+    const Mat<kDof>& Cn = k.nom.C;
     // The terms of (19) in its printed order and grouping, as armctl.reference computes them
     // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
     // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
-    return -p.r1 * s + Cn * qd + gravity(p.nominal, tr) - Cn * s - inertia(p.nominal, tr) * L -
+    return -p.r1 * s + Cn * qd + k.nom.G - Cn * s - k.nom.M * L -
            2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) - s * ap2 / std::sqrt(ns2 * ap2 + o2);
   }
 
@@ -362,8 +378,15 @@ struct FVLaw {
   }
   /// The internals of `o` in the order of kInternalLayout.
   static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
-    return {o.e(0), o.e(1), o.edot(0), o.edot(1), o.s(0),        o.s(1),
-            o.phi,  o.a_phi, o.a_hat,  o.theta_hat, o.o};
+    std::array<double, Output::kInternals> r{};
+    for (int i = 0; i < kDof; ++i) {
+      r[i] = o.e(i);
+      r[kDof + i] = o.edot(i);
+      r[2 * kDof + i] = o.s(i);
+    }
+    const double scalars[5] = {o.phi, o.a_phi, o.a_hat, o.theta_hat, o.o};
+    for (int j = 0; j < 5; ++j) r[3 * kDof + j] = scalars[j];
+    return r;
   }
 };
 
@@ -372,14 +395,17 @@ struct FVLaw {
 /// then the adaptive laws (frozen while saturated, if so set), leakage and projection;
 /// everything is committed only when τ and every new estimate are finite. Arguments and
 /// statuses as controller_step: on failure out.tau = the fault torque and `state` unchanged.
-template <int N>
-inline Status step(const FVParams<N>& p, FVState& state, double t, const Vec2& q, const Vec2& qd,
-                   const ReferenceSample& ref, double dt, FVOutput& out) noexcept {
-  return controller_step<FVLaw<N>>(p, state, t, q, qd, ref, dt, out);
+template <int N, class Model>
+inline Status step(const FVParams<N, Model>& p, FVStateT<dof_v<Model>>& state, double t,
+                   const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
+                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
+                   FVOutputT<dof_v<Model>>& out) noexcept {
+  return controller_step<FVLaw<N, Model>>(p, state, t, q, qd, ref, dt, out);
 }
 
-/// The FV controller: constant parameters, adaptive state and the last output.
-template <int N>
-using FVController = Controller<FVLaw<N>>;
+/// The FV controller (N nodes; nominal model type Model, the 2-link arm by default): constant
+/// parameters, adaptive state and the last output.
+template <int N, class Model = ArmParams>
+using FVController = Controller<FVLaw<N, Model>>;
 
 }  // namespace armctl

@@ -10,6 +10,10 @@
 // Lagrangian of the arm gives (m1 lc1 + m2 l1) g cos q1 + m2 lc2 g cos(q1+q2), used here.
 #pragma once
 
+#include <algorithm>
+#include <limits>
+#include <type_traits>
+
 #include "armctl/fast_math.hpp"
 #include "armctl/fields.hpp"
 #include "armctl/types.hpp"
@@ -18,6 +22,9 @@ namespace armctl {
 
 /// Physical parameters of the arm (constant, like Pinocchio's Model). Units: kg, m, kg m², m/s².
 struct ArmParams {
+  /// The joint count n: ArmParams is a model of the interface of docs/DESIGN.md ("n joints and
+  /// other models").
+  static constexpr int kDof = 2;
   double m1 = 2.0;        ///< mass of link 1 (Table 1)
   double m2 = 0.85;       ///< mass of link 2 (Table 1)
   double l1 = 0.35;       ///< length of link 1 (Table 1)
@@ -135,6 +142,58 @@ inline Vec2 forward_dynamics(const ArmParams& p, const Vec2& q, const Vec2& qd, 
                              const Vec2& f) noexcept {
   const ArmTrig tr = arm_trig(q);
   return solve2(inertia(p, tr), tau - f - coriolis(p, tr, qd) * qd - gravity(p, tr));
+}
+
+/// M(q), C(q, q̇) and G(q) of (1) at one state, computed together (the model interface of
+/// docs/DESIGN.md): M, C are NJ×NJ, G is NJ.
+template <int NJ>
+struct DynamicsTerms {
+  Mat<NJ> M;
+  Mat<NJ> C;
+  Vec<NJ> G;
+};
+
+/// M(q), C(q, q̇), G(q) of the arm for q, q̇ (2) with the trigonometric terms computed once:
+/// the same expressions as inertia(), coriolis(), gravity() (bit for bit).
+inline DynamicsTerms<2> dynamics_terms(const ArmParams& p, const Vec2& q, const Vec2& qd) noexcept {
+  const ArmTrig tr = arm_trig(q);
+  return DynamicsTerms<2>{inertia(p, tr), coriolis(p, tr, qd), gravity(p, tr)};
+}
+
+/// The default known (nominal) model of a controller's params: for the paper's arm the arm
+/// with 60 % of its masses and inertias (sec. 4); another model type must be given to the
+/// params' constructor (or be default-constructible).
+template <class Model>
+inline Model default_nominal() {
+  if constexpr (std::is_same_v<Model, ArmParams>) {
+    return nominal(ArmParams{}, 0.6);
+  } else {
+    return Model{};
+  }
+}
+
+/// The first invalid top-level field of a model with a field list (ArmParams), or nullptr; a
+/// model without one (a model from a URDF) is validated when it is constructed.
+template <class Model>
+inline const char* invalid_model(const Model& m) noexcept {
+  if constexpr (fields::has_fields<Model>::value) {
+    return invalid_field(m);
+  } else {
+    return nullptr;
+  }
+}
+
+/// The smallest eigenvalue of M(q) over all configurations (kg m²). M depends on q2 only, and
+/// affinely on cos q2, so λmin (a concave function of the matrix) is smallest at cos q2 = ±1.
+inline double min_inertia_eigenvalue(const ArmParams& arm) noexcept {
+  double lo = std::numeric_limits<double>::infinity();
+  for (double q2 : {0.0, 3.141592653589793}) {
+    const Mat2 M = inertia(arm, Vec2(0.0, q2));
+    const double tr = M(0, 0) + M(1, 1), det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+    const double lmin = 0.5 * (tr - std::sqrt(std::max(tr * tr - 4.0 * det, 0.0)));
+    lo = std::min(lo, lmin);
+  }
+  return lo;
 }
 
 }  // namespace armctl

@@ -5,8 +5,8 @@
 //
 // Not in the paper: a baseline for the comparison study (docs/STUDIES.md). Ḡ is the gravity of
 // the nominal (known-fraction) model, the same Ḡ the adaptive controllers of (9) and (19) use,
-// so the comparison is at equal model knowledge. Kp, Kd are scalars (the same gain on both
-// joints), like the gains of (9) and (19).
+// so the comparison is at equal model knowledge. Kp, Kd are scalars (the same gain on every
+// joint), like the gains of (9) and (19). Generic over the model (PDParamsT<Model>, n joints).
 //
 // Defaults Kp = 100 N m/rad, Kd = 20 N m s/rad (a choice of this project, the paper gives no
 // baseline): stiffness comparable with the backstepping loop (k1 k2 ≈ 110, k2 ≈ 10.5), and
@@ -29,69 +29,77 @@
 
 namespace armctl {
 
-/// Constant parameters of the PD + gravity-compensation baseline.
-struct PDParams {
+/// Constant parameters of the PD + gravity-compensation baseline on the nominal model type
+/// `Model` (ArmParams: the paper's 2-link arm; any model of docs/DESIGN.md, "n joints and
+/// other models").
+template <class Model = ArmParams>
+struct PDParamsT {
+  static constexpr int kDof = dof_v<Model>;  ///< joint count n
   double kp = 100.0;  ///< proportional gain Kp (N m/rad), > 0
   double kd = 20.0;   ///< derivative gain Kd (N m s/rad), ≥ 0
-  ArmParams nominal = armctl::nominal(ArmParams{}, 0.6);  ///< known model Ḡ (60 %, sec. 4)
-  SafetyParams safety{};  ///< torque limits and measurement ranges (safety.hpp; off by default)
+  Model nominal = default_nominal<Model>();  ///< known model Ḡ (ArmParams: 60 %, sec. 4)
+  SafetyParamsT<kDof> safety{};  ///< torque limits and measurement ranges (safety.hpp; off)
+
+  PDParamsT() = default;
+  /// The default gains with the known model `nominal_model`.
+  explicit PDParamsT(const Model& nominal_model) : nominal(nominal_model) {}
 
   /// The field list (fields.hpp), shared with the other baseline.
   template <class V>
   static void visit_fields(V&& v) {
-    fields::baseline_fields<PDParams>(
+    fields::baseline_fields<PDParamsT>(
         v, "N m/rad", "proportional gain Kp (a baseline, not in the paper)", "N m s/rad",
         "derivative gain Kd (a baseline, not in the paper)", "the known (nominal) model for G_bar");
   }
 };
+/// The paper's 2-link arm.
+using PDParams = PDParamsT<ArmParams>;
 
-/// Mutable state: nothing is adapted; only the torque of the last successful step is kept
-/// (the FaultTorque::last_good fault torque of the safety layer).
-struct PDState {
-  Vec2 last_tau = Vec2::Zero();  ///< the torque of the last successful step
-};
+/// Mutable state (shared by the laws without adaptive estimates, controller.hpp): only the
+/// torque of the last successful step (the FaultTorque::last_good fault torque).
+using PDState = NonAdaptiveState<2>;
+/// What one step computed: τ, e = q − x_d, ė = q̇ − ẋ_d (internals e, ė; v unused).
+using PDOutput = NonAdaptiveOutput<2, 2>;
 
-/// What one step computed.
-struct PDOutput {
-  Vec2 tau = Vec2::Zero();   ///< control torque (N m), after the torque limit
-  Vec2 e = Vec2::Zero();     ///< q − x_d
-  Vec2 edot = Vec2::Zero();  ///< q̇ − ẋ_d
-  bool saturated = false;    ///< some joint hit its torque limit (safety.tau_max)
-  Vec2 d_hat = Vec2::Zero(); ///< always zero: no disturbance observer (uniform interface)
-  static constexpr int kInternals = 4;
-};
-
-/// The model error this controller leaves uncompensated, μ = −ΔG(q) = −(G − Ḡ): with it the
-/// closed loop reads M ë + … = −Kp e − Kd ė + μ − f (same sign convention as μ of (5)).
-inline Vec2 lumped_uncertainty(const PDParams& p, const ArmParams& arm, const Vec2& q) noexcept {
-  const ArmTrig tr = arm_trig(q);
-  return -(gravity(arm, tr) - gravity(p.nominal, tr));
+/// The model error this controller leaves uncompensated, μ = −ΔG(q) = −(G − Ḡ) with the true
+/// model `plant`: with it the closed loop reads M ë + … = −Kp e − Kd ė + μ − f (same sign
+/// convention as μ of (5)). q: n joint angles.
+template <class Model, class Plant>
+inline Vec<dof_v<Model>> lumped_uncertainty(const PDParamsT<Model>& p, const Plant& plant,
+                                            const Vec<dof_v<Model>>& q) noexcept {
+  return -(gravity(plant, q) - gravity(p.nominal, q));
 }
 
 /// The same μ in the uniform signature of the controller skeleton (q̇ and the reference unused).
-inline Vec2 lumped_uncertainty(const PDParams& p, const ArmParams& arm, const Vec2& q,
-                               const Vec2& /*qd*/, const ReferenceSample& /*ref*/) noexcept {
-  return lumped_uncertainty(p, arm, q);
+template <class Model, class Plant>
+inline Vec<dof_v<Model>> lumped_uncertainty(const PDParamsT<Model>& p, const Plant& plant,
+                                            const Vec<dof_v<Model>>& q,
+                                            const Vec<dof_v<Model>>& /*qd*/,
+                                            const ReferenceSampleT<dof_v<Model>>& /*ref*/) noexcept {
+  return lumped_uncertainty(p, plant, q);
 }
 
 /// The PD + gravity-compensation law for the controller skeleton (controller.hpp); it adapts
-/// nothing and has no observer (NonAdaptiveLaw).
-struct PDLaw : NonAdaptiveLaw {
-  using Params = PDParams;
-  using State = PDState;
-  using Output = PDOutput;
-  static constexpr std::array<InternalGroup, 2> kInternalLayout = {{{"e", 2}, {"edot", 2}}};
+/// nothing and has no observer (NonAdaptiveLaw: internals e, ė).
+template <class Model = ArmParams>
+struct PDLawT : NonAdaptiveLaw<dof_v<Model>, 2> {
+  static constexpr int NJ = dof_v<Model>;
+  using Base = NonAdaptiveLaw<NJ, 2>;
+  using Params = PDParamsT<Model>;
+  using State = typename Base::State;
+  using Output = typename Base::Output;
+  using Estimates = typename Base::Estimates;
+  using V = Vec<NJ>;
+  static constexpr std::array<InternalGroup, 2> kInternalLayout = {{{"e", NJ}, {"edot", NJ}}};
 
-  /// What the torque computed: e = q − x_d, ė = q̇ − ẋ_d (dim 2 each).
+  /// What the torque computed: e = q − x_d, ė = q̇ − ẋ_d (dim n each).
   struct Terms {
-    Vec2 e, edot;
+    V e, edot;
   };
 
-  static State initial_state(const Params&) noexcept { return State{}; }
-
   /// τ = −Kp e − Kd ė + Ḡ(q) at (q, q̇, reference sample); t unused (time-invariant law).
-  static Vec2 torque(const Params& p, const State&, double /*t*/, const Vec2& q, const Vec2& qd,
-                     const ReferenceSample& ref, Terms& k) noexcept {
+  static V torque(const Params& p, const State&, double /*t*/, const V& q, const V& qd,
+                  const ReferenceSampleT<NJ>& ref, Terms& k) noexcept {
     k.e = q - ref.xd;
     k.edot = qd - ref.xd_dot;
     return -p.kp * k.e - p.kd * k.edot + gravity(p.nominal, q);
@@ -101,23 +109,26 @@ struct PDLaw : NonAdaptiveLaw {
     out.e = k.e;
     out.edot = k.edot;
   }
-  /// The internals of `o` in the order of kInternalLayout.
-  static std::array<double, Output::kInternals> internals(const Output& o) noexcept {
-    return {o.e(0), o.e(1), o.edot(0), o.edot(1)};
-  }
 };
+/// The 2-link arm's PD law.
+using PDLaw = PDLawT<ArmParams>;
 
-/// One control step (controller_step with PDLaw). Arguments as the adaptive controllers' step
+/// One control step (controller_step with PDLawT). Arguments as the adaptive controllers' step
 /// (t unused: the law is time-invariant; dt checked for the common interface, unused
 /// otherwise). Returns Status::ok, or a failure status with out.tau = the fault torque (zero by
 /// default) and `state` unchanged.
-inline Status step(const PDParams& p, PDState& state, double t, const Vec2& q,
-                   const Vec2& qd, const ReferenceSample& ref, double dt,
-                   PDOutput& out) noexcept {
-  return controller_step<PDLaw>(p, state, t, q, qd, ref, dt, out);
+template <class Model>
+inline Status step(const PDParamsT<Model>& p, NonAdaptiveState<dof_v<Model>>& state, double t,
+                   const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
+                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
+                   NonAdaptiveOutput<dof_v<Model>, 2>& out) noexcept {
+  return controller_step<PDLawT<Model>>(p, state, t, q, qd, ref, dt, out);
 }
 
-/// The PD + gravity-compensation controller: constant parameters and the last output.
-using PDController = Controller<PDLaw>;
+/// The PD + gravity-compensation controller on the nominal model type `Model`.
+template <class Model>
+using PDControllerT = Controller<PDLawT<Model>>;
+/// The 2-link arm's PD controller.
+using PDController = PDControllerT<ArmParams>;
 
 }  // namespace armctl

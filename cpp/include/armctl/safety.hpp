@@ -29,21 +29,25 @@ constexpr fields::EnumList<FaultTorque, 2> enum_list(FaultTorque) {
   return {{FaultTorque::zero, FaultTorque::last_good}, {"zero", "last_good"}};
 }
 
-/// Limits and measurement ranges of the safety layer; the defaults disable every check except
-/// the finiteness check (which is always on).
-struct SafetyParams {
+/// Limits and measurement ranges of the safety layer for NJ joints; the defaults disable every
+/// check except the finiteness check (which is always on). Every limit is a per-joint vector
+/// (NJ entries; for the 2-link arm the same 2-vectors as before): a robot's torque limits
+/// differ by joint (the Panda: 87 N m on joints 1-4, 12 N m on joints 5-7).
+template <int NJ>
+struct SafetyParamsT {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  Vec2 tau_max = Vec2::Constant(kInf);  ///< per-joint torque limit |τ_i| ≤ tau_max_i (N m), > 0
-  bool freeze_on_saturation = true;     ///< freeze the adaptive laws while any joint saturates
+  using V = Vec<NJ>;
+  V tau_max = V::Constant(kInf);      ///< per-joint torque limit |τ_i| ≤ tau_max_i (N m), > 0
+  bool freeze_on_saturation = true;   ///< freeze the adaptive laws while any joint saturates
   FaultTorque fault_torque = FaultTorque::zero;  ///< torque returned on a failed step
-  Vec2 q_min = Vec2::Constant(-kInf);   ///< accepted q_i ≥ q_min_i (rad)
-  Vec2 q_max = Vec2::Constant(kInf);    ///< accepted q_i ≤ q_max_i (rad)
-  Vec2 qd_max = Vec2::Constant(kInf);   ///< accepted |q̇_i| ≤ qd_max_i (rad/s), ≥ 0
-  double t_min = -kInf;                 ///< accepted t ≥ t_min (s)
-  double t_max = kInf;                  ///< accepted t ≤ t_max (s)
-  Vec2 xd_max = Vec2::Constant(kInf);        ///< accepted |x_d,i| ≤ xd_max_i (rad)
-  Vec2 xd_dot_max = Vec2::Constant(kInf);    ///< accepted |ẋ_d,i| ≤ xd_dot_max_i (rad/s)
-  Vec2 xd_ddot_max = Vec2::Constant(kInf);   ///< accepted |ẍ_d,i| ≤ xd_ddot_max_i (rad/s²)
+  V q_min = V::Constant(-kInf);       ///< accepted q_i ≥ q_min_i (rad)
+  V q_max = V::Constant(kInf);        ///< accepted q_i ≤ q_max_i (rad)
+  V qd_max = V::Constant(kInf);       ///< accepted |q̇_i| ≤ qd_max_i (rad/s), ≥ 0
+  double t_min = -kInf;               ///< accepted t ≥ t_min (s)
+  double t_max = kInf;                ///< accepted t ≤ t_max (s)
+  V xd_max = V::Constant(kInf);       ///< accepted |x_d,i| ≤ xd_max_i (rad)
+  V xd_dot_max = V::Constant(kInf);   ///< accepted |ẋ_d,i| ≤ xd_dot_max_i (rad/s)
+  V xd_ddot_max = V::Constant(kInf);  ///< accepted |ẍ_d,i| ≤ xd_ddot_max_i (rad/s²)
 
   /// The field list (fields.hpp). Limits may be +inf (no limit) but never NaN; a range that
   /// rejects every value (q_min = +inf, q_max = -inf, q_max < q_min) would make every later
@@ -51,7 +55,7 @@ struct SafetyParams {
   template <class V>
   static void visit_fields(V&& v) {
     using fields::field;
-    using S = SafetyParams;
+    using S = SafetyParamsT;
     v(field("tau_max", &S::tau_max, fields::positive_or_inf(), "N m",
             "per-joint torque limit |tau_i| <= tau_max_i (not in the paper)", ""));
     v(field("freeze_on_saturation", &S::freeze_on_saturation, fields::any_bool(), "",
@@ -78,6 +82,8 @@ struct SafetyParams {
             "accepted |xd_ddot_i| <= xd_ddot_max_i (not in the paper)", ""));
   }
 };
+/// The 2-link arm's safety layer (the paper's n = 2).
+using SafetyParams = SafetyParamsT<2>;
 
 namespace detail {
 template <typename A, typename B>
@@ -92,8 +98,9 @@ inline bool within_abs(const Eigen::MatrixBase<A>& x, const Eigen::MatrixBase<B>
 /// otherwise the name of the first bad field ("t", "q", "qd", "reference.xd",
 /// "reference.xd_dot", "reference.xd_ddot") with `status` set to non_finite_input (NaN/Inf
 /// anywhere takes precedence) or out_of_range_input.
-inline const char* measurement_fault(const SafetyParams& p, double t, const Vec2& q,
-                                     const Vec2& qd, const ReferenceSample& ref,
+template <int NJ>
+inline const char* measurement_fault(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
+                                     const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref,
                                      Status& status) noexcept {
   status = Status::non_finite_input;
   if (!std::isfinite(t)) return "t";
@@ -104,7 +111,7 @@ inline const char* measurement_fault(const SafetyParams& p, double t, const Vec2
   if (!all_finite(ref.xd_ddot)) return "reference.xd_ddot";
   status = Status::out_of_range_input;
   if (!(t >= p.t_min && t <= p.t_max)) return "t";
-  for (int i = 0; i < 2; ++i)
+  for (int i = 0; i < NJ; ++i)
     if (!(q(i) >= p.q_min(i) && q(i) <= p.q_max(i))) return "q";
   if (!detail::within_abs(qd, p.qd_max)) return "qd";
   if (!detail::within_abs(ref.xd, p.xd_max)) return "reference.xd";
@@ -116,9 +123,10 @@ inline const char* measurement_fault(const SafetyParams& p, double t, const Vec2
 
 /// Clamps τ to ±tau_max per joint in place; true when any joint was clamped. With the default
 /// infinite limits τ is untouched (bit for bit). A NaN τ is left as it is (caught later).
-inline bool saturate_torque(const SafetyParams& p, Vec2& tau) noexcept {
+template <int NJ>
+inline bool saturate_torque(const SafetyParamsT<NJ>& p, Vec<NJ>& tau) noexcept {
   bool sat = false;
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < NJ; ++i) {
     if (tau(i) > p.tau_max(i)) {
       tau(i) = p.tau_max(i);
       sat = true;
@@ -131,8 +139,9 @@ inline bool saturate_torque(const SafetyParams& p, Vec2& tau) noexcept {
 }
 
 /// The torque a failed step returns.
-inline Vec2 fault_torque(const SafetyParams& p, const Vec2& last_good) noexcept {
-  return p.fault_torque == FaultTorque::last_good ? last_good : Vec2::Zero().eval();
+template <int NJ>
+inline Vec<NJ> fault_torque(const SafetyParamsT<NJ>& p, const Vec<NJ>& last_good) noexcept {
+  return p.fault_torque == FaultTorque::last_good ? last_good : Vec<NJ>::Zero().eval();
 }
 
 /// Projection of a scalar estimate onto [lo, hi] (a no-op, bit for bit, for ±inf bounds).

@@ -8,9 +8,18 @@
 // uncertainty and the controller's internals are recorded. Output storage is provided by the
 // caller (SimOutputView) or allocated once before the loop (simulate()); the loop allocates
 // nothing. A non-finite plant state stops the run with Status::diverged and the step index.
+//
+// Generic over the joint count n (the controller's kDof), the plant model (any model type of
+// docs/DESIGN.md, "n joints and other models": ArmParams is the paper's arm), the controller's
+// nominal model (inside its params) and the trajectory type T (sampled by `T::sample(t)` or the
+// free function `sample(const T&, t)`; SinusoidReferenceT<n> by default). For n = 2 with
+// ArmParams every type keeps its name (SimSettings, SimOutputView, SimCursor, SimResult) and
+// every result is unchanged bit for bit.
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
 #include "armctl/disturbance.hpp"
 #include "armctl/model.hpp"
@@ -22,23 +31,35 @@ namespace armctl {
 inline constexpr int kMaxSubsteps = 1000000;   ///< substeps ≤ 10⁶
 inline constexpr double kMaxPeriods = 1e9;     ///< duration / dt ≤ 10⁹ control periods
 
-/// Settings of one closed-loop run (sec. 4.1 initial state).
-struct SimSettings {
-  double dt = 1e-3;           ///< control period (s), finite, > 0 and ≤ kMaxDt
-  int substeps = 4;           ///< RK4 steps per control period, 1 ≤ substeps ≤ kMaxSubsteps
-  double duration = 20.0;     ///< simulated time (s), finite, ≥ dt, duration/dt ≤ kMaxPeriods
-  Vec2 q0 = Vec2(0.3, 0.7);   ///< q(0) (rad)
-  Vec2 qd0 = Vec2(0.0, 0.0);  ///< q̇(0) (rad/s)
+/// Settings of one closed-loop run of NJ joints (sec. 4.1 initial state; for n ≠ 2 the
+/// paper's q(0) = [0.3, 0.7] repeated over the joints — set q0 to a robot's own configuration).
+template <int NJ>
+struct SimSettingsT {
+  static constexpr int kDof = NJ;
+  double dt = 1e-3;             ///< control period (s), finite, > 0 and ≤ kMaxDt
+  int substeps = 4;             ///< RK4 steps per control period, 1 ≤ substeps ≤ kMaxSubsteps
+  double duration = 20.0;       ///< simulated time (s), finite, ≥ dt, duration/dt ≤ kMaxPeriods
+  Vec<NJ> q0 = default_q0();    ///< q(0) (rad)
+  Vec<NJ> qd0 = Vec<NJ>::Zero();  ///< q̇(0) (rad/s)
+
+  /// 0.3 on even joints, 0.7 on odd joints (sec. 4.1's q(0) = [0.3, 0.7] for n = 2).
+  static Vec<NJ> default_q0() noexcept {
+    Vec<NJ> q;
+    for (int i = 0; i < NJ; ++i) q(i) = (i % 2 == 0) ? 0.3 : 0.7;
+    return q;
+  }
 
   /// duration/dt <= kMaxPeriods (the output of a run stays addressable).
-  static bool periods_ok(const SimSettings& s) noexcept { return s.duration / s.dt <= kMaxPeriods; }
+  static bool periods_ok(const SimSettingsT& s) noexcept {
+    return s.duration / s.dt <= kMaxPeriods;
+  }
 
   /// The field list (fields.hpp). The whole object is checked at once, so the order in which
   /// fields were assigned does not matter.
   template <class V>
   static void visit_fields(V&& v) {
     using fields::field;
-    using S = SimSettings;
+    using S = SimSettingsT;
     v(field("dt", &S::dt, fields::range(0.0, false, kMaxDt, true,
                                         "finite, > 0 and <= 3600 s (kMaxDt)"),
             "s", "control period (not in the paper: it simulates continuous time)", ""));
@@ -55,23 +76,28 @@ struct SimSettings {
             "sec. 4.1"));
   }
 };
+/// The paper's 2-link run.
+using SimSettings = SimSettingsT<2>;
 
 /// Number of control periods n (samples are k = 0..n).
-inline std::int64_t n_periods(const SimSettings& s) noexcept {
+template <int NJ>
+inline std::int64_t n_periods(const SimSettingsT<NJ>& s) noexcept {
   return static_cast<std::int64_t>(std::llround(s.duration / s.dt));
 }
 
 /// Bytes of the output a run of `s` records when it keeps `columns` doubles a sample (n + 1
 /// rows). Valid settings only.
-inline double output_bytes_columns(const SimSettings& s, int columns) noexcept {
+template <int NJ>
+inline double output_bytes_columns(const SimSettingsT<NJ>& s, int columns) noexcept {
   return (static_cast<double>(n_periods(s)) + 1.0) * columns * sizeof(double);
 }
 
-/// Bytes of the whole output of a run of `s`: n + 1 rows of t, nine 2-vectors and `internals`
+/// Bytes of the whole output of a run of `s`: n + 1 rows of t, nine NJ-vectors and `internals`
 /// doubles (what simulate() allocates, and what the Python binding checks against its memory
 /// budget before allocating anything). Valid settings only.
-inline double output_bytes(const SimSettings& s, int internals) noexcept {
-  return output_bytes_columns(s, 1 + 18 + internals);
+template <int NJ>
+inline double output_bytes(const SimSettingsT<NJ>& s, int internals) noexcept {
+  return output_bytes_columns(s, 1 + 9 * NJ + internals);
 }
 
 /// The default poll hook of simulate_into: never asks the run to stop.
@@ -82,21 +108,28 @@ struct NoPoll {
 /// RK4 steps between two calls of the poll hook of simulate_into (a few milliseconds of work).
 inline constexpr std::int64_t kPollInterval = 65536;
 
-using RowMat2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+/// Rows of NJ-vectors, row-major as NumPy lays out (rows, NJ) arrays (a column for NJ = 1).
+template <int NJ>
+using RowMatN = Eigen::Matrix<double, Eigen::Dynamic, NJ, NJ == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+using RowMat2 = RowMatN<2>;
 using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// Caller-owned output storage: rows k = 0..n (n + 1 rows), row-major, as NumPy lays out
-/// (n + 1, 2) arrays. `internals` has one column per internal coefficient of the controller.
-struct SimOutputView {
-  using Map2 = Eigen::Map<RowMat2>;
+/// (n + 1, NJ) arrays. `internals` has one column per internal coefficient of the controller.
+template <int NJ>
+struct SimOutputViewT {
+  using MapN = Eigen::Map<RowMatN<NJ>>;
+  using Map2 = MapN;  ///< the 2-link name of MapN
   using MapX = Eigen::Map<RowMatX>;
   using MapV = Eigen::Map<Eigen::VectorXd>;
   MapV t{nullptr, 0};
-  Map2 q{nullptr, 0, 2}, qd{nullptr, 0, 2}, omega{nullptr, 0, 2};
-  Map2 xd{nullptr, 0, 2}, xd_dot{nullptr, 0, 2}, xd_ddot{nullptr, 0, 2};
-  Map2 tau{nullptr, 0, 2}, f{nullptr, 0, 2}, mu{nullptr, 0, 2};
+  MapN q{nullptr, 0, NJ}, qd{nullptr, 0, NJ}, omega{nullptr, 0, NJ};
+  MapN xd{nullptr, 0, NJ}, xd_dot{nullptr, 0, NJ}, xd_ddot{nullptr, 0, NJ};
+  MapN tau{nullptr, 0, NJ}, f{nullptr, 0, NJ}, mu{nullptr, 0, NJ};
   MapX internals{nullptr, 0, 0};
 };
+/// The 2-link arm's output view.
+using SimOutputView = SimOutputViewT<2>;
 
 /// How a run ended.
 struct SimStatus {
@@ -106,24 +139,47 @@ struct SimStatus {
 };
 
 namespace detail {
+template <int NJ>
 struct PlantState {
-  Vec2 q, qd, omega;
+  Vec<NJ> q, qd, omega;
 };
-inline PlantState plant_rate(const ArmParams& arm, const DisturbanceParams& dist, double t,
-                             const PlantState& x, const Vec2& tau) noexcept {
-  return PlantState{x.qd, forward_dynamics(arm, x.q, x.qd, tau, disturbance(dist, t, x.omega)),
-                    exo_rate(dist, x.omega)};
+template <class Plant, int NJ>
+inline PlantState<NJ> plant_rate(const Plant& plant, const DisturbanceParamsT<NJ>& dist,
+                                 double t, const PlantState<NJ>& x, const Vec<NJ>& tau) noexcept {
+  return PlantState<NJ>{x.qd,
+                        forward_dynamics(plant, x.q, x.qd, tau, disturbance(dist, t, x.omega)),
+                        exo_rate(dist, x.omega)};
 }
-inline PlantState axpy(const PlantState& x, double h, const PlantState& k) noexcept {
-  return PlantState{x.q + h * k.q, x.qd + h * k.qd, x.omega + h * k.omega};
+template <int NJ>
+inline PlantState<NJ> axpy(const PlantState<NJ>& x, double h, const PlantState<NJ>& k) noexcept {
+  return PlantState<NJ>{x.q + h * k.q, x.qd + h * k.qd, x.omega + h * k.omega};
 }
 
 /// The plant rate with the time-dependent disturbance f_d already evaluated: the same
 /// arithmetic as plant_rate (f = F ω + f_d), without re-evaluating sin/cos of time.
-inline PlantState plant_rate_fd(const ArmParams& arm, const DisturbanceParams& dist,
-                                const Vec2& fd, const PlantState& x, const Vec2& tau) noexcept {
-  return PlantState{x.qd, forward_dynamics(arm, x.q, x.qd, tau, dist.F * x.omega + fd),
-                    exo_rate(dist, x.omega)};
+template <class Plant, int NJ>
+inline PlantState<NJ> plant_rate_fd(const Plant& plant, const DisturbanceParamsT<NJ>& dist,
+                                    const Vec<NJ>& fd, const PlantState<NJ>& x,
+                                    const Vec<NJ>& tau) noexcept {
+  return PlantState<NJ>{x.qd, forward_dynamics(plant, x.q, x.qd, tau, dist.F * x.omega + fd),
+                        exo_rate(dist, x.omega)};
+}
+
+template <class T, class = void>
+struct has_member_sample : std::false_type {};
+template <class T>
+struct has_member_sample<T, std::void_t<decltype(std::declval<const T&>().sample(0.0))>>
+    : std::true_type {};
+
+/// The sample of trajectory `r` at t: its member sample(t) when it has one, else the free
+/// function sample(r, t) found by argument-dependent lookup (the trajectory interface).
+template <class T>
+inline auto sample_reference(const T& r, double t) noexcept {
+  if constexpr (has_member_sample<T>::value) {
+    return r.sample(t);
+  } else {
+    return sample(r, t);
+  }
 }
 }  // namespace detail
 
@@ -131,22 +187,24 @@ inline PlantState plant_rate_fd(const ArmParams& arm, const DisturbanceParams& d
 /// Fast path: f_d is evaluated once per distinct stage time (t, t + h/2 for stages 2 and 3,
 /// t + h), the three in one vectorised sin/cos call; results are identical to evaluating
 /// f(t, ω) at each stage.
-inline void rk4_step(const ArmParams& arm, const DisturbanceParams& dist, double t, double h,
-                     const Vec2& tau, Vec2& q, Vec2& qd, Vec2& omega) noexcept {
+template <class Plant, int NJ>
+inline void rk4_step(const Plant& plant, const DisturbanceParamsT<NJ>& dist, double t, double h,
+                     const Vec<NJ>& tau, Vec<NJ>& q, Vec<NJ>& qd, Vec<NJ>& omega) noexcept {
   using detail::axpy;
   using detail::plant_rate_fd;
+  using PS = detail::PlantState<NJ>;
   const double freq = dist.fd_frequency;
   const double arg[3] = {freq * t, freq * (t + 0.5 * h), freq * (t + h)};
   double sn[3], cs[3];
   detail::sincos_n<3>(arg, sn, cs);
-  const Vec2 fd0(dist.fd_amplitude(0) * sn[0], dist.fd_amplitude(1) * cs[0]);
-  const Vec2 fdm(dist.fd_amplitude(0) * sn[1], dist.fd_amplitude(1) * cs[1]);
-  const Vec2 fd1(dist.fd_amplitude(0) * sn[2], dist.fd_amplitude(1) * cs[2]);
-  const detail::PlantState x{q, qd, omega};
-  const detail::PlantState k1 = plant_rate_fd(arm, dist, fd0, x, tau);
-  const detail::PlantState k2 = plant_rate_fd(arm, dist, fdm, axpy(x, 0.5 * h, k1), tau);
-  const detail::PlantState k3 = plant_rate_fd(arm, dist, fdm, axpy(x, 0.5 * h, k2), tau);
-  const detail::PlantState k4 = plant_rate_fd(arm, dist, fd1, axpy(x, h, k3), tau);
+  const Vec<NJ> fd0 = disturbance_fd_from(dist, sn[0], cs[0]);
+  const Vec<NJ> fdm = disturbance_fd_from(dist, sn[1], cs[1]);
+  const Vec<NJ> fd1 = disturbance_fd_from(dist, sn[2], cs[2]);
+  const PS x{q, qd, omega};
+  const PS k1 = plant_rate_fd(plant, dist, fd0, x, tau);
+  const PS k2 = plant_rate_fd(plant, dist, fdm, axpy(x, 0.5 * h, k1), tau);
+  const PS k3 = plant_rate_fd(plant, dist, fdm, axpy(x, 0.5 * h, k2), tau);
+  const PS k4 = plant_rate_fd(plant, dist, fd1, axpy(x, h, k3), tau);
   const double w = h / 6.0;
   q = x.q + w * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q);
   qd = x.qd + w * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
@@ -162,8 +220,8 @@ inline bool absent_or_fits(const Map& m, std::int64_t rows) noexcept {
 
 /// The output check of both simulate_into overloads: every signal map either absent (0 rows, or
 /// 0 columns for the internals) or with ≥ `rows` rows, the internals with kInternals columns.
-template <class Controller>
-inline bool output_fits(const SimOutputView& out, std::int64_t rows) noexcept {
+template <class Controller, int NJ>
+inline bool output_fits(const SimOutputViewT<NJ>& out, std::int64_t rows) noexcept {
   const bool internals_ok =
       out.internals.size() == 0 ||
       (out.internals.rows() >= rows && out.internals.cols() == Controller::Output::kInternals);
@@ -177,7 +235,8 @@ inline bool output_fits(const SimOutputView& out, std::int64_t rows) noexcept {
 /// Which signals a view records (decided once per run, so the loop tests a bool per signal).
 struct Recorded {
   bool t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals;
-  explicit Recorded(const SimOutputView& o) noexcept
+  template <int NJ>
+  explicit Recorded(const SimOutputViewT<NJ>& o) noexcept
       : t(o.t.size() > 0), q(o.q.rows() > 0), qd(o.qd.rows() > 0), omega(o.omega.rows() > 0),
         xd(o.xd.rows() > 0), xd_dot(o.xd_dot.rows() > 0), xd_ddot(o.xd_ddot.rows() > 0),
         tau(o.tau.rows() > 0), f(o.f.rows() > 0), mu(o.mu.rows() > 0),
@@ -188,16 +247,17 @@ struct Recorded {
 /// (row k − k0 of `out`), from the plant state (q, q̇, ω) at t_k, updated in place. `k` ends at
 /// the sample where the run stopped or after the last one computed; `finished` tells whether
 /// sample n was computed. f and μ are only computed when they are recorded (neither feeds back).
-template <class Controller, class Reference, class Poll>
-inline SimStatus sample_loop(const ArmParams& arm, const DisturbanceParams& dist,
-                             const Reference& reference, Controller& ctrl, const SimSettings& set,
-                             std::int64_t k0, std::int64_t k_last, Vec2& q, Vec2& qd,
-                             Vec2& omega, SimOutputView& out, Poll& poll, std::int64_t& k,
-                             bool& finished) noexcept {
+template <class Plant, class Controller, class Reference, class Poll, int NJ>
+inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dist,
+                             const Reference& reference, Controller& ctrl,
+                             const SimSettingsT<NJ>& set, std::int64_t k0, std::int64_t k_last,
+                             Vec<NJ>& q, Vec<NJ>& qd, Vec<NJ>& omega, SimOutputViewT<NJ>& out,
+                             Poll& poll, std::int64_t& k, bool& finished) noexcept {
+  static_assert(Controller::kDof == NJ, "the controller's joint count differs from the run's");
   SimStatus st;
   const Recorded rec(out);
   const std::int64_t n = n_periods(set);
-  Vec2 tau;
+  Vec<NJ> tau;
   const double h = set.dt / set.substeps;
   std::int64_t work = 0;  // RK4 steps since the last poll
   finished = false;
@@ -208,7 +268,7 @@ inline SimStatus sample_loop(const ArmParams& arm, const DisturbanceParams& dist
       st.failed_step = k;
       return st;
     }
-    const ReferenceSample ref = reference.sample(t);
+    const ReferenceSampleT<NJ> ref = sample_reference(reference, t);
     const Status s = ctrl.step(t, q, qd, ref, set.dt, tau);
     if (s != Status::ok) {
       st.status = s;
@@ -256,13 +316,14 @@ inline SimStatus sample_loop(const ArmParams& arm, const DisturbanceParams& dist
 /// The controller is used as it is (call reset() first for a fresh run). Never allocates.
 /// `poll` is called every kPollInterval RK4 steps; when it returns false the run stops with
 /// Status::interrupted (a noexcept functor; the default NoPoll never stops the run).
-template <class Controller, class Reference, class Poll = NoPoll>
-inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& dist,
+template <class Plant, class Controller, class Reference, class Poll = NoPoll>
+inline SimStatus simulate_into(const Plant& arm, const DisturbanceParamsT<Controller::kDof>& dist,
                                const Reference& reference, Controller& ctrl,
-                               const SimSettings& set, SimOutputView& out,
+                               const SimSettingsT<Controller::kDof>& set,
+                               SimOutputViewT<Controller::kDof>& out,
                                Poll&& poll = Poll{}) noexcept {
   SimStatus st;
-  if (invalid_field(set) || invalid_field(arm) || invalid_field(dist)) {
+  if (invalid_field(set) || invalid_model(arm) || invalid_field(dist)) {
     st.status = Status::invalid_parameter;
     return st;
   }
@@ -271,7 +332,7 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
     st.status = Status::invalid_parameter;
     return st;
   }
-  Vec2 q = set.q0, qd = set.qd0, omega = dist.omega0;
+  Vec<Controller::kDof> q = set.q0, qd = set.qd0, omega = dist.omega0;
   std::int64_t k;
   bool finished;
   return detail::sample_loop(arm, dist, reference, ctrl, set, 0, n, q, qd, omega, out, poll, k,
@@ -284,13 +345,16 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
 /// over the whole duration: each segment performs the same operations in the same order (the
 /// sampled loop of sec. 4 with τ held over the period and RK4 substeps), it only records the
 /// rows of its own range.
-struct SimCursor {
+template <int NJ>
+struct SimCursorT {
   std::int64_t k = 0;          ///< next sample to compute (0 before the first segment)
-  Vec2 q = Vec2::Zero(), qd = Vec2::Zero(), omega = Vec2::Zero();  ///< plant state at t_k
+  Vec<NJ> q = Vec<NJ>::Zero(), qd = Vec<NJ>::Zero(), omega = Vec<NJ>::Zero();  ///< state at t_k
   bool started = false;        ///< false: the first segment starts from set.q0, set.qd0, dist.omega0
   bool done = false;           ///< the last sample k = n was computed, or the run stopped
   SimStatus status;            ///< ok, or why the run stopped (failed_step is the sample index)
 };
+/// The 2-link arm's cursor.
+using SimCursor = SimCursorT<2>;
 
 /// Runs the next at most `max_rows` samples of the closed loop from `cur` (samples k .. k + rows
 /// − 1, clipped at n), writing them to rows 0 .. rows − 1 of `out` (which needs ≥ max_rows rows
@@ -298,13 +362,14 @@ struct SimCursor {
 /// this segment; `rows` is the number of rows written. A stopped or finished cursor writes
 /// nothing. Never allocates, never throws: the long-horizon runs keep only per-window
 /// summaries of these rows.
-template <class Controller, class Reference>
-inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& dist,
+template <class Plant, class Controller, class Reference>
+inline SimStatus simulate_into(const Plant& arm, const DisturbanceParamsT<Controller::kDof>& dist,
                                const Reference& reference, Controller& ctrl,
-                               const SimSettings& set, SimCursor& cur, std::int64_t max_rows,
-                               SimOutputView& out) noexcept {
+                               const SimSettingsT<Controller::kDof>& set,
+                               SimCursorT<Controller::kDof>& cur, std::int64_t max_rows,
+                               SimOutputViewT<Controller::kDof>& out) noexcept {
   SimStatus st;
-  if (invalid_field(set) || invalid_field(arm) || invalid_field(dist) || max_rows < 1 ||
+  if (invalid_field(set) || invalid_model(arm) || invalid_field(dist) || max_rows < 1 ||
       !detail::output_fits<Controller>(out, max_rows)) {
     st.status = Status::invalid_parameter;
     return st;
@@ -342,29 +407,38 @@ inline SimStatus simulate_into(const ArmParams& arm, const DisturbanceParams& di
   return st;
 }
 
-/// Owned results of a run: the same arrays as SimOutputView, allocated once before the loop.
-struct SimResult {
+/// Owned results of a run of NJ joints: the same arrays as SimOutputViewT, allocated once
+/// before the loop.
+template <int NJ>
+struct SimResultT {
   SimStatus status;
   Eigen::VectorXd t;
-  RowMat2 q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu;
+  RowMatN<NJ> q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu;
   RowMatX internals;
 };
+/// The 2-link arm's results.
+using SimResult = SimResultT<2>;
 
 /// Runs the closed loop with owned storage (allocated here, before the loop). For C++ users;
 /// the Python binding writes straight into NumPy arrays through simulate_into().
-template <class Controller, class Reference>
-inline SimResult simulate(const ArmParams& arm, const DisturbanceParams& dist,
-                          const Reference& reference, Controller& ctrl, const SimSettings& set) {
-  SimResult r;
+template <class Plant, class Controller, class Reference>
+inline SimResultT<Controller::kDof> simulate(const Plant& arm,
+                                             const DisturbanceParamsT<Controller::kDof>& dist,
+                                             const Reference& reference, Controller& ctrl,
+                                             const SimSettingsT<Controller::kDof>& set) {
+  constexpr int NJ = Controller::kDof;
+  using View = SimOutputViewT<NJ>;
+  SimResultT<NJ> r;
   const std::int64_t rows = invalid_field(set) ? 0 : n_periods(set) + 1;
   r.t.resize(rows);
-  for (RowMat2* m : {&r.q, &r.qd, &r.omega, &r.xd, &r.xd_dot, &r.xd_ddot, &r.tau, &r.f, &r.mu})
-    m->resize(rows, 2);
+  for (RowMatN<NJ>* m :
+       {&r.q, &r.qd, &r.omega, &r.xd, &r.xd_dot, &r.xd_ddot, &r.tau, &r.f, &r.mu})
+    m->resize(rows, NJ);
   r.internals.resize(rows, Controller::Output::kInternals);
-  SimOutputView v;
-  new (&v.t) SimOutputView::MapV(r.t.data(), rows);
-  auto remap = [rows](SimOutputView::Map2& m, RowMat2& src) {
-    new (&m) SimOutputView::Map2(src.data(), rows, 2);
+  View v;
+  new (&v.t) typename View::MapV(r.t.data(), rows);
+  auto remap = [rows](typename View::MapN& m, RowMatN<NJ>& src) {
+    new (&m) typename View::MapN(src.data(), rows, NJ);
   };
   remap(v.q, r.q);
   remap(v.qd, r.qd);
@@ -375,7 +449,7 @@ inline SimResult simulate(const ArmParams& arm, const DisturbanceParams& dist,
   remap(v.tau, r.tau);
   remap(v.f, r.f);
   remap(v.mu, r.mu);
-  new (&v.internals) SimOutputView::MapX(r.internals.data(), rows, Controller::Output::kInternals);
+  new (&v.internals) typename View::MapX(r.internals.data(), rows, Controller::Output::kInternals);
   r.status = simulate_into(arm, dist, reference, ctrl, set, v);
   return r;
 }

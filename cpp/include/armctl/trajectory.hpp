@@ -1,6 +1,9 @@
 // armctl/trajectory.hpp — desired trajectories. The paper's is x_d = [sin t, cos t] (sec. 4).
 //
-// Controllers take a ReferenceSample (x_d, ẋ_d, ẍ_d), so any trajectory source can feed them.
+// Controllers take a ReferenceSampleT<n> (x_d, ẋ_d, ẍ_d), so any trajectory source can feed
+// them. A trajectory type T declares `static constexpr int kDof` and is sampled by the free
+// function `sample(const T&, double t)` (found by argument-dependent lookup; the simulator
+// also accepts a member `T::sample(t)`).
 #pragma once
 
 #include "armctl/fast_math.hpp"
@@ -9,39 +12,54 @@
 
 namespace armctl {
 
-/// One sample of a desired trajectory: position, velocity and acceleration (each 2).
-struct ReferenceSample {
-  Vec2 xd = Vec2::Zero();
-  Vec2 xd_dot = Vec2::Zero();
-  Vec2 xd_ddot = Vec2::Zero();
+/// One sample of a desired trajectory of NJ joints: position, velocity and acceleration (each NJ).
+template <int NJ>
+struct ReferenceSampleT {
+  static constexpr int kDof = NJ;
+  Vec<NJ> xd = Vec<NJ>::Zero();
+  Vec<NJ> xd_dot = Vec<NJ>::Zero();
+  Vec<NJ> xd_ddot = Vec<NJ>::Zero();
 
   /// The field list (fields.hpp): every entry finite.
   template <class V>
   static void visit_fields(V&& v) {
     using fields::field;
-    v(field("xd", &ReferenceSample::xd, fields::finite(), "rad", "desired position x_d", "sec. 4"));
-    v(field("xd_dot", &ReferenceSample::xd_dot, fields::finite(), "rad/s",
-            "desired velocity of x_d", "sec. 4"));
-    v(field("xd_ddot", &ReferenceSample::xd_ddot, fields::finite(), "rad/s^2",
-            "desired acceleration of x_d", "sec. 4"));
+    using R = ReferenceSampleT;
+    v(field("xd", &R::xd, fields::finite(), "rad", "desired position x_d", "sec. 4"));
+    v(field("xd_dot", &R::xd_dot, fields::finite(), "rad/s", "desired velocity of x_d",
+            "sec. 4"));
+    v(field("xd_ddot", &R::xd_ddot, fields::finite(), "rad/s^2", "desired acceleration of x_d",
+            "sec. 4"));
   }
 };
+/// The paper's 2-link sample.
+using ReferenceSample = ReferenceSampleT<2>;
 
-/// x_d,i(t) = amplitude_i sin(frequency_i t + phase_i) + offset_i. The defaults give the
-/// paper's x_d = [sin t, cos t] (phase π/2 on joint 2).
-struct SinusoidReference {
-  Vec2 amplitude = Vec2(1.0, 1.0);
-  Vec2 frequency = Vec2(1.0, 1.0);
-  Vec2 phase = Vec2(0.0, 1.5707963267948966);
-  Vec2 offset = Vec2(0.0, 0.0);
+/// x_d,i(t) = amplitude_i sin(frequency_i t + phase_i) + offset_i for NJ joints. The defaults
+/// repeat the paper's pattern x_d = [sin t, cos t] over the joints: joint i has phase 0 when i
+/// is even and π/2 when i is odd (for n = 2 exactly the paper's).
+template <int NJ>
+struct SinusoidReferenceT {
+  static constexpr int kDof = NJ;
+  Vec<NJ> amplitude = Vec<NJ>::Ones();
+  Vec<NJ> frequency = Vec<NJ>::Ones();
+  Vec<NJ> phase = default_phase();
+  Vec<NJ> offset = Vec<NJ>::Zero();
+
+  /// 0 on even joints, π/2 on odd joints (the paper's [sin t, cos t] repeated).
+  static Vec<NJ> default_phase() noexcept {
+    Vec<NJ> p;
+    for (int i = 0; i < NJ; ++i) p(i) = (i % 2 == 0) ? 0.0 : 1.5707963267948966;
+    return p;
+  }
 
   /// The sample at time t (s); closed-form derivatives.
-  ReferenceSample sample(double t) const noexcept {
-    ReferenceSample r;
-    const double arg[2] = {frequency(0) * t + phase(0), frequency(1) * t + phase(1)};
-    double s[2], c[2];
-    detail::sincos_n<2>(arg, s, c);  // both joints in one sin/cos evaluation (fast_math.hpp)
-    for (int i = 0; i < 2; ++i) {
+  ReferenceSampleT<NJ> sample(double t) const noexcept {
+    ReferenceSampleT<NJ> r;
+    double arg[NJ], s[NJ], c[NJ];
+    for (int i = 0; i < NJ; ++i) arg[i] = frequency(i) * t + phase(i);
+    detail::sincos_n<NJ>(arg, s, c);  // every joint in one sin/cos evaluation (fast_math.hpp)
+    for (int i = 0; i < NJ; ++i) {
       r.xd(i) = amplitude(i) * s[i] + offset(i);
       r.xd_dot(i) = amplitude(i) * frequency(i) * c[i];
       r.xd_ddot(i) = -amplitude(i) * frequency(i) * frequency(i) * s[i];
@@ -53,7 +71,7 @@ struct SinusoidReference {
   template <class V>
   static void visit_fields(V&& v) {
     using fields::field;
-    using R = SinusoidReference;
+    using R = SinusoidReferenceT;
     v(field("amplitude", &R::amplitude, fields::finite(), "rad", "amplitudes of x_d", "sec. 4"));
     v(field("frequency", &R::frequency, fields::finite(), "rad/s", "frequencies of x_d",
             "sec. 4"));
@@ -62,9 +80,18 @@ struct SinusoidReference {
     v(field("offset", &R::offset, fields::finite(), "rad", "offsets of x_d", "sec. 4"));
   }
 };
+/// The paper's x_d = [sin t, cos t] (sec. 4).
+using SinusoidReference = SinusoidReferenceT<2>;
+
+/// The trajectory interface (sample(const T&, t)) for the sinusoid.
+template <int NJ>
+inline ReferenceSampleT<NJ> sample(const SinusoidReferenceT<NJ>& r, double t) noexcept {
+  return r.sample(t);
+}
 
 /// True when every entry of the sample is finite.
-inline bool all_finite(const ReferenceSample& r) noexcept {
+template <int NJ>
+inline bool all_finite(const ReferenceSampleT<NJ>& r) noexcept {
   return all_finite(r.xd) && all_finite(r.xd_dot) && all_finite(r.xd_ddot);
 }
 

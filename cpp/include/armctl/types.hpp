@@ -8,8 +8,20 @@
 
 namespace armctl {
 
-using Vec2 = Eigen::Matrix<double, 2, 1>;
-using Mat2 = Eigen::Matrix<double, 2, 2>;
+/// A joint-space vector of NJ joints (positions, velocities, torques), fixed size.
+template <int NJ>
+using Vec = Eigen::Matrix<double, NJ, 1>;
+/// A joint-space NJ×NJ matrix (inertia M(q), Coriolis C(q, q̇)), fixed size.
+template <int NJ>
+using Mat = Eigen::Matrix<double, NJ, NJ>;
+/// The paper's 2-link arm (sec. 2.1): n = 2.
+using Vec2 = Vec<2>;
+using Mat2 = Mat<2>;
+
+/// The joint count n of a model type (docs/DESIGN.md, "n joints and other models"): every
+/// model declares `static constexpr int kDof`.
+template <class Model>
+inline constexpr int dof_v = Model::kDof;
 
 /// Largest control period (s) a step or a simulation accepts: a dt above it is refused
 /// (Status::invalid_dt) because one forward-Euler step of the adaptive laws (19)/(9) over it

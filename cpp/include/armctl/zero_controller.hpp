@@ -11,55 +11,59 @@
 
 namespace armctl {
 
-/// The zero controller has no parameters; the safety layer stays at its defaults (only the
-/// finiteness check is on, and the fault torque is zero).
-struct ZeroParams {
-  SafetyParams safety{};  ///< only for the skeleton's checks; stays at its defaults
+/// The zero controller of NJ joints has no parameters; the safety layer stays at its defaults
+/// (only the finiteness check is on, and the fault torque is zero).
+template <int NJ>
+struct ZeroParamsT {
+  static constexpr int kDof = NJ;
+  SafetyParamsT<NJ> safety{};  ///< only for the skeleton's checks; stays at its defaults
 
   /// The field list (fields.hpp): the safety group only.
   template <class V>
   static void visit_fields(V&& v) {
-    v(fields::group("safety", &ZeroParams::safety,
+    v(fields::group("safety", &ZeroParamsT::safety,
                     "accepted measurement ranges (defaults: finiteness only; not in the paper)", ""));
   }
 };
+/// The 2-link arm's.
+using ZeroParams = ZeroParamsT<2>;
 /// Nothing is adapted; last_tau (always zero) for the skeleton's fault torque.
-struct ZeroState {
-  Vec2 last_tau = Vec2::Zero();
-};
+using ZeroState = NonAdaptiveState<2>;
 /// τ (always zero) and the uniform fields; no internals.
-struct ZeroOutput {
-  Vec2 tau = Vec2::Zero();
-  bool saturated = false;
-  Vec2 d_hat = Vec2::Zero();
-  static constexpr int kInternals = 0;
-};
+using ZeroOutput = NonAdaptiveOutput<2, 0>;
 
 /// Nothing is compensated, nothing is estimated: μ = 0.
-inline Vec2 lumped_uncertainty(const ZeroParams&, const ArmParams&, const Vec2&, const Vec2&,
-                               const ReferenceSample&) noexcept {
-  return Vec2::Zero();
+template <int NJ, class Plant>
+inline Vec<NJ> lumped_uncertainty(const ZeroParamsT<NJ>&, const Plant&, const Vec<NJ>&,
+                                  const Vec<NJ>&, const ReferenceSampleT<NJ>&) noexcept {
+  return Vec<NJ>::Zero();
 }
 
 /// The law τ = 0 for the controller skeleton.
-struct ZeroLaw : NonAdaptiveLaw {
-  using Params = ZeroParams;
-  using State = ZeroState;
-  using Output = ZeroOutput;
+template <int NJ>
+struct ZeroLawT : NonAdaptiveLaw<NJ, 0> {
+  using Base = NonAdaptiveLaw<NJ, 0>;
+  using Params = ZeroParamsT<NJ>;
+  using State = typename Base::State;
+  using Output = typename Base::Output;
+  using Estimates = typename Base::Estimates;
   static constexpr std::array<InternalGroup, 0> kInternalLayout{};
   struct Terms {};
 
-  static State initial_state(const Params&) noexcept { return State{}; }
-  /// τ = 0 (dim 2) whatever the measurement.
-  static Vec2 torque(const Params&, const State&, double, const Vec2&, const Vec2&,
-                     const ReferenceSample&, Terms&) noexcept {
-    return Vec2::Zero();
+  /// τ = 0 (dim n) whatever the measurement.
+  static Vec<NJ> torque(const Params&, const State&, double, const Vec<NJ>&, const Vec<NJ>&,
+                        const ReferenceSampleT<NJ>&, Terms&) noexcept {
+    return Vec<NJ>::Zero();
   }
   static void commit(const Terms&, const Estimates&, State&, Output&) noexcept {}
-  static std::array<double, 0> internals(const Output&) noexcept { return {}; }
 };
+/// The 2-link arm's zero law.
+using ZeroLaw = ZeroLawT<2>;
 
-/// A controller that always commands zero torque (no adaptive state, no internals).
-using ZeroController = Controller<ZeroLaw>;
+/// A controller of NJ joints that always commands zero torque (no adaptive state, no internals).
+template <int NJ>
+using ZeroControllerT = Controller<ZeroLawT<NJ>>;
+/// The 2-link arm's zero controller.
+using ZeroController = ZeroControllerT<2>;
 
 }  // namespace armctl
