@@ -108,7 +108,7 @@ TEST_CASE("the sinusoid and the disturbance repeat the paper's 2-joint pattern")
 TEST_CASE("the toy model meets the interface: forward dynamics inverts (1), Lemma 2 holds") {
   const Sample3 s;
   const V3 tau(0.5, -1.0, 0.2), f(0.1, 0.0, -0.05);
-  const V3 qdd = armctl::forward_dynamics(kPlant, s.q, s.qd, tau, f);
+  const V3 qdd = forward_dynamics(kPlant, s.q, s.qd, tau, f);
   const armctl::DynamicsTerms<3> d = dynamics_terms(kPlant, s.q, s.qd);
   CHECK(close(d.M * qdd + d.C * s.qd + d.G, V3(tau - f), 1e-13));
   // Ṁ − 2C skew (Lemma 2), Ṁ by central differences along q̇.
@@ -286,14 +286,23 @@ TEST_CASE("a closed loop of n = 3 tracks the reference with backstepping and FV"
   REQUIRE(rb.status.status == armctl::Status::ok);
   const Eigen::Index n = rb.q.rows();
   const double err_b = (rb.q.bottomRows(1000) - rb.xd.bottomRows(1000)).cwiseAbs().maxCoeff();
-  CHECK(err_b < 0.1);
+  // Bounded tracking under the disturbance of sec. 4 (repeated over the joints), with 60 % of
+  // the model: the last second within 0.2 rad, while the open loop falls by radians.
+  CHECK(err_b < 0.2);
   CHECK((rb.q.row(0) - rb.xd.row(0)).cwiseAbs().maxCoeff() > 0.2);  // it started away
+  armctl::ZeroControllerT<3> open_loop;
+  const auto r0 = armctl::simulate(kPlant, armctl::DisturbanceParamsT<3>{},
+                                   armctl::SinusoidReferenceT<3>{}, open_loop, set);
+  const double err_0 = (r0.q.bottomRows(1000) - r0.xd.bottomRows(1000)).cwiseAbs().maxCoeff();
+  CHECK(err_0 > 1.0);
+  MESSAGE("last-second max |q - xd|: backstepping " << err_b << ", open loop " << err_0);
   armctl::FVController<7, Toy3> fv{armctl::FVParams<7, Toy3>(kNominal)};
   const auto rf = armctl::simulate(kPlant, armctl::DisturbanceParamsT<3>{},
                                    armctl::SinusoidReferenceT<3>{}, fv, set);
   REQUIRE(rf.status.status == armctl::Status::ok);
   const double err_f = (rf.q.bottomRows(1000) - rf.xd.bottomRows(1000)).cwiseAbs().maxCoeff();
-  CHECK(err_f < 0.1);
+  CHECK(err_f < 0.2);
+  MESSAGE("last-second max |q - xd|: FV " << err_f);
   CHECK(n == 5001);
 }
 

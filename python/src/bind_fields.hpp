@@ -119,6 +119,13 @@ const char* enum_name(E e) {
   return "";
 }
 
+/// The object a binder starts from (defaults, keyword construction): T{}, or a specialization
+/// for a type without a default constructor (bind_model.hpp).
+template <class T, class = void>
+struct DefaultOf {
+  static T make() { return T{}; }
+};
+
 /// Binds the fields of T on `cls` from T::visit_fields, and collects `__fields__`.
 template <class T>
 struct FieldBinder {
@@ -126,7 +133,7 @@ struct FieldBinder {
   std::string cname;
   std::vector<FieldInfo> info;
   py::list described;
-  T defaults{};
+  T defaults = DefaultOf<T>::make();
 
   /// One entry of `__fields__` (the keys of the schema, in its order); rule, bounds and
   /// choices are filled in by the caller for the kinds that have them.
@@ -289,7 +296,7 @@ void bind_fields(py::class_<T>& cls, bool keyword_init = true, const std::string
   cls.attr("__fields__") = py::tuple(b.described);
 
   auto build = [cname](py::dict kw) {
-    T value{};
+    T value = DefaultOf<T>::make();
     py::object self = py::cast(&value, py::return_value_policy::reference);
     {
       DeferChecks defer;

@@ -14,8 +14,17 @@
 #include "bind_busy.hpp"
 #include "bind_convert.hpp"
 #include "bind_fields.hpp"
+#include "bind_fields.hpp"
 
 namespace armctl_py {
+
+/// The Python name of the bound class of C++ type T, or `fallback` when it is not bound.
+template <class T>
+std::string bound_name_or(const char* fallback) {
+  if (py::detail::get_type_info(typeid(T)) == nullptr) return fallback;
+  return py::str(bound_type<T>().attr("__name__"));
+}
+
 
 /// Default memory budget for a run's outputs (bytes): 2 GiB.
 inline constexpr double kDefaultMemoryBudget = 2.0 * 1024 * 1024 * 1024;
@@ -87,13 +96,15 @@ inline std::string human_bytes(double b) {
 /// Checks the settings and the memory budget (`columns` doubles a sample) before anything is
 /// allocated: ValueError naming the SimSettings field, or MemoryError stating the memory the
 /// outputs would need.
-inline void check_run(const armctl::SimSettings& set, int columns, py::handle budget_arg) {
-  check_or_throw(set, "SimSettings");
+template <int NJ = 2>
+inline void check_run(const armctl::SimSettingsT<NJ>& set, int columns, py::handle budget_arg,
+                      const std::string& sname = "SimSettings") {
+  check_or_throw(set, sname);
   const double need = armctl::output_bytes_columns(set, columns);
   const double budget = memory_budget(budget_arg);
   if (need > budget) {
     const std::string msg =
-        "SimSettings.duration: " + std::to_string(armctl::n_periods(set) + 1) +
+        sname + ".duration: " + std::to_string(armctl::n_periods(set) + 1) +
         " samples (duration/dt + 1) would need " + human_bytes(need) +
         " of output, above the memory budget of " + human_bytes(budget) +
         " (raise it with memory_budget= or ARMCTL_MEMORY_BUDGET); nothing was allocated";
@@ -155,9 +166,11 @@ inline std::array<bool, kSignals> parse_record(py::handle record) {
 template <class Ctrl>
 struct SimArrays {
   static constexpr int K = Ctrl::Output::kInternals;
+  static constexpr int NJ = Ctrl::kDof;  ///< joint count: the signals are (rows, NJ)
+  using View = armctl::SimOutputViewT<NJ>;
   std::array<bool, kSignals> on;
   py::array_t<double> t, q, qd, omega, xd, xd_dot, xd_ddot, tau, f, mu, internals;
-  armctl::SimOutputView view;
+  View view;
 
   explicit SimArrays(std::int64_t rows, const std::array<bool, kSignals>& record = all())
       : on(record), t({py::ssize_t(on[0] ? rows : 0)}), q(pair(rows, on[1])),
@@ -165,20 +178,19 @@ struct SimArrays {
         xd_dot(pair(rows, on[5])), xd_ddot(pair(rows, on[6])), tau(pair(rows, on[7])),
         f(pair(rows, on[8])), mu(pair(rows, on[9])),
         internals({py::ssize_t(on[10] ? rows : 0), py::ssize_t(K)}) {
-    using M2 = armctl::SimOutputView::Map2;
-    new (&view.t) armctl::SimOutputView::MapV(t.mutable_data(), t.shape(0));
+    using M2 = typename View::MapN;
+    new (&view.t) typename View::MapV(t.mutable_data(), t.shape(0));
     py::array_t<double>* const pairs[] = {&q, &qd, &omega, &xd, &xd_dot, &xd_ddot, &tau, &f, &mu};
     M2* const maps[] = {&view.q,      &view.qd,  &view.omega, &view.xd, &view.xd_dot,
                         &view.xd_ddot, &view.tau, &view.f,     &view.mu};
-    for (int i = 0; i < 9; ++i) new (maps[i]) M2(pairs[i]->mutable_data(), pairs[i]->shape(0), 2);
-    new (&view.internals)
-        armctl::SimOutputView::MapX(internals.mutable_data(), internals.shape(0), K);
+    for (int i = 0; i < 9; ++i) new (maps[i]) M2(pairs[i]->mutable_data(), pairs[i]->shape(0), NJ);
+    new (&view.internals) typename View::MapX(internals.mutable_data(), internals.shape(0), K);
   }
 
   /// Doubles a sample of the recorded signals takes (the memory budget's unit).
   static int columns(const std::array<bool, kSignals>& record) {
     int c = record[0] ? 1 : 0;
-    for (int i = 1; i < 10; ++i) c += record[i] ? 2 : 0;
+    for (int i = 1; i < 10; ++i) c += record[i] ? NJ : 0;
     return c + (record[10] ? K : 0);
   }
 
@@ -215,22 +227,44 @@ struct SimArrays {
     return a;
   }
   static py::array_t<double> pair(std::int64_t rows, bool on) {
-    return py::array_t<double>({py::ssize_t(on ? rows : 0), py::ssize_t(2)});
+    return py::array_t<double>({py::ssize_t(on ? rows : 0), py::ssize_t(NJ)});
   }
 };
 
-template <class Ctrl>
-py::dict simulate_py(Ctrl& ctrl, armctl::ArmParams arm, armctl::DisturbanceParams dist,
-                     armctl::SinusoidReference ref, armctl::SimSettings set,
-                     py::handle budget_arg, py::handle record_arg) {
+/// True when the one-period gain bound check (gain_bound.hpp) exists for params type P.
+template <class P, class = void>
+struct has_gain_bound : std::false_type {};
+template <class P>
+struct has_gain_bound<
+    P, std::void_t<decltype(armctl::gain_bound_problem(std::declval<const P&>(), 1.0))>>
+    : std::true_type {};
+
+template <class Ctrl, class Plant = armctl::ArmParams>
+py::dict simulate_py(Ctrl& ctrl, Plant arm, armctl::DisturbanceParamsT<Ctrl::kDof> dist,
+                     armctl::SinusoidReferenceT<Ctrl::kDof> ref,
+                     armctl::SimSettingsT<Ctrl::kDof> set, py::handle budget_arg,
+                     py::handle record_arg) {
   // The arguments are copies (taken with the GIL held): another thread changing the Python
   // objects during the loop cannot change this run.
-  check_or_throw(arm, "ArmParams");
-  check_or_throw(dist, "DisturbanceParams");
-  check_or_throw(ref, "SinusoidReference");
+  if constexpr (armctl::fields::has_fields<Plant>::value) check_or_throw(arm, "ArmParams");
+  check_or_throw(dist, bound_name_or<decltype(dist)>("DisturbanceParams"));
+  check_or_throw(ref, bound_name_or<decltype(ref)>("SinusoidReference"));
   const std::array<bool, kSignals> record = parse_record(record_arg);
-  check_run(set, SimArrays<Ctrl>::columns(record), budget_arg);
+  check_run(set, SimArrays<Ctrl>::columns(record), budget_arg,
+            bound_name_or<decltype(set)>("SimSettings"));
   if constexpr (has_params_fn<Ctrl>::value) check_or_throw(ctrl.params(), "controller.params");
+  if constexpr (!std::is_same_v<Plant, armctl::ArmParams>) {
+    // The n-joint controllers: a gain beyond the one-period bound at this dt (gain_bound.hpp)
+    // is refused before anything runs (the 2-link API keeps accepting it, unchanged).
+    if constexpr (has_gain_bound<typename Ctrl::Params>::value) {
+      const armctl::GainBoundProblem prob = armctl::gain_bound_problem(ctrl.params(), set.dt);
+      if (prob) {
+        char buf[512];
+        armctl::describe(prob, "controller.params", buf, sizeof buf);
+        throw py::value_error(buf);
+      }
+    }
+  }
   BusyGuard busy(&ctrl, sizeof(Ctrl), "simulate");
   const std::int64_t rows = armctl::n_periods(set) + 1;
   SimArrays<Ctrl> a(rows, record);
@@ -261,17 +295,20 @@ inline std::unordered_map<PyTypeObject*, SimulateImpl>& simulate_impls() {
   return *m;
 }
 
-/// Registers the simulate implementation for controller type Ctrl.
-template <class Ctrl>
+/// Registers the simulate implementation for controller type Ctrl, whose plant is a `Plant`
+/// (ArmParams for the 2-link controllers; the n-joint controllers' model type otherwise).
+template <class Ctrl, class Plant = armctl::ArmParams>
 void def_simulate(py::module_&, const char* = "") {
+  constexpr int NJ = Ctrl::kDof;
   auto* type = reinterpret_cast<PyTypeObject*>(bound_type<Ctrl>().ptr());
   simulate_impls()[type] = [](py::handle c, py::handle arm, py::handle dist, py::handle ref,
                               py::handle set, py::handle budget, py::handle record) {
     Ctrl& ctrl = c.cast<Ctrl&>();
-    return simulate_py(ctrl, as_bound<armctl::ArmParams>(arm, "simulate.arm"),
-                       as_bound<armctl::DisturbanceParams>(dist, "simulate.disturbance"),
-                       as_bound<armctl::SinusoidReference>(ref, "simulate.reference"),
-                       as_bound<armctl::SimSettings>(set, "simulate.settings"), budget, record);
+    return simulate_py<Ctrl, Plant>(
+        ctrl, as_bound<Plant>(arm, "simulate.arm"),
+        as_bound<armctl::DisturbanceParamsT<NJ>>(dist, "simulate.disturbance"),
+        as_bound<armctl::SinusoidReferenceT<NJ>>(ref, "simulate.reference"),
+        as_bound<armctl::SimSettingsT<NJ>>(set, "simulate.settings"), budget, record);
   };
 }
 

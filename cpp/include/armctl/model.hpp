@@ -144,6 +144,8 @@ inline Vec2 forward_dynamics(const ArmParams& p, const Vec2& q, const Vec2& qd, 
   return solve2(inertia(p, tr), tau - f - coriolis(p, tr, qd) * qd - gravity(p, tr));
 }
 
+/// Other headers may test this to know DynamicsTerms is defined here.
+#define ARMCTL_HAS_DYNAMICS_TERMS 1
 /// M(q), C(q, q̇) and G(q) of (1) at one state, computed together (the model interface of
 /// docs/DESIGN.md): M, C are NJ×NJ, G is NJ.
 template <int NJ>
