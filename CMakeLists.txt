@@ -31,6 +31,9 @@ target_include_directories(armctl INTERFACE
 target_link_libraries(armctl INTERFACE Eigen3::Eigen)
 target_compile_features(armctl INTERFACE cxx_std_17)
 
+# Optional: the Pinocchio-backed model armctl::pinocchio (models from URDF; docs/ROBOTS.md).
+include(cmake/ArmctlPinocchio.cmake)
+
 set(ARMCTL_OPT_FLAGS "")
 if(ARMCTL_NATIVE)
   set(ARMCTL_OPT_FLAGS -march=native)
@@ -43,6 +46,11 @@ if(ARMCTL_BUILD_PYTHON)
     python/src/bind_controllers.cpp python/src/bind_simulate.cpp python/src/bind_bench.cpp
     python/src/bind_longrun.cpp)
   target_link_libraries(armctl_core PRIVATE armctl::armctl)
+  if(ARMCTL_HAVE_PINOCCHIO)  # armctl_core.PinocchioModel; the pin wheel's libraries at run time
+    target_sources(armctl_core PRIVATE python/src/bind_pinocchio.cpp)
+    target_link_libraries(armctl_core PRIVATE armctl::pinocchio)
+    set_target_properties(armctl_core PROPERTIES INSTALL_RPATH "$ORIGIN/cmeel.prefix/lib")
+  endif()
   target_compile_options(armctl_core PRIVATE ${ARMCTL_OPT_FLAGS})
   target_compile_definitions(armctl_core PRIVATE ARMCTL_VERSION="${PROJECT_VERSION}")
   set(ARMCTL_PY_NODE_COUNTS "3,5,7,9,11,16,32,64,128" CACHE STRING
@@ -74,6 +82,7 @@ endif()
 if(ARMCTL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(cpp/tests)
+  armctl_add_pinocchio_tests()
 endif()
 
 if(ARMCTL_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)

@@ -13,6 +13,10 @@
 // order (a struct is bound before the structs and controllers that hold it).
 #include "bind_common.hpp"
 
+#ifdef ARMCTL_WITH_PINOCCHIO
+namespace armctl_py { void bind_pinocchio(pybind11::module_& m); }  // bind_pinocchio.cpp
+#endif
+
 PYBIND11_MODULE(armctl_core, m) {
   namespace ap = armctl_py;
   m.doc() =
@@ -30,5 +34,8 @@ PYBIND11_MODULE(armctl_core, m) {
   ap::bind_simulate(m);
   ap::bind_bench_all(m);
   ap::bind_longrun_all(m);   // after every controller class is bound
+#ifdef ARMCTL_WITH_PINOCCHIO
+  ap::bind_pinocchio(m);     // PinocchioModel2/6/7: models from URDF
+#endif
   ap::refuse_uninitialised_objects(m);
 }

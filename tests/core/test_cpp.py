@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -31,10 +32,13 @@ def test_ctest_suite(tmp_path):
     generator = ["-G", "Ninja"] if shutil.which("ninja") else []
     _run(["cmake", "-S", str(ROOT), "-B", str(build), *generator,
           "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_PYTHON=OFF",
-          "-DARMCTL_BUILD_TESTS=ON", "-DARMCTL_BUILD_BENCH=OFF"])
+          "-DARMCTL_BUILD_TESTS=ON", "-DARMCTL_BUILD_BENCH=OFF",
+          # test_pinocchio: Pinocchio from this interpreter's pin wheel, always (never dropped)
+          f"-DPython_EXECUTABLE={sys.executable}", "-DARMCTL_REQUIRE_PINOCCHIO=ON"])
     _run(["cmake", "--build", str(build), "--parallel", "2"])
     env = dict(os.environ, CTEST_OUTPUT_ON_FAILURE="1")
     proc = _run(["ctest", "--test-dir", str(build), "--output-on-failure"], env=env)
     print(proc.stdout)
     # the core's own suite must have been among what ran (not an empty CTest run)
     assert "test_core" in proc.stdout and "100% tests passed" in proc.stdout, proc.stdout
+    assert "test_pinocchio" in proc.stdout, proc.stdout
