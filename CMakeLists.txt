@@ -47,7 +47,7 @@ if(ARMCTL_BUILD_PYTHON)
     python/src/bind_longrun.cpp)
   target_link_libraries(armctl_core PRIVATE armctl::armctl)
   if(ARMCTL_HAVE_PINOCCHIO)  # armctl_core.PinocchioModel; the pin wheel's libraries at run time
-    target_sources(armctl_core PRIVATE python/src/bind_pinocchio.cpp)
+    target_sources(armctl_core PRIVATE python/src/bind_pinocchio.cpp python/src/bind_arm_n.cpp)
     target_link_libraries(armctl_core PRIVATE armctl::pinocchio)
     set_target_properties(armctl_core PROPERTIES INSTALL_RPATH "$ORIGIN/cmeel.prefix/lib")
   endif()

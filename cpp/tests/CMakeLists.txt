@@ -36,3 +36,13 @@ add_executable(test_n_joint test_n_joint.cpp)
 target_link_libraries(test_n_joint PRIVATE armctl::armctl)
 target_compile_definitions(test_n_joint PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 add_test(NAME test_n_joint COMMAND test_n_joint)
+
+# test_n_joint_panda (doctest): the generic core on the Panda as PinocchioModel<7> (fingers
+# locked, armature 0.1): allocation-free FV/backstepping steps and simulator loop, the gain
+# bound. Built when Pinocchio is found (armctl::pinocchio) with the installed Panda URDF.
+if(TARGET armctl::pinocchio AND ARMCTL_PANDA_URDF)
+  add_executable(test_n_joint_panda test_n_joint_panda.cpp)
+  target_link_libraries(test_n_joint_panda PRIVATE armctl::pinocchio)
+  target_compile_definitions(test_n_joint_panda PRIVATE "ARMCTL_PANDA_URDF=\"${ARMCTL_PANDA_URDF}\"")
+  add_test(NAME test_n_joint_panda COMMAND test_n_joint_panda)
+endif()

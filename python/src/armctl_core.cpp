@@ -15,6 +15,7 @@
 
 #ifdef ARMCTL_WITH_PINOCCHIO
 namespace armctl_py { void bind_pinocchio(pybind11::module_& m); }  // bind_pinocchio.cpp
+namespace armctl_py { void bind_arm_n(pybind11::module_& m); }      // bind_arm_n.cpp
 #endif
 
 PYBIND11_MODULE(armctl_core, m) {
@@ -36,6 +37,7 @@ PYBIND11_MODULE(armctl_core, m) {
   ap::bind_longrun_all(m);   // after every controller class is bound
 #ifdef ARMCTL_WITH_PINOCCHIO
   ap::bind_pinocchio(m);     // PinocchioModel2/6/7: models from URDF
+  ap::bind_arm_n(m);         // the controllers on PinocchioModel7 (FVController7, ...)
 #endif
   ap::refuse_uninitialised_objects(m);
 }
