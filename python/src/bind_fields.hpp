@@ -63,11 +63,12 @@ struct FieldInfo {
 /// recomputes robust_gain_max, the preset's cap for them.
 template <class T>
 void after_set(T&, const char*) {}
-template <int N>
-void after_set(armctl::FVParams<N>& p, const char* name) {
+template <int N, class Model>
+void after_set(armctl::FVParams<N, Model>& p, const char* name) {
   if (!(p.hardened_dt > 0.0)) return;
   const bool r1 = std::strcmp(name, "r1") == 0 && std::isfinite(p.r1) && p.r1 > 0.0;
-  const bool nominal = std::strcmp(name, "nominal") == 0 && invalid_field(p.nominal) == nullptr;
+  const bool nominal =
+      std::strcmp(name, "nominal") == 0 && armctl::invalid_model(p.nominal) == nullptr;
   if (r1 || nominal) p.robust_gain_max = armctl::hardened_robust_gain_max(p, p.hardened_dt);
 }
 
