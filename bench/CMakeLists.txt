@@ -30,3 +30,14 @@ endif()
 add_executable(armctl_rt_loop ../examples/rt_loop.cpp)
 target_link_libraries(armctl_rt_loop PRIVATE armctl::armctl)
 target_compile_options(armctl_rt_loop PRIVATE ${ARMCTL_OPT_FLAGS})
+
+# The Pinocchio model's per-step cost on the Panda (built when armctl::pinocchio is).
+if(TARGET armctl::pinocchio)
+  add_executable(armctl_bench_pinocchio bench_pinocchio.cpp)
+  target_link_libraries(armctl_bench_pinocchio PRIVATE armctl::pinocchio)
+  target_compile_options(armctl_bench_pinocchio PRIVATE ${ARMCTL_OPT_FLAGS})
+  if(ARMCTL_PANDA_URDF)
+    target_compile_definitions(armctl_bench_pinocchio PRIVATE
+      "ARMCTL_PANDA_URDF=\"${ARMCTL_PANDA_URDF}\"")
+  endif()
+endif()
