@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
                       const auto t = dynamics_terms(model, in.q[i], in.qd[i]);
                       do_not_optimize(t.M(0, 0) + t.C(0, 0) + t.G(0));
                     }));
+  rows.emplace_back("armctl mcw_g (M a + C w + G, one pass)", time_it(cfg, in, [&](std::size_t i) {
+                      do_not_optimize(mcw_g(model, in.q[i], in.qd[i], in.tau[i], in.qd[(i + 1) % 64])(0));
+                    }));
   rows.emplace_back("armctl forward_dynamics (aba)", time_it(cfg, in, [&](std::size_t i) {
                       do_not_optimize(forward_dynamics(model, in.q[i], in.qd[i], in.tau[i], zero)(0));
                     }));

@@ -188,6 +188,10 @@ TEST_CASE("the Panda: structure, limits, armature, mechanics identities") {
     // (1) solved by the articulated-body algorithm
     const V7 qdd = forward_dynamics(m, q, qd, tau, f);
     CHECK((M * qdd + C * qd + G - (tau - f)).cwiseAbs().maxCoeff() < 1e-9);
+    // the one-pass M a + C w + G (Niemeyer–Slotine) equals the matrix form
+    V7 a, w;
+    for (int i = 0; i < 7; ++i) a(i) = speed(rng), w(i) = speed(rng);
+    CHECK((mcw_g(m, q, qd, a, w) - (M * a + C * w + G)).cwiseAbs().maxCoeff() < 1e-12);
     const auto t = dynamics_terms(m, q, qd);
     CHECK(t.M == M);
     CHECK(t.C == C);
@@ -205,6 +209,7 @@ TEST_CASE("no evaluation allocates (malloc and operator new counted)") {
     sink += inertia(m, q)(0, 0) + coriolis(m, q, qd)(1, 2) + gravity(m, q)(3);
     sink += forward_dynamics(m, q, qd, tau, f)(4) + m.bias(q, qd)(5);
     sink += dynamics_terms(m, q, qd).M(6, 6) + min_inertia_eigenvalue(m);
+    sink += mcw_g(m, q, qd, tau, qd)(2);
   }
   CHECK(heap_events() - before == 0);
   CHECK(std::isfinite(sink));

@@ -167,7 +167,10 @@ def robot_from_urdf(name: str, urdf: str | Path, locked_joints: Sequence[str] = 
     names, lo, hi, vel, eff = [], [], [], [], []
     for j in movable:
         lim = j.find("limit")
-        get = (lambda k, d, lim=lim: float(lim.get(k, d)) if lim is not None else d)
+
+        def get(key: str, default: float, lim=lim) -> float:
+            return float(lim.get(key, default)) if lim is not None else default
+
         names.append(j.get("name"))
         if j.get("type") == "continuous":
             lo.append(-math.pi)

@@ -139,6 +139,15 @@ void bind_model(py::module_& m, py::dict& registry) {
           },
           py::arg("q"), py::arg("qd"), "C(q, qd) qd + G(q) (n,) by one RNEA pass (zero qdd).")
       .def(
+          "mcw_g",
+          [](const Model& s, const py::object& q, const py::object& qd, const py::object& a,
+             const py::object& w) {
+            return s.mcw_g(vec_arg<NJ>(q, "q"), vec_arg<NJ>(qd, "qd"), vec_arg<NJ>(a, "a"),
+                           vec_arg<NJ>(w, "w"));
+          },
+          py::arg("q"), py::arg("qd"), py::arg("a"), py::arg("w"),
+          "M(q) a + C(q, qd) w + G(q) (n,) in one passivity-based Newton-Euler pass.")
+      .def(
           "forward_dynamics",
           [](const Model& s, const py::object& q, const py::object& qd, const py::object& tau,
              const py::object& f) {

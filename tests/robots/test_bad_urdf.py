@@ -7,11 +7,10 @@ mass; and arrays of the wrong shape or with non-finite values for the model func
 
 from __future__ import annotations
 
+import armctl.reference as ref
 import armctl_core as core
 import numpy as np
 import pytest
-
-import armctl.reference as ref
 from armctl.robots import arm_urdf, load_robot, robot_from_urdf
 
 

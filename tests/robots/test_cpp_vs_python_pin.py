@@ -2,7 +2,7 @@
 
 For the Panda (7 joints, fingers locked) and the UR5 (6), with the default armature 0.1:
 M, C, G, C qd + G and the forward dynamics to 1e-12 (qdd: 1e-10) at random states; C qd equals
-rnea(q, qd, 0) - G; Mdot - 2C is skew (Lemma 2) along random directions, by central differences
+rnea(q, qd, 0) - G; the one-pass mcw_g equals M a + C w + G; Mdot - 2C is skew (Lemma 2) along random directions, by central differences
 of the compiled M. (The compiled model is also checked against MuJoCo, test_mujoco_agreement.py,
 and the paper's closed form, test_paper_arm_urdf.py.)
 """
@@ -12,9 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from robot_helpers import pin_model, pin_terms, random_states
-
 from armctl.robots import load_robot
+from robot_helpers import pin_model, pin_terms, random_states
 
 TOL = 1e-12
 
@@ -40,6 +39,9 @@ def test_compiled_model_equals_python_pin(name):
                                    atol=1e-10)
         # and it solves (1): M qdd + C qd + G = tau - f
         np.testing.assert_allclose(m @ qdd + b, tau - f, rtol=0, atol=1e-9)
+        # the one-pass passivity-based M a + C(q, qd) w + G against Python pin's matrices
+        a, w = rng.normal(size=robot.n), rng.normal(size=robot.n)
+        np.testing.assert_allclose(cpp.mcw_g(q, qd, a, w), m @ a + c @ w + g, rtol=0, atol=TOL)
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5"])

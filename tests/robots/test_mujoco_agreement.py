@@ -14,9 +14,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from robot_helpers import random_states
-
 from armctl.robots import load_robot, mjcf_from_urdf, mujoco_model_from_urdf
+from robot_helpers import random_states
 
 TOL = 1e-9  # observed: M ~5e-15, bias ~4e-14 (N m)
 N_STATES = 300

@@ -10,14 +10,13 @@ a closed form that drifts from the rigid-body physics (G1 with m1 lc2, as printe
 
 from __future__ import annotations
 
+import armctl.reference as ref
 import armctl_core as core
 import numpy as np
 import pytest
+from armctl.robots import arm_urdf, load_robot
 from conftest import core_arm, random_arm
 from robot_helpers import pin_model, pin_terms
-
-import armctl.reference as ref
-from armctl.robots import arm_urdf, load_robot
 
 N_STATES = 1000
 TOL = 1e-12  # both sides: short expressions of O(1) numbers; observed ~1e-15

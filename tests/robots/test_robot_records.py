@@ -10,7 +10,6 @@ from __future__ import annotations
 import armctl_core as core
 import numpy as np
 import pytest
-
 from armctl.robots import DEFAULT_ARMATURE, ROBOTS, load_robot
 
 

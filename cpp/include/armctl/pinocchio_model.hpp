@@ -22,6 +22,7 @@
 
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
@@ -77,6 +78,15 @@ class PinocchioModel {
         eigen_samples_(eigen_samples) {
     check_structure();
     for (pinocchio::JointIndex j = 1; j < model_.njoints; ++j) names_.push_back(model_.names[j]);
+    // each joint's motion subspace S_i in its own frame (constant for a fixed-axis joint): the
+    // velocity of body i when only joint i moves, at unit speed
+    const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(NJ);
+    for (pinocchio::JointIndex j = 1; j < model_.njoints; ++j) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(NJ);
+      e(model_.joints[j].idx_v()) = 1.0;
+      pinocchio::forwardKinematics(model_, data_, q0, e);
+      axes_.push_back(data_.v[j]);
+    }
     set_armature(armature);
   }
 
@@ -164,6 +174,42 @@ class PinocchioModel {
     const VecN zero = VecN::Zero();
     return pinocchio::rnea(model_, data_, Ref(q), Ref(qd), Ref(zero));
   }
+  /// M(q) a + C(q, q̇) w + G(q) (NJ) in one Newton–Euler pass (the passivity-based form of
+  /// Niemeyer & Slotine): RNEA with every velocity product symmetrised in (q̇, w). C(q, q̇) w of
+  /// the Christoffel form is symmetric in q̇ and w, so it is the polar form of C(q, v) v, which
+  /// RNEA computes; a, w: any two joint vectors (NJ), e.g. q̈_r and q̇_r of a passivity-based
+  /// law. Uses the workspace's v, ov, a_gf and f as scratch.
+  VecN mcw_g(const VecN& q, const VecN& qd, const VecN& a, const VecN& w) const noexcept {
+    pinocchio::forwardKinematics(model_, data_, Ref(q));  // data_.liMi: joint placements at q
+    auto& v = data_.v;
+    auto& vw = data_.ov;
+    auto& acc = data_.a_gf;
+    auto& f = data_.f;
+    v[0].setZero();
+    vw[0].setZero();
+    acc[0] = -model_.gravity;
+    const auto nj = static_cast<pinocchio::JointIndex>(model_.njoints);
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
+      const pinocchio::JointIndex p = model_.parents[i];
+      const int k = model_.joints[i].idx_v();
+      const pinocchio::SE3& X = data_.liMi[i];
+      const pinocchio::Motion& S = axes_[i - 1];
+      v[i] = X.actInv(v[p]) + S * qd(k);
+      vw[i] = X.actInv(vw[p]) + S * w(k);
+      acc[i] = X.actInv(acc[p]) + S * a(k) + (v[i].cross(S * w(k)) + vw[i].cross(S * qd(k))) * 0.5;
+      const pinocchio::Inertia& I = model_.inertias[i];
+      f[i] = I * acc[i] + (v[i].cross(I * vw[i]) + vw[i].cross(I * v[i])) * 0.5;
+    }
+    VecN tau;
+    for (pinocchio::JointIndex i = nj - 1; i >= 1; --i) {
+      const int k = model_.joints[i].idx_v();
+      tau(k) = axes_[i - 1].dot(f[i]) + model_.armature(k) * a(k);
+      const pinocchio::JointIndex p = model_.parents[i];
+      if (p > 0) f[p] += data_.liMi[i].act(f[i]);
+    }
+    return tau;
+  }
+
   /// (1): q̈ = M⁻¹(τ − f − C q̇ − G) by the articulated-body algorithm (armature included).
   VecN forward_dynamics(const VecN& q, const VecN& qd, const VecN& tau,
                         const VecN& f) const noexcept {
@@ -223,6 +269,7 @@ class PinocchioModel {
   mutable pinocchio::Data data_;
   std::string source_;
   std::vector<std::string> names_;
+  std::vector<pinocchio::Motion> axes_;  // S_i of each joint, in its own frame
   int eigen_samples_;
   double lambda_min_ = 0.0;
 };
@@ -266,6 +313,15 @@ inline DynamicsTerms<NJ> dynamics_terms(const PinocchioModel<NJ>& m,
   t.C = m.coriolis(q, qd);
   t.G = m.gravity(q);
   return t;
+}
+/// M(q) a + C(q, q̇) w + G(q) (NJ) in one passivity-based Newton–Euler pass (see the member).
+template <int NJ>
+inline Eigen::Matrix<double, NJ, 1> mcw_g(const PinocchioModel<NJ>& m,
+                                         const typename PinocchioModel<NJ>::VecN& q,
+                                         const typename PinocchioModel<NJ>::VecN& qd,
+                                         const typename PinocchioModel<NJ>::VecN& a,
+                                         const typename PinocchioModel<NJ>::VecN& w) noexcept {
+  return m.mcw_g(q, qd, a, w);
 }
 /// λmin of M over the joint range (sampled at configure time, armature included).
 template <int NJ>
