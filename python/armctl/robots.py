@@ -27,8 +27,9 @@ from pathlib import Path
 import numpy as np
 
 #: Armature (rotor inertia, kg m^2) given to every joint of a real robot by default: the URDFs
-#: carry none, and without it the Panda's lambda_min(M) is 0.0064 kg m^2 at the wrist, too
-#: small for the FV law's one-period gain bound at 1 kHz (docs/ROBOTS.md).
+#: carry none, and without it the Panda's lambda_min(M) is 0.0045 kg m^2 over the sampled
+#: joint range (the wrist), too small for the FV law's one-period gain bound at 1 kHz
+#: (docs/ROBOTS.md).
 DEFAULT_ARMATURE = 0.1
 
 #: name -> (URDF path inside example-robot-data's robots folder, joints locked)
