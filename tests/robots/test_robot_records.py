@@ -37,7 +37,7 @@ def test_panda_limits_and_armature():
     assert robot.locked_joints == ("panda_finger_joint1", "panda_finger_joint2")
     assert "panda_finger_joint1" not in robot.joint_names
     np.testing.assert_array_equal(robot.armature, np.full(7, DEFAULT_ARMATURE))
-    # without armature the URDF's wrist is light: lambda_min(M) ~ 0.0064 kg m^2; with 0.1 kg m^2
+    # without armature the URDF's wrist is light: lambda_min(M) ~ 0.0045 kg m^2; with 0.1 kg m^2
     # per joint lambda_min rises by at least the armature (Weyl), over the same samples
     bare = robot.core_model(armature=0.0).min_inertia_eigenvalue()
     with_armature = robot.core_model().min_inertia_eigenvalue()
