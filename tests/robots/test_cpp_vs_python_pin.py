@@ -2,9 +2,9 @@
 
 For the Panda (7 joints, fingers locked) and the UR5 (6), with the default armature 0.1:
 M, C, G, C qd + G and the forward dynamics to 1e-12 (qdd: 1e-10) at random states; C qd equals
-rnea(q, qd, 0) - G; the one-pass mcw_g equals M a + C w + G; Mdot - 2C is skew (Lemma 2) along random directions, by central differences
-of the compiled M. (The compiled model is also checked against MuJoCo, test_mujoco_agreement.py,
-and the paper's closed form, test_paper_arm_urdf.py.)
+rnea(q, qd, 0) - G; the one-pass mcw_g equals M a + C w + G; Mdot - 2C is skew (Lemma 2), by
+central differences of the compiled M. (The compiled model is also checked against MuJoCo,
+test_mujoco_agreement.py, and the paper's closed form, test_paper_arm_urdf.py.)
 """
 
 from __future__ import annotations
