@@ -1,5 +1,9 @@
 """Backstepping controller of the reference (C++ ``backstepping_controller.hpp``): the
-NN-based adaptive backstepping controller of sec. 3.1, eqs. (5), (7) and (9)."""
+NN-based adaptive backstepping controller of sec. 3.1, eqs. (5), (7) and (9).
+
+Generic over the joint count n and the model: the nominal model is any model of
+:mod:`armctl.reference.dynamics` (the 2-link arm by default), the network has 4n inputs
+Z = [q, qd, alpha, alpha_dot], W_hat is N x n and z1, z2, alpha, tau have shape (n,)."""
 
 from __future__ import annotations
 
@@ -11,10 +15,11 @@ import numpy as np
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
 from armctl.reference.disturbance_observer import DisturbanceObserverParams
-from armctl.reference.fields import _as_array, _vec2
-from armctl.reference.model import ArmParams, coriolis, default_nominal, gravity, inertia
+from armctl.reference.dynamics import Model, coriolis, gravity, inertia, joint_vector
+from armctl.reference.fields import _as_array
+from armctl.reference.model import ArmParams, default_nominal
 from armctl.reference.rbf_network import RbfNetwork
-from armctl.reference.safety import SafetyParams
+from armctl.reference.safety import JOINTS_MATCH, SafetyParams
 from armctl.reference.trajectory import ReferenceSample
 
 _INF = math.inf
@@ -40,13 +45,16 @@ class BacksteppingParams(fl.Validated):
     sigma1: float = _gain(0.002, "leakage of the NN weight law", positive=False)
     sigma2: float = _gain(0.1, "leakage of the disturbance-bound law", positive=False)
     nominal: ArmParams = fl.group(default_nominal, ArmParams,
-                                  "the known part of the model (Cbar, Gbar; 60 %)", "sec. 4")
+                                  "the known part of the model (Cbar, Gbar; 60 %)", "sec. 4",
+                                  accepts=Model)
     network: RbfNetwork = fl.group(
         lambda: RbfNetwork.default(8, 7), RbfNetwork,
         "RBF network on Z = [q, qd, alpha, alpha_dot]", "sec. 2.2",
-        extra=("with 8 inputs [q, qd, alpha, alpha_dot]", lambda v, p: v.n_inputs == 8))
-    W_hat0: np.ndarray = fl.matrix(lambda: None, "N m", "initial NN weights (N x 2; zeros)",
-                                   "sec. 4.1", shape=lambda p: (p.network.n_nodes, 2))
+        extra=("with 4n inputs [q, qd, alpha, alpha_dot] (n = nominal.dof)",
+               lambda v, p: v.n_inputs == 4 * p.nominal.dof))
+    W_hat0: np.ndarray = fl.matrix(lambda: None, "N m", "initial NN weights (N x n; zeros)",
+                                   "sec. 4.1",
+                                   shape=lambda p: (p.network.n_nodes, p.nominal.dof))
     theta_hat0: float = fl.real(0.0, "1", "initial disturbance-bound estimate", "sec. 4.1")
     theta_min: float = fl.real(-_INF, "1", "projection of theta_hat: lower end", _OFF,
                                allow_inf=True, max=_INF, max_inclusive=False)
@@ -60,11 +68,24 @@ class BacksteppingParams(fl.Validated):
         DisturbanceObserverParams, DisturbanceObserverParams,
         "lumped-disturbance observer (off by default; not in the paper)")
     safety: SafetyParams = fl.group(SafetyParams, SafetyParams,
-                                    "torque limits and measurement ranges (not in the paper)")
+                                    "torque limits and measurement ranges (not in the paper)",
+                                    extra=JOINTS_MATCH)
 
     def _prepare(self) -> None:
         if self.W_hat0 is None and isinstance(self.network, RbfNetwork):
-            self.W_hat0 = np.zeros((self.network.n_nodes, 2))  # sec. 4.1: W_hat(0) = 0
+            n = int(getattr(self.nominal, "dof", 2))
+            self.W_hat0 = np.zeros((self.network.n_nodes, n))  # sec. 4.1: W_hat(0) = 0
+
+    @classmethod
+    def for_model(cls, nominal, n_nodes: int = 7, **overrides) -> BacksteppingParams:
+        """The defaults for the joint count n of ``nominal`` (any model): the default network
+        with 4n inputs and ``n_nodes`` nodes, W_hat0 = 0 (N x n) and safety limits of shape
+        (n,) (all off), then ``overrides``.  For the 2-link arm the result equals
+        ``BacksteppingParams(nominal=nominal)``."""
+        n = nominal.dof
+        kw = {"nominal": nominal, "network": RbfNetwork.default(4 * n, n_nodes),
+              "safety": SafetyParams.for_joints(n)}
+        return cls(**{**kw, **overrides})
 
 
 class BacksteppingController(Controller):
@@ -72,12 +93,12 @@ class BacksteppingController(Controller):
 
     Args:
         params: gains and models (default :class:`BacksteppingParams`).
-        W_hat0: initial NN weights, shape (N, 2), one column per joint (default
+        W_hat0: initial NN weights, shape (N, n), one column per joint (default
             ``params.W_hat0``, zeros: sec. 4.1).
         theta_hat0: initial estimate of the disturbance bound (default ``params.theta_hat0``).
 
     Attributes:
-        W_hat: current weight estimate, shape (N, 2).
+        W_hat: current weight estimate, shape (N, n).
         theta_hat: current disturbance-bound estimate.
     """
 
@@ -85,9 +106,9 @@ class BacksteppingController(Controller):
                  theta_hat0: float | None = None) -> None:
         self.params = BacksteppingParams() if params is None else params
         self.params.validate()
-        n = self.params.network.n_nodes
+        shape = (self.params.network.n_nodes, self.params.nominal.dof)
         self._W_hat0 = _as_array("W_hat0", self.params.W_hat0 if W_hat0 is None else W_hat0,
-                                 (n, 2))
+                                 shape)
         theta_hat0 = self.params.theta_hat0 if theta_hat0 is None else theta_hat0
         if not math.isfinite(theta_hat0):
             raise ValueError(f"theta_hat0 must be finite, got {theta_hat0!r}")
@@ -100,8 +121,8 @@ class BacksteppingController(Controller):
 
     @property
     def n_adaptive_parameters(self) -> int:  # type: ignore[override]
-        """Number of adapted scalars: 2N weights plus theta_hat."""
-        return 2 * self.params.network.n_nodes + 1
+        """Number of adapted scalars: n N weights plus theta_hat."""
+        return self.n * self.params.network.n_nodes + 1
 
     @property
     def internals(self) -> dict:
@@ -125,7 +146,7 @@ class BacksteppingController(Controller):
         p = self.params
         k2 = (1.0 + 2.0 * p.r2) / 2.0
         z1, z2, alpha, alpha_dot = self._errors(q, qd, ref)
-        Z = np.concatenate([q, qd, alpha, alpha_dot])  # NN input (8-vector), DESIGN.md defaults
+        Z = np.concatenate([q, qd, alpha, alpha_dot])  # NN input (4n-vector), DESIGN.md defaults
         S = p.network.evaluate(Z)
         nn_output = self.W_hat.T @ S  # estimate of mu (5)
 
@@ -145,7 +166,7 @@ class BacksteppingController(Controller):
     def _adapt(self, ctx: dict, dt: float) -> dict:
         """Adaptive laws (9), forward Euler, after tau; then the projections (off by default).
 
-        Erratum: the print has W_dot = z2^T S - sigma1 W; W is N x 2 (one column per joint),
+        Erratum: the print has W_dot = z2^T S - sigma1 W; W is N x n (one column per joint),
         so the law is S z2^T - sigma1 W, which cancels z2^T W~^T S in V2_dot."""
         p = self.params
         S, z2 = ctx["S"], ctx["z2"]
@@ -169,15 +190,16 @@ class BacksteppingController(Controller):
         return out
 
     def lumped_uncertainty(
-        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+        self, true_arm, t: float, q, qd, ref: ReferenceSample
     ) -> np.ndarray:
         """The function the NN estimates, (5): ``mu = -dC(q, qd) alpha - dG(q) - M(q) alpha_dot``.
 
-        ``dX = X(true_arm) - X(nominal)``; alpha and alpha_dot as in :meth:`step` (7).
-        Returns mu, shape (2,) (t unused).
+        ``dX = X(true_arm) - X(nominal)``; alpha and alpha_dot as in :meth:`step` (7);
+        ``true_arm``: the plant, any model with the nominal model's joint count.
+        Returns mu, shape (n,) (t unused).
         """
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
+        q = joint_vector("q", q, self.n)
+        qd = joint_vector("qd", qd, self.n)
         nom = self.params.nominal
         _, _, alpha, alpha_dot = self._errors(q, qd, ref)
         delta_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)

@@ -1,6 +1,6 @@
 """Computed-torque baseline of the reference (C++ ``computed_torque_controller.hpp``; not in
 the paper, docs/STUDIES.md): inverse dynamics on the nominal model, with the safety layer of
-the adaptive controllers."""
+the adaptive controllers.  Generic over the joint count n (the nominal model's)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
-from armctl.reference.fields import _vec2
-from armctl.reference.model import ArmParams, coriolis, gravity, inertia
-from armctl.reference.pd_controller import baseline_fields
+from armctl.reference.dynamics import coriolis, gravity, inertia, joint_vector
+from armctl.reference.model import ArmParams
+from armctl.reference.pd_controller import ForModel, baseline_fields
 from armctl.reference.safety import SafetyParams
 from armctl.reference.trajectory import ReferenceSample
 
@@ -19,7 +19,7 @@ _CT = baseline_fields(400.0, "1/s^2", 40.0, "1/s", "Mbar, Cbar, Gbar")
 
 
 @dataclass(eq=False)
-class ComputedTorqueParams(fl.Validated):
+class ComputedTorqueParams(ForModel, fl.Validated):
     """Gains and model of the computed-torque baseline on the nominal model:
     ``tau = Mbar (xd_ddot - kd e_dot - kp e) + Cbar qd + Gbar``."""
 
@@ -47,19 +47,19 @@ class ComputedTorqueController(Controller):
 
     def _torque(self, t, q, qd, ref: ReferenceSample):
         """``tau = Mbar(q) v + Cbar(q, qd) qd + Gbar(q)``, ``v = xd_ddot - kd e_dot - kp e``
-        [N m], shape (2,), and the internals."""
+        [N m], shape (n,), and the internals."""
         nom = self.params.nominal
         e, edot, v = self._command(q, qd, ref)
         tau = inertia(nom, q) @ v + coriolis(nom, q, qd) @ qd + gravity(nom, q)
         return tau, {"e": e, "edot": edot, "v": v}
 
     def lumped_uncertainty(
-        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+        self, true_arm, t: float, q, qd, ref: ReferenceSample
     ):
         """The model error ``mu = -dM v - dC qd - dG`` (``dX = X(true) - X(nominal)``), so
-        that ``M (e_ddot + kd e_dot + kp e) = mu - f``; shape (2,)."""
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
+        that ``M (e_ddot + kd e_dot + kp e) = mu - f``; shape (n,)."""
+        q = joint_vector("q", q, self.n)
+        qd = joint_vector("qd", qd, self.n)
         nom = self.params.nominal
         _, _, v = self._command(q, qd, ref)
         d_m = inertia(true_arm, q) - inertia(nom, q)

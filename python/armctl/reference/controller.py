@@ -12,7 +12,9 @@ One control period, in this order (docs/DESIGN.md, docs/REALTIME.md):
 6. commit, only when tau and every candidate are finite; otherwise the fault torque is
    returned and the state is exactly as it was.
 
-A controller contributes its params, its law, its adaptive laws and its internals.
+A controller contributes its params, its law, its adaptive laws and its internals.  The
+joint count n is that of the nominal model (``params.nominal.dof``); every joint vector has
+shape (n,).
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ import numpy as np
 
 from armctl import _limits
 from armctl.reference.disturbance_observer import observer_initial, observer_update
-from armctl.reference.fields import _scalar, _vec2
+from armctl.reference.dynamics import joint_vector
+from armctl.reference.fields import _scalar
 from armctl.reference.trajectory import ReferenceSample, _raw_sample
 
 
@@ -36,11 +39,16 @@ class Controller:
 
     n_adaptive_parameters = 0
 
+    @property
+    def n(self) -> int:
+        """The joint count: that of the nominal model."""
+        return int(self.params.nominal.dof)
+
     def reset(self) -> None:
         """Return the estimates to their initial values and forget the last step."""
         self._reset_estimates()
-        self.observer_state = observer_initial()
-        self.last_tau = np.zeros(2)
+        self.observer_state = observer_initial(self.n)
+        self.last_tau = np.zeros(self.n)
         self.saturated = False
         self._internals: dict = {}
 
@@ -76,12 +84,13 @@ class Controller:
 
         Args:
             t: sample time [s]; q, qd: measured joint angles [rad] and velocities [rad/s],
-            shape (2,); ref: desired trajectory sample at t; dt: control period [s], > 0
+            shape (n,); ref: desired trajectory sample at t; dt: control period [s], > 0
             (the Euler step of the adaptive laws).
         """
         p = self.params
         t, dt = _scalar("t", t), _scalar("dt", dt)
-        q, qd, ref = _vec2("q", q), _vec2("qd", qd), _raw_sample(ref)
+        n = self.n
+        q, qd, ref = joint_vector("q", q, n), joint_vector("qd", qd, n), _raw_sample(ref, n)
         fault = self._fault_torque()
         if not (math.isfinite(dt) and 0 < dt <= _limits.MAX_DT):
             if raise_on_fault:

@@ -1,5 +1,9 @@
 """Disturbance of the reference (C++ ``disturbance.hpp``): the multiple disturbance of
-sec. 4, ``f = F omega + f_d(t)`` with the exogenous system ``omega_dot = Mexo omega``."""
+sec. 4, ``f = F omega + f_d(t)`` with the exogenous system ``omega_dot = Mexo omega``.
+
+For an n-joint arm the paper's 2-joint pattern is repeated over the joints: joint i gets the
+paper's component i mod 2, ``f_i = f_{i mod 2}`` (one exogenous state omega of shape (2,)
+drives them all); n = 2 is the paper's disturbance, unchanged."""
 
 from __future__ import annotations
 
@@ -32,7 +36,7 @@ class DisturbanceParams:
         fl.apply(self)
 
 
-def disturbance(dist: DisturbanceParams, t: float, omega) -> np.ndarray:
+def disturbance(dist: DisturbanceParams, t: float, omega, joints: int = 2) -> np.ndarray:
     """Disturbance torque ``f(t, omega) = F omega + f_d(t)`` (sec. 4).
 
     ``f_d(t) = [fd_amplitude1 sin(fd_frequency t), fd_amplitude2 cos(fd_frequency t)]``
@@ -42,14 +46,21 @@ def disturbance(dist: DisturbanceParams, t: float, omega) -> np.ndarray:
         dist: the disturbance parameters.
         t: time [s].
         omega: exogenous state, shape (2,).
+        joints: the joint count n (default 2, the paper's arm); joint i gets component
+            i mod 2 of the paper's f.
 
     Returns:
-        f [N m], shape (2,).
+        f [N m], shape (n,).
     """
     omega = _vec2("omega", omega)
     wt = dist.fd_frequency * t
     f_d = np.array([dist.fd_amplitude[0] * np.sin(wt), dist.fd_amplitude[1] * np.cos(wt)])
-    return dist.F @ omega + f_d
+    f = dist.F @ omega + f_d
+    if joints == 2:
+        return f
+    if isinstance(joints, bool) or int(joints) != joints or joints < 1:
+        raise ValueError(f"joints must be an integer >= 1, got {joints!r}")
+    return f[np.arange(int(joints)) % 2]  # joint i: the paper's pattern of joint i mod 2
 
 
 def exo_rate(dist: DisturbanceParams, omega) -> np.ndarray:

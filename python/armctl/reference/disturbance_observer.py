@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armctl.reference import fields as fl
-from armctl.reference.model import ArmParams, coriolis, gravity, inertia
+from armctl.reference.dynamics import coriolis, gravity, inertia
 
 
 @dataclass
@@ -32,15 +32,22 @@ class DisturbanceObserverParams(fl.Validated):
                            min=0.0, min_inclusive=False, allow_inf=True)
 
 
-def observer_initial() -> dict:
-    """The observer state before the first step (not primed)."""
-    return {"d_hat": np.zeros(2), "p_prev": np.zeros(2), "g_prev": np.zeros(2),
-            "tau_prev": np.zeros(2), "primed": False}
+def observer_initial(n: int = 2) -> dict:
+    """The observer state before the first step (not primed), for n joints."""
+    return {"d_hat": np.zeros(n), "p_prev": np.zeros(n), "g_prev": np.zeros(n),
+            "tau_prev": np.zeros(n), "primed": False}
 
 
-def observer_update(p: DisturbanceObserverParams, obs: dict, nom: ArmParams, q, qd,
+def observer_update(p: DisturbanceObserverParams, obs: dict, nom, q, qd,
                     dt: float) -> dict:
-    """The candidate next observer state at (q, qd) (tau_prev set later by the caller)."""
+    """The candidate next observer state at (q, qd) (tau_prev set later by the caller).
+
+    Args:
+        p: the observer's parameters; obs: its state (:func:`observer_initial`).
+        nom: the nominal model (any model of :mod:`armctl.reference.dynamics`).
+        q, qd: measured joint angles [rad] and velocities [rad/s], shape (n,).
+        dt: control period [s].
+    """
     p_k = inertia(nom, q) @ qd
     g_k = coriolis(nom, q, qd).T @ qd - gravity(nom, q)
     nxt = dict(obs)

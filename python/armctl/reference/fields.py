@@ -49,6 +49,8 @@ class Spec:
     #: (2,) or (2, 2); a callable of the owning object for shapes that follow another field
     shape: Any = None
     group_cls: Any = None
+    #: what a group accepts when wider than group_cls (a nominal model: any model object)
+    accepts: Any = None
     #: an extra requirement: (text, predicate(value, obj) -> bool)
     extra: tuple | None = None
     settable: bool = True
@@ -118,10 +120,11 @@ def matrix(default: Callable, unit: str, doc: str, equation: str = "", shape=(2,
     return _field(default, Spec("matrix", "ndarray", unit, doc, equation, shape=shape, **bounds))
 
 
-def group(default: Callable, cls, doc: str, equation: str = "", extra=None):
-    """A nested params object of class ``cls`` (validated by its own fields)."""
+def group(default: Callable, cls, doc: str, equation: str = "", extra=None, accepts=None):
+    """A nested params object of class ``cls`` (validated by its own fields); ``accepts``: a
+    wider class (or ``isinstance`` target) the value may have instead (a nominal model)."""
     return _field(default, Spec("group", cls.__name__, "", doc, equation, group_cls=cls,
-                                extra=extra))
+                                extra=extra, accepts=accepts))
 
 
 def specs(cls) -> list[tuple[str, Spec]]:
@@ -150,7 +153,7 @@ def _check_value(path: str, name: str, spec: Spec, value, obj, normalised: dict)
     """The normalised value of one field, or TypeError/ValueError starting with ``path``."""
     bad = f"{path}: must be {spec.rule()}"
     if spec.kind == "group":
-        if not isinstance(value, spec.group_cls):
+        if not isinstance(value, spec.group_cls if spec.accepts is None else spec.accepts):
             raise TypeError(f"{bad} (got {type(value).__name__})")
         if dataclasses.is_dataclass(value):
             check(value, path)

@@ -1,6 +1,10 @@
 """FV controller of the reference (C++ ``fv_controller.hpp``): the adaptive robust controller
 based on the filtered variable s of sec. 3.2, eqs. (17) and (19), with the real-time options
-of docs/REALTIME.md (projection, leakage, floor and cap of o, observer, hardened preset)."""
+of docs/REALTIME.md (projection, leakage, floor and cap of o, observer, hardened preset).
+
+Generic over the joint count n and the model: the nominal model is any model of
+:mod:`armctl.reference.dynamics` (the 2-link arm by default), the network has 2n inputs
+x = [q, qd], phi is a scalar and s, L, tau have shape (n,)."""
 
 from __future__ import annotations
 
@@ -13,17 +17,19 @@ from armctl import _limits
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
 from armctl.reference.disturbance_observer import DisturbanceObserverParams
-from armctl.reference.fields import _require_positive, _vec2
-from armctl.reference.model import (
-    ArmParams,
+from armctl.reference.dynamics import (
+    Model,
     coriolis,
-    default_nominal,
     gravity,
     inertia,
+    is_model,
+    joint_vector,
     min_inertia_eigenvalue,
 )
+from armctl.reference.fields import _require_positive
+from armctl.reference.model import ArmParams, default_nominal
 from armctl.reference.rbf_network import RbfNetwork
-from armctl.reference.safety import SafetyParams
+from armctl.reference.safety import JOINTS_MATCH, SafetyParams
 from armctl.reference.trajectory import ReferenceSample
 
 _INF = math.inf
@@ -34,11 +40,12 @@ HARDENED_GAIN_FACTOR = 1.0
 HARDENED_MIN_ROBUST_GAIN = 0.1
 
 
-def max_loop_gain(nominal: ArmParams, dt: float, factor: float = 1.0) -> float:
+def max_loop_gain(nominal, dt: float, factor: float = 1.0) -> float:
     """The largest total gain K on s one period allows: ``factor * lambda_min(Mbar) / dt``.
 
     The sampled loop ``s_{k+1} ~ (I - dt M^-1 K) s_k`` is stable for ``dt K / lambda_min(M) <
-    2`` (REALTIME.md); factor 1 is dead-beat on the nominal inertia.
+    2`` (REALTIME.md); factor 1 is dead-beat on the nominal inertia.  ``nominal``: any model
+    (lambda_min exact for the 2-link arm, over sampled configurations for a PinModel).
     """
     _require_positive("dt", dt)
     return factor * min_inertia_eigenvalue(nominal) / dt
@@ -55,7 +62,7 @@ def _cap_not_stale(value, p) -> bool:
     after the nominal model or r1 changed)."""
     dt = getattr(p, "hardened_dt", 0.0)
     if not (fl._is_real_scalar(dt) and 0.0 < dt <= _limits.MAX_DT and fl._is_real_scalar(p.r1)
-            and math.isfinite(p.r1) and isinstance(p.nominal, ArmParams)):
+            and math.isfinite(p.r1) and is_model(p.nominal)):
         return True  # hardened_dt itself is checked on its own line
     return bool(value <= _hardened_cap(p) * (1.0 + 1e-12))
 
@@ -90,10 +97,11 @@ class FVParams(fl.Validated):
                                 "the adaptive laws of the proof or as printed", "(19)")
     nominal: ArmParams = fl.group(default_nominal, ArmParams,
                                   "the known part of the model (Mbar, Cbar, Gbar; 60 %)",
-                                  "sec. 4")
+                                  "sec. 4", accepts=Model)
     network: RbfNetwork = fl.group(
         lambda: RbfNetwork.default(4, 7), RbfNetwork, "RBF network of phi on x = [q, qd]",
-        "Lemma 4", extra=("with 4 inputs [q, qd]", lambda v, p: v.n_inputs == 4))
+        "Lemma 4", extra=("with 2n inputs [q, qd] (n = nominal.dof)",
+                          lambda v, p: v.n_inputs == 2 * p.nominal.dof))
     a_hat0: float = fl.real(0.5, "1", "initial estimate a_hat(0)", "sec. 4.2")
     theta_hat0: float = fl.real(0.5, "N m", "initial estimate theta_hat(0)", "sec. 4.2")
     a_min: float = _bound(-_INF, "projection of a_hat: lower end", max=_INF,
@@ -113,10 +121,21 @@ class FVParams(fl.Validated):
         DisturbanceObserverParams, DisturbanceObserverParams,
         "lumped-disturbance observer (off by default; not in the paper)")
     safety: SafetyParams = fl.group(SafetyParams, SafetyParams,
-                                    "torque limits and measurement ranges (not in the paper)")
+                                    "torque limits and measurement ranges (not in the paper)",
+                                    extra=JOINTS_MATCH)
     hardened_dt: float = fl.real(0.0, "s", "the control period of the hardened preset (0: not "
                                  "the preset; not in the paper)", _OFF, min=0.0,
                                  max=_limits.MAX_DT)
+
+    @classmethod
+    def for_model(cls, nominal, n_nodes: int = 7, **overrides) -> FVParams:
+        """The defaults for the joint count n of ``nominal`` (any model): the default network
+        with 2n inputs and ``n_nodes`` nodes and safety limits of shape (n,) (all off), then
+        ``overrides``.  For the 2-link arm the result equals ``FVParams(nominal=nominal)``."""
+        n = nominal.dof
+        kw = {"nominal": nominal, "network": RbfNetwork.default(2 * n, n_nodes),
+              "safety": SafetyParams.for_joints(n)}
+        return cls(**{**kw, **overrides})
 
     @classmethod
     def hardened(cls, dt: float, **overrides) -> FVParams:
@@ -242,15 +261,16 @@ class FVController(Controller):
                 "o": ctx["o"]}
 
     def lumped_uncertainty(
-        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+        self, true_arm, t: float, q, qd, ref: ReferenceSample
     ) -> np.ndarray:
         """The lumped uncertainty of (17): ``mu_bar = -dC qd - dG + dC s + dM L``.
 
-        ``dX = X(true_arm) - X(nominal)``, all at (q, qd); s and L as in :meth:`step`.
-        Returns mu_bar, shape (2,) (t unused).
+        ``dX = X(true_arm) - X(nominal)``, all at (q, qd); s and L as in :meth:`step`;
+        ``true_arm``: the plant, any model with the nominal model's joint count.
+        Returns mu_bar, shape (n,) (t unused).
         """
-        q = _vec2("q", q)
-        qd = _vec2("qd", qd)
+        q = joint_vector("q", q, self.n)
+        qd = joint_vector("qd", qd, self.n)
         nom = self.params.nominal
         _, _, s, L = self._filtered(q, qd, ref)
         delta_m = inertia(true_arm, q) - inertia(nom, q)

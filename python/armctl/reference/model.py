@@ -3,16 +3,20 @@
 Joint angles ``q = [q1, q2]`` are measured from the horizontal (gravity along -y), so the
 gravity torque is proportional to ``cos q1``.  Vectors have shape (2,), matrices (2, 2).
 Equation numbers are the paper's; departures from the print are marked "erratum".
+:class:`ArmParams` is a model of :mod:`armctl.reference.dynamics` (``dof = 2``; its methods
+are the closed-form functions of this module, so their numbers are exactly these).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from armctl.reference import fields as fl
+from armctl.reference.dynamics import DynamicsTerms
 from armctl.reference.fields import _require_positive, _vec2
 
 
@@ -46,8 +50,40 @@ class ArmParams:
     I2: float = _pos(20.42e-3, "kg m^2", "inertia of link 2 about its centre of mass")
     g: float = _nonneg(9.8, "m/s^2", "gravitational acceleration", "Table 1")
 
+    #: joint count (the model interface of :mod:`armctl.reference.dynamics`; C++ ``kDof``)
+    dof: ClassVar[int] = 2
+
     def __post_init__(self) -> None:
         fl.apply(self)
+
+    # The model interface (armctl.reference.dynamics): the closed forms of this module.
+    def inertia(self, q) -> np.ndarray:
+        """M(q) of (1): :func:`inertia`."""
+        return inertia(self, q)
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """C(q, qd) of (1): :func:`coriolis`."""
+        return coriolis(self, q, qd)
+
+    def gravity(self, q) -> np.ndarray:
+        """G(q) of (1): :func:`gravity`."""
+        return gravity(self, q)
+
+    def forward_dynamics(self, q, qd, tau, f) -> np.ndarray:
+        """qdd of (1)/(2): :func:`forward_dynamics`."""
+        return forward_dynamics(self, q, qd, tau, f)
+
+    def dynamics_terms(self, q, qd) -> DynamicsTerms:
+        """M, C, G of (1) at once (each as its own function computes it)."""
+        return DynamicsTerms(inertia(self, q), coriolis(self, q, qd), gravity(self, q))
+
+    def min_inertia_eigenvalue(self) -> float:
+        """lambda_min of M over every q: :func:`min_inertia_eigenvalue`."""
+        return min_inertia_eigenvalue(self)
+
+    def scaled(self, fraction: float) -> ArmParams:
+        """The nominal model at ``fraction`` of the inertial parameters: :func:`nominal`."""
+        return nominal(self, fraction)
 
 
 def inertia(arm: ArmParams, q) -> np.ndarray:

@@ -1,6 +1,6 @@
 """PD baseline of the reference (C++ ``pd_controller.hpp``; not in the paper, docs/STUDIES.md):
 PD feedback plus nominal gravity compensation, with the safety layer of the adaptive
-controllers."""
+controllers.  Generic over the joint count n (the nominal model's): e, tau have shape (n,)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
-from armctl.reference.fields import _vec2
-from armctl.reference.model import ArmParams, default_nominal, gravity
-from armctl.reference.safety import SafetyParams
+from armctl.reference.dynamics import Model, gravity, joint_vector
+from armctl.reference.model import ArmParams, default_nominal
+from armctl.reference.safety import JOINTS_MATCH, SafetyParams
 from armctl.reference.trajectory import ReferenceSample
 
 
@@ -21,17 +21,29 @@ def baseline_fields(kp: float, kp_unit: str, kd: float, kd_unit: str, model: str
         fl.real(kp, kp_unit, "proportional gain (not in the paper)", "", min=0.0,
                 min_inclusive=False),
         fl.real(kd, kd_unit, "derivative gain (not in the paper)", "", min=0.0),
-        fl.group(default_nominal, ArmParams, f"the known model ({model}; 60 %)", "sec. 4"),
+        fl.group(default_nominal, ArmParams, f"the known model ({model}; 60 %)", "sec. 4",
+                 accepts=Model),
         fl.group(SafetyParams, SafetyParams,
-                 "torque limits and measurement ranges (not in the paper)"),
+                 "torque limits and measurement ranges (not in the paper)", extra=JOINTS_MATCH),
     )
+
+
+class ForModel:
+    """Mixin of the baselines' params: :meth:`for_model`."""
+
+    @classmethod
+    def for_model(cls, nominal, **overrides):
+        """The defaults for the joint count n of ``nominal`` (any model): safety limits of
+        shape (n,) (all off), then ``overrides``."""
+        kw = {"nominal": nominal, "safety": SafetyParams.for_joints(nominal.dof)}
+        return cls(**{**kw, **overrides})
 
 
 _PD = baseline_fields(100.0, "N m/rad", 20.0, "N m s/rad", "Gbar")
 
 
 @dataclass(eq=False)
-class PDParams(fl.Validated):
+class PDParams(ForModel, fl.Validated):
     """Gains and model of the PD + nominal gravity compensation baseline:
     ``tau = -kp e - kd e_dot + Gbar(q)``, ``e = q - xd``."""
 
@@ -51,7 +63,7 @@ class PDController(Controller):
         self.reset()
 
     def _torque(self, t, q, qd, ref: ReferenceSample):
-        """``tau = -kp e - kd e_dot + Gbar(q)`` [N m], shape (2,), and the internals."""
+        """``tau = -kp e - kd e_dot + Gbar(q)`` [N m], shape (n,), and the internals."""
         p = self.params
         e = q - ref.xd
         edot = qd - ref.xd_dot
@@ -59,8 +71,8 @@ class PDController(Controller):
         return tau, {"e": e, "edot": edot}
 
     def lumped_uncertainty(
-        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+        self, true_arm, t: float, q, qd, ref: ReferenceSample
     ):
-        """The model error left uncompensated, ``mu = -(G(q) - Gbar(q))``, shape (2,)."""
-        q = _vec2("q", q)
+        """The model error left uncompensated, ``mu = -(G(q) - Gbar(q))``, shape (n,)."""
+        q = joint_vector("q", q, self.n)
         return -(gravity(true_arm, q) - gravity(self.params.nominal, q))

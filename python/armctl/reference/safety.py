@@ -1,5 +1,8 @@
 """Safety layer of the reference (C++ ``safety.hpp``; not in the paper, docs/REALTIME.md):
-torque limits, accepted measurement ranges and the fault torque.  Every default is "off"."""
+torque limits, accepted measurement ranges and the fault torque.  Every default is "off".
+
+Every limit is a joint vector of shape (n,): n follows ``tau_max`` (2 by default; build the
+limits of an n-joint arm with :meth:`SafetyParams.for_joints`)."""
 
 from __future__ import annotations
 
@@ -18,9 +21,16 @@ def _inf2(sign: float = 1.0):
     return lambda: np.array([sign * _INF, sign * _INF])
 
 
+def _joints(p) -> tuple:
+    """The shape every limit has: that of tau_max when it is a non-empty vector, else (2,)."""
+    shape = np.shape(p.tau_max)
+    return shape if len(shape) == 1 and shape[0] >= 1 else (2,)
+
+
 def _limit(unit: str, doc: str, **bounds):
     """A per-joint limit, +-inf allowed (no limit), never NaN."""
-    return fl.vector(_inf2(), unit, doc, "not in the paper", allow_inf=True, **bounds)
+    return fl.vector(_inf2(), unit, doc, "not in the paper", allow_inf=True, shape=_joints,
+                     **bounds)
 
 
 @dataclass(eq=False)
@@ -40,7 +50,7 @@ class SafetyParams(fl.Validated):
                                 "the torque a failed step returns (not in the paper)")
     q_min: np.ndarray = fl.vector(_inf2(-1.0), "rad", "accepted q_i >= q_min_i",
                                   "not in the paper", allow_inf=True, max=_INF,
-                                  max_inclusive=False)
+                                  max_inclusive=False, shape=_joints)
     q_max: np.ndarray = _limit("rad", "accepted q_i <= q_max_i", min="q_min")
     qd_max: np.ndarray = _limit("rad/s", "accepted |qd_i| <= qd_max_i", min=0.0)
     t_min: float = fl.real(-_INF, "s", "accepted t >= t_min", "not in the paper",
@@ -51,6 +61,21 @@ class SafetyParams(fl.Validated):
     xd_dot_max: np.ndarray = _limit("rad/s", "accepted |xd_dot_i| <= xd_dot_max_i", min=0.0)
     xd_ddot_max: np.ndarray = _limit("rad/s^2", "accepted |xd_ddot_i| <= xd_ddot_max_i",
                                      min=0.0)
+
+    @classmethod
+    def for_joints(cls, n: int, **overrides) -> SafetyParams:
+        """Every limit off for an n-joint arm (arrays of shape (n,)), then ``overrides``."""
+        if isinstance(n, bool) or int(n) != n or n < 1:
+            raise ValueError(f"n must be an integer >= 1, got {n!r}")
+        inf = np.full(int(n), _INF)
+        kw = {"tau_max": inf, "q_min": -inf, "q_max": inf, "qd_max": inf, "xd_max": inf,
+              "xd_dot_max": inf, "xd_ddot_max": inf}
+        return cls(**{**kw, **overrides})
+
+    @property
+    def n(self) -> int:
+        """The joint count of the limits (the length of tau_max)."""
+        return int(np.shape(self.tau_max)[0])
 
     def measurement_fault(self, t: float, q, qd, ref: ReferenceSample):
         """``None`` if the measurement is usable, else ``(status, field)``: status
@@ -84,4 +109,9 @@ class SafetyParams(fl.Validated):
         """The torque a failed step returns: zero, or the last good torque (fault_torque)."""
         if self.fault_torque == "last_good":
             return last_tau.copy()
-        return np.zeros(2)
+        return np.zeros(np.shape(last_tau))
+
+
+#: The extra rule of a controller's safety group: one limit per joint of its nominal model.
+JOINTS_MATCH = ("with limits of shape (n,), n the nominal model's joint count",
+                lambda v, p: v.n == int(getattr(p.nominal, "dof", 2)))

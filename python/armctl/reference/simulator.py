@@ -1,5 +1,10 @@
 """Closed-loop simulator of the reference (C++ ``simulator.hpp``): the plant (2) with the
-exogenous system, held torque over each control period, classical RK4 substeps."""
+exogenous system, held torque over each control period, classical RK4 substeps.
+
+Generic over the plant (any model of :mod:`armctl.reference.dynamics`, n joints), the
+controller (whose nominal model has the same n) and the trajectory (``sample(t)`` or any
+callable ``t -> (xd, xd_dot, xd_ddot)``); the n-joint disturbance repeats the paper's 2-joint
+pattern (:func:`armctl.reference.disturbance.disturbance`)."""
 
 from __future__ import annotations
 
@@ -11,8 +16,9 @@ from armctl import _limits
 from armctl.reference import fields as fl
 from armctl.reference.disturbance import DisturbanceParams, exo_rate
 from armctl.reference.disturbance import disturbance as _disturbance_torque
-from armctl.reference.model import ArmParams, forward_dynamics
-from armctl.reference.trajectory import ReferenceSample, SinusoidReference
+from armctl.reference.dynamics import forward_dynamics
+from armctl.reference.model import ArmParams
+from armctl.reference.trajectory import ReferenceSample, SinusoidReference, sample_reference
 
 
 @dataclass(eq=False)
@@ -27,27 +33,36 @@ class SimSettings(fl.Validated):
                               extra=("at most 1e9 control periods (duration/dt <= 1e9)",
                                      lambda v, s: v / s.dt <= _limits.MAX_PERIODS))
     q0: np.ndarray = fl.vector(lambda: np.array([0.3, 0.7]), "rad", "initial joint angles",
-                               "sec. 4.1")
+                               "sec. 4.1", shape=lambda s: _joints(s.q0))
     qd0: np.ndarray = fl.vector(lambda: np.array([0.0, 0.0]), "rad/s",
-                                "initial joint velocities", "sec. 4.1")
+                                "initial joint velocities", "sec. 4.1",
+                                shape=lambda s: _joints(s.q0))
+
+
+def _joints(q0) -> tuple:
+    """The shape of q0 and qd0: that of q0 when it is a non-empty vector, else (2,)."""
+    shape = np.shape(q0)
+    return shape if len(shape) == 1 and shape[0] >= 1 else (2,)
 
 
 def _plant_rate(
-    arm: ArmParams, dist: DisturbanceParams, t: float, x: np.ndarray, tau: np.ndarray
+    arm, dist: DisturbanceParams, t: float, x: np.ndarray, tau: np.ndarray
 ) -> np.ndarray:
-    """Right-hand side of the plant (2) with the exogenous system, x = [q, qd, omega] (6,).
+    """Right-hand side of the plant (2) with the exogenous system, x = [q, qd, omega]
+    (2n + 2,), n = arm.dof.
 
     ``d/dt q = qd``, ``d/dt qd = M^{-1}(tau - f(t, omega) - C qd - G)``,
     ``d/dt omega = Mexo omega``.
     """
-    q, qd, omega = x[0:2], x[2:4], x[4:6]
-    f = _disturbance_torque(dist, t, omega)
+    n = arm.dof
+    q, qd, omega = x[0:n], x[n:2 * n], x[2 * n:2 * n + 2]
+    f = _disturbance_torque(dist, t, omega, n)
     qdd = forward_dynamics(arm, q, qd, tau, f)
     return np.concatenate([qd, qdd, exo_rate(dist, omega)])
 
 
 def _rk4_period(
-    arm: ArmParams,
+    arm,
     dist: DisturbanceParams,
     t0: float,
     x: np.ndarray,
@@ -95,8 +110,8 @@ def simulate(
     dt: float = 1e-3,
     substeps: int = 4,
     duration: float = 20.0,
-    q0=(0.3, 0.7),
-    qd0=(0.0, 0.0),
+    q0=None,
+    qd0=None,
     *,
     memory_budget=None,
 ) -> dict:
@@ -112,15 +127,20 @@ def simulate(
 
     Args:
         controller: a BacksteppingController, FVController, ZeroController or any object
-            with ``step``, ``internals`` and ``lumped_uncertainty`` of the same form.
-        arm: the true plant (default ArmParams()).
-        disturbance: the disturbance (default DisturbanceParams()); omega(0) = omega0.
-        reference: any object with ``sample(t) -> ReferenceSample`` (default
-            SinusoidReference(), the paper's [sin t, cos t]).
+            with ``step``, ``internals`` and ``lumped_uncertainty`` of the same form, for
+            the plant's joint count n (its ``n``, when it has one, must equal ``arm.dof``).
+        arm: the true plant, any model of :mod:`armctl.reference.dynamics` with n joints
+            (default ArmParams(), n = 2).
+        disturbance: the disturbance (default DisturbanceParams()); omega(0) = omega0; for
+            n joints joint i gets the paper's component i mod 2.
+        reference: any object with ``sample(t) -> ReferenceSample`` or any callable
+            ``t -> (xd, xd_dot, xd_ddot)``, each of shape (n,) (default
+            SinusoidReference(), the paper's [sin t, cos t]; n = 2 only).
         dt: control period [s], > 0.
         substeps: RK4 steps per control period, integer >= 1.
         duration: simulated time [s], >= dt, at most 1e9 periods (the core's rules).
-        q0, qd0: initial joint angles [rad] and velocities [rad/s], shape (2,) (sec. 4.1).
+        q0, qd0: initial joint angles [rad] and velocities [rad/s], shape (n,) (sec. 4.1;
+            defaults: [0.3, 0.7] for n = 2, q0 required otherwise; qd0 = 0).
         memory_budget: bytes (or a size such as "2GiB") the outputs may take, as the core
             counts them (float64 arrays); default ARMCTL_MEMORY_BUDGET, else 2 GiB. A run
             above it raises MemoryError before anything runs (armctl._limits).
@@ -128,7 +148,7 @@ def simulate(
     Returns:
         dict of numpy arrays with one row per recorded sample: ``t`` (n+1,), ``q``,
         ``qd``, ``omega``, ``xd``, ``xd_dot``, ``xd_ddot``, ``tau``, ``f``, ``mu`` (each
-        (n+1, 2)), one key per controller internal ((n+1,) or (n+1, 2)), plus
+        (n+1, joints); omega (n+1, 2)), one key per controller internal, plus
         ``status`` and ``failed_step`` (int; -1 when ok).  Stopping rule (DESIGN.md): if
         the plant state at t_k is non-finite, the run stops with status "diverged" and
         failed_step = k; if the controller's step at t_k fails (``try_step`` returns a
@@ -137,12 +157,25 @@ def simulate(
         Either way rows 0..k-1 (the last good samples) are kept.
     """
     arm = ArmParams() if arm is None else arm
+    joints = int(arm.dof)
     dist = DisturbanceParams() if disturbance is None else disturbance
     reference = SinusoidReference() if reference is None else reference
+    if q0 is None:
+        if joints != 2:
+            raise ValueError(f"q0: the initial joint angles of the {joints}-joint plant must "
+                             "be given")
+        q0 = (0.3, 0.7)  # sec. 4.1
+    qd0 = np.zeros(joints) if qd0 is None else qd0
     # The core's rules and caps (simulator.hpp, armctl._limits), checked before anything runs.
     settings = SimSettings(dt=dt, substeps=substeps, duration=duration, q0=q0, qd0=qd0)
     dt, substeps, duration = settings.dt, settings.substeps, settings.duration
     q0, qd0 = settings.q0, settings.qd0
+    if q0.shape != (joints,):
+        raise ValueError(f"SimSettings.q0: must have shape ({joints},) for the {joints}-joint "
+                         f"plant (got {q0.shape})")
+    ctrl_joints = getattr(controller, "n", joints)
+    if ctrl_joints != joints:
+        raise ValueError(f"controller: has {ctrl_joints} joints, the plant {joints}")
     _limits.check_memory(dt, duration, _CORE_INTERNALS.get(type(controller).__name__, 0),
                          memory_budget)
 
@@ -159,8 +192,9 @@ def simulate(
         if not np.all(np.isfinite(x)):  # the state at t_k: rows 0..k-1 are kept
             status, failed_step = "diverged", k
             break
-        q, qd, omega = x[0:2].copy(), x[2:4].copy(), x[4:6].copy()
-        ref = reference.sample(t)
+        q, qd = x[0:joints].copy(), x[joints:2 * joints].copy()
+        omega = x[2 * joints:2 * joints + 2].copy()
+        ref = sample_reference(reference, t)
         step_status, tau = _controller_step(controller, t, q, qd, ref, dt)
         if step_status != "ok":  # the step failed at t_k: rows 0..k-1 are kept
             status, failed_step = step_status, k
@@ -174,7 +208,7 @@ def simulate(
         rows["xd_dot"].append(np.asarray(ref.xd_dot, dtype=float))
         rows["xd_ddot"].append(np.asarray(ref.xd_ddot, dtype=float))
         rows["tau"].append(tau)
-        rows["f"].append(_disturbance_torque(dist, t, omega))
+        rows["f"].append(_disturbance_torque(dist, t, omega, joints))
         rows["mu"].append(controller.lumped_uncertainty(arm, t, q, qd, ref))
         for name, value in controller.internals.items():
             if name in rows:
@@ -185,9 +219,11 @@ def simulate(
             with np.errstate(all="ignore"):  # a diverging run may overflow; checked at k + 1
                 x = _rk4_period(arm, dist, t, x, tau, dt, substeps)
 
-    # (n_rows,) for t, (n_rows, 2) for the rest, also when no row was kept
+    # (n_rows,) for t, (n_rows, 2) for omega, (n_rows, joints) for the rest, also when no
+    # row was kept
+    width = {"t": (), "omega": (2,)}
     result: dict = {
-        name: np.array(values, dtype=float).reshape((len(values),) + (() if name == "t" else (2,)))
+        name: np.array(values, dtype=float).reshape((len(values),) + width.get(name, (joints,)))
         for name, values in rows.items()
     }
     result.update({name: np.array(values) for name, values in internal_rows.items()})

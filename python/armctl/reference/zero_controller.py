@@ -1,18 +1,26 @@
 """Zero controller of the reference (C++ ``zero_controller.hpp``): no torque, for open-loop
-runs and energy tests."""
+runs and energy tests, for any joint count n."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from armctl.reference.model import ArmParams
 from armctl.reference.trajectory import ReferenceSample
 
 
 class ZeroController:
-    """Applies no torque; for open-loop runs and energy tests."""
+    """Applies no torque; for open-loop runs and energy tests.
+
+    Args:
+        n: the joint count (default 2, the paper's arm).
+    """
 
     n_adaptive_parameters = 0
+
+    def __init__(self, n: int = 2) -> None:
+        if isinstance(n, bool) or int(n) != n or n < 1:
+            raise ValueError(f"n must be an integer >= 1, got {n!r}")
+        self.n = int(n)
 
     def reset(self) -> None:
         """Nothing to reset."""
@@ -23,11 +31,11 @@ class ZeroController:
         return {}
 
     def step(self, t: float, q, qd, ref: ReferenceSample, dt: float) -> np.ndarray:
-        """Returns tau = 0, shape (2,)."""
-        return np.zeros(2)
+        """Returns tau = 0, shape (n,)."""
+        return np.zeros(self.n)
 
     def lumped_uncertainty(
-        self, true_arm: ArmParams, t: float, q, qd, ref: ReferenceSample
+        self, true_arm, t: float, q, qd, ref: ReferenceSample
     ) -> np.ndarray:
-        """No model, no uncertainty: zeros, shape (2,)."""
-        return np.zeros(2)
+        """No model, no uncertainty: zeros, shape (n,)."""
+        return np.zeros(self.n)
