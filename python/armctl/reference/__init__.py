@@ -16,10 +16,18 @@ One module per C++ header, named after it: :mod:`.model`, :mod:`.disturbance`,
 :mod:`.zero_controller`, :mod:`.simulator`.  Equation numbers are the paper's; where the code
 departs from the print it says so ("erratum") and why.
 
+Generic over the joint count n and the model (:mod:`.dynamics`, the model interface): the
+paper's closed-form 2-link arm (:class:`ArmParams`, n = 2) or any URDF through Pinocchio
+(:class:`PinModel`, :mod:`.pin_model`); the laws, the safety layer, the observer, the
+disturbance (:meth:`DisturbanceParams.for_joints`), the sinusoid and the simulator take n from
+the model.  For the 2-link arm every number is the closed form's, unchanged.
+
 Conventions
 -----------
-* Joint angles ``q = [q1, q2]`` are measured from the horizontal (gravity along -y).
-* Every vector is a NumPy array of shape (2,) unless stated; matrices are (2, 2).
+* Joint angles ``q = [q1, q2]`` of the 2-link arm are measured from the horizontal (gravity
+  along -y).
+* Every joint vector is a NumPy array of shape (n,) unless stated; matrices are (n, n)
+  (n = 2 for the paper's arm).
 * The controllers are sampled: ``step`` computes the torque with the *current*
   estimates, then advances the adaptive laws by one forward-Euler step of length ``dt``.
 * The simulator holds the torque over each control period and advances the plant
@@ -35,24 +43,27 @@ from armctl.reference.computed_torque_controller import (
 )
 from armctl.reference.disturbance import DisturbanceParams, disturbance, exo_rate
 from armctl.reference.disturbance_observer import DisturbanceObserverParams
-from armctl.reference.fields import _real
-from armctl.reference.fv_controller import FVController, FVParams, max_loop_gain
-from armctl.reference.model import (
-    ArmParams,
+from armctl.reference.dynamics import (
+    DynamicsTerms,
+    Model,
     coriolis,
+    dof,
+    dynamics_terms,
     forward_dynamics,
     gravity,
     inertia,
-    kinetic_energy,
+    is_model,
     min_inertia_eigenvalue,
-    nominal,
-    potential_energy,
 )
+from armctl.reference.fields import _real
+from armctl.reference.fv_controller import FVController, FVParams, max_loop_gain
+from armctl.reference.model import ArmParams, kinetic_energy, nominal, potential_energy
 from armctl.reference.pd_controller import PDController, PDParams
+from armctl.reference.pin_model import PinModel
 from armctl.reference.rbf_network import RbfNetwork, default_centres
 from armctl.reference.safety import SafetyParams
 from armctl.reference.simulator import SimSettings, simulate
-from armctl.reference.trajectory import ReferenceSample, SinusoidReference
+from armctl.reference.trajectory import ReferenceSample, SinusoidReference, sample_reference
 from armctl.reference.zero_controller import ZeroController
 
 __all__ = [
@@ -62,6 +73,7 @@ __all__ = [
     "DisturbanceObserverParams", "min_inertia_eigenvalue", "max_loop_gain",
     "BacksteppingParams", "BacksteppingController", "FVParams", "FVController",
     "ZeroController", "SimSettings", "simulate", "PDParams", "PDController",
-    "ComputedTorqueParams", "ComputedTorqueController",
+    "ComputedTorqueParams", "ComputedTorqueController", "Model", "is_model", "dof",
+    "DynamicsTerms", "dynamics_terms", "PinModel", "sample_reference",
 ]
 _ = _real  # used by armctl.simulation (array checks naming the field)

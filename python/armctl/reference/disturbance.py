@@ -1,9 +1,13 @@
 """Disturbance of the reference (C++ ``disturbance.hpp``): the multiple disturbance of
 sec. 4, ``f = F omega + f_d(t)`` with the exogenous system ``omega_dot = Mexo omega``.
 
-For an n-joint arm the paper's 2-joint pattern is repeated over the joints: joint i gets the
-paper's component i mod 2, ``f_i = f_{i mod 2}`` (one exogenous state omega of shape (2,)
-drives them all); n = 2 is the paper's disturbance, unchanged."""
+For an n-joint arm the paper's 2-joint pattern is repeated over the joints (joint i uses the
+pattern of joint i mod 2): ``f_d,i = A_i sin(w t)`` on even joints and ``A_i cos(w t)`` on odd
+ones, and the defaults of F and Mexo are block diagonal with the paper's 2 x 2 blocks (a last
+odd joint gets the first block's diagonal entry), omega(0) = 1, A_i = 0.1 N m
+(:meth:`DisturbanceParams.for_joints`).  omega, F and Mexo have n rows; n follows omega0
+(2 by default).  For n = 2 this is exactly the paper's.
+"""
 
 from __future__ import annotations
 
@@ -12,55 +16,93 @@ from dataclasses import dataclass
 import numpy as np
 
 from armctl.reference import fields as fl
-from armctl.reference.fields import _vec2
+from armctl.reference.dynamics import joint_vector
+
+#: The paper's 2 x 2 blocks (sec. 4).
+PAPER_F = ((10.0, 20.0), (5.0, 6.0))
+PAPER_MEXO = ((-0.5, 0.0), (0.0, -0.1))
+
+
+def _n(d) -> int:
+    """The joint count of a disturbance: the length of omega0 when it is a vector, else 2."""
+    shape = np.shape(d.omega0)
+    return shape[0] if len(shape) == 1 and shape[0] >= 1 else 2
+
+
+def repeat_blocks(block, n: int) -> np.ndarray:
+    """The 2 x 2 ``block`` repeated block-diagonally over n joints (joint i: row i mod 2 of
+    the block; a last odd joint gets ``block[0][0]``), shape (n, n)."""
+    b = np.asarray(block, dtype=float)
+    m = np.zeros((n, n))
+    for i in range(n):
+        for j in range((i // 2) * 2, min(n, (i // 2) * 2 + 2)):
+            m[i, j] = b[i % 2, j % 2]
+    return m
 
 
 # eq=False: the fields are arrays, so the generated __eq__/__hash__ would not work.
 @dataclass(frozen=True, eq=False)
 class DisturbanceParams:
     """Multiple disturbance of sec. 4 (every field finite; arrays stored as read-only float
-    copies).  ``omega0``: the paper is silent; [1, 1] (DESIGN.md defaults)."""
+    copies).  ``omega0``: the paper is silent; [1, 1] (DESIGN.md defaults).  F and Mexo have
+    shape (n, n), omega0 and fd_amplitude (n,), n the length of omega0."""
 
-    F: np.ndarray = fl.matrix(lambda: np.array([[10.0, 20.0], [5.0, 6.0]]), "N m",
-                              "gain of the exogenous state in f = F omega + f_d", "sec. 4")
-    Mexo: np.ndarray = fl.matrix(lambda: np.array([[-0.5, 0.0], [0.0, -0.1]]), "1/s",
-                                 "the paper's script-M: omega_dot = Mexo omega", "sec. 4")
+    F: np.ndarray = fl.matrix(lambda: np.array(PAPER_F), "N m",
+                              "gain of the exogenous state in f = F omega + f_d", "sec. 4",
+                              shape=lambda d: (_n(d), _n(d)))
+    Mexo: np.ndarray = fl.matrix(lambda: np.array(PAPER_MEXO), "1/s",
+                                 "the paper's script-M: omega_dot = Mexo omega", "sec. 4",
+                                 shape=lambda d: (_n(d), _n(d)))
     omega0: np.ndarray = fl.vector(lambda: np.array([1.0, 1.0]), "1",
-                                   "initial exogenous state omega(0) (not in the paper)")
+                                   "initial exogenous state omega(0) (not in the paper)",
+                                   shape=lambda d: (_n(d),))
     fd_amplitude: np.ndarray = fl.vector(lambda: np.array([0.1, 0.1]), "N m",
                                          "amplitudes of f_d = [a1 sin(w t), a2 cos(w t)]",
-                                         "sec. 4")
+                                         "sec. 4", shape=lambda d: (_n(d),))
     fd_frequency: float = fl.real(1.0, "rad/s", "frequency w of f_d", "sec. 4")
 
     def __post_init__(self) -> None:
         fl.apply(self)
 
+    @classmethod
+    def for_joints(cls, n: int, **overrides) -> DisturbanceParams:
+        """The paper's disturbance repeated over n joints (module docstring), then
+        ``overrides``; n = 2 gives the defaults."""
+        if isinstance(n, bool) or int(n) != n or n < 1:
+            raise ValueError(f"n must be an integer >= 1, got {n!r}")
+        n = int(n)
+        kw = {"F": repeat_blocks(PAPER_F, n), "Mexo": repeat_blocks(PAPER_MEXO, n),
+              "omega0": np.ones(n), "fd_amplitude": np.full(n, 0.1)}
+        return cls(**{**kw, **overrides})
 
-def disturbance(dist: DisturbanceParams, t: float, omega, joints: int = 2) -> np.ndarray:
+    @property
+    def n(self) -> int:
+        """The joint count (the length of omega0)."""
+        return int(self.omega0.shape[0])
+
+
+def disturbance(dist: DisturbanceParams, t: float, omega) -> np.ndarray:
     """Disturbance torque ``f(t, omega) = F omega + f_d(t)`` (sec. 4).
 
     ``f_d(t) = [fd_amplitude1 sin(fd_frequency t), fd_amplitude2 cos(fd_frequency t)]``
-    (the paper's ``[0.1 sin t, 0.1 cos t]``).
+    (the paper's ``[0.1 sin t, 0.1 cos t]``); for n joints, sin on even and cos on odd joints.
 
     Args:
         dist: the disturbance parameters.
         t: time [s].
-        omega: exogenous state, shape (2,).
-        joints: the joint count n (default 2, the paper's arm); joint i gets component
-            i mod 2 of the paper's f.
+        omega: exogenous state, shape (n,).
 
     Returns:
         f [N m], shape (n,).
     """
-    omega = _vec2("omega", omega)
+    omega = joint_vector("omega", omega, dist.n)
     wt = dist.fd_frequency * t
-    f_d = np.array([dist.fd_amplitude[0] * np.sin(wt), dist.fd_amplitude[1] * np.cos(wt)])
-    f = dist.F @ omega + f_d
-    if joints == 2:
-        return f
-    if isinstance(joints, bool) or int(joints) != joints or joints < 1:
-        raise ValueError(f"joints must be an integer >= 1, got {joints!r}")
-    return f[np.arange(int(joints)) % 2]  # joint i: the paper's pattern of joint i mod 2
+    if dist.n == 2:
+        f_d = np.array([dist.fd_amplitude[0] * np.sin(wt), dist.fd_amplitude[1] * np.cos(wt)])
+    else:  # joint i: the pattern of joint i mod 2
+        trig = np.array([np.sin(wt), np.cos(wt)])[np.arange(dist.n) % 2]
+        f_d = dist.fd_amplitude * trig
+    return dist.F @ omega + f_d
 
 
 def exo_rate(dist: DisturbanceParams, omega) -> np.ndarray:
@@ -68,9 +110,9 @@ def exo_rate(dist: DisturbanceParams, omega) -> np.ndarray:
 
     Args:
         dist: the disturbance parameters.
-        omega: exogenous state, shape (2,).
+        omega: exogenous state, shape (n,).
 
     Returns:
-        omega_dot, shape (2,).
+        omega_dot, shape (n,).
     """
-    return dist.Mexo @ _vec2("omega", omega)
+    return dist.Mexo @ joint_vector("omega", omega, dist.n)

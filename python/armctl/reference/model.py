@@ -221,10 +221,12 @@ def nominal(arm: ArmParams, fraction: float) -> ArmParams:
     ``Mbar = fraction M``, ``Cbar = fraction C`` and ``Gbar = fraction G`` (up to rounding).
 
     Args:
-        arm: the true arm.
+        arm: the true arm (another model: its own ``scaled(fraction)``, e.g. PinModel).
         fraction: the known fraction, > 0 (the paper's 0.6).
     """
     _require_positive("fraction", fraction)
+    if not isinstance(arm, ArmParams):
+        return arm.scaled(fraction)
     return replace(
         arm,
         m1=arm.m1 * fraction,

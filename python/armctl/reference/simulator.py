@@ -4,7 +4,7 @@ exogenous system, held torque over each control period, classical RK4 substeps.
 Generic over the plant (any model of :mod:`armctl.reference.dynamics`, n joints), the
 controller (whose nominal model has the same n) and the trajectory (``sample(t)`` or any
 callable ``t -> (xd, xd_dot, xd_ddot)``); the n-joint disturbance repeats the paper's 2-joint
-pattern (:func:`armctl.reference.disturbance.disturbance`)."""
+pattern (:meth:`armctl.reference.disturbance.DisturbanceParams.for_joints`)."""
 
 from __future__ import annotations
 
@@ -49,14 +49,14 @@ def _plant_rate(
     arm, dist: DisturbanceParams, t: float, x: np.ndarray, tau: np.ndarray
 ) -> np.ndarray:
     """Right-hand side of the plant (2) with the exogenous system, x = [q, qd, omega]
-    (2n + 2,), n = arm.dof.
+    (3n,), n = arm.dof.
 
     ``d/dt q = qd``, ``d/dt qd = M^{-1}(tau - f(t, omega) - C qd - G)``,
     ``d/dt omega = Mexo omega``.
     """
     n = arm.dof
-    q, qd, omega = x[0:n], x[n:2 * n], x[2 * n:2 * n + 2]
-    f = _disturbance_torque(dist, t, omega, n)
+    q, qd, omega = x[0:n], x[n:2 * n], x[2 * n:3 * n]
+    f = _disturbance_torque(dist, t, omega)
     qdd = forward_dynamics(arm, q, qd, tau, f)
     return np.concatenate([qd, qdd, exo_rate(dist, omega)])
 
@@ -131,8 +131,8 @@ def simulate(
             the plant's joint count n (its ``n``, when it has one, must equal ``arm.dof``).
         arm: the true plant, any model of :mod:`armctl.reference.dynamics` with n joints
             (default ArmParams(), n = 2).
-        disturbance: the disturbance (default DisturbanceParams()); omega(0) = omega0; for
-            n joints joint i gets the paper's component i mod 2.
+        disturbance: the disturbance, for n joints (default
+            DisturbanceParams.for_joints(n): the paper's for n = 2); omega(0) = omega0.
         reference: any object with ``sample(t) -> ReferenceSample`` or any callable
             ``t -> (xd, xd_dot, xd_ddot)``, each of shape (n,) (default
             SinusoidReference(), the paper's [sin t, cos t]; n = 2 only).
@@ -140,7 +140,7 @@ def simulate(
         substeps: RK4 steps per control period, integer >= 1.
         duration: simulated time [s], >= dt, at most 1e9 periods (the core's rules).
         q0, qd0: initial joint angles [rad] and velocities [rad/s], shape (n,) (sec. 4.1;
-            defaults: [0.3, 0.7] for n = 2, q0 required otherwise; qd0 = 0).
+            defaults: the paper's [0.3, 0.7] repeated over the joints, qd0 = 0).
         memory_budget: bytes (or a size such as "2GiB") the outputs may take, as the core
             counts them (float64 arrays); default ARMCTL_MEMORY_BUDGET, else 2 GiB. A run
             above it raises MemoryError before anything runs (armctl._limits).
@@ -148,7 +148,7 @@ def simulate(
     Returns:
         dict of numpy arrays with one row per recorded sample: ``t`` (n+1,), ``q``,
         ``qd``, ``omega``, ``xd``, ``xd_dot``, ``xd_ddot``, ``tau``, ``f``, ``mu`` (each
-        (n+1, joints); omega (n+1, 2)), one key per controller internal, plus
+        (n+1, joints)), one key per controller internal, plus
         ``status`` and ``failed_step`` (int; -1 when ok).  Stopping rule (DESIGN.md): if
         the plant state at t_k is non-finite, the run stops with status "diverged" and
         failed_step = k; if the controller's step at t_k fails (``try_step`` returns a
@@ -158,14 +158,14 @@ def simulate(
     """
     arm = ArmParams() if arm is None else arm
     joints = int(arm.dof)
-    dist = DisturbanceParams() if disturbance is None else disturbance
-    reference = SinusoidReference() if reference is None else reference
-    if q0 is None:
-        if joints != 2:
-            raise ValueError(f"q0: the initial joint angles of the {joints}-joint plant must "
-                             "be given")
-        q0 = (0.3, 0.7)  # sec. 4.1
+    dist = DisturbanceParams.for_joints(joints) if disturbance is None else disturbance
+    reference = SinusoidReference.for_joints(joints) if reference is None else reference
+    if q0 is None:  # sec. 4.1: [0.3, 0.7], repeated over the joints (i mod 2)
+        q0 = np.array([0.3, 0.7])[np.arange(joints) % 2]
     qd0 = np.zeros(joints) if qd0 is None else qd0
+    if dist.n != joints:
+        raise ValueError(f"disturbance: has {dist.n} joints, the plant {joints} "
+                         "(DisturbanceParams.for_joints)")
     # The core's rules and caps (simulator.hpp, armctl._limits), checked before anything runs.
     settings = SimSettings(dt=dt, substeps=substeps, duration=duration, q0=q0, qd0=qd0)
     dt, substeps, duration = settings.dt, settings.substeps, settings.duration
@@ -193,7 +193,7 @@ def simulate(
             status, failed_step = "diverged", k
             break
         q, qd = x[0:joints].copy(), x[joints:2 * joints].copy()
-        omega = x[2 * joints:2 * joints + 2].copy()
+        omega = x[2 * joints:3 * joints].copy()
         ref = sample_reference(reference, t)
         step_status, tau = _controller_step(controller, t, q, qd, ref, dt)
         if step_status != "ok":  # the step failed at t_k: rows 0..k-1 are kept
@@ -208,7 +208,7 @@ def simulate(
         rows["xd_dot"].append(np.asarray(ref.xd_dot, dtype=float))
         rows["xd_ddot"].append(np.asarray(ref.xd_ddot, dtype=float))
         rows["tau"].append(tau)
-        rows["f"].append(_disturbance_torque(dist, t, omega, joints))
+        rows["f"].append(_disturbance_torque(dist, t, omega))
         rows["mu"].append(controller.lumped_uncertainty(arm, t, q, qd, ref))
         for name, value in controller.internals.items():
             if name in rows:
@@ -219,9 +219,8 @@ def simulate(
             with np.errstate(all="ignore"):  # a diverging run may overflow; checked at k + 1
                 x = _rk4_period(arm, dist, t, x, tau, dt, substeps)
 
-    # (n_rows,) for t, (n_rows, 2) for omega, (n_rows, joints) for the rest, also when no
-    # row was kept
-    width = {"t": (), "omega": (2,)}
+    # (n_rows,) for t, (n_rows, joints) for the rest, also when no row was kept
+    width = {"t": ()}
     result: dict = {
         name: np.array(values, dtype=float).reshape((len(values),) + width.get(name, (joints,)))
         for name, values in rows.items()
