@@ -1,0 +1,214 @@
+"""The C++ core against the NumPy reference for n = 7 (the Panda through Pinocchio on both sides):
+
+* the model: M, C, G and forward dynamics at 200 random states agree to 1e-12 relative;
+* controller steps (FV, backstepping, PD + gravity, computed torque) from random states,
+  random reference samples and random estimates agree to 1e-12 in tau and the estimates;
+* a whole closed loop of backstepping (7 joints, 5 s at 1 kHz, RK4 with 4 substeps, the paper's
+  disturbance repeated over the joints) agrees to 1e-9 in q.
+
+Status: the core's n-joint bindings (the C++ ``PinocchioModel<7>`` and the n-joint laws in
+``armctl_core``) were not on the core's branch when this file was written, so the three checks
+are the module-level functions ``parity_*`` below (not collected by pytest; no skip).  To enable
+them: fill in :class:`CoreN7` (every call to the core is one line there, named after the C++
+API) and rename ``parity_`` to ``test_``.  The one test collected today checks that the
+reference side of these comparisons runs and is what they will compare.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+from conftest import ref, rel_diff
+
+RTOL_STEP = 1e-12  # per step
+ATOL_LOOP = 1e-9  # whole loop, q [rad]
+N_NODES = 7
+
+
+def _models_helper():
+    """tests/reference/n_joint_models.py (the Panda URDF of example-robot-data)."""
+    path = Path(__file__).resolve().parents[1] / "reference" / "n_joint_models.py"
+    spec = importlib.util.spec_from_file_location("n_joint_models_parity", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+NJM = _models_helper()
+
+
+class CoreN7:
+    """Every call the n = 7 comparisons make to the compiled core, one line each (the names
+    follow the C++ API of the agreed interface; adjust here when the bindings land)."""
+
+    def __init__(self):
+        import armctl_core as core
+
+        self.core = core
+
+    def model(self, urdf: str, locked, armature: float):
+        """armctl::PinocchioModel<7> from the URDF, fingers locked, armature on each joint."""
+        return self.core.PinocchioModel_[7](urdf, locked=list(locked), armature=armature)
+
+    def scaled(self, model, fraction: float):
+        """The nominal model: inertials (and armature) at ``fraction``."""
+        return model.scaled(fraction)
+
+    def terms(self, model, q, qd, tau, f):
+        """M, C, G and forward dynamics of the core's model."""
+        c = self.core
+        return (c.inertia(model, q), c.coriolis(model, q, qd), c.gravity(model, q),
+                c.forward_dynamics(model, q, qd, tau, f))
+
+    def controller(self, law: str, nominal, network, gains: dict):
+        """A 7-joint controller of ``law`` (fv, backstepping, pd, computed_torque)."""
+        cls = {"fv": "FVController", "backstepping": "BacksteppingController",
+               "pd": "PDController", "computed_torque": "ComputedTorqueController"}[law]
+        pcls = {"fv": "FVParams", "backstepping": "BacksteppingParams", "pd": "PDParams",
+                "computed_torque": "ComputedTorqueParams"}[law]
+        key = (7, N_NODES) if network is not None else 7
+        p = getattr(self.core, pcls + "N_")[key](**gains)
+        p.nominal = nominal
+        if network is not None:
+            p.network = self.core.RbfNetwork_[(N_NODES, network.n_inputs)](
+                centres=network.centres, widths=network.widths)
+        return getattr(self.core, cls + "N_")[key](p)
+
+    def set_estimates(self, ctl, **estimates):
+        state = ctl.state
+        for name, value in estimates.items():
+            setattr(state, name, value)
+        ctl.state = state
+
+    def step(self, ctl, t, q, qd, sample, dt):
+        return np.asarray(ctl.step(t, q, qd, tuple(sample), dt))
+
+    def simulate_q(self, ctl, plant, reference, dt, substeps, duration, q0):
+        """q of a whole closed loop (the disturbance: the paper's, repeated over 7 joints)."""
+        c = self.core
+        dist = c.DisturbanceParamsN_[7]()
+        sin = c.SinusoidReferenceN_[7](amplitude=reference.amplitude,
+                                      frequency=reference.frequency, phase=reference.phase,
+                                      offset=reference.offset)
+        settings = c.SimSettingsN_[7](dt=dt, substeps=substeps, duration=duration, q0=q0,
+                                      qd0=np.zeros(7))
+        return np.asarray(c.simulate(ctl, plant, dist, sin, settings).q)
+
+
+# --- the reference side ------------------------------------------------------------------
+
+
+def _reference_models():
+    plant = NJM.panda()
+    return plant, ref.nominal(plant, 0.6)
+
+
+def _random_law_case(rng, law: str, nominal):
+    """Gains, a random network (when the law has one) and random estimates of a law."""
+    n_in = {"fv": 14, "backstepping": 28}.get(law)
+    network = None
+    if n_in is not None:
+        centres = rng.uniform(-2, 2, (n_in, N_NODES))
+        network = ref.RbfNetwork(centres, rng.uniform(0.5, 3.0, N_NODES))
+    if law == "fv":
+        gains = {"r1": rng.uniform(1, 20), "beta": rng.uniform(1, 20), "o0": rng.uniform(0.1, 2)}
+        est = {"a_hat": rng.uniform(0, 2), "theta_hat": rng.uniform(0, 2)}
+        p = ref.FVParams.for_model(nominal, network=network, **gains)
+        return ref.FVController(p), network, gains, est
+    if law == "backstepping":
+        gains = {"r1": rng.uniform(1, 20), "r2": rng.uniform(1, 20), "kappa": rng.uniform(0.1, 2),
+                 "sigma1": rng.uniform(0, 0.01), "sigma2": rng.uniform(0, 0.2)}
+        est = {"W_hat": rng.normal(size=(N_NODES, 7)), "theta_hat": rng.uniform(0, 2)}
+        p = ref.BacksteppingParams.for_model(nominal, network=network, **gains)
+        return ref.BacksteppingController(p), network, gains, est
+    gains = {"kp": rng.uniform(10, 500), "kd": rng.uniform(1, 50)}
+    cls = ref.PDParams if law == "pd" else ref.ComputedTorqueParams
+    ctl_cls = ref.PDController if law == "pd" else ref.ComputedTorqueController
+    return ctl_cls(cls.for_model(nominal, **gains)), None, gains, {}
+
+
+def _random_step(rng, plant):
+    q, qd = NJM.random_state(rng, plant, 1.5)
+    sample = ref.ReferenceSample(rng.uniform(-1, 1, 7), rng.normal(size=7), rng.normal(size=7))
+    return rng.uniform(0, 5), q, qd, sample, float(rng.choice([1e-4, 1e-3]))
+
+
+def _panda_reference():
+    plant, _ = _reference_models()
+    return ref.SinusoidReference.for_joints(7, amplitude=0.2, offset=plant.q_mid)
+
+
+# --- the comparisons (enable by renaming parity_ -> test_) -------------------------------
+
+
+def parity_model_per_step():
+    cn = CoreN7()
+    plant, _ = _reference_models()
+    cplant = cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE)
+    rng = np.random.default_rng(7001)
+    worst = 0.0
+    for _ in range(200):
+        q, qd = NJM.random_state(rng, plant, 2.0)
+        tau, f = rng.normal(size=7) * 20, rng.normal(size=7)
+        mine = plant.dynamics_terms(q, qd) + (plant.forward_dynamics(q, qd, tau, f),)
+        theirs = cn.terms(cplant, q, qd, tau, f)
+        worst = max([worst] + [rel_diff(np.asarray(b), a) for a, b in zip(mine, theirs)])
+    assert worst <= RTOL_STEP
+
+
+def parity_law_steps():
+    cn = CoreN7()
+    plant, nominal = _reference_models()
+    cnominal = cn.scaled(cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE), 0.6)
+    rng = np.random.default_rng(7002)
+    for law in ("fv", "backstepping", "pd", "computed_torque"):
+        worst = 0.0
+        for _ in range(20):
+            c_ref, network, gains, est = _random_law_case(rng, law, nominal)
+            c_core = cn.controller(law, cnominal, network, gains)
+            for name, value in est.items():
+                setattr(c_ref, name, np.array(value) if np.ndim(value) else value)
+            cn.set_estimates(c_core, **est)
+            t, q, qd, sample, dt = _random_step(rng, plant)
+            tau_ref = c_ref.step(t, q, qd, sample, dt)
+            tau_core = cn.step(c_core, t, q, qd, sample, dt)
+            diffs = [rel_diff(tau_core, tau_ref)] + [
+                rel_diff(np.asarray(getattr(c_core.state, k)), getattr(c_ref, k)) for k in est]
+            worst = max([worst] + diffs)
+        assert worst <= RTOL_STEP, law
+
+
+def parity_backstepping_loop_5s():
+    cn = CoreN7()
+    plant, nominal = _reference_models()
+    cplant = cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE)
+    reference = _panda_reference()
+    q0 = reference.sample(0.0).xd
+    c_ref = ref.BacksteppingController(ref.BacksteppingParams.for_model(nominal))
+    c_core = cn.controller("backstepping", cn.scaled(cplant, 0.6),
+                           ref.RbfNetwork.default(28, N_NODES), {})
+    r = ref.simulate(c_ref, arm=plant, reference=reference, dt=1e-3, substeps=4, duration=5.0,
+                     q0=q0)
+    q_core = cn.simulate_q(c_core, cplant, reference, 1e-3, 4, 5.0, q0)
+    assert r["status"] == "ok" and q_core.shape == r["q"].shape == (5001, 7)
+    assert float(np.max(np.abs(q_core - r["q"]))) <= ATOL_LOOP
+
+
+def test_reference_side_of_the_n_joint_parity():
+    # what the parity checks compare, on the reference side alone: every law steps on the
+    # 7-joint Panda from the random cases (finite tau of shape (7,), estimates updated)
+    plant, nominal = _reference_models()
+    rng = np.random.default_rng(7003)
+    for law in ("fv", "backstepping", "pd", "computed_torque"):
+        c_ref, _, _, est = _random_law_case(rng, law, nominal)
+        for name, value in est.items():
+            setattr(c_ref, name, np.array(value) if np.ndim(value) else value)
+        t, q, qd, sample, dt = _random_step(rng, plant)
+        tau = c_ref.step(t, q, qd, sample, dt)
+        assert tau.shape == (7,) and np.all(np.isfinite(tau)), law
+        for name, value in est.items():
+            assert not np.array_equal(getattr(c_ref, name), value), (law, name)
+    assert callable(parity_model_per_step) and callable(parity_law_steps)
+    assert callable(parity_backstepping_loop_5s)
