@@ -266,3 +266,29 @@ def test_backstepping_closed_loop_on_the_panda_stays_bounded(arm7, nom7):
     # the same check fails for a law with a wrong sign
     wrong = _panda_loop(arm7, nom7, WrongThetaSign)
     assert not _bounded(wrong)
+
+
+def test_one_period_gain_bound_for_the_panda(arm7, nom7):
+    from armctl.reference.gain_bound import check_gain_bound, gain_bound_problem
+
+    # lambda_min(Mbar) over the sampled configurations: 60 % of the plant's
+    lam = min(np.linalg.eigvalsh(KNOWN * arm7.inertia(q))[0]
+              for q in arm7.sample_configurations())
+    w, v = np.linalg.eigh(_nominal_terms(np.zeros(7), np.zeros(7))[0])
+    joint = int(np.argmax(np.abs(v[:, 0])))
+    fv = R.FVParams.for_model(nom7)
+    assert gain_bound_problem(fv, 1e-3) is None  # r1 = 10 << 2 lambda / 1e-3
+    dt = 3.0 * lam / fv.r1  # bound 2 lambda / dt = r1 / 1.5 < r1
+    prob = gain_bound_problem(fv, dt)
+    assert prob.gain == "r1" and prob.joint == joint
+    assert prob.bound == pytest.approx(2 * lam / dt, rel=1e-12)
+    with pytest.raises(ValueError, match=r"FVParams\.r1: the loop gain 10 N m s/rad exceeds"):
+        check_gain_bound(fv, dt)
+    bs = R.BacksteppingParams.for_model(nom7, theta_hat0=2.0)
+    k2 = 0.5 + bs.r2
+    total = k2 + 2 * bs.kappa * (2.0 + 0.5)
+    dt = 2 * lam / (0.5 * (k2 + total))  # k2 inside, k2 + robust term over
+    prob = gain_bound_problem(bs, dt)
+    assert prob.gain == "kappa" and prob.gain_value == pytest.approx(total, rel=1e-14)
+    assert gain_bound_problem(bs, 2 * lam / (0.9 * k2)).gain == "r2"  # bound below k2
+    assert gain_bound_problem(bs, 2 * lam / (1.01 * total)) is None  # both inside
