@@ -5,8 +5,8 @@ For an n-joint arm the paper's 2-joint pattern is repeated over the joints (join
 pattern of joint i mod 2): ``f_d,i = A_i sin(w t)`` on even joints and ``A_i cos(w t)`` on odd
 ones, and the defaults of F and Mexo are block diagonal with the paper's 2 x 2 blocks (a last
 odd joint gets the first block's diagonal entry), omega(0) = 1, A_i = 0.1 N m
-(:meth:`DisturbanceParams.for_joints`).  omega, F and Mexo have n rows; n follows omega0
-(2 by default).  For n = 2 this is exactly the paper's.
+(:meth:`DisturbanceParams.for_joints`).  omega, F and Mexo have n rows, the same n for every
+field (2 by default).  For n = 2 this is exactly the paper's.
 """
 
 from __future__ import annotations
@@ -23,10 +23,9 @@ PAPER_F = ((10.0, 20.0), (5.0, 6.0))
 PAPER_MEXO = ((-0.5, 0.0), (0.0, -0.1))
 
 
-def _n(d) -> int:
-    """The joint count of a disturbance: the length of omega0 when it is a vector, else 2."""
-    shape = np.shape(d.omega0)
-    return shape[0] if len(shape) == 1 and shape[0] >= 1 else 2
+_FIELDS = ("F", "Mexo", "omega0", "fd_amplitude")
+#: (n, n) and (n,), n the length most of the fields have (fields.joints)
+_square, _vector = fl.joints(_FIELDS, square=True), fl.joints(_FIELDS)
 
 
 def repeat_blocks(block, n: int) -> np.ndarray:
@@ -45,20 +44,20 @@ def repeat_blocks(block, n: int) -> np.ndarray:
 class DisturbanceParams:
     """Multiple disturbance of sec. 4 (every field finite; arrays stored as read-only float
     copies).  ``omega0``: the paper is silent; [1, 1] (DESIGN.md defaults).  F and Mexo have
-    shape (n, n), omega0 and fd_amplitude (n,), n the length of omega0."""
+    shape (n, n), omega0 and fd_amplitude (n,)."""
 
     F: np.ndarray = fl.matrix(lambda: np.array(PAPER_F), "N m",
                               "gain of the exogenous state in f = F omega + f_d", "sec. 4",
-                              shape=lambda d: (_n(d), _n(d)))
+                              shape=_square)
     Mexo: np.ndarray = fl.matrix(lambda: np.array(PAPER_MEXO), "1/s",
                                  "the paper's script-M: omega_dot = Mexo omega", "sec. 4",
-                                 shape=lambda d: (_n(d), _n(d)))
+                                 shape=_square)
     omega0: np.ndarray = fl.vector(lambda: np.array([1.0, 1.0]), "1",
                                    "initial exogenous state omega(0) (not in the paper)",
-                                   shape=lambda d: (_n(d),))
+                                   shape=_vector)
     fd_amplitude: np.ndarray = fl.vector(lambda: np.array([0.1, 0.1]), "N m",
                                          "amplitudes of f_d = [a1 sin(w t), a2 cos(w t)]",
-                                         "sec. 4", shape=lambda d: (_n(d),))
+                                         "sec. 4", shape=_vector)
     fd_frequency: float = fl.real(1.0, "rad/s", "frequency w of f_d", "sec. 4")
 
     def __post_init__(self) -> None:

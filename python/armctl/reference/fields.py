@@ -127,6 +127,29 @@ def group(default: Callable, cls, doc: str, equation: str = "", extra=None, acce
                                 extra=extra, accepts=accepts))
 
 
+def joints(names: tuple, square: bool = False) -> Callable:
+    """A shape rule for the joint fields ``names`` of one object: (n,) or (n, n) with n the
+    length most of them have (a non-empty vector, or the rows of a square matrix), ties to 2
+    (the paper's arm), then to the earliest field; so the one field of a different length is
+    the one refused, and the joint count follows the object (2 by default)."""
+    def shape(obj) -> tuple:
+        lengths = []
+        for name in names:
+            try:
+                s = np.shape(getattr(obj, name, None))
+            except ValueError:  # a ragged sequence
+                continue
+            if len(s) in (1, 2) and s[0] >= 1 and (len(s) == 1 or s[0] == s[1]):
+                lengths.append(s[0])
+        n = 2
+        if lengths:
+            top = max(lengths.count(v) for v in lengths)
+            best = [v for v in lengths if lengths.count(v) == top]
+            n = 2 if 2 in best else best[0]
+        return (n, n) if square else (n,)
+    return shape
+
+
 def specs(cls) -> list[tuple[str, Spec]]:
     """(name, spec) of every described field of a params class, in definition order."""
     return [(f.name, f.metadata[_META]) for f in dataclasses.fields(cls) if _META in f.metadata]

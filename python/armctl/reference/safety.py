@@ -1,7 +1,7 @@
 """Safety layer of the reference (C++ ``safety.hpp``; not in the paper, docs/REALTIME.md):
 torque limits, accepted measurement ranges and the fault torque.  Every default is "off".
 
-Every limit is a joint vector of shape (n,): n follows ``tau_max`` (2 by default; build the
+Every limit is a joint vector of shape (n,), n the same for all (2 by default; build the
 limits of an n-joint arm with :meth:`SafetyParams.for_joints`)."""
 
 from __future__ import annotations
@@ -21,10 +21,9 @@ def _inf2(sign: float = 1.0):
     return lambda: np.array([sign * _INF, sign * _INF])
 
 
-def _joints(p) -> tuple:
-    """The shape every limit has: that of tau_max when it is a non-empty vector, else (2,)."""
-    shape = np.shape(p.tau_max)
-    return shape if len(shape) == 1 and shape[0] >= 1 else (2,)
+#: Every limit has shape (n,), n the length most of them have (fields.joints).
+_joints = fl.joints(("tau_max", "q_min", "q_max", "qd_max", "xd_max", "xd_dot_max",
+                     "xd_ddot_max"))
 
 
 def _limit(unit: str, doc: str, **bounds):

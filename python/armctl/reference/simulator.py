@@ -33,16 +33,10 @@ class SimSettings(fl.Validated):
                               extra=("at most 1e9 control periods (duration/dt <= 1e9)",
                                      lambda v, s: v / s.dt <= _limits.MAX_PERIODS))
     q0: np.ndarray = fl.vector(lambda: np.array([0.3, 0.7]), "rad", "initial joint angles",
-                               "sec. 4.1", shape=lambda s: _joints(s.q0))
+                               "sec. 4.1", shape=fl.joints(("q0", "qd0")))
     qd0: np.ndarray = fl.vector(lambda: np.array([0.0, 0.0]), "rad/s",
                                 "initial joint velocities", "sec. 4.1",
-                                shape=lambda s: _joints(s.q0))
-
-
-def _joints(q0) -> tuple:
-    """The shape of q0 and qd0: that of q0 when it is a non-empty vector, else (2,)."""
-    shape = np.shape(q0)
-    return shape if len(shape) == 1 and shape[0] >= 1 else (2,)
+                                shape=fl.joints(("q0", "qd0")))
 
 
 def _plant_rate(

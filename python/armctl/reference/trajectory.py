@@ -31,10 +31,8 @@ class ReferenceSample(NamedTuple):
 
 
 
-def _joints(r) -> tuple:
-    """The shape of every field: that of amplitude when it is a non-empty vector, else (2,)."""
-    shape = np.shape(r.amplitude)
-    return shape if len(shape) == 1 and shape[0] >= 1 else (2,)
+#: Every field has shape (n,), n the length most of them have (fields.joints).
+_joints = fl.joints(("amplitude", "frequency", "phase", "offset"))
 
 
 def _finite2(default, unit, doc):
@@ -46,7 +44,7 @@ class SinusoidReference:
     """Per-joint sinusoid ``xd_i = amplitude_i sin(frequency_i t + phase_i) + offset_i``.
 
     The defaults give the paper's ``xd = [sin t, cos t]`` (sec. 4).  Every field is a finite
-    array of shape (n,) (n follows ``amplitude``; 2 by default), stored as a read-only float
+    array of shape (n,) (the same n for all; 2 by default), stored as a read-only float
     copy.
     """
 
