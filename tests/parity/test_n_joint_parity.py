@@ -6,12 +6,14 @@
 * a whole closed loop of backstepping (7 joints, 5 s at 1 kHz, RK4 with 4 substeps, the paper's
   disturbance repeated over the joints) agrees to 1e-9 in q.
 
-Status: the core's n-joint bindings (the C++ ``PinocchioModel<7>`` and the n-joint laws in
-``armctl_core``) were not on the core's branch when this file was written, so the three checks
-are the module-level functions ``parity_*`` below (not collected by pytest; no skip).  To enable
-them: fill in :class:`CoreN7` (every call to the core is one line there, named after the C++
-API) and rename ``parity_`` to ``test_``.  The one test collected today checks that the
-reference side of these comparisons runs and is what they will compare.
+Status: when this file was written the core's branch bound ``PinocchioModel7`` (the model:
+:meth:`CoreN7.model` and :meth:`CoreN7.terms` use its real names) but not yet the n-joint
+controllers on it nor a scaled (nominal) copy of it, and this branch's build of the core has
+neither.  So the three checks are the module-level functions ``parity_*`` below (not collected
+by pytest; no skip).  To enable them: check the names in :class:`CoreN7` (every call to the
+core is one line there; the controller names follow bind_model.hpp's scheme) and rename
+``parity_`` to ``test_``.  The one test collected today checks that the reference side of these
+comparisons runs and is what they will compare.
 """
 
 from __future__ import annotations
@@ -49,32 +51,34 @@ class CoreN7:
         self.core = core
 
     def model(self, urdf: str, locked, armature: float):
-        """armctl::PinocchioModel<7> from the URDF, fingers locked, armature on each joint."""
-        return self.core.PinocchioModel_[7](urdf, locked=list(locked), armature=armature)
+        """armctl::PinocchioModel<7> from the URDF, fingers locked, armature on each joint
+        (bind_pinocchio.cpp: PinocchioModel7, also PinocchioModel_[7])."""
+        return self.core.PinocchioModel_[7](urdf, locked_joints=list(locked),
+                                            armature=np.full(7, armature))
 
     def scaled(self, model, fraction: float):
-        """The nominal model: inertials (and armature) at ``fraction``."""
+        """The nominal model: inertials and armature at ``fraction`` (PinModel.scaled; not
+        bound yet on the core's side)."""
         return model.scaled(fraction)
 
     def terms(self, model, q, qd, tau, f):
-        """M, C, G and forward dynamics of the core's model."""
-        c = self.core
-        return (c.inertia(model, q), c.coriolis(model, q, qd), c.gravity(model, q),
-                c.forward_dynamics(model, q, qd, tau, f))
+        """M, C, G and forward dynamics of the core's model (its methods)."""
+        return (np.asarray(model.inertia(q)), np.asarray(model.coriolis(q, qd)),
+                np.asarray(model.gravity(q)), np.asarray(model.forward_dynamics(q, qd, tau, f)))
 
     def controller(self, law: str, nominal, network, gains: dict):
-        """A 7-joint controller of ``law`` (fv, backstepping, pd, computed_torque)."""
-        cls = {"fv": "FVController", "backstepping": "BacksteppingController",
-               "pd": "PDController", "computed_torque": "ComputedTorqueController"}[law]
-        pcls = {"fv": "FVParams", "backstepping": "BacksteppingParams", "pd": "PDParams",
-                "computed_torque": "ComputedTorqueParams"}[law]
-        key = (7, N_NODES) if network is not None else 7
-        p = getattr(self.core, pcls + "N_")[key](**gains)
+        """A 7-joint controller of ``law`` (fv, backstepping, pd, computed_torque) on the
+        PinocchioModel7 nominal (bind_model.hpp's names with the tag "7": FVController7_N7,
+        PDController7, ...)."""
+        stem = {"fv": "FV", "backstepping": "Backstepping", "pd": "PD",
+                "computed_torque": "ComputedTorque"}[law]
+        suffix = "7_N7" if network is not None else "7"
+        p = getattr(self.core, f"{stem}Params{suffix}")(**gains)
         p.nominal = nominal
         if network is not None:
             p.network = self.core.RbfNetwork_[(N_NODES, network.n_inputs)](
                 centres=network.centres, widths=network.widths)
-        return getattr(self.core, cls + "N_")[key](p)
+        return getattr(self.core, f"{stem}Controller{suffix}")(p)
 
     def set_estimates(self, ctl, **estimates):
         state = ctl.state
@@ -88,12 +92,12 @@ class CoreN7:
     def simulate_q(self, ctl, plant, reference, dt, substeps, duration, q0):
         """q of a whole closed loop (the disturbance: the paper's, repeated over 7 joints)."""
         c = self.core
-        dist = c.DisturbanceParamsN_[7]()
-        sin = c.SinusoidReferenceN_[7](amplitude=reference.amplitude,
-                                      frequency=reference.frequency, phase=reference.phase,
-                                      offset=reference.offset)
-        settings = c.SimSettingsN_[7](dt=dt, substeps=substeps, duration=duration, q0=q0,
-                                      qd0=np.zeros(7))
+        dist = c.DisturbanceParams7()
+        sin = c.SinusoidReference7(amplitude=reference.amplitude,
+                                   frequency=reference.frequency, phase=reference.phase,
+                                   offset=reference.offset)
+        settings = c.SimSettings7(dt=dt, substeps=substeps, duration=duration, q0=q0,
+                                  qd0=np.zeros(7))
         return np.asarray(c.simulate(ctl, plant, dist, sin, settings).q)
 
 
