@@ -13,8 +13,9 @@ One module per C++ header, named after it: :mod:`.model`, :mod:`.disturbance`,
 :mod:`.trajectory`, :mod:`.rbf_network`, :mod:`.safety`, :mod:`.disturbance_observer`,
 :mod:`.controller` (the step skeleton), :mod:`.backstepping_controller`,
 :mod:`.fv_controller`, :mod:`.pd_controller`, :mod:`.computed_torque_controller`,
-:mod:`.zero_controller`, :mod:`.simulator`.  Equation numbers are the paper's; where the code
-departs from the print it says so ("erratum") and why.
+:mod:`.zero_controller`, :mod:`.simulator`, :mod:`.dynamics` (the model interface),
+:mod:`.pin_model` (``pinocchio_model.hpp``) and :mod:`.gain_bound`.  Equation numbers are
+the paper's; where the code departs from the print it says so ("erratum") and why.
 
 Generic over the joint count n and the model (:mod:`.dynamics`, the model interface): the
 paper's closed-form 2-link arm (:class:`ArmParams`, n = 2) or any URDF through Pinocchio
