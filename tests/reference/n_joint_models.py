@@ -26,7 +26,7 @@ def panda_urdf_path() -> str:
 
 def panda(armature: float = ARMATURE) -> PinModel:
     """The 7-joint Panda, fingers locked, ``armature`` on each joint."""
-    return PinModel(panda_urdf_path(), locked=PANDA_FINGERS, armature=armature)
+    return PinModel(panda_urdf_path(), locked_joints=PANDA_FINGERS, armature=armature)
 
 
 def two_link_urdf(m1, m2, l1, lc1, lc2, I1, I2) -> str:

@@ -133,7 +133,12 @@ def test_scaled_nominal_is_the_fraction_of_every_term(arm7):
 def test_min_inertia_eigenvalue_and_the_fv_one_period_bound(arm7):
     lam = R.min_inertia_eigenvalue(arm7)
     samples = arm7.sample_configurations()
-    assert samples.shape == (257, 7)
+    assert samples.shape == (512, 7) and np.array_equal(samples[0], arm7.q_mid)
+    assert np.all((samples >= arm7.q_min) & (samples <= arm7.q_max))
+    # the C++ model's LCG: the first draw of joint 1 from its seed
+    state = (0x9E3779B97F4A7C15 * 6364136223846793005 + 1442695040888963407) % 2**64
+    u = (state >> 11) / 2.0**53
+    assert samples[1, 0] == arm7.q_min[0] + (arm7.q_max[0] - arm7.q_min[0]) * u
     assert lam == min(np.linalg.eigvalsh(arm7.inertia(q))[0] for q in samples)
     # M = M_rigid (PSD) + 0.1 I, so every eigenvalue is >= 0.1
     assert 0.1 <= lam < 1.0
@@ -157,7 +162,7 @@ def test_pin_model_errors_name_the_file_and_the_joint(tmp_path):
     with pytest.raises(ValueError, match="bad.urdf: not a valid URDF"):
         PinModel(str(bad))
     with pytest.raises(ValueError, match="panda.urdf: joint 'panda_joint9': no such joint"):
-        PinModel(panda_urdf_path(), locked=PANDA_FINGERS + ("panda_joint9",))
+        PinModel(panda_urdf_path(), locked_joints=PANDA_FINGERS + ("panda_joint9",))
     # a massless last link without armature: M is singular, the joint is named
     urdf = two_link_urdf(2.0, 0.0, 0.35, 0.175, 0.0, 0.06, 0.0)
     with pytest.raises(ValueError, match="joint 'joint2': the inertia matrix is not positive"):
@@ -170,6 +175,11 @@ def test_pin_model_errors_name_the_file_and_the_joint(tmp_path):
         panda(armature=[0.1, 0.1])
     with pytest.raises(ValueError, match="q must have shape"):
         panda().inertia(np.zeros(9))
+    # bias = C qd + G (one RNEA pass)
+    q, qd = panda().q_mid, np.linspace(-1, 1, 7)
+    m = panda()
+    np.testing.assert_allclose(m.bias(q, qd), m.coriolis(q, qd) @ qd + m.gravity(q),
+                               rtol=1e-12, atol=1e-12)
 
 
 def test_chosen_joints_lock_the_others(arm7):

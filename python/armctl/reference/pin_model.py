@@ -28,8 +28,10 @@ import numpy as np
 
 from armctl.reference.dynamics import DynamicsTerms, joint_vector
 
-#: Sampled configurations of the lambda_min(M) estimate (plus the middle of the range).
-N_EIG_SAMPLES = 256
+#: Configurations sampled for the lambda_min(M) estimate, the middle of the range first (the
+#: C++ kDefaultEigenSamples).
+N_EIG_SAMPLES = 512
+_MASK = (1 << 64) - 1
 
 
 def _pin():
@@ -50,8 +52,8 @@ class PinModel:
         urdf: a path to a URDF file, or the URDF text itself (any string containing
             ``<robot``).
         joints: names of the joints to keep, in the URDF's order (default: every joint not in
-            ``locked``); the others are locked.
-        locked: names of joints to lock and remove (ignored when ``joints`` is given).
+            ``locked_joints``); the others are locked.
+        locked_joints: names of joints to lock and remove (ignored when ``joints`` is given).
         q_locked: ``{joint name: position}`` at which locked joints are held (default: 0, or
             the middle of the joint's range when 0 is outside it).
         armature: rotor inertia added to M's diagonal [kg m^2], a scalar or shape (n,), >= 0
@@ -59,6 +61,8 @@ class PinModel:
         gravity: the gravity vector [m/s^2] in the world frame, shape (3,) (default: the
             URDF parser's, (0, 0, -9.81)).
         name: a label (default: the URDF robot's name).
+        eigen_samples: configurations sampled for :meth:`min_inertia_eigenvalue` (>= 1, the
+            middle of the range first; the C++ model's sequence).
 
     Raises:
         ValueError: a missing file, an unreadable URDF, an unknown joint, a joint that is not
@@ -66,8 +70,9 @@ class PinModel:
             definite; the message names the file and, where one is at fault, the joint.
     """
 
-    def __init__(self, urdf: str, *, joints=None, locked=(), q_locked=None, armature=0.0,
-                 gravity=None, name: str | None = None) -> None:
+    def __init__(self, urdf: str, *, joints=None, locked_joints=(), q_locked=None,
+                 armature=0.0, gravity=None, name: str | None = None,
+                 eigen_samples: int = N_EIG_SAMPLES) -> None:
         pin = _pin()
         source = "<URDF string>" if _is_xml(str(urdf)) else os.fspath(urdf)
         self.source = source
@@ -75,7 +80,7 @@ class PinModel:
         names = [str(n) for n in full.names[1:]]  # names[0] is "universe"
         keep = list(names) if joints is None else [str(j) for j in joints]
         lock = [j for j in names if j not in keep] if joints is not None else [
-            str(j) for j in locked]
+            str(j) for j in locked_joints]
         for j in keep + lock:
             if j not in names:
                 raise ValueError(f"{source}: joint {j!r}: no such joint (the URDF has "
@@ -115,6 +120,11 @@ class PinModel:
         #: the joint count n (the model interface; C++ ``kDof``)
         self.dof = int(model.nv)
         self.joint_names = tuple(str(n) for n in model.names[1:])
+        if isinstance(eigen_samples, bool) or int(eigen_samples) != eigen_samples \
+                or eigen_samples < 1:
+            raise ValueError(f"{source}: eigen_samples must be an integer >= 1, got "
+                             f"{eigen_samples!r}")
+        self.eigen_samples = int(eigen_samples)
         self.set_armature(armature)
         self._lambda_min = None
         self._check_positive_definite()
@@ -168,8 +178,17 @@ class PinModel:
     def q_mid(self) -> np.ndarray:
         """The middle of the joint range [rad], shape (n,) (0 where a limit is infinite)."""
         lo, hi = self.q_min, self.q_max
-        mid = 0.5 * (lo + hi)
-        return np.where(np.isfinite(mid), mid, 0.0)
+        finite = np.isfinite(lo) & np.isfinite(hi)
+        return np.where(finite, 0.5 * (np.where(finite, lo, 0.0) + np.where(finite, hi, 0.0)),
+                        0.0)
+
+    lower_position_limit = q_min  # the C++ names
+    upper_position_limit = q_max
+
+    @property
+    def gravity_vector(self) -> np.ndarray:
+        """The gravity vector [m/s^2] in the world frame, shape (3,)."""
+        return np.array(self.model.gravity.linear, dtype=float)
 
     @property
     def velocity_limit(self) -> np.ndarray:
@@ -181,16 +200,27 @@ class PinModel:
         """Torque limits [N m], shape (n,) (from the URDF)."""
         return np.array(self.model.effortLimit, dtype=float)
 
-    def sample_configurations(self, count: int = N_EIG_SAMPLES, seed: int = 0) -> np.ndarray:
-        """``count`` configurations drawn uniformly in the joint range (a fixed seed; +-pi
-        where a limit is infinite), then the middle of the range: shape (count + 1, n)."""
-        lo = np.where(np.isfinite(self.q_min), self.q_min, -math.pi)
-        hi = np.where(np.isfinite(self.q_max), self.q_max, math.pi)
-        rng = np.random.default_rng(seed)
-        return np.vstack([lo + (hi - lo) * rng.random((int(count), self.dof)), self.q_mid])
+    def sample_configurations(self, count: int | None = None) -> np.ndarray:
+        """The configurations of the lambda_min estimate, shape (count, n) (default
+        ``eigen_samples``): the middle of the range, then uniform draws in the joint range
+        (+-pi where a limit is infinite) from the 64-bit LCG of the C++ model
+        (``state = state * 6364136223846793005 + 1442695040888963407``, ``u = (state >> 11)
+        / 2^53``, one draw per joint in order), so both implementations sample the same q."""
+        count = self.eigen_samples if count is None else int(count)
+        lo, hi = self.q_min, self.q_max
+        bad = ~(np.isfinite(lo) & np.isfinite(hi))
+        lo, hi = np.where(bad, -math.pi, lo), np.where(bad, math.pi, hi)
+        out = np.empty((count, self.dof))
+        out[0] = self.q_mid
+        state = 0x9E3779B97F4A7C15
+        for s in range(1, count):
+            for i in range(self.dof):
+                state = (state * 6364136223846793005 + 1442695040888963407) & _MASK
+                out[s, i] = lo[i] + (hi[i] - lo[i]) * ((state >> 11) * (1.0 / 9007199254740992.0))
+        return out
 
     def _check_positive_definite(self) -> None:
-        for q in self.sample_configurations(16):
+        for q in self.sample_configurations(min(16, self.eigen_samples)):
             w, v = np.linalg.eigh(self.inertia(q))
             if not (w[0] > 0 and math.isfinite(w[0])):
                 joint = self.joint_names[int(np.argmax(np.abs(v[:, 0])))]
@@ -230,6 +260,12 @@ class PinModel:
         return self._lambda_min
 
     # -- the model interface (armctl.reference.dynamics) -----------------------------------
+
+    def bias(self, q, qd) -> np.ndarray:
+        """``C(q, qd) qd + G(q)`` [N m], shape (n,), by one RNEA pass with zero acceleration."""
+        pin = _pin()
+        return np.array(pin.rnea(self.model, self.data, self._q("q", q), self._q("qd", qd),
+                                 np.zeros(self.dof)))
 
     def _q(self, name, value):
         return joint_vector(name, value, self.dof)
