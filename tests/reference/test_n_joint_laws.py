@@ -292,3 +292,20 @@ def test_one_period_gain_bound_for_the_panda(arm7, nom7):
     assert prob.gain == "kappa" and prob.gain_value == pytest.approx(total, rel=1e-14)
     assert gain_bound_problem(bs, 2 * lam / (0.9 * k2)).gain == "r2"  # bound below k2
     assert gain_bound_problem(bs, 2 * lam / (1.01 * total)) is None  # both inside
+
+
+def test_unforced_panda_conserves_energy_in_the_simulator(arm7):
+    # no torque, no disturbance: 1/2 qd^T M qd + P(q) is constant along (1) (the simulator's
+    # n-joint state layout, RK4 and the armature all enter); P from Pinocchio
+    quiet = R.DisturbanceParams.for_joints(7, F=np.zeros((7, 7)), fd_amplitude=np.zeros(7))
+    r = R.simulate(R.ZeroController(7), arm=arm7, disturbance=quiet,
+                   reference=lambda t: (np.zeros(7), np.zeros(7), np.zeros(7)),
+                   dt=1e-3, substeps=4, duration=0.5, q0=arm7.q_mid, qd0=np.full(7, 0.5))
+
+    def energy(q, qd):
+        return 0.5 * qd @ arm7.inertia(q) @ qd + pin.computePotentialEnergy(arm7.model,
+                                                                            arm7.data, q)
+
+    e = np.array([energy(q, qd) for q, qd in zip(r["q"], r["qd"])])
+    assert r["status"] == "ok" and np.ptp(r["q"], axis=0).max() > 0.1  # it moved
+    assert np.abs(e - e[0]).max() < 1e-7 * (1 + abs(e[0]))
