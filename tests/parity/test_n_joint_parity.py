@@ -6,13 +6,14 @@
 * a whole closed loop of backstepping (7 joints, 5 s at 1 kHz, RK4 with 4 substeps, the paper's
   disturbance repeated over the joints) agrees to 1e-9 in q.
 
-Status: when this file was written the core's branch bound ``PinocchioModel7`` (the model:
-:meth:`CoreN7.model` and :meth:`CoreN7.terms` use its real names) but not yet the n-joint
-controllers on it nor a scaled (nominal) copy of it, and this branch's build of the core has
-neither.  So the three checks are the module-level functions ``parity_*`` below (not collected
-by pytest; no skip).  To enable them: check the names in :class:`CoreN7` (every call to the
-core is one line there; the controller names follow bind_model.hpp's scheme) and rename
-``parity_`` to ``test_``.  The one test collected today checks that the reference side of these
+The nominal model is the Panda's URDF with 60 % of every mass and inertia tensor and armature
+0.06 (tests/reference/n_joint_models.py: scaled_urdf), read by both implementations.
+
+Status: the core's n-joint controllers (bind_arm_n.cpp on the core's branch) are newer than
+this branch's build of the core, so the three checks are the module-level functions
+``parity_*`` below (not collected by pytest; no skip).  To enable them once this branch has
+those bindings: rename ``parity_`` to ``test_`` (every call to the core is one line of
+:class:`CoreN7`).  The one test collected today checks that the reference side of these
 comparisons runs and is what they will compare.
 """
 
@@ -22,11 +23,13 @@ import importlib.util
 from pathlib import Path
 
 import numpy as np
+import pytest
 from conftest import ref, rel_diff
 
 RTOL_STEP = 1e-12  # per step
 ATOL_LOOP = 1e-9  # whole loop, q [rad]
 N_NODES = 7
+KNOWN = 0.6  # the nominal model: 60 % of the plant (sec. 4)
 
 
 def _models_helper():
@@ -42,8 +45,10 @@ NJM = _models_helper()
 
 
 class CoreN7:
-    """Every call the n = 7 comparisons make to the compiled core, one line each (the names
-    follow the C++ API of the agreed interface; adjust here when the bindings land)."""
+    """Every call the n = 7 comparisons make to the compiled core, one line each, with the
+    names the core's n-joint bindings use (bind_pinocchio.cpp, bind_arm_n.cpp:
+    PinocchioModel7, FVParams7(nominal, **fields), FVController7, ..., ReferenceSample7,
+    DisturbanceParams7, SinusoidReference7, SimSettings7, simulate)."""
 
     def __init__(self):
         import armctl_core as core
@@ -51,15 +56,9 @@ class CoreN7:
         self.core = core
 
     def model(self, urdf: str, locked, armature: float):
-        """armctl::PinocchioModel<7> from the URDF, fingers locked, armature on each joint
-        (bind_pinocchio.cpp: PinocchioModel7, also PinocchioModel_[7])."""
-        return self.core.PinocchioModel_[7](urdf, locked_joints=list(locked),
-                                            armature=np.full(7, armature))
-
-    def scaled(self, model, fraction: float):
-        """The nominal model: inertials and armature at ``fraction`` (PinModel.scaled; not
-        bound yet on the core's side)."""
-        return model.scaled(fraction)
+        """armctl::PinocchioModel<7> from a URDF path or text, fingers locked."""
+        return self.core.PinocchioModel7(urdf, locked_joints=list(locked),
+                                         armature=np.full(7, armature))
 
     def terms(self, model, q, qd, tau, f):
         """M, C, G and forward dynamics of the core's model (its methods)."""
@@ -67,18 +66,14 @@ class CoreN7:
                 np.asarray(model.gravity(q)), np.asarray(model.forward_dynamics(q, qd, tau, f)))
 
     def controller(self, law: str, nominal, network, gains: dict):
-        """A 7-joint controller of ``law`` (fv, backstepping, pd, computed_torque) on the
-        PinocchioModel7 nominal (bind_model.hpp's names with the tag "7": FVController7_N7,
-        PDController7, ...)."""
+        """A 7-joint controller of ``law`` (fv, backstepping, pd, computed_torque)."""
         stem = {"fv": "FV", "backstepping": "Backstepping", "pd": "PD",
                 "computed_torque": "ComputedTorque"}[law]
-        suffix = "7_N7" if network is not None else "7"
-        p = getattr(self.core, f"{stem}Params{suffix}")(**gains)
-        p.nominal = nominal
+        p = getattr(self.core, f"{stem}Params7")(nominal, **gains)
         if network is not None:
             p.network = self.core.RbfNetwork_[(N_NODES, network.n_inputs)](
                 centres=network.centres, widths=network.widths)
-        return getattr(self.core, f"{stem}Controller{suffix}")(p)
+        return getattr(self.core, f"{stem}Controller7")(p)
 
     def set_estimates(self, ctl, **estimates):
         state = ctl.state
@@ -86,27 +81,45 @@ class CoreN7:
             setattr(state, name, value)
         ctl.state = state
 
+    def estimate(self, ctl, name):
+        return np.asarray(getattr(ctl.state, name))
+
     def step(self, ctl, t, q, qd, sample, dt):
-        return np.asarray(ctl.step(t, q, qd, tuple(sample), dt))
+        ref = self.core.ReferenceSample7(sample.xd, sample.xd_dot, sample.xd_ddot)
+        return np.asarray(ctl.step(t, q, qd, ref, dt))
 
     def simulate_q(self, ctl, plant, reference, dt, substeps, duration, q0):
         """q of a whole closed loop (the disturbance: the paper's, repeated over 7 joints)."""
         c = self.core
-        dist = c.DisturbanceParams7()
         sin = c.SinusoidReference7(amplitude=reference.amplitude,
                                    frequency=reference.frequency, phase=reference.phase,
                                    offset=reference.offset)
         settings = c.SimSettings7(dt=dt, substeps=substeps, duration=duration, q0=q0,
                                   qd0=np.zeros(7))
-        return np.asarray(c.simulate(ctl, plant, dist, sin, settings).q)
+        out = c.simulate(ctl, plant, c.DisturbanceParams7(), sin, settings)
+        assert out["status"] == "ok", out["status"]
+        return np.asarray(out["q"])
 
 
 # --- the reference side ------------------------------------------------------------------
 
 
 def _reference_models():
+    """The Panda and its 60 % nominal (masses, inertia tensors and armature), each from the
+    URDF text both implementations read."""
     plant = NJM.panda()
-    return plant, ref.nominal(plant, 0.6)
+    nominal = ref.PinModel(_nominal_urdf(), locked_joints=NJM.PANDA_FINGERS,
+                           armature=KNOWN * NJM.ARMATURE)
+    return plant, nominal
+
+
+def _nominal_urdf() -> str:
+    return NJM.scaled_urdf(NJM.panda_urdf_path(), KNOWN)
+
+
+def _core_models(cn):
+    plant = cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE)
+    return plant, cn.model(_nominal_urdf(), NJM.PANDA_FINGERS, KNOWN * NJM.ARMATURE)
 
 
 def _random_law_case(rng, law: str, nominal):
@@ -149,23 +162,26 @@ def _panda_reference():
 
 def parity_model_per_step():
     cn = CoreN7()
-    plant, _ = _reference_models()
-    cplant = cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE)
     rng = np.random.default_rng(7001)
-    worst = 0.0
-    for _ in range(200):
-        q, qd = NJM.random_state(rng, plant, 2.0)
-        tau, f = rng.normal(size=7) * 20, rng.normal(size=7)
-        mine = plant.dynamics_terms(q, qd) + (plant.forward_dynamics(q, qd, tau, f),)
-        theirs = cn.terms(cplant, q, qd, tau, f)
-        worst = max([worst] + [rel_diff(np.asarray(b), a) for a, b in zip(mine, theirs)])
-    assert worst <= RTOL_STEP
+    for mine_model, core_model in zip(_reference_models(), _core_models(cn)):
+        worst = 0.0
+        for _ in range(200):
+            q, qd = NJM.random_state(rng, mine_model, 2.0)
+            tau, f = rng.normal(size=7) * 20, rng.normal(size=7)
+            mine = tuple(mine_model.dynamics_terms(q, qd)) + (
+                mine_model.forward_dynamics(q, qd, tau, f),)
+            theirs = cn.terms(core_model, q, qd, tau, f)
+            worst = max([worst] + [rel_diff(b, a) for a, b in zip(mine, theirs)])
+        assert worst <= RTOL_STEP
+        # the same sampled configurations, so the same lambda_min (the FV gain bounds)
+        assert core_model.min_inertia_eigenvalue() == pytest.approx(
+            mine_model.min_inertia_eigenvalue(), rel=1e-12)
 
 
 def parity_law_steps():
     cn = CoreN7()
     plant, nominal = _reference_models()
-    cnominal = cn.scaled(cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE), 0.6)
+    _, cnominal = _core_models(cn)
     rng = np.random.default_rng(7002)
     for law in ("fv", "backstepping", "pd", "computed_torque"):
         worst = 0.0
@@ -179,7 +195,7 @@ def parity_law_steps():
             tau_ref = c_ref.step(t, q, qd, sample, dt)
             tau_core = cn.step(c_core, t, q, qd, sample, dt)
             diffs = [rel_diff(tau_core, tau_ref)] + [
-                rel_diff(np.asarray(getattr(c_core.state, k)), getattr(c_ref, k)) for k in est]
+                rel_diff(cn.estimate(c_core, k), getattr(c_ref, k)) for k in est]
             worst = max([worst] + diffs)
         assert worst <= RTOL_STEP, law
 
@@ -187,12 +203,11 @@ def parity_law_steps():
 def parity_backstepping_loop_5s():
     cn = CoreN7()
     plant, nominal = _reference_models()
-    cplant = cn.model(NJM.panda_urdf_path(), NJM.PANDA_FINGERS, NJM.ARMATURE)
+    cplant, cnominal = _core_models(cn)
     reference = _panda_reference()
     q0 = reference.sample(0.0).xd
     c_ref = ref.BacksteppingController(ref.BacksteppingParams.for_model(nominal))
-    c_core = cn.controller("backstepping", cn.scaled(cplant, 0.6),
-                           ref.RbfNetwork.default(28, N_NODES), {})
+    c_core = cn.controller("backstepping", cnominal, ref.RbfNetwork.default(28, N_NODES), {})
     r = ref.simulate(c_ref, arm=plant, reference=reference, dt=1e-3, substeps=4, duration=5.0,
                      q0=q0)
     q_core = cn.simulate_q(c_core, cplant, reference, 1e-3, 4, 5.0, q0)

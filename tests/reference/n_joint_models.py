@@ -55,3 +55,22 @@ def random_state(rng, model, speed: float = 1.0):
     q = lo + (hi - lo) * (0.1 + 0.8 * rng.random(model.dof))
     return q, speed * rng.standard_normal(model.dof)
 
+
+
+def scaled_urdf(path: str, fraction: float) -> str:
+    """The URDF text of ``path`` with every link's mass and inertia tensor multiplied by
+    ``fraction`` (centres of mass unchanged): the nominal model as a file both implementations
+    read."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    for inertial in root.iter("inertial"):
+        mass = inertial.find("mass")
+        if mass is not None:
+            mass.set("value", repr(fraction * float(mass.get("value"))))
+        tensor = inertial.find("inertia")
+        if tensor is not None:
+            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                if tensor.get(key) is not None:
+                    tensor.set(key, repr(fraction * float(tensor.get(key))))
+    return ET.tostring(root, encoding="unicode")

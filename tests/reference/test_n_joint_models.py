@@ -10,7 +10,14 @@ import pinocchio as pin
 import pytest
 from armctl import reference as R
 from armctl.reference.pin_model import PinModel
-from n_joint_models import PANDA_FINGERS, panda, panda_urdf_path, random_state, two_link_urdf
+from n_joint_models import (
+    PANDA_FINGERS,
+    panda,
+    panda_urdf_path,
+    random_state,
+    scaled_urdf,
+    two_link_urdf,
+)
 
 
 @pytest.fixture(scope="module")
@@ -128,6 +135,14 @@ def test_scaled_nominal_is_the_fraction_of_every_term(arm7):
                                    atol=1e-12)
     # the plant is untouched
     np.testing.assert_array_equal(arm7.armature, np.full(7, 0.1))
+    # the same as the URDF with 60 % of every mass and inertia tensor (and armature 0.06)
+    from_file = PinModel(scaled_urdf(panda_urdf_path(), 0.6), locked_joints=PANDA_FINGERS,
+                         armature=0.06)
+    q, qd = random_state(rng, arm7)
+    np.testing.assert_allclose(from_file.inertia(q), nom.inertia(q), rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(from_file.coriolis(q, qd), nom.coriolis(q, qd), rtol=1e-13,
+                               atol=1e-14)
+    np.testing.assert_allclose(from_file.gravity(q), nom.gravity(q), rtol=1e-13, atol=1e-14)
 
 
 def test_min_inertia_eigenvalue_and_the_fv_one_period_bound(arm7):
