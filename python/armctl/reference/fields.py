@@ -49,6 +49,8 @@ class Spec:
     #: (2,) or (2, 2); a callable of the owning object for shapes that follow another field
     shape: Any = None
     group_cls: Any = None
+    #: what a group accepts when wider than group_cls (a nominal model: any model object)
+    accepts: Any = None
     #: an extra requirement: (text, predicate(value, obj) -> bool)
     extra: tuple | None = None
     settable: bool = True
@@ -118,10 +120,34 @@ def matrix(default: Callable, unit: str, doc: str, equation: str = "", shape=(2,
     return _field(default, Spec("matrix", "ndarray", unit, doc, equation, shape=shape, **bounds))
 
 
-def group(default: Callable, cls, doc: str, equation: str = "", extra=None):
-    """A nested params object of class ``cls`` (validated by its own fields)."""
+def group(default: Callable, cls, doc: str, equation: str = "", extra=None, accepts=None):
+    """A nested params object of class ``cls`` (validated by its own fields); ``accepts``: a
+    wider class (or ``isinstance`` target) the value may have instead (a nominal model)."""
     return _field(default, Spec("group", cls.__name__, "", doc, equation, group_cls=cls,
-                                extra=extra))
+                                extra=extra, accepts=accepts))
+
+
+def joints(names: tuple, square: bool = False) -> Callable:
+    """A shape rule for the joint fields ``names`` of one object: (n,) or (n, n) with n the
+    length most of them have (a non-empty vector, or the rows of a square matrix), ties to 2
+    (the paper's arm), then to the earliest field; so the one field of a different length is
+    the one refused, and the joint count follows the object (2 by default)."""
+    def shape(obj) -> tuple:
+        lengths = []
+        for name in names:
+            try:
+                s = np.shape(getattr(obj, name, None))
+            except ValueError:  # a ragged sequence
+                continue
+            if len(s) in (1, 2) and s[0] >= 1 and (len(s) == 1 or s[0] == s[1]):
+                lengths.append(s[0])
+        n = 2
+        if lengths:
+            top = max(lengths.count(v) for v in lengths)
+            best = [v for v in lengths if lengths.count(v) == top]
+            n = 2 if 2 in best else best[0]
+        return (n, n) if square else (n,)
+    return shape
 
 
 def specs(cls) -> list[tuple[str, Spec]]:
@@ -150,7 +176,7 @@ def _check_value(path: str, name: str, spec: Spec, value, obj, normalised: dict)
     """The normalised value of one field, or TypeError/ValueError starting with ``path``."""
     bad = f"{path}: must be {spec.rule()}"
     if spec.kind == "group":
-        if not isinstance(value, spec.group_cls):
+        if not isinstance(value, spec.group_cls if spec.accepts is None else spec.accepts):
             raise TypeError(f"{bad} (got {type(value).__name__})")
         if dataclasses.is_dataclass(value):
             check(value, path)
