@@ -28,3 +28,9 @@ add_test(NAME test_semantics_options COMMAND test_semantics_options)
 add_executable(test_fields test_fields.cpp)
 target_link_libraries(test_fields PRIVATE armctl::armctl)
 add_test(NAME test_fields COMMAND test_fields)
+
+# test_trajectories (doctest): the quintic and spline trajectories against closed forms, C² at
+# the knots, allocation-free sampling, configure-time problems naming the waypoint.
+add_executable(test_trajectories test_trajectories.cpp)
+target_link_libraries(test_trajectories PRIVATE armctl::armctl)
+add_test(NAME test_trajectories COMMAND test_trajectories)

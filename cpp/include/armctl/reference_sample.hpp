@@ -1,0 +1,71 @@
+// armctl/reference_sample.hpp — one sample of an n-joint desired trajectory, and what the
+// trajectory types (quintic_trajectory.hpp, spline_trajectory.hpp) share.
+//
+// The generalisation of trajectory.hpp's ReferenceSample (2 joints) to NJ joints. Until the
+// n-joint core defines ReferenceSampleT<NJ> itself, it is declared here; a header that defines
+// it first also defines ARMCTL_REFERENCE_SAMPLE_T, and this declaration steps aside.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
+
+#include "armctl/trajectory.hpp"
+#include "armctl/types.hpp"
+
+namespace armctl {
+
+#ifndef ARMCTL_REFERENCE_SAMPLE_T
+#define ARMCTL_REFERENCE_SAMPLE_T
+/// One sample of a desired trajectory of NJ joints: position x_d, velocity ẋ_d and
+/// acceleration ẍ_d (each NJ), the inputs of every tracking law (sec. 3: e = q − x_d).
+template <int NJ>
+struct ReferenceSampleT {
+  Eigen::Matrix<double, NJ, 1> xd = Eigen::Matrix<double, NJ, 1>::Zero();
+  Eigen::Matrix<double, NJ, 1> xd_dot = Eigen::Matrix<double, NJ, 1>::Zero();
+  Eigen::Matrix<double, NJ, 1> xd_ddot = Eigen::Matrix<double, NJ, 1>::Zero();
+};
+#endif
+
+/// The 2-joint sample as the 2-link controllers take it (trajectory.hpp's ReferenceSample).
+inline ReferenceSample to_reference_sample(const ReferenceSampleT<2>& r) noexcept {
+  ReferenceSample s;
+  s.xd = r.xd;
+  s.xd_dot = r.xd_dot;
+  s.xd_ddot = r.xd_ddot;
+  return s;
+}
+
+namespace detail {
+
+/// The shortest decimal text of x that reads back as x ("0.2", not "0.20000000000000001");
+/// "NaN", "inf", "-inf" for the non-finite values. Configure-time only (allocates).
+inline std::string shortest_text(double x) {
+  if (std::isnan(x)) return "NaN";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, x);
+    if (std::strtod(buf, nullptr) == x) break;
+  }
+  return buf;
+}
+
+/// A sample of NJ NaNs: what a trajectory returns for a non-finite time, so that the
+/// controller's input check refuses it (Status::non_finite_input) instead of tracking a
+/// made-up value.
+template <int NJ>
+inline ReferenceSampleT<NJ> nan_sample() noexcept {
+  ReferenceSampleT<NJ> r;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.xd.setConstant(nan);
+  r.xd_dot.setConstant(nan);
+  r.xd_ddot.setConstant(nan);
+  return r;
+}
+
+}  // namespace detail
+}  // namespace armctl
