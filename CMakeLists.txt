@@ -41,7 +41,7 @@ if(ARMCTL_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(armctl_core python/src/armctl_core.cpp python/src/bind_params.cpp
     python/src/bind_controllers.cpp python/src/bind_simulate.cpp python/src/bind_bench.cpp
-    python/src/bind_longrun.cpp)
+    python/src/bind_longrun.cpp python/src/bind_trajectory.cpp)
   target_link_libraries(armctl_core PRIVATE armctl::armctl)
   target_compile_options(armctl_core PRIVATE ${ARMCTL_OPT_FLAGS})
   target_compile_definitions(armctl_core PRIVATE ARMCTL_VERSION="${PROJECT_VERSION}")

@@ -30,5 +30,6 @@ PYBIND11_MODULE(armctl_core, m) {
   ap::bind_simulate(m);
   ap::bind_bench_all(m);
   ap::bind_longrun_all(m);   // after every controller class is bound
+  ap::bind_trajectories(m);  // QuinticTrajectory{2,6,7}, SplineTrajectory{2,6,7}, SplineBoundary
   ap::refuse_uninitialised_objects(m);
 }

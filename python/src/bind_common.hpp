@@ -21,5 +21,6 @@ void bind_controllers(py::module_& m);       // bind_controllers.cpp: the regist
 void bind_simulate(py::module_& m);          // bind_simulate.cpp: simulate(), constants
 void bind_bench_all(py::module_& m);         // bind_bench.cpp: time_step, bench_inputs
 void bind_longrun_all(py::module_& m);       // bind_longrun.cpp: SimCursor, simulate_segment
+void bind_trajectories(py::module_& m);      // bind_trajectory.cpp: Quintic/SplineTrajectory{2,6,7}
 
 }  // namespace armctl_py

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -41,15 +42,23 @@ inline ReferenceSample to_reference_sample(const ReferenceSampleT<2>& r) noexcep
 
 namespace detail {
 
-/// The shortest decimal text of x that reads back as x ("0.2", not "0.20000000000000001");
-/// "NaN", "inf", "-inf" for the non-finite values. Configure-time only (allocates).
+/// The shortest decimal text of x that reads back as x, written like Python's repr without a
+/// trailing ".0": "0.2" (not "0.20000000000000001"), "100", "1e-05", "1e+20"; "NaN", "inf",
+/// "-inf" for the non-finite values. Configure-time only (allocates).
 inline std::string shortest_text(double x) {
   if (std::isnan(x)) return "NaN";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buf[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, x);
+  char buf[64];
+  int digits = 1;  // fewest significant digits that read back as x
+  for (; digits < 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, x);
     if (std::strtod(buf, nullptr) == x) break;
+  }
+  std::snprintf(buf, sizeof buf, "%.*e", digits - 1, x);
+  const int exponent = std::atoi(std::strchr(buf, 'e') + 1);
+  if (exponent >= -4 && exponent < 16) {  // positional, as repr does in this range
+    const int decimals = digits - 1 - exponent > 0 ? digits - 1 - exponent : 0;
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
   }
   return buf;
 }

@@ -1,0 +1,423 @@
+"""MuJoCo as an independent plant: a closed loop in which MuJoCo (PyPI ``mujoco``) integrates
+the robot and any armctl controller closes the loop at a control period ``dt``.
+
+* :func:`arm_mjcf` writes the MJCF of the paper's 2-link arm (sec. 2.1, Table 1), equivalent to
+  ``model.hpp``: joint axes z, links along x, gravity along -y (angles from the horizontal),
+  each link's mass at ``lc_i`` with inertia ``I_i`` about its centre of mass; no contacts.
+* :class:`MujocoPlant` loads an MJCF or URDF (string, path or ``mujoco.MjModel``) and sets what
+  the controller does not know: joint damping, friction loss and armature, and the integrator
+  (RK4 by default, ``substeps`` MuJoCo steps per control period).
+* :func:`simulate_mujoco` runs the loop: at each ``t_k = k dt`` it reads q, q̇ from MuJoCo,
+  samples the reference, calls the controller (``try_step(t, q, qd, ref, dt) -> (status, tau)``
+  of the compiled and the reference controllers alike, or ``step``), then holds τ over the
+  period while MuJoCo takes ``substeps`` steps, the paper's disturbance f(t, ω) = F ω + f_d(t)
+  (sec. 4) applied as ``qfrc_applied = τ − f`` (eq. 1: M q̈ + C q̇ + G = τ − f) and refreshed
+  at every substep, the exosystem ω̇ = M_exo ω advanced exactly (matrix exponential).
+  For n joints, joint i takes the disturbance pattern of joint i mod 2.
+
+The result carries the arrays of ``armctl.simulate``'s result that a plant defines (``t``,
+``q``, ``qd``, ``omega``, ``xd``, ``xd_dot``, ``xd_ddot``, ``tau``, ``f``), the status, and
+the loop's cost in µs per control period. docs/ROBOTS.md, "MuJoCo as the plant".
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["arm_mjcf", "MujocoPlant", "MujocoResult", "simulate_mujoco"]
+
+
+def _arm_value(arm, name: str, default: float) -> float:
+    if arm is None:
+        return default
+    if isinstance(arm, dict):
+        return float(arm.get(name, default))
+    return float(getattr(arm, name))
+
+
+#: Table 1 with lc_i = l_i / 2 (model.hpp's defaults), used when no arm is given.
+_TABLE1 = {"m1": 2.0, "m2": 0.85, "l1": 0.35, "l2": 0.31, "lc1": 0.175, "lc2": 0.155,
+           "I1": 61.25e-3, "I2": 20.42e-3, "g": 9.8}
+
+
+def arm_mjcf(arm=None, *, gravity_sign: float = 1.0) -> str:
+    """MJCF of the paper's 2-link arm (eq. 1 with sec. 2.1's M, C, G; model.hpp).
+
+    Args:
+        arm: an ArmParams (compiled or reference) or a dict of its fields; default Table 1.
+        gravity_sign: +1 for gravity along -y (the model's); -1 flips it (a wrong plant, for
+            tests that must notice).
+
+    Body i sits at the end of link i − 1 with a hinge about z; its mass m_i at (lc_i, 0, 0) and
+    inertia I_i about its centre of mass (the z entry of diaginertia; x and y entries, which a
+    planar arm never excites, equal to it so that MuJoCo's triangle inequality holds). Links
+    carry no geoms and contacts are disabled, so the dynamics are exactly eq. (1).
+    """
+    p = {k: _arm_value(arm, k, v) for k, v in _TABLE1.items()}
+    g = -gravity_sign * p["g"]
+    return f"""<mujoco model="armctl_2link">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option gravity="0 {g!r} 0" integrator="RK4">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+    <body name="link1" pos="0 0 0">
+      <joint name="joint1" type="hinge" axis="0 0 1" pos="0 0 0"/>
+      <inertial pos="{p['lc1']!r} 0 0" mass="{p['m1']!r}"
+                diaginertia="{p['I1']!r} {p['I1']!r} {p['I1']!r}"/>
+      <body name="link2" pos="{p['l1']!r} 0 0">
+        <joint name="joint2" type="hinge" axis="0 0 1" pos="0 0 0"/>
+        <inertial pos="{p['lc2']!r} 0 0" mass="{p['m2']!r}"
+                  diaginertia="{p['I2']!r} {p['I2']!r} {p['I2']!r}"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def _per_joint(name: str, value, n: int) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 \
+        else np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"{name}: expected a scalar or shape ({n},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"{name}: must be finite and >= 0, got {arr.tolist()}")
+    return arr.copy()
+
+
+class MujocoPlant:
+    """A MuJoCo model used as the plant of a closed loop.
+
+    Args:
+        model: MJCF or URDF text, a path to such a file, or a ``mujoco.MjModel`` (copied).
+        damping, frictionloss, armature: per joint (scalar or (n,)); None keeps the model's.
+            These are plant properties the controller's nominal model does not know.
+        integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicit"`` or ``"implicitfast"``.
+
+    Raises:
+        ValueError: the model does not load (the message names the file or says "model
+            text"), has joints other than hinges/slides (one dof each), or an option is bad.
+    """
+
+    def __init__(self, model, *, damping=None, frictionloss=None, armature=None,
+                 integrator: str = "RK4") -> None:
+        import mujoco
+
+        self._mj = mujoco
+        if isinstance(model, mujoco.MjModel):
+            m = model.__copy__() if hasattr(model, "__copy__") else model
+            source = "MjModel"
+        else:
+            text, source = self._text(model)
+            try:
+                m = mujoco.MjModel.from_xml_string(text)
+            except ValueError as exc:
+                raise ValueError(f"{source}: MuJoCo could not load it: {exc}") from None
+        if m.nq != m.nv or np.any(m.jnt_type == mujoco.mjtJoint.mjJNT_FREE) or \
+                np.any(m.jnt_type == mujoco.mjtJoint.mjJNT_BALL):
+            raise ValueError(f"{source}: only hinge and slide joints are supported (nq = nv), "
+                             f"got nq = {m.nq}, nv = {m.nv}")
+        names = {"RK4": mujoco.mjtIntegrator.mjINT_RK4, "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+                 "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                 "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
+        if integrator not in names:
+            raise ValueError(f"integrator: expected one of {tuple(names)}, got {integrator!r}")
+        m.opt.integrator = names[integrator]
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        n = m.nv
+        if damping is not None:
+            m.dof_damping[:] = _per_joint("damping", damping, n)
+        if frictionloss is not None:
+            m.dof_frictionloss[:] = _per_joint("frictionloss", frictionloss, n)
+        if armature is not None:
+            m.dof_armature[:] = _per_joint("armature", armature, n)
+        self.model = m
+        self.data = mujoco.MjData(m)
+        self.dof = n
+        self.source = source
+        self.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}"
+                            for j in range(m.njnt)]
+
+    @staticmethod
+    def _text(model) -> tuple[str, str]:
+        if isinstance(model, Path) or (isinstance(model, str) and "<" not in model):
+            path = Path(model)
+            if not path.is_file():
+                raise ValueError(f"{path}: no such model file")
+            return path.read_text(), str(path)
+        if isinstance(model, str):
+            return model, "model text"
+        raise TypeError(f"model: expected MJCF/URDF text, a path or a mujoco.MjModel, got "
+                        f"{type(model).__name__}")
+
+    def set_state(self, q, qd) -> None:
+        """Sets q, q̇ (n,) and recomputes everything derived from them (mj_forward)."""
+        d = self.data
+        self._mj.mj_resetData(self.model, d)
+        d.qpos[:] = q
+        d.qvel[:] = qd
+        self._mj.mj_forward(self.model, d)
+
+    def inertia(self, q) -> np.ndarray:
+        """MuJoCo's joint-space inertia M(q) (n, n), armature included."""
+        self.set_state(q, np.zeros(self.dof))
+        M = np.zeros((self.dof, self.dof))
+        if hasattr(self.data, "qM"):  # MuJoCo 3: mj_fullM(m, dst, qM)
+            self._mj.mj_fullM(self.model, M, self.data.qM)
+        else:  # MuJoCo 4: mj_fullM(m, d, dst)
+            self._mj.mj_fullM(self.model, self.data, M)
+        return M
+
+    def bias(self, q, qd) -> np.ndarray:
+        """MuJoCo's bias force C(q, q̇) q̇ + G(q) (n,) (qfrc_bias; no damping or friction)."""
+        self.set_state(q, qd)
+        return self.data.qfrc_bias.copy()
+
+
+@dataclass
+class MujocoResult:
+    """A closed loop with MuJoCo as the plant. Arrays sampled at t_k = k dt: ``t`` (m,), and
+    ``q, qd, xd, xd_dot, xd_ddot, tau, f`` (m, n), ``omega`` (m, 2); ``status`` "ok" or the
+    first failure ("diverged" for a non-finite or MuJoCo-rejected plant state, else the
+    controller's status name) and ``failed_step`` (-1 when ok); ``us_per_period``: wall time
+    of the loop per control period (µs), controller and MuJoCo together."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    omega: np.ndarray
+    xd: np.ndarray
+    xd_dot: np.ndarray
+    xd_ddot: np.ndarray
+    tau: np.ndarray
+    f: np.ndarray
+    status: str = "ok"
+    failed_step: int = -1
+    wall_time: float = float("nan")
+    us_per_period: float = float("nan")
+    config: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def error(self) -> np.ndarray:
+        """Tracking error e = q − x_d (m, n)."""
+        return self.q - self.xd
+
+
+def _status_name(status) -> str:
+    return str(getattr(status, "name", status))
+
+
+def _part(ref, i: int, name: str):
+    return getattr(ref, name) if hasattr(ref, name) else ref[i]
+
+
+class _Disturbance:
+    """f(t, ω) = F ω + f_d(t) of sec. 4 for n joints (joint i: pattern of joint i mod 2), the
+    exosystem ω̇ = M_exo ω advanced exactly over a substep h by Φ = exp(M_exo h). Plain floats:
+    it runs at every substep of the Python loop, where small NumPy operations would dominate."""
+
+    def __init__(self, dist, n: int, h: float) -> None:
+        from scipy.linalg import expm
+
+        self.off = dist is None
+        self.n = n
+        self.w1 = self.w2 = 0.0
+        if self.off:
+            return
+        F = np.asarray(dist.F, dtype=float).reshape(2, 2)
+        self.F = [float(x) for x in F.ravel()]
+        self.w1, self.w2 = (float(x) for x in np.asarray(dist.omega0, dtype=float).reshape(2))
+        self.a1, self.a2 = (float(x) for x in np.asarray(dist.fd_amplitude).reshape(2))
+        self.freq = float(dist.fd_frequency)
+        phi = expm(np.asarray(dist.Mexo, dtype=float).reshape(2, 2) * h)
+        self.phi = [float(x) for x in phi.ravel()]
+
+    @property
+    def omega(self) -> tuple[float, float]:
+        return (self.w1, self.w2)
+
+    def force(self, t: float) -> list[float]:
+        if self.off:
+            return [0.0] * self.n
+        F, wt = self.F, self.freq * t
+        f1 = F[0] * self.w1 + F[1] * self.w2 + self.a1 * math.sin(wt)
+        f2 = F[2] * self.w1 + F[3] * self.w2 + self.a2 * math.cos(wt)
+        return [f1, f2] * (self.n // 2) + [f1] * (self.n % 2)
+
+    def advance(self) -> None:
+        if not self.off:
+            p = self.phi
+            self.w1, self.w2 = p[0] * self.w1 + p[1] * self.w2, p[2] * self.w1 + p[3] * self.w2
+
+
+def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e-3,
+                    substeps: int = 4, duration: float = 20.0, q0=None, qd0=None,
+                    disturbance="paper") -> MujocoResult:
+    """Closed loop of ``controller`` on the MuJoCo ``plant``.
+
+    Args:
+        controller: an object with ``try_step(t, q, qd, reference, dt) -> (status, tau)`` (the
+            compiled controllers of armctl_core and the NumPy reference ones) or ``step`` (its
+            torque; a non-finite one counts as "non_finite_output"). Used as given (not reset).
+        plant: the MuJoCo plant (its joint count n must be the controller's).
+        reference: an object with ``sample(t)`` (SinusoidReference, armctl.trajectories'
+            Quintic/Spline, ...) or a callable t -> (xd, xd_dot, xd_ddot); the first sample is
+            checked (armctl.trajectories.as_trajectory), later ones are passed on as they are.
+        dt: control period [s]; substeps: MuJoCo steps per period (timestep dt / substeps);
+            duration: simulated time [s] (round(duration/dt) + 1 samples).
+        q0, qd0: initial joint angles and velocities (n,); default (0.3, 0.7) for the 2-link
+            arm (sec. 4.1), zeros otherwise.
+        disturbance: "paper" (the default DisturbanceParams of sec. 4), a DisturbanceParams
+            (compiled or reference), or None for none.
+
+    Returns:
+        MujocoResult; the loop stops at the first failure, keeping the rows before it.
+    """
+    from armctl.trajectories import as_trajectory
+
+    mj, m, d, n = plant._mj, plant.model, plant.data, plant.dof
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise ValueError(f"substeps: expected an int >= 1, got {substeps!r}")
+    for name, v in (("dt", dt), ("duration", duration)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: expected a finite number > 0, got {v!r}")
+    if duration < dt:
+        raise ValueError(f"duration: must be >= dt = {dt!r}, got {duration!r}")
+    q0 = np.array([0.3, 0.7] if q0 is None and n == 2 else (np.zeros(n) if q0 is None else q0),
+                  dtype=float)
+    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float)
+    for name, v in (("q0", q0), ("qd0", qd0)):
+        if v.shape != (n,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"{name}: expected {n} finite values (the plant's joints), got "
+                             f"{v.tolist()}")
+    if isinstance(disturbance, str):
+        if disturbance != "paper":
+            raise ValueError(f"disturbance: expected 'paper', None or a DisturbanceParams, got "
+                             f"{disturbance!r}")
+        from armctl.reference.disturbance import DisturbanceParams
+
+        disturbance = DisturbanceParams()
+    checked = as_trajectory(reference, n)
+    sample = reference.sample if callable(getattr(reference, "sample", None)) else checked.sample
+    h = dt / substeps
+    m.opt.timestep = h
+    dist = _Disturbance(disturbance, n, h)
+    plant.set_state(q0, qd0)
+    step_fn = getattr(controller, "try_step", None)
+
+    steps = round(duration / dt)
+    rows = steps + 1
+    out = {k: np.full((rows, n), np.nan) for k in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau",
+                                                    "f")}
+    out["omega"] = np.full((rows, 2), np.nan)
+    t_out = np.full(rows, np.nan)
+    status, failed = "ok", -1
+    bad_qacc = mj.mjtWarning.mjWARN_BADQACC
+    qpos, qvel, qfrc = d.qpos, d.qvel, d.qfrc_applied
+    start = time.perf_counter()
+    k = 0
+    for k in range(rows):
+        t = k * dt
+        q, qd = qpos.copy(), qvel.copy()
+        if d.warning[bad_qacc].number > 0 or not (np.all(np.isfinite(q)) and
+                                                  np.all(np.isfinite(qd))):
+            status, failed = "diverged", k
+            break
+        ref = sample(t)
+        if step_fn is not None:
+            st, tau = step_fn(t, q, qd, ref, dt)
+            st = _status_name(st)
+        else:
+            with np.errstate(all="ignore"):
+                tau = np.asarray(controller.step(t, q, qd, ref, dt), dtype=float)
+            st = "ok" if np.all(np.isfinite(tau)) else "non_finite_output"
+        if st != "ok":
+            status, failed = st, k
+            break
+        t_out[k] = t
+        out["q"][k], out["qd"][k], out["tau"][k] = q, qd, tau
+        out["xd"][k] = _part(ref, 0, "xd")
+        out["xd_dot"][k] = _part(ref, 1, "xd_dot")
+        out["xd_ddot"][k] = _part(ref, 2, "xd_ddot")
+        out["omega"][k] = dist.omega
+        out["f"][k] = dist.force(t)
+        if k == steps:
+            break
+        for i in range(substeps):
+            qfrc[:] = tau - dist.force(t + i * h)
+            mj.mj_step(m, d)
+            dist.advance()
+    wall = time.perf_counter() - start
+    kept = k + 1 if status == "ok" else failed
+    periods = max(kept, 1)
+    return MujocoResult(
+        t=t_out[:kept], omega=out["omega"][:kept],
+        **{name: out[name][:kept] for name in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau", "f")},
+        status=status, failed_step=failed, wall_time=wall, us_per_period=1e6 * wall / periods,
+        config={"dt": float(dt), "substeps": int(substeps), "duration": float(duration),
+                "q0": q0.tolist(), "qd0": qd0.tolist(), "plant": plant.source,
+                "integrator": int(m.opt.integrator)},
+    )
+
+
+def loop_costs(duration: float = 2.0, dt: float = 1e-4, substeps: int = 4) -> dict:
+    """Where the Python loop's time goes, per control period (µs): the whole loop of the FV
+    controller on the paper's arm (:func:`simulate_mujoco`), the controller's step alone
+    (through the binding), ``substeps`` MuJoCo steps alone from Python, and the same steps run
+    inside MuJoCo's C loop (``mj_step(m, d, nstep)``: what a C++ loop would pay for the plant).
+    """
+    import mujoco
+
+    import armctl
+    from armctl.simulation import core_objects
+
+    own = armctl.simulate("fv", dt=dt, duration=duration)
+    cfg = own.config
+    periods = round(duration / dt)
+
+    def fresh():
+        return core_objects("fv", cfg, None, None, cfg["initial"])
+
+    ctrl, _, dist, ref, _, _ = fresh()
+    plant = MujocoPlant(arm_mjcf())
+    run = simulate_mujoco(ctrl, plant, ref, dt=dt, substeps=substeps, duration=duration,
+                          q0=cfg["q0"], qd0=cfg["qd0"], disturbance=dist)
+    ctrl, _, _, ref, _, _ = fresh()
+    samples = [ref.sample(k * dt) for k in range(periods)]
+    q, qd = np.asarray(own.q), np.asarray(own.qd)
+    start = time.perf_counter()
+    for k in range(periods):
+        ctrl.try_step(k * dt, q[k], qd[k], samples[k], dt)
+    step_us = 1e6 * (time.perf_counter() - start) / periods
+    m, d = plant.model, plant.data
+    plant.set_state(cfg["q0"], cfg["qd0"])
+    start = time.perf_counter()
+    for _ in range(periods * substeps):
+        mujoco.mj_step(m, d)
+    py_mj_us = 1e6 * (time.perf_counter() - start) / periods
+    plant.set_state(cfg["q0"], cfg["qd0"])
+    start = time.perf_counter()
+    mujoco.mj_step(m, d, periods * substeps)
+    c_mj_us = 1e6 * (time.perf_counter() - start) / periods
+    own_us = 1e6 * own.wall_time / len(own.t)
+    return {"loop_us": run.us_per_period, "controller_step_us": step_us,
+            "mujoco_steps_from_python_us": py_mj_us, "mujoco_steps_in_c_us": c_mj_us,
+            "armctl_simulate_us": own_us, "periods": periods, "substeps": substeps,
+            "mujoco": mujoco.__version__}
+
+
+if __name__ == "__main__":  # python -m armctl.mujoco_plant [duration]
+    import json
+    import sys
+
+    print(json.dumps(loop_costs(float(sys.argv[1]) if len(sys.argv) > 1 else 2.0), indent=1))
