@@ -49,6 +49,31 @@ if(ARMCTL_BUILD_PYTHON)
     "RBF node counts N bound to Python (comma-separated; must include 7)")
   target_compile_definitions(armctl_core PRIVATE "ARMCTL_PY_NODE_COUNTS=${ARMCTL_PY_NODE_COUNTS}")
   install(TARGETS armctl_core LIBRARY DESTINATION .)
+  # armctl_mujoco (python/src/bind_mujoco.cpp): the closed loop around MuJoCo in C++, a module
+  # of its own so that armctl_core never needs libmujoco. Built when the mujoco wheel (its C
+  # headers and libmujoco) is importable by the build's Python; it loads libmujoco from the
+  # installed wheel ($ORIGIN/mujoco).
+  execute_process(COMMAND ${Python_EXECUTABLE} -c
+                  "import mujoco, os; print(os.path.dirname(mujoco.__file__))"
+                  OUTPUT_VARIABLE _armctl_mj_dir OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE _armctl_mj_rc ERROR_QUIET)
+  set(_armctl_mj_lib "")
+  if(_armctl_mj_rc EQUAL 0 AND EXISTS "${_armctl_mj_dir}/include/mujoco/mujoco.h")
+    file(GLOB _armctl_mj_lib "${_armctl_mj_dir}/libmujoco.so*")
+  endif()
+  if(_armctl_mj_lib)
+    list(GET _armctl_mj_lib 0 _armctl_mj_lib)
+    message(STATUS "armctl_mujoco: building against ${_armctl_mj_lib}")
+    pybind11_add_module(armctl_mujoco python/src/bind_mujoco.cpp)
+    target_include_directories(armctl_mujoco SYSTEM PRIVATE ${_armctl_mj_dir}/include)
+    target_link_libraries(armctl_mujoco PRIVATE armctl::armctl ${_armctl_mj_lib})
+    target_compile_options(armctl_mujoco PRIVATE ${ARMCTL_OPT_FLAGS})
+    set_target_properties(armctl_mujoco PROPERTIES INSTALL_RPATH "$ORIGIN/mujoco"
+                          BUILD_RPATH "${_armctl_mj_dir}")
+    install(TARGETS armctl_mujoco LIBRARY DESTINATION .)
+  else()
+    message(STATUS "armctl_mujoco: the mujoco wheel is not importable; not built")
+  endif()
   # Type stubs (PEP 561 stub-only package armctl_core-stubs), generated from the built module by
   # pybind11-stubgen and installed beside it, so IDEs and mypy see every bound signature.
   option(ARMCTL_STUBS "Generate and install .pyi stubs for armctl_core (pybind11-stubgen)" ON)

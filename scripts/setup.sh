@@ -28,7 +28,7 @@ PY="$VENV/bin/python"
 "$PY" -m pip install -q --upgrade pip
 # Build requirements installed up front so the build directory (build/) keeps stable paths and
 # later builds are incremental.
-"$PY" -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "pybind11-stubgen>=2.5" "numpy>=1.23" ninja cmake
+"$PY" -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "pybind11-stubgen>=2.5" "numpy>=1.23" "mujoco>=3.1" ninja cmake
 echo "[setup] building and installing armctl (C++ core + Python package)"
 "$PY" -m pip install -q --no-build-isolation ".[test,bench,study]"
 "$PY" -c 'import armctl_core, armctl; print("[setup] armctl", armctl.__version__, "ready in", __import__("sys").prefix)'

@@ -262,7 +262,7 @@ class _Disturbance:
 
 def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e-3,
                     substeps: int = 4, duration: float = 20.0, q0=None, qd0=None,
-                    disturbance="paper") -> MujocoResult:
+                    disturbance="paper", loop: str = "auto") -> MujocoResult:
     """Closed loop of ``controller`` on the MuJoCo ``plant``.
 
     Args:
@@ -279,6 +279,12 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
             arm (sec. 4.1), zeros otherwise.
         disturbance: "paper" (the default DisturbanceParams of sec. 4), a DisturbanceParams
             (compiled or reference), or None for none.
+        loop: "python" (any controller and reference), "cpp" (the module armctl_mujoco: the
+            same loop in C++ with the GIL released, for armctl_core's 2-link controllers —
+            FVController and BacksteppingController with N = 7, the baselines — and the
+            compiled SinusoidReference / QuinticTrajectory2 / SplineTrajectory2; it runs on
+            its own MjData, leaving ``plant.data`` as it was), or "auto" (default): "cpp"
+            where it applies, else "python". ``result.config["loop"]`` says which ran.
 
     Returns:
         MujocoResult; the loop stops at the first failure, keeping the rows before it.
@@ -307,15 +313,30 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
         from armctl.reference.disturbance import DisturbanceParams
 
         disturbance = DisturbanceParams()
+    if loop not in ("auto", "python", "cpp"):
+        raise ValueError(f"loop: expected 'auto', 'python' or 'cpp', got {loop!r}")
     checked = as_trajectory(reference, n)
     sample = reference.sample if callable(getattr(reference, "sample", None)) else checked.sample
     h = dt / substeps
     m.opt.timestep = h
     dist = _Disturbance(disturbance, n, h)
     plant.set_state(q0, qd0)
-    step_fn = getattr(controller, "try_step", None)
-
     steps = round(duration / dt)
+    config = {"dt": float(dt), "substeps": int(substeps), "duration": float(duration),
+              "q0": q0.tolist(), "qd0": qd0.tolist(), "plant": plant.source,
+              "integrator": int(m.opt.integrator)}
+    if loop != "python":
+        cpp = _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0, qd0,
+                        dist, required=loop == "cpp")
+        if cpp is not None:
+            raw, wall = cpp
+            kept = len(raw["t"])
+            return MujocoResult(
+                **{k: np.asarray(raw[k]) for k in ("t", "q", "qd", "omega", "xd", "xd_dot",
+                                                    "xd_ddot", "tau", "f")},
+                status=str(raw["status"]), failed_step=int(raw["failed_step"]), wall_time=wall,
+                us_per_period=1e6 * wall / max(kept, 1), config={**config, "loop": "cpp"})
+    step_fn = getattr(controller, "try_step", None)
     rows = steps + 1
     out = {k: np.full((rows, n), np.nan) for k in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau",
                                                     "f")}
@@ -364,10 +385,47 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
         t=t_out[:kept], omega=out["omega"][:kept],
         **{name: out[name][:kept] for name in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau", "f")},
         status=status, failed_step=failed, wall_time=wall, us_per_period=1e6 * wall / periods,
-        config={"dt": float(dt), "substeps": int(substeps), "duration": float(duration),
-                "q0": q0.tolist(), "qd0": qd0.tolist(), "plant": plant.source,
-                "integrator": int(m.opt.integrator)},
+        config={**config, "loop": "python"},
     )
+
+
+def _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0, qd0, dist,
+              required: bool):
+    """(raw result dict, wall time) of the C++ loop, or None when it does not apply and is
+    not required (the module is missing, the plant is not 2-joint, or the controller or the
+    reference is not one of the compiled types it takes)."""
+    try:
+        import armctl_mujoco
+    except ImportError as exc:
+        if required:
+            raise ImportError(f"loop='cpp': the module armctl_mujoco is not built ({exc}); "
+                              f"rebuild armctl with the mujoco wheel installed") from None
+        return None
+    if plant.dof != 2:
+        if required:
+            raise ValueError(f"loop='cpp': the C++ loop takes the 2-joint arm, the plant has "
+                             f"{plant.dof} joints")
+        return None
+    core_dist, phi = None, None
+    if disturbance is not None:
+        import armctl_core as core
+
+        core_dist = disturbance if isinstance(disturbance, core.DisturbanceParams) else \
+            core.DisturbanceParams(**{k: np.asarray(getattr(disturbance, k), dtype=float)
+                                      if k != "fd_frequency" else float(disturbance.fd_frequency)
+                                      for k in ("F", "Mexo", "omega0", "fd_amplitude",
+                                                "fd_frequency")})
+        phi = np.array(dist.phi, dtype=float).reshape(2, 2)
+    ref = getattr(reference, "_impl", reference)  # armctl.trajectories' wrappers: the C++ one
+    start = time.perf_counter()
+    try:
+        raw = armctl_mujoco.run_loop(controller, plant.model._address, ref, float(dt),
+                                     int(substeps), int(steps), q0, qd0, core_dist, phi)
+    except TypeError:
+        if required:
+            raise
+        return None
+    return raw, time.perf_counter() - start
 
 
 def loop_costs(duration: float = 2.0, dt: float = 1e-4, substeps: int = 4) -> dict:

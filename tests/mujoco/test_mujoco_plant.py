@@ -60,14 +60,16 @@ def test_a_plant_with_gravity_flipped_fails_the_model_check():
     assert gap_m < 1e-9 and gap_b > 1.0
 
 
-def fv_runs(plant_xml, duration=DURATION, **plant_options):
+def fv_runs(plant_xml, duration=DURATION, loop="python", **plant_options):
     """armctl's own FV run at 10 kHz and the same controller on MuJoCo."""
     own = armctl.simulate("fv", dt=1e-4, duration=duration)
     cfg = own.config
     ctrl, _, dist, ref, _, _ = core_objects("fv", cfg, None, None, cfg["initial"])
     plant = MujocoPlant(plant_xml, **plant_options)
     mj = simulate_mujoco(ctrl, plant, ref, dt=cfg["dt"], substeps=cfg["substeps"],
-                         duration=duration, q0=cfg["q0"], qd0=cfg["qd0"], disturbance=dist)
+                         duration=duration, q0=cfg["q0"], qd0=cfg["qd0"], disturbance=dist,
+                         loop=loop)
+    assert mj.config["loop"] == loop
     return own, mj
 
 
@@ -84,9 +86,10 @@ def tracks_like(own, mj, factor=1.05, trace=1e-3):
     return bool(within and np.all(close) and np.abs(mj.q).max() < 10)
 
 
-@pytest.fixture(scope="module")
-def right_and_wrong():
-    return fv_runs(arm_mjcf()), fv_runs(arm_mjcf(gravity_sign=-1.0))
+@pytest.fixture(scope="module", params=["python", "cpp"])
+def right_and_wrong(request):
+    return (fv_runs(arm_mjcf(), loop=request.param),
+            fv_runs(arm_mjcf(gravity_sign=-1.0), loop=request.param))
 
 
 def test_fv_at_10khz_on_mujoco_tracks_like_armctls_simulator(right_and_wrong):
@@ -131,10 +134,45 @@ def test_the_loop_takes_the_reference_controller_and_the_same_steps():
     np.testing.assert_allclose(runs[0].tau, runs[1].tau, rtol=0, atol=1e-9)
 
 
+def test_the_cpp_loop_is_the_python_loop():
+    # armctl_mujoco runs the same loop in C++ (GIL released): same rows, to rounding
+    import armctl_mujoco
+
+    assert armctl_mujoco.MUJOCO_VERSION == mujoco.mj_versionString()
+    cfg = armctl.simulate("fv", dt=1e-4, duration=1e-3).config
+    runs = {}
+    for loop in ("python", "cpp"):
+        ctrl, _, dist, ref, _, _ = core_objects("fv", cfg, None, None, cfg["initial"])
+        runs[loop] = simulate_mujoco(ctrl, MujocoPlant(arm_mjcf()), ref, dt=1e-4, duration=0.2,
+                                     disturbance=dist, loop=loop)
+    py, cpp = runs["python"], runs["cpp"]
+    assert py.ok and cpp.ok and cpp.config["loop"] == "cpp"
+    for name in ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot", "tau", "f"):
+        np.testing.assert_allclose(getattr(cpp, name), getattr(py, name), rtol=0, atol=1e-9,
+                                   err_msg=name)
+    # the user's spline through the C++ loop, the front end's wrapper unwrapped
+    spline = T.Spline([0.0, 0.1, 0.2], [[0.3, 0.7], [0.4, 0.5], [0.2, 0.6]])
+    pd = [core.PDController(core.PDParams(nominal=core.ArmParams())) for _ in range(2)]
+    a, b = (simulate_mujoco(c, MujocoPlant(arm_mjcf()), spline, dt=1e-3, duration=0.3,
+                            loop=loop) for c, loop in zip(pd, ("python", "cpp")))
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+    # "auto" takes C++ where it applies and Python elsewhere; "cpp" refuses what it cannot run
+    auto = simulate_mujoco(core.ZeroController(), MujocoPlant(arm_mjcf()), R.SinusoidReference(),
+                           dt=1e-3, duration=0.01)
+    assert auto.config["loop"] == "python"  # the reference's sinusoid is not a C++ type
+    with pytest.raises(TypeError, match=r"^reference: the C\+\+ loop takes"):
+        simulate_mujoco(core.ZeroController(), MujocoPlant(arm_mjcf()), R.SinusoidReference(),
+                        dt=1e-3, duration=0.01, loop="cpp")
+    with pytest.raises(TypeError, match=r"^controller: the C\+\+ loop takes"):
+        simulate_mujoco(R.ZeroController(), MujocoPlant(arm_mjcf()), core.SinusoidReference(),
+                        dt=1e-3, duration=0.01, loop="cpp")
+
+
 def test_plant_options_reach_mujoco():
     arm = core.ArmParams()
     plant = MujocoPlant(arm_mjcf(arm), damping=[0.3, 0.2], frictionloss=0.05,
                         armature=[0.1, 0.02])
+    assert isinstance(plant.model, mujoco.MjModel)
     np.testing.assert_array_equal(plant.model.dof_damping, [0.3, 0.2])
     np.testing.assert_array_equal(plant.model.dof_frictionloss, [0.05, 0.05])
     q = np.array([0.4, -0.9])
@@ -189,7 +227,8 @@ def test_bad_models_and_options_are_refused_by_name(tmp_path):
                         T.Quintic([0.0] * 7, [1.0] * 7, 0.0, 1.0), duration=0.01)
 
 
-def test_a_diverging_plant_stops_the_run_with_rows_kept():
+def test_a_diverging_plant_stops_the_run_with_rows_kept(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT here
     # zero torque on a frictionless arm does not diverge; a huge torque from a bogus
     # controller does: MuJoCo's bad-acceleration warning or a non-finite state stops the run
     class Blowup:
@@ -200,4 +239,4 @@ def test_a_diverging_plant_stops_the_run_with_rows_kept():
                           dt=1e-3, duration=0.1)
     assert out.status == "diverged" and out.failed_step >= 1
     assert len(out.t) == out.failed_step and np.all(np.isfinite(out.q))
-    assert isinstance(mujoco.__version__, str)
+    assert (tmp_path / "MUJOCO_LOG.TXT").exists()  # MuJoCo noticed it too
