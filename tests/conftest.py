@@ -36,7 +36,7 @@ except ImportError:  # the core's own test modules import it and fail; see above
 
 #: Python modules the suite needs (the core, the Pinocchio oracle, the study and plot stacks).
 REQUIRED_MODULES = ("armctl_core", "pinocchio", "pandas", "pyarrow", "distributed",
-                    "matplotlib")
+                    "matplotlib", "scipy", "mujoco")
 #: Programs the C++ and embedding tests need.
 REQUIRED_TOOLS = ("cmake", "ninja")
 

@@ -429,10 +429,11 @@ def _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0
 
 
 def loop_costs(duration: float = 2.0, dt: float = 1e-4, substeps: int = 4) -> dict:
-    """Where the Python loop's time goes, per control period (µs): the whole loop of the FV
-    controller on the paper's arm (:func:`simulate_mujoco`), the controller's step alone
-    (through the binding), ``substeps`` MuJoCo steps alone from Python, and the same steps run
-    inside MuJoCo's C loop (``mj_step(m, d, nstep)``: what a C++ loop would pay for the plant).
+    """Where the loop's time goes, per control period (µs): the whole loop of the FV
+    controller on the paper's arm (:func:`simulate_mujoco`) in Python and in C++
+    (armctl_mujoco), the controller's step alone (through the binding), ``substeps`` MuJoCo
+    steps alone from Python, the same steps inside MuJoCo's C loop (``mj_step(m, d, nstep)``),
+    and armctl's own simulator (RK4 on the closed form) for scale.
     """
     import mujoco
 
@@ -446,10 +447,16 @@ def loop_costs(duration: float = 2.0, dt: float = 1e-4, substeps: int = 4) -> di
     def fresh():
         return core_objects("fv", cfg, None, None, cfg["initial"])
 
-    ctrl, _, dist, ref, _, _ = fresh()
-    plant = MujocoPlant(arm_mjcf())
-    run = simulate_mujoco(ctrl, plant, ref, dt=dt, substeps=substeps, duration=duration,
-                          q0=cfg["q0"], qd0=cfg["qd0"], disturbance=dist)
+    loops = {}
+    for loop in ("python", "cpp"):
+        ctrl, _, dist, ref, _, _ = fresh()
+        plant = MujocoPlant(arm_mjcf())
+        try:
+            loops[loop] = simulate_mujoco(ctrl, plant, ref, dt=dt, substeps=substeps,
+                                          duration=duration, q0=cfg["q0"], qd0=cfg["qd0"],
+                                          disturbance=dist, loop=loop).us_per_period
+        except ImportError:  # armctl_mujoco not built
+            loops[loop] = float("nan")
     ctrl, _, _, ref, _, _ = fresh()
     samples = [ref.sample(k * dt) for k in range(periods)]
     q, qd = np.asarray(own.q), np.asarray(own.qd)
@@ -468,7 +475,8 @@ def loop_costs(duration: float = 2.0, dt: float = 1e-4, substeps: int = 4) -> di
     mujoco.mj_step(m, d, periods * substeps)
     c_mj_us = 1e6 * (time.perf_counter() - start) / periods
     own_us = 1e6 * own.wall_time / len(own.t)
-    return {"loop_us": run.us_per_period, "controller_step_us": step_us,
+    return {"python_loop_us": loops["python"], "cpp_loop_us": loops["cpp"],
+            "controller_step_us": step_us,
             "mujoco_steps_from_python_us": py_mj_us, "mujoco_steps_in_c_us": c_mj_us,
             "armctl_simulate_us": own_us, "periods": periods, "substeps": substeps,
             "mujoco": mujoco.__version__}

@@ -189,18 +189,20 @@ def test_plant_options_reach_mujoco():
     assert np.abs(mj.q - own.q).max() > 1e-5  # and the plant is not armctl's
 
 
-def test_a_spline_reference_on_mujoco_with_pd():
-    # the user's trajectory on the MuJoCo plant: PD + gravity on the exact model, undisturbed
+def test_a_spline_reference_on_mujoco_with_computed_torque():
+    # the user's trajectory on the MuJoCo plant: computed torque on the exact model, undisturbed,
+    # follows the spline from rest at its first waypoint and settles at the last
     times = np.array([0.0, 0.5, 1.0, 1.5])
     pos = np.array([[0.3, 0.7], [0.8, 0.2], [0.1, -0.3], [0.5, 0.5]])
     spline = T.Spline(times, pos)
-    ctrl = core.PDController(core.PDParams(nominal=core.ArmParams(), kp=400.0, kd=40.0))
+    ctrl = core.ComputedTorqueController(core.ComputedTorqueParams(nominal=core.ArmParams()))
     out = simulate_mujoco(ctrl, MujocoPlant(arm_mjcf()), spline, dt=1e-3, duration=3.0,
                           disturbance=None)
     assert out.ok
-    np.testing.assert_allclose(out.xd[-1], pos[-1], atol=0)
-    assert np.abs(out.error[out.t >= 2.5]).max() < 1e-3   # settled at the last waypoint
-    assert 1e-3 < np.abs(out.error).max() < 0.2           # and lagged while moving
+    np.testing.assert_array_equal(out.xd[-1], pos[-1])
+    assert np.abs(out.error[out.t >= 2.5]).max() < 1e-6  # settled at the last waypoint
+    e = np.abs(out.error).max(axis=0)  # measured 1.7e-4 / 2.1e-4 rad while moving (1 kHz)
+    assert np.all(e < 1.5 * np.array([1.7e-4, 2.1e-4])) and np.all(e > 1e-5)
 
 
 def test_bad_models_and_options_are_refused_by_name(tmp_path):
@@ -222,7 +224,7 @@ def test_bad_models_and_options_are_refused_by_name(tmp_path):
     plant = MujocoPlant(arm_mjcf())
     with pytest.raises(ValueError, match=r"^q0: expected 2 finite values"):
         simulate_mujoco(core.ZeroController(), plant, R.SinusoidReference(), q0=[0.0] * 3)
-    with pytest.raises(ValueError, match=r"xd has shape \(7,\), expected \(2,\)"):
+    with pytest.raises(ValueError, match=r"^trajectory: has 7 joints, the loop expects 2$"):
         simulate_mujoco(core.ZeroController(), plant,
                         T.Quintic([0.0] * 7, [1.0] * 7, 0.0, 1.0), duration=0.01)
 
