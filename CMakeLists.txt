@@ -52,7 +52,9 @@ if(ARMCTL_BUILD_PYTHON)
   # armctl_mujoco (python/src/bind_mujoco.cpp): the closed loop around MuJoCo in C++, a module
   # of its own so that armctl_core never needs libmujoco. Built when the mujoco wheel (its C
   # headers and libmujoco) is importable by the build's Python; it loads libmujoco from the
-  # installed wheel ($ORIGIN/mujoco).
+  # installed wheel ($ORIGIN/mujoco). Not in sanitizer builds (like the stubs); off with
+  # -DARMCTL_MUJOCO=OFF.
+  option(ARMCTL_MUJOCO "Build armctl_mujoco when the mujoco wheel is importable" ON)
   execute_process(COMMAND ${Python_EXECUTABLE} -c
                   "import mujoco, os; print(os.path.dirname(mujoco.__file__))"
                   OUTPUT_VARIABLE _armctl_mj_dir OUTPUT_STRIP_TRAILING_WHITESPACE
@@ -61,7 +63,7 @@ if(ARMCTL_BUILD_PYTHON)
   if(_armctl_mj_rc EQUAL 0 AND EXISTS "${_armctl_mj_dir}/include/mujoco/mujoco.h")
     file(GLOB _armctl_mj_lib "${_armctl_mj_dir}/libmujoco.so*")
   endif()
-  if(_armctl_mj_lib)
+  if(_armctl_mj_lib AND ARMCTL_MUJOCO AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
     list(GET _armctl_mj_lib 0 _armctl_mj_lib)
     message(STATUS "armctl_mujoco: building against ${_armctl_mj_lib}")
     pybind11_add_module(armctl_mujoco python/src/bind_mujoco.cpp)
@@ -72,7 +74,8 @@ if(ARMCTL_BUILD_PYTHON)
                           BUILD_RPATH "${_armctl_mj_dir}")
     install(TARGETS armctl_mujoco LIBRARY DESTINATION .)
   else()
-    message(STATUS "armctl_mujoco: the mujoco wheel is not importable; not built")
+    message(STATUS "armctl_mujoco: not built (ARMCTL_MUJOCO off, a sanitizer build, or the "
+                   "mujoco wheel not importable)")
   endif()
   # Type stubs (PEP 561 stub-only package armctl_core-stubs), generated from the built module by
   # pybind11-stubgen and installed beside it, so IDEs and mypy see every bound signature.
