@@ -98,6 +98,8 @@ class MujocoPlant:
         model: MJCF or URDF text, a path to such a file, or a ``mujoco.MjModel`` (copied).
         damping, frictionloss, armature: per joint (scalar or (n,)); None keeps the model's.
             These are plant properties the controller's nominal model does not know.
+        gravity: the gravity vector (3,) [m/s^2]; None keeps the model's (a URDF has none:
+            MuJoCo's default is (0, 0, -9.81); the paper's arm needs (0, -g, 0)).
         integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicit"`` or ``"implicitfast"``.
 
     Raises:
@@ -106,7 +108,7 @@ class MujocoPlant:
     """
 
     def __init__(self, model, *, damping=None, frictionloss=None, armature=None,
-                 integrator: str = "RK4") -> None:
+                 gravity=None, integrator: str = "RK4") -> None:
         import mujoco
 
         self._mj = mujoco
@@ -137,6 +139,11 @@ class MujocoPlant:
             m.dof_frictionloss[:] = _per_joint("frictionloss", frictionloss, n)
         if armature is not None:
             m.dof_armature[:] = _per_joint("armature", armature, n)
+        if gravity is not None:
+            g = np.asarray(gravity, dtype=float)
+            if g.shape != (3,) or not np.all(np.isfinite(g)):
+                raise ValueError(f"gravity: expected 3 finite values, got {np.ravel(g).tolist()}")
+            m.opt.gravity[:] = g
         self.model = m
         self.data = mujoco.MjData(m)
         self.dof = n

@@ -54,6 +54,37 @@ def test_mujoco_inertia_and_bias_equal_the_closed_form():
     assert model_gap(ref_plant, core.ArmParams(), rng, 10) < (1e-9, 1e-9)
 
 
+#: The paper's arm as URDF (what MuJoCo reads besides MJCF): no gravity in URDF, so the plant
+#: sets it; continuous joints (no limits).
+ARM_URDF = """<robot name="arm2">
+  <link name="base"/>
+  <link name="link1"><inertial><origin xyz="{lc1!r} 0 0"/><mass value="{m1!r}"/>
+    <inertia ixx="{I1!r}" iyy="{I1!r}" izz="{I1!r}" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="link2"><inertial><origin xyz="{lc2!r} 0 0"/><mass value="{m2!r}"/>
+    <inertia ixx="{I2!r}" iyy="{I2!r}" izz="{I2!r}" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="joint1" type="continuous"><parent link="base"/><child link="link1"/>
+    <origin xyz="0 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="joint2" type="continuous"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{l1!r} 0 0"/><axis xyz="0 0 1"/></joint>
+</robot>"""
+
+
+def test_a_urdf_of_the_arm_loads_with_the_same_dynamics(tmp_path):
+    rng = np.random.default_rng(8)
+    arm = random_arm(rng)
+    text = ARM_URDF.format(**{k: getattr(arm, k) for k in
+                              ("m1", "m2", "l1", "lc1", "lc2", "I1", "I2")})
+    path = tmp_path / "arm2.urdf"
+    path.write_text(text)
+    plant = MujocoPlant(str(path), gravity=[0.0, -arm.g, 0.0])
+    assert plant.joint_names == ["joint1", "joint2"] and plant.source == str(path)
+    assert model_gap(plant, arm, rng) < (1e-9, 1e-9)
+    # without the gravity the URDF's plant is MuJoCo's default (along -z): G is missing
+    assert model_gap(MujocoPlant(text), arm, rng, 10)[1] > 0.1
+    with pytest.raises(ValueError, match=r"^gravity: expected 3 finite values"):
+        MujocoPlant(text, gravity=[0.0, -9.8])
+
+
 def test_a_plant_with_gravity_flipped_fails_the_model_check():
     rng = np.random.default_rng(6)
     gap_m, gap_b = model_gap(MujocoPlant(arm_mjcf(gravity_sign=-1.0)), core.ArmParams(), rng)
