@@ -99,7 +99,8 @@ void bind_quintic(py::module_& m, py::dict& all) {
   c.def_property_readonly("t0", [](const Q& q) { return q.t0; });
   c.def_property_readonly("t1", [](const Q& q) { return q.t1; });
   c.def_property_readonly_static("dof", [](py::object) { return NJ; });
-  c.def("sample", [](const Q& q, Real t) { return sample_tuple<NJ>(sample(q, to_scalar(t, "t", false))); },
+  c.def("sample",
+        [](const Q& q, Real t) { return sample_tuple<NJ>(sample(q, to_scalar(t, "t", false))); },
         py::arg("t"), "(xd, xd_dot, xd_ddot), each (n,), at time t [s].");
   c.def("sample_many", [](const Q& q, py::handle ts) { return sample_many<NJ>(q, ts); },
         py::arg("t"), "(xd, xd_dot, xd_ddot), each (len(t), n), at the times t [s].");
@@ -165,7 +166,8 @@ void bind_spline(py::module_& m, py::dict& all) {
   c.def_property_readonly("positions", [rows](const S& s) { return rows(s, false); });
   c.def_property_readonly("moments", [rows](const S& s) { return rows(s, true); },
                           "Second derivatives S''(t_k) at the waypoints (K+1, n).");
-  c.def("sample", [](const S& s, Real t) { return sample_tuple<NJ>(s.sample(to_scalar(t, "t", false))); },
+  c.def("sample",
+        [](const S& s, Real t) { return sample_tuple<NJ>(s.sample(to_scalar(t, "t", false))); },
         py::arg("t"), "(xd, xd_dot, xd_ddot), each (n,), at time t [s].");
   c.def("sample_many", [](const S& s, py::handle ts) { return sample_many<NJ>(s, ts); },
         py::arg("t"), "(xd, xd_dot, xd_ddot), each (len(t), n), at the times t [s].");

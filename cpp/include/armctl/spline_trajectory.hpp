@@ -167,16 +167,18 @@ class SplineTrajectory {
     const int n = waypoint_count(), K = n - 1;
     std::vector<double> sub(n, 0.0), diag(n, 1.0), sup(n, 0.0);
     m_.assign(static_cast<std::size_t>(n) * NJ, 0.0);  // the right-hand sides, then M
+    auto at = [](std::vector<double>& v, int k, int j) -> double& {
+      return v[static_cast<std::size_t>(k) * NJ + j];
+    };
     auto delta = [&](int k, int j) {
-      return (y_[static_cast<std::size_t>(k + 1) * NJ + j] - y_[static_cast<std::size_t>(k) * NJ + j]) /
-             (t_[k + 1] - t_[k]);
+      return (at(y_, k + 1, j) - at(y_, k, j)) / (t_[k + 1] - t_[k]);
     };
     for (int k = 1; k < K; ++k) {  // (S4)
       const double h0 = t_[k] - t_[k - 1], h1 = t_[k + 1] - t_[k];
       sub[k] = h0;
       diag[k] = 2.0 * (h0 + h1);
       sup[k] = h1;
-      for (int j = 0; j < NJ; ++j) m_[static_cast<std::size_t>(k) * NJ + j] = 6.0 * (delta(k, j) - delta(k - 1, j));
+      for (int j = 0; j < NJ; ++j) at(m_, k, j) = 6.0 * (delta(k, j) - delta(k - 1, j));
     }
     if (boundary_ == SplineBoundary::clamped) {  // (S5)
       const double h0 = t_[1] - t_[0], hK = t_[K] - t_[K - 1];
@@ -185,21 +187,19 @@ class SplineTrajectory {
       sub[K] = hK;
       diag[K] = 2.0 * hK;
       for (int j = 0; j < NJ; ++j) {
-        m_[j] = 6.0 * delta(0, j);
-        m_[static_cast<std::size_t>(K) * NJ + j] = -6.0 * delta(K - 1, j);
+        at(m_, 0, j) = 6.0 * delta(0, j);
+        at(m_, K, j) = -6.0 * delta(K - 1, j);
       }
     }  // natural (S6): rows 0 and K read M = 0 (diag 1, right-hand side 0)
     for (int k = 1; k < n; ++k) {  // forward elimination
       const double w = sub[k] / diag[k - 1];
       diag[k] -= w * sup[k - 1];
-      for (int j = 0; j < NJ; ++j) {
-        m_[static_cast<std::size_t>(k) * NJ + j] -= w * m_[static_cast<std::size_t>(k - 1) * NJ + j];
-      }
+      for (int j = 0; j < NJ; ++j) at(m_, k, j) -= w * at(m_, k - 1, j);
     }
     for (int k = n - 1; k >= 0; --k) {  // back substitution
       for (int j = 0; j < NJ; ++j) {
-        double& x = m_[static_cast<std::size_t>(k) * NJ + j];
-        if (k < n - 1) x -= sup[k] * m_[static_cast<std::size_t>(k + 1) * NJ + j];
+        double& x = at(m_, k, j);
+        if (k < n - 1) x -= sup[k] * at(m_, k + 1, j);
         x /= diag[k];
       }
     }
