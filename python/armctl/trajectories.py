@@ -36,7 +36,12 @@ def _core_class(kind: str, n: int, implementation: str):
                          f"{implementation!r}")
     if implementation == "reference":
         return None
-    import armctl_core as core
+    try:
+        import armctl_core as core
+    except ImportError:
+        if implementation == "core":
+            raise
+        return None  # "auto" without the compiled core: the reference
 
     classes = getattr(core, f"{kind}Trajectory_")
     if n in classes:
