@@ -30,7 +30,7 @@ PY="$VENV/bin/python"
 # later builds are incremental.
 # pin + cmeel-urdfdom-headers: Pinocchio's headers, libraries and CMake config (cmeel prefix),
 # which the build finds for armctl::pinocchio and armctl_core.PinocchioModel.
-"$PY" -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "pybind11-stubgen>=2.5" "numpy>=1.23" ninja cmake \
+"$PY" -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "pybind11-stubgen>=2.5" "numpy>=1.23" "mujoco>=3.1" ninja cmake \
   "pin>=3" cmeel-urdfdom-headers
 echo "[setup] building and installing armctl (C++ core + Python package)"
 "$PY" -m pip install -q --no-build-isolation ".[test,bench,study]"

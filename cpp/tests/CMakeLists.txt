@@ -46,3 +46,9 @@ if(TARGET armctl::pinocchio AND ARMCTL_PANDA_URDF)
   target_compile_definitions(test_n_joint_panda PRIVATE "ARMCTL_PANDA_URDF=\"${ARMCTL_PANDA_URDF}\"")
   add_test(NAME test_n_joint_panda COMMAND test_n_joint_panda)
 endif()
+
+# test_trajectories (doctest): the quintic and spline trajectories against closed forms, C² at
+# the knots, allocation-free sampling, configure-time problems naming the waypoint.
+add_executable(test_trajectories test_trajectories.cpp)
+target_link_libraries(test_trajectories PRIVATE armctl::armctl)
+add_test(NAME test_trajectories COMMAND test_trajectories)

@@ -35,6 +35,7 @@ PYBIND11_MODULE(armctl_core, m) {
   ap::bind_simulate(m);
   ap::bind_bench_all(m);
   ap::bind_longrun_all(m);   // after every controller class is bound
+  ap::bind_trajectories(m);  // QuinticTrajectory{2,6,7}, SplineTrajectory{2,6,7}, SplineBoundary
 #ifdef ARMCTL_WITH_PINOCCHIO
   ap::bind_pinocchio(m);     // PinocchioModel2/6/7: models from URDF
   ap::bind_arm_n(m);         // the controllers on PinocchioModel7 (FVController7, ...)
