@@ -25,6 +25,19 @@ if(ARMCTL_NATIVE)
     ARMCTL_PROBE_FLAGS="${_armctl_flags} -mno-avx512f")
 endif()
 
+# The exp kernels of simd_exp.hpp side by side, and SLEEF's AVX2 exp when the build finds the
+# library (Debian libsleef-dev; optional: the core does not use it, BENCHMARKS.md says why).
+add_executable(armctl_exp_kernels exp_kernels.cpp)
+target_link_libraries(armctl_exp_kernels PRIVATE armctl::armctl)
+target_compile_options(armctl_exp_kernels PRIVATE ${ARMCTL_OPT_FLAGS})
+target_compile_definitions(armctl_exp_kernels PRIVATE ARMCTL_PROBE_FLAGS="${_armctl_flags}")
+find_library(ARMCTL_SLEEF_LIBRARY sleef)
+find_path(ARMCTL_SLEEF_INCLUDE sleef.h)
+if(ARMCTL_SLEEF_LIBRARY AND ARMCTL_SLEEF_INCLUDE)
+  target_link_libraries(armctl_exp_kernels PRIVATE ${ARMCTL_SLEEF_LIBRARY})
+  target_compile_definitions(armctl_exp_kernels PRIVATE ARMCTL_HAVE_SLEEF)
+endif()
+
 # examples/rt_loop built from the source tree, so bench/make_report.py can run it beside the
 # benchmark (examples/CMakeLists.txt builds the same file against an installed armctl).
 add_executable(armctl_rt_loop ../examples/rt_loop.cpp)

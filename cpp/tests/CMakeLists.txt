@@ -28,3 +28,8 @@ add_test(NAME test_semantics_options COMMAND test_semantics_options)
 add_executable(test_fields test_fields.cpp)
 target_link_libraries(test_fields PRIVATE armctl::armctl)
 add_test(NAME test_fields COMMAND test_fields)
+
+# test_simd (doctest): the run-time dispatched exp kernels (simd_exp.hpp) agree bit for bit.
+add_executable(test_simd test_simd.cpp)
+target_link_libraries(test_simd PRIVATE armctl::armctl)
+add_test(NAME test_simd COMMAND test_simd)

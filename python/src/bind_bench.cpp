@@ -105,6 +105,8 @@ void def_all(py::module_& m, std::integer_sequence<int, Ns...>) {
 
 void bind_bench_all(py::module_& m) {
   def_all(m, kNodeCounts{});
+  m.def("simd_path", [] { return armctl::simd_path_name(armctl::simd_path()); },
+        "The RBF layer's exp kernel in use, 'avx2' or 'sse2' (env ARMCTL_SIMD; simd_exp.hpp).");
   m.def(
       "bench_inputs",
       [](long long n, double dt) {

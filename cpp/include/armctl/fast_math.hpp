@@ -31,6 +31,14 @@
 #include <cstdint>
 #include <cstring>
 
+// Forces inlining (GCC, Clang): the exp kernel below is inlined into simd_exp.hpp's
+// target-specific functions, where it is vectorised for that target.
+#if defined(__GNUC__) || defined(__clang__)
+#define ARMCTL_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define ARMCTL_ALWAYS_INLINE inline
+#endif
+
 namespace armctl {
 namespace detail {
 
@@ -120,25 +128,18 @@ inline constexpr double kExp2Table64[64] = {
     0x1.ea4afa2a490dap+0, 0x1.efa1bee615a27p+0, 0x1.f50765b6e4540p+0, 0x1.fa7c1819e90d8p+0,
 };
 
-/// y[i] = exp(x[i]) for i = 0..K−1 (see the header comment for the method and accuracy).
-template <int K>
-inline void exp_n(const double* x, double* y) noexcept {
-#ifdef ARMCTL_LIBM_EXP
-  for (int i = 0; i < K; ++i) y[i] = std::exp(x[i]);
-#else
+/// The exp kernel of the header comment for lanes already known to lie in [−708, 709]:
+/// y[i] = exp(x[i]), i = 0..n−1 (x, y: n doubles). Branch-free, so the compiler vectorises the
+/// loop for whatever target the caller is compiled for; simd_exp.hpp's AVX2 kernel performs the
+/// same operations in the same order (bit-identical results).
+ARMCTL_ALWAYS_INLINE void exp_in_range(const double* x, double* y, int n) noexcept {
   constexpr double inv_ln2_64 = 64.0 * 1.44269504088896338700e+00;
   constexpr double ln2_hi_64 = 6.93147180369123816490e-01 / 64.0;  // 32 bits, /64 exact
   constexpr double ln2_lo_64 = 1.90821492927058770002e-10 / 64.0;
   constexpr double round_shift = 6755399441055744.0;  // 1.5·2^52
-  bool slow = false;
-  for (int i = 0; i < K; ++i) slow |= !(x[i] >= -708.0 && x[i] <= 709.0);  // also NaN
-  if (slow) {
-    for (int i = 0; i < K; ++i) y[i] = std::exp(x[i]);
-    return;
-  }
   std::uint64_t shift_bits;
   std::memcpy(&shift_bits, &round_shift, 8);
-  for (int i = 0; i < K; ++i) {
+  for (int i = 0; i < n; ++i) {
     const double xi = x[i];
     // x = (64 m + j) ln2/64 + r, |r| ≤ ln2/128: k = 64 m + j nearest to 64 x/ln2, read from the
     // low mantissa bits after the 1.5·2^52 shift (two's complement, so negative k works).
@@ -160,6 +161,26 @@ inline void exp_n(const double* x, double* y) noexcept {
     std::memcpy(&two_m, &scale, 8);
     y[i] = (t + t * em1) * two_m;  // 2^(j/64) e^r 2^m, the 1 of e^r added exactly last
   }
+}
+
+/// True when every x[i], i = 0..n−1, lies in [−708, 709] (false for NaN): the kernel's range.
+ARMCTL_ALWAYS_INLINE bool exp_all_in_range(const double* x, int n) noexcept {
+  bool slow = false;
+  for (int i = 0; i < n; ++i) slow |= !(x[i] >= -708.0 && x[i] <= 709.0);  // also NaN
+  return !slow;
+}
+
+/// y[i] = exp(x[i]) for i = 0..K−1 (see the header comment for the method and accuracy).
+template <int K>
+inline void exp_n(const double* x, double* y) noexcept {
+#ifdef ARMCTL_LIBM_EXP
+  for (int i = 0; i < K; ++i) y[i] = std::exp(x[i]);
+#else
+  if (!exp_all_in_range(x, K)) {
+    for (int i = 0; i < K; ++i) y[i] = std::exp(x[i]);
+    return;
+  }
+  exp_in_range(x, y, K);
 #endif
 }
 

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "armctl/fast_math.hpp"
+#include "armctl/simd_exp.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -81,9 +82,10 @@ class RbfNetwork {
   ///
   /// Fast path: the centres are also kept transposed (node-major, padded to a multiple of
   /// kLanes nodes), so ‖x − c_j‖² is accumulated for all nodes at once, one input coordinate
-  /// at a time, and the exponentials run through one vectorised loop (detail::exp_n of
-  /// fast_math.hpp, within 1 ulp of std::exp). Padded nodes have centre 0 and exponent 0 and
-  /// are dropped.
+  /// at a time, and the exponentials run through one vectorised kernel (detail::exp_block of
+  /// simd_exp.hpp: AVX2 lanes when the CPU has them, else SSE2, chosen at run time, the same
+  /// bits either way; within 1 ulp of std::exp). Padded nodes have centre 0 and exponent 0
+  /// and are dropped.
   ///
   /// When every centre has all its coordinates equal, c_j = v_j·1 (the default network),
   /// ‖x − c_j‖² = ‖x‖² + v_j (In v_j − 2 Σ_i x_i): two operations per node instead of 3 In.
@@ -102,7 +104,7 @@ class RbfNetwork {
     }
     const Padded arg = d2 * nib_;
     Padded e;
-    detail::exp_n<NP>(arg.data(), e.data());
+    detail::exp_block(arg.data(), e.data(), NP);
     return e.template head<N>().matrix();
   }
 
