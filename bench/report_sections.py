@@ -40,6 +40,78 @@ def ok(cond: bool) -> str:
     return "met" if cond else "**not met**"
 
 
+#: Heading, introduction and table header of the sections written by table_section.
+TABLE_SECTIONS = {
+    "closed_loop": (
+        "The whole closed loop against the same loop written in Numba",
+        "`bench/bench_python.py`: the paper's 20 s run at 1 kHz (4 RK4 substeps, N = 7, paper "
+        "gains) four ways, timed in the same interleaved rounds (median over rounds): "
+        "written directly in Numba (both laws, the closed-form 2-link plant, F ω + f_d(t), the "
+        "exosystem, RK4 with τ held, the reference; logging q and τ only — about a hundred "
+        "lines), through `armctl.simulate` (the front end, result assembly included), "
+        "through `armctl_core.simulate` (which records every signal, μ, f and the "
+        "internals) and through `armctl_core.simulate(record=['q', 'tau'])` (the signals the "
+        "Numba loop logs).",
+        ["controller", "rounds", "Numba", "armctl.simulate", "core.simulate",
+         "core, q,τ only", "Numba per period", "core q,τ per period", "simulate / Numba",
+         "core / Numba", "core q,τ / Numba", "max abs q − q_simulate",
+         "agree to 1e-12 rad until"]),
+    "rt_loop": (
+        "`examples/rt_loop` beside the floor",
+        "Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
+        "step, 4 RK4 substeps of the plant) with the empty function for the same time, then "
+        "with the controller; µs. Setup: {setup}.",
+        ["controller", "what", "p50", "p99", "p99.9", "max"]),
+}
+
+
+def table_section(w, title: str, intro: str, header: list[str], rows: list[list[str]]) -> None:
+    """Writes one section of the page through `w`: its heading, an introduction and a
+    Markdown table (header cells, then one list of cells per row)."""
+    w(f"## {title}")
+    w("")
+    w(intro)
+    w("")
+    w("| " + " | ".join(header) + " |")
+    w("|" + "---|" * len(header))
+    for r in rows:
+        w("| " + " | ".join(r) + " |")
+    w("")
+
+
+def _closed_loop_rows(cls: list[dict]) -> list[list[str]]:
+    """The cells of the closed-loop-against-Numba table, one list per controller."""
+    rows = []
+    for r in cls:
+        qt = r.get("core_q_tau_ms", float("nan"))
+        rows.append([
+            r["controller"], str(r["rounds"]), f"{fmt(r['numba_ms'], 2)} ms",
+            f"{fmt(r['simulate_ms'], 2)} ms", f"{fmt(r['core_ms'], 2)} ms",
+            f"{fmt(qt, 2)} ms", f"{fmt(r['numba_per_period_ns'])} ns",
+            f"{fmt(r.get('core_q_tau_per_period_ns', float('nan')))} ns",
+            f"{fmt(r['simulate_ms'] / r['numba_ms'], 2)}×",
+            f"{fmt(r['core_ms'] / r['numba_ms'], 2)}×", f"{fmt(qt / r['numba_ms'], 2)}×",
+            f"{r['max_abs_diff_q_rad']:.1e} rad", f"{fmt(r['agree_1e12_until_s'], 2)} s"])
+    return rows
+
+
+def _rt_loop_rows(rtl: list[dict]) -> list[list[str]]:
+    """The cells of the rt_loop table: per controller its jitter, step and floor quantiles."""
+    what = (("jitter", "wake-up jitter (wake − deadline)"),
+            ("floor_jitter", "wake-up jitter, floor run"), ("step", "step time"),
+            ("floor_step", "empty step time (floor)"), ("step_minus_floor", "step − floor"))
+    rows = []
+    for r in rtl:
+        name = "FV, hardened preset" if r["controller"] == "fv" else r["controller"]
+        for key, label in what:
+            q = r.get(key)
+            if q:
+                nd = 2 if "jitter" in key else 3
+                rows.append([name, label, *(fmt(q.get(k), nd)
+                                            for k in ("p50", "p99", "p99.9", "max"))])
+    return rows
+
+
 def step_table(cpp: dict, kind: str) -> dict:
     return {m["nodes"]: m for m in cpp["measurements"]
             if m["group"] == "step" and m["controller"] == kind}
@@ -260,31 +332,7 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
     # ------------------------------------------------ closed loop vs Numba
     cls = py.get("closed_loops") or []
     if cls:
-        w("## The whole closed loop against the same loop written in Numba")
-        w("")
-        w("`bench/bench_python.py`: the paper's 20 s run at 1 kHz (4 RK4 substeps, N = 7, paper "
-          "gains) four ways, timed in the same interleaved rounds (median over rounds): "
-          "written directly in Numba (both laws, the closed-form 2-link plant, F ω + f_d(t), the "
-          "exosystem, RK4 with τ held, the reference; logging q and τ only — about a hundred "
-          "lines), through `armctl.simulate` (the front end, result assembly included), "
-          "through `armctl_core.simulate` (which records every signal, μ, f and the "
-          "internals) and through `armctl_core.simulate(record=['q', 'tau'])` (the signals the "
-          "Numba loop logs).")
-        w("")
-        w("| controller | rounds | Numba | armctl.simulate | core.simulate | core, q,τ only "
-          "| Numba per period | core q,τ per period | simulate / Numba | core / Numba | "
-          "core q,τ / Numba | max abs q − q_simulate | agree to 1e-12 rad until |")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-        for r in cls:
-            qt = r.get("core_q_tau_ms", float("nan"))
-            w(f"| {r['controller']} | {r['rounds']} | {fmt(r['numba_ms'], 2)} ms | "
-              f"{fmt(r['simulate_ms'], 2)} ms | {fmt(r['core_ms'], 2)} ms | {fmt(qt, 2)} ms | "
-              f"{fmt(r['numba_per_period_ns'])} ns | "
-              f"{fmt(r.get('core_q_tau_per_period_ns', float('nan')))} ns | "
-              f"{fmt(r['simulate_ms'] / r['numba_ms'], 2)}× | "
-              f"{fmt(r['core_ms'] / r['numba_ms'], 2)}× | {fmt(qt / r['numba_ms'], 2)}× | "
-              f"{r['max_abs_diff_q_rad']:.1e} rad | {fmt(r['agree_1e12_until_s'], 2)} s |")
-        w("")
+        table_section(w, *TABLE_SECTIONS["closed_loop"], _closed_loop_rows(cls))
         w("A ratio above 1× means the core is slower than the Numba script. The backstepping "
           "trajectories agree to 1e-12 rad over the whole run (checked in "
           "tests/core/test_bench.py). "
@@ -298,26 +346,9 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
     # ------------------------------------------------ rt_loop
     rtl = extra.get("rt_loop") or []
     if rtl:
-        w("## `examples/rt_loop` beside the floor")
-        w("")
-        w("Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
-          "step, 4 RK4 substeps of the plant) with the empty function for the same time, then "
-          "with the controller; µs. Setup: " + "; ".join(rtl[0].get("setup", [])) + ".")
-        w("")
-        w("| controller | what | p50 | p99 | p99.9 | max |")
-        w("|---|---|---|---|---|---|")
-        for r in rtl:
-            name = "FV, hardened preset" if r["controller"] == "fv" else r["controller"]
-            for key, what in (("jitter", "wake-up jitter (wake − deadline)"),
-                              ("floor_jitter", "wake-up jitter, floor run"),
-                              ("step", "step time"), ("floor_step", "empty step time (floor)"),
-                              ("step_minus_floor", "step − floor")):
-                q = r.get(key)
-                if q:
-                    nd = 2 if "jitter" in key else 3
-                    w(f"| {name} | {what} | {fmt(q.get('p50'), nd)} | {fmt(q.get('p99'), nd)} | "
-                      f"{fmt(q.get('p99.9'), nd)} | {fmt(q.get('max'), nd)} |")
-        w("")
+        title, intro, header = TABLE_SECTIONS["rt_loop"]
+        setup = "; ".join(rtl[0].get("setup", []))
+        table_section(w, title, intro.format(setup=setup), header, _rt_loop_rows(rtl))
 
     # ------------------------------------------------ native
     probes = extra.get("codegen") or []
