@@ -31,6 +31,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "armctl/simd_path.hpp"
+
 // Forces inlining (GCC, Clang): the exp kernel below is inlined into simd_exp.hpp's
 // target-specific functions, where it is vectorised for that target.
 #if defined(__GNUC__) || defined(__clang__)
@@ -45,36 +47,32 @@ namespace detail {
 /// Largest |x| handled by the inline kernel (k = round(x·2/π) < 2^20 keeps the reduction exact).
 inline constexpr double kFastTrigMax = 1.0e5;
 
-/// s[i] = sin(x[i]), c[i] = cos(x[i]) for i = 0..K−1.
+/// Constants of the sin/cos kernel (both the portable loop and the AVX2 kernel read them).
+namespace trig {
+inline constexpr double two_over_pi = 6.36619772367581382433e-01;
+inline constexpr double pio2_1 = 1.57079632673412561417e+00;  // first 33 bits of π/2
+inline constexpr double pio2_2 = 6.07710050630396597660e-11;  // next 33 bits
+inline constexpr double pio2_3 = 2.02226624871116645580e-21;  // next 53 bits
+inline constexpr double round_shift = 6755399441055744.0;     // 1.5·2^52: adds, rounds to int
+// fdlibm __kernel_sin / __kernel_cos coefficients.
+inline constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                        S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                        S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+inline constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                        C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                        C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+}  // namespace trig
+
+/// The portable sin/cos kernel for lanes with |x| ≤ kFastTrigMax: s[i] = sin x[i],
+/// c[i] = cos x[i], i = 0..K−1.
 template <int K>
-inline void sincos_n(const double* x, double* s, double* c) noexcept {
-#ifdef ARMCTL_LIBM_TRIG
-  for (int i = 0; i < K; ++i) {
-    s[i] = std::sin(x[i]);
-    c[i] = std::cos(x[i]);
-  }
-#else
-  constexpr double two_over_pi = 6.36619772367581382433e-01;
-  constexpr double pio2_1 = 1.57079632673412561417e+00;   // first 33 bits of π/2
-  constexpr double pio2_2 = 6.07710050630396597660e-11;   // next 33 bits
-  constexpr double pio2_3 = 2.02226624871116645580e-21;   // next 53 bits
-  constexpr double round_shift = 6755399441055744.0;      // 1.5·2^52: adds, rounds to integer
-  // fdlibm __kernel_sin / __kernel_cos coefficients.
-  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
-  bool slow = false;
-  for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
-  if (slow) {
-    for (int i = 0; i < K; ++i) {
-      s[i] = std::sin(x[i]);
-      c[i] = std::cos(x[i]);
-    }
-    return;
-  }
+ARMCTL_ALWAYS_INLINE void sincos_lanes(const double* x, double* s, double* c) noexcept {
+  constexpr double two_over_pi = trig::two_over_pi, pio2_1 = trig::pio2_1,
+                   pio2_2 = trig::pio2_2, pio2_3 = trig::pio2_3, round_shift = trig::round_shift;
+  constexpr double S1 = trig::S1, S2 = trig::S2, S3 = trig::S3, S4 = trig::S4, S5 = trig::S5,
+                   S6 = trig::S6;
+  constexpr double C1 = trig::C1, C2 = trig::C2, C3 = trig::C3, C4 = trig::C4, C5 = trig::C5,
+                   C6 = trig::C6;
   for (int i = 0; i < K; ++i) {
     const double xi = x[i];
     // k = nearest integer to x·2/π: adding 1.5·2^52 rounds to an integer and leaves k, in two's
@@ -103,6 +101,91 @@ inline void sincos_n(const double* x, double* s, double* c) noexcept {
     const std::uint64_t rs = us ^ sign_s, rc = uc ^ sign_c;
     std::memcpy(&s[i], &rs, 8);
     std::memcpy(&c[i], &rc, 8);
+  }
+}
+
+#if ARMCTL_SIMD_DISPATCH
+/// sincos_lanes<4> on one AVX2 vector: the same operations in the same order (no FMA), so the
+/// same bits (simd_path.hpp).
+__attribute__((target("avx2"))) inline void sincos4_avx2(const double* x, double* s,
+                                                         double* c) noexcept {
+#define ARMCTL_K(v) _mm256_set1_pd(trig::v)
+#define ARMCTL_PAIR(a, b) _mm256_add_pd(ARMCTL_K(a), _mm256_mul_pd(z, ARMCTL_K(b)))
+  const __m256d xi = _mm256_loadu_pd(x), shift = ARMCTL_K(round_shift);
+  const __m256d shifted = _mm256_add_pd(_mm256_mul_pd(xi, ARMCTL_K(two_over_pi)), shift);
+  const __m256d kd = _mm256_sub_pd(shifted, shift);
+  const __m256d r1 = _mm256_sub_pd(xi, _mm256_mul_pd(kd, ARMCTL_K(pio2_1)));
+  const __m256d r2 = _mm256_sub_pd(r1, _mm256_mul_pd(kd, ARMCTL_K(pio2_2)));
+  const __m256d r = _mm256_sub_pd(r2, _mm256_mul_pd(kd, ARMCTL_K(pio2_3)));
+  const __m256d z = _mm256_mul_pd(r, r), z2 = _mm256_mul_pd(z, z), z4 = _mm256_mul_pd(z2, z2);
+  const __m256d ps =
+      _mm256_add_pd(_mm256_add_pd(ARMCTL_PAIR(S1, S2), _mm256_mul_pd(z2, ARMCTL_PAIR(S3, S4))),
+                    _mm256_mul_pd(z4, ARMCTL_PAIR(S5, S6)));
+  const __m256d pc =
+      _mm256_add_pd(_mm256_add_pd(ARMCTL_PAIR(C1, C2), _mm256_mul_pd(z2, ARMCTL_PAIR(C3, C4))),
+                    _mm256_mul_pd(z4, ARMCTL_PAIR(C5, C6)));
+#undef ARMCTL_PAIR
+#undef ARMCTL_K
+  const __m256d sr = _mm256_add_pd(r, _mm256_mul_pd(_mm256_mul_pd(r, z), ps));
+  const __m256d cr = _mm256_add_pd(_mm256_sub_pd(_mm256_set1_pd(1.0),
+                                                 _mm256_mul_pd(_mm256_set1_pd(0.5), z)),
+                                   _mm256_mul_pd(z2, pc));
+  // The quadrant selection of sincos_lanes, on the bit patterns.
+  const __m256i q = _mm256_castpd_si256(shifted), one = _mm256_set1_epi64x(1),
+                two = _mm256_set1_epi64x(2);
+  const __m256i swap = _mm256_sub_epi64(_mm256_setzero_si256(), _mm256_and_si256(q, one));
+  const __m256i ub_s = _mm256_castpd_si256(sr), ub_c = _mm256_castpd_si256(cr);
+  const __m256i us =
+      _mm256_or_si256(_mm256_and_si256(ub_c, swap), _mm256_andnot_si256(swap, ub_s));
+  const __m256i uc =
+      _mm256_or_si256(_mm256_and_si256(ub_s, swap), _mm256_andnot_si256(swap, ub_c));
+  const __m256i sign_s = _mm256_slli_epi64(_mm256_and_si256(q, two), 62);
+  const __m256i sign_c = _mm256_slli_epi64(_mm256_and_si256(_mm256_add_epi64(q, one), two), 62);
+  _mm256_storeu_pd(s, _mm256_castsi256_pd(_mm256_xor_si256(us, sign_s)));
+  _mm256_storeu_pd(c, _mm256_castsi256_pd(_mm256_xor_si256(uc, sign_c)));
+}
+#endif
+
+/// s[i] = sin(x[i]), c[i] = cos(x[i]) for i = 0..K−1.
+///
+/// K = 2..4 (the model's three angles, the RK4 disturbance's three times) run as one block of
+/// four lanes, padded with zeros: on one AVX2 vector when simd_path.hpp selects AVX2, else as
+/// two SSE2 pairs (three lanes alone would leave one lane to scalar code). Same bits either way.
+template <int K>
+inline void sincos_n(const double* x, double* s, double* c) noexcept {
+#ifdef ARMCTL_LIBM_TRIG
+  for (int i = 0; i < K; ++i) {
+    s[i] = std::sin(x[i]);
+    c[i] = std::cos(x[i]);
+  }
+#else
+  bool slow = false;
+  for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
+  if (slow) {
+    for (int i = 0; i < K; ++i) {
+      s[i] = std::sin(x[i]);
+      c[i] = std::cos(x[i]);
+    }
+    return;
+  }
+  if constexpr (K >= 2 && K <= 4) {
+    double xp[4] = {0.0, 0.0, 0.0, 0.0}, sp[4], cp[4];
+    for (int i = 0; i < K; ++i) xp[i] = x[i];
+#if ARMCTL_SIMD_DISPATCH
+    if (use_avx2()) {
+      sincos4_avx2(xp, sp, cp);
+    } else {
+      sincos_lanes<4>(xp, sp, cp);
+    }
+#else
+    sincos_lanes<4>(xp, sp, cp);
+#endif
+    for (int i = 0; i < K; ++i) {
+      s[i] = sp[i];
+      c[i] = cp[i];
+    }
+  } else {
+    sincos_lanes<K>(x, s, c);
   }
 #endif
 }

@@ -16,50 +16,24 @@
 // bit-identical whichever kernel the CPU selects. A block with any argument outside
 // [−708, 709] or NaN takes std::exp for every lane, in both kernels (as exp_n does).
 //
-// Selection: on first use (not at static-init, so no initialisation-order issue) the CPU is
-// asked (__builtin_cpu_supports("avx2")) and the environment variable ARMCTL_SIMD is read:
-// "sse2" forces the portable kernel, "avx2" asks for the AVX2 kernel (honoured only when the
-// CPU has AVX2), unset, empty or "auto" takes the best the CPU has; other values count as
-// "auto". set_simd_path() chooses explicitly (call it at configure time, not on the real-time
-// path, e.g. to compare the kernels in one process). The choice is one atomic function pointer,
-// read with a relaxed load (a plain load on x86) per block: no allocation, no exception, no
-// system call after the first use. Call simd_path() once at configure time to take the
-// first-use work (cpuid, getenv) off the real-time path.
-//
-// Opt-outs: ARMCTL_LIBM_EXP (fast_math.hpp) routes every exp to the C library; defining
-// ARMCTL_NO_SIMD_DISPATCH keeps the portable kernel inline with no dispatch (also what builds
-// for other CPUs or compilers than x86-64 GCC/Clang get).
+// Which kernel runs is chosen once per process (simd_path.hpp: the CPU, ARMCTL_SIMD=sse2|avx2,
+// set_simd_path()); ARMCTL_LIBM_EXP (fast_math.hpp) routes every exp to the C library and
+// ARMCTL_NO_SIMD_DISPATCH keeps the portable kernel alone. x and y must not overlap.
 //
 // The library first: SLEEF's Sleef_expd4_u10avx2 (Debian libsleef-dev) was measured in the
-// same harness (bench/codegen_probe.cpp, BENCHMARKS.md) and is not used: its results differ
+// same harness (bench/exp_kernels.cpp, BENCHMARKS.md) and is not used: its results differ
 // from the portable kernel's in the last bit for some arguments (so the kernel would depend on
 // the CPU), it is slower than this kernel for the 8 lanes of N = 7 and it would be a compiled
 // dependency of a header-only core.
 #pragma once
 
-#include <atomic>
-#include <cstdlib>
-#include <cstring>
+#include <cmath>
+#include <cstdint>
 
 #include "armctl/fast_math.hpp"
-
-#if !defined(ARMCTL_NO_SIMD_DISPATCH) && defined(__x86_64__) && \
-    (defined(__GNUC__) || defined(__clang__))
-#define ARMCTL_SIMD_DISPATCH 1
-#include <immintrin.h>
-#else
-#define ARMCTL_SIMD_DISPATCH 0
-#endif
+#include "armctl/simd_path.hpp"
 
 namespace armctl {
-
-/// The exp kernels exp_block can run (see the header comment).
-enum class SimdPath : int { sse2 = 0, avx2 = 1 };
-
-/// "sse2" or "avx2".
-inline const char* simd_path_name(SimdPath p) noexcept {
-  return p == SimdPath::avx2 ? "avx2" : "sse2";
-}
 
 namespace detail {
 
@@ -73,12 +47,6 @@ inline void exp_block_sse2(const double* x, double* y, int n) noexcept {
 }
 
 #if ARMCTL_SIMD_DISPATCH
-/// True when this CPU can run the AVX2 kernel.
-inline bool cpu_has_avx2() noexcept {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
-
 /// The AVX2 kernel: fast_math.hpp's exp_in_range on four lanes, the same operations in the
 /// same order (see there for the method); n a multiple of 4.
 __attribute__((target("avx2"))) inline void exp_block_avx2(const double* x, double* y,
@@ -124,68 +92,20 @@ __attribute__((target("avx2"))) inline void exp_block_avx2(const double* x, doub
 }
 #endif
 
-using ExpBlockFn = void (*)(const double*, double*, int) noexcept;
-
-/// The kernel for path p, or nullptr when this build or CPU cannot run it.
-inline ExpBlockFn exp_block_kernel(SimdPath p) noexcept {
-#if ARMCTL_SIMD_DISPATCH
-  if (p == SimdPath::avx2) return cpu_has_avx2() ? &exp_block_avx2 : nullptr;
-#else
-  if (p == SimdPath::avx2) return nullptr;
-#endif
-  return &exp_block_sse2;
-}
-
-/// The path ARMCTL_SIMD and the CPU select (see the header comment).
-inline SimdPath simd_path_from_env() noexcept {
-  const char* e = std::getenv("ARMCTL_SIMD");
-  const bool force_sse2 = e != nullptr && std::strcmp(e, "sse2") == 0;
-  if (!force_sse2 && exp_block_kernel(SimdPath::avx2) != nullptr) return SimdPath::avx2;
-  return SimdPath::sse2;
-}
-
-inline void exp_block_first_use(const double* x, double* y, int n) noexcept;
-
-/// The selected kernel; starts at the first-use resolver (constant-initialised).
-inline std::atomic<ExpBlockFn> g_exp_block{&exp_block_first_use};
-
-inline void exp_block_first_use(const double* x, double* y, int n) noexcept {
-  const ExpBlockFn f = exp_block_kernel(simd_path_from_env());
-  g_exp_block.store(f, std::memory_order_relaxed);
-  f(x, y, n);
-}
-
 /// y[i] = exp(x[i]), i = 0..n−1, n a multiple of 4, through the selected kernel.
 inline void exp_block(const double* x, double* y, int n) noexcept {
 #if defined(ARMCTL_LIBM_EXP)
   for (int i = 0; i < n; ++i) y[i] = std::exp(x[i]);
 #elif ARMCTL_SIMD_DISPATCH
-  g_exp_block.load(std::memory_order_relaxed)(x, y, n);
+  if (use_avx2()) {
+    exp_block_avx2(x, y, n);
+  } else {
+    exp_block_sse2(x, y, n);
+  }
 #else
   exp_block_sse2(x, y, n);
 #endif
 }
 
 }  // namespace detail
-
-/// The exp kernel in use (makes the first-use selection if none was made yet).
-inline SimdPath simd_path() noexcept {
-  detail::ExpBlockFn f = detail::g_exp_block.load(std::memory_order_relaxed);
-  if (f == &detail::exp_block_first_use) {
-    f = detail::exp_block_kernel(detail::simd_path_from_env());
-    detail::g_exp_block.store(f, std::memory_order_relaxed);
-  }
-  return f == &detail::exp_block_sse2 ? SimdPath::sse2 : SimdPath::avx2;
-}
-
-/// Selects the exp kernel for the whole process; false (and no change) when this build or CPU
-/// cannot run it. Configure-time only: a step running concurrently on another thread finishes
-/// its block with either kernel (both give the same bits).
-inline bool set_simd_path(SimdPath p) noexcept {
-  const detail::ExpBlockFn f = detail::exp_block_kernel(p);
-  if (f == nullptr) return false;
-  detail::g_exp_block.store(f, std::memory_order_relaxed);
-  return true;
-}
-
 }  // namespace armctl
