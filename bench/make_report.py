@@ -42,6 +42,7 @@ from report_sections import (  # noqa: E402
     spread,
     step_table,
 )
+from report_speed import closed_loop_notes, round_targets, run_exp_kernels, simd_section  # noqa: E402
 
 # The speed targets (benchmarks, not tests).
 T_FV7, T_BS7, T_PER_NODE = 50.0, 60.0, 3.0
@@ -271,6 +272,8 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     w("The p99.99 figures include one clock overhead per call and every preemption by the "
       "other processes on this shared machine; they bound the step's own tail from above.")
     w("")
+    round_targets(w, cpp, py, rt, extra or {})
+    closed_loop_notes(w)
     if rt and rt.get("measurements"):  # (a --rt-presets-only run has presets only)
         rbs, rfv = step_table(rt, "backstepping"), step_table(rt, "fv")
         w("Tails again with the benchmark at real-time priority (`chrt -f 10`, SCHED_FIFO), so "
@@ -470,15 +473,17 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     # ---------------------------------------------------------------- method
     w("## What the fast path does")
     w("")
-    w("- `fast_math.hpp`: sin/cos and exp evaluated for several arguments in one branch-free "
-      "loop that the compiler vectorises (SSE2 by default): Cody-Waite reduction and fdlibm's "
+    w("- `fast_math.hpp`, `simd_exp.hpp`: sin/cos and exp evaluated for several arguments in "
+      "one branch-free block, on AVX2 lanes when the CPU has them (chosen at run time, "
+      "`simd_path.hpp`) else in the SSE2 loop the compiler vectorises, the same bits either "
+      "way: Cody-Waite reduction and fdlibm's "
       "kernels, within ~2 ulp (sin/cos) and 1 ulp (exp) of libm — not a low-precision "
       "approximation; results stay within 1e-12 of the NumPy reference. "
       "`-DARMCTL_LIBM_TRIG` / `-DARMCTL_LIBM_EXP` route them back to libm.")
     w("- `arm_trig`: cos q1, cos(q1+q2), sin q2, cos q2 once per step, in one call; M, C, G "
       "share them.")
     w("- `RbfNetwork::evaluate`: centres stored node-major and padded to whole packets, so "
-      "‖x − c_j‖² is accumulated for all nodes at once, then one vectorised exp loop. When "
+      "‖x − c_j‖² is accumulated for all nodes at once, then one vectorised exp block. When "
       "every centre has equal coordinates (c_j = v_j·1, the default spread that "
       "the controllers and these benchmarks use), ‖x − c_j‖² = ‖x‖² + v_j(In v_j − 2Σx_i) "
       "costs two operations per node; other centres take the general path (the `general "
@@ -487,6 +492,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       "time (stages 2 and 3 share t + h/2), the three times in one sin/cos call.")
     w("- Python call path: float64 contiguous arrays and Python floats are read directly.")
     w("")
+    simd_section(w, extra or {})
     preset_sections(w, cpp, py, rt, native, extra or {})
     return "\n".join(L) + "\n"
 
@@ -512,6 +518,8 @@ def main(argv=None) -> int:
                     help="also run examples/rt_loop (hardened FV, backstepping) beside its floor")
     ap.add_argument("--codegen-probe", action="store_true",
                     help="run bench/codegen_probe.cpp in the default and native builds")
+    ap.add_argument("--exp-kernels", action="store_true",
+                    help="run bench/exp_kernels.cpp (the exp kernels beside SLEEF)")
     ap.add_argument("--extra-json", help="read the cachegrind / rt_loop / probe results here")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
@@ -546,6 +554,8 @@ def main(argv=None) -> int:
         if args.codegen_probe:
             nd = Path(args.native_build_dir) if args.native_build_dir else None
             extra["codegen"] = run_codegen_probes(build, nd)
+        if args.exp_kernels:
+            extra["exp_kernels"] = run_exp_kernels(build)
         if extra and build.exists():
             (build / "bench_extra.json").write_text(json.dumps(extra, indent=2) + "\n")
     load_after = os.getloadavg()
@@ -560,7 +570,7 @@ def main(argv=None) -> int:
     if args.rt_presets_only:
         cmd += " --rt-presets-only"
     for flag, key in (("--cachegrind", "cachegrind"), ("--rt-loop", "rt_loop"),
-                      ("--codegen-probe", "codegen")):
+                      ("--codegen-probe", "codegen"), ("--exp-kernels", "exp_kernels")):
         if extra.get(key):
             cmd += " " + flag
     text = report(cpp, py, load_before, load_after, cmd, native, rt, Path(args.out),

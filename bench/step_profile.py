@@ -1,0 +1,142 @@
+"""Where a controller step's instructions go: callgrind counts per source file of the inlined code.
+
+    python bench/step_profile.py --bench build/bench/bench/armctl_bench [--bench OTHER ...]
+        [--presets fv backstepping fv_hardened] [--calls 2000] [--md FILE]
+
+Runs ``armctl_bench --probe PRESET hot CALLS`` and ``... 2*CALLS`` under
+``valgrind --tool=callgrind`` (the binary should carry line tables: build with ``-g``, e.g.
+``-DCMAKE_CXX_FLAGS=-g``), takes the difference of the two runs per source line (so start-up and
+the harness cancel), subtracts the empty function's count through the same harness, and groups
+the lines by where the inlined code comes from: the exp kernel, the sin/cos kernel, Eigen's
+packet operations (the law's vector algebra and the RBF distances), each armctl header. Counts
+are exact and repeatable on a loaded machine (unlike times); they are instructions, not cycles.
+With several ``--bench`` binaries (e.g. before and after a change) the table has one column each;
+``--fast-math FILE`` per binary names the fast_math.hpp it was built from when the tree has moved
+on (``git show REV:cpp/include/armctl/fast_math.hpp > FILE``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+_NAME = re.compile(r"^(fl|fi|fe|cfi|cfl)=\((\d+)\)(?: (.*))?$")
+
+
+def line_costs(path: Path) -> collections.Counter:
+    """Instructions per (source file, line) of a callgrind output (positions: instr line)."""
+    names: dict[str, str] = {}
+    cur = fn_file = None
+    after_calls = False
+    line = 0
+    cost: collections.Counter = collections.Counter()
+    for raw in path.read_text().splitlines():
+        m = _NAME.match(raw)
+        if m:
+            kind, idx, name = m.groups()
+            if name:
+                names[idx] = name
+            if kind in ("fl", "fi", "fe"):
+                cur = names[idx]
+                if kind == "fl":
+                    fn_file = cur
+            continue
+        if raw.startswith("fn="):
+            cur = fn_file
+        elif raw.startswith("calls="):
+            after_calls = True  # the next cost line is the call's inclusive cost
+        elif raw and (raw[0].isdigit() or raw[0] in "+-*"):
+            parts = raw.split()
+            if after_calls:
+                after_calls = False
+                continue
+            ln = parts[1]
+            line = (line + int(ln) if ln[0] in "+-" else line if ln == "*" else int(ln))
+            cost[(cur, line)] += int(parts[2]) if len(parts) > 2 else 0
+    return cost
+
+
+def group(file: str, line: int, fast_math: str | None = None) -> str:
+    """The group of a source line; `fast_math` = the fast_math.hpp the binary was built from
+    (default: the file named in its line tables)."""
+    name = Path(file or "?").name
+    if name == "simd_exp.hpp":
+        return "exp kernel (simd_exp.hpp)"
+    if name == "fast_math.hpp":  # the sin/cos part precedes the exp table and kernel
+        part = _fast_math_part(fast_math or file, line)
+        return "sin/cos kernel (fast_math.hpp)" if part == "sincos" \
+            else "exp kernel (fast_math.hpp)"
+    if "intrin" in name or "/eigen3/" in (file or ""):
+        return "Eigen packet operations (law algebra, RBF distances)"
+    if name.endswith((".c", ".S")) or file in (None, "???"):
+        return "libc / libm"
+    return name
+
+
+def _fast_math_part(file: str, line: int) -> str:
+    """'sincos' when `line` of fast_math.hpp lies before the exp table, else 'exp'."""
+    try:
+        text = Path(file).read_text().splitlines()
+    except OSError:
+        return "exp"
+    table = next((i for i, t in enumerate(text) if "kExp2Table64[64]" in t), len(text))
+    return "sincos" if line <= table else "exp"
+
+
+def profile(bench: str, preset: str, calls: int,
+            fast_math: str | None = None) -> collections.Counter:
+    """Instructions per call of `preset` (hot) per group, the harness's empty function removed."""
+    def per_call(p: str) -> collections.Counter:
+        runs = []
+        with tempfile.TemporaryDirectory() as tmp:
+            for n in (calls, 2 * calls):
+                out = Path(tmp) / f"cg.{p}.{n}"
+                subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                                bench, "--probe", p, "hot", str(n)],
+                               check=True, capture_output=True)
+                runs.append(line_costs(out))
+        g: collections.Counter = collections.Counter()
+        for key in set(runs[0]) | set(runs[1]):
+            g[group(*key, fast_math)] += (runs[1][key] - runs[0][key]) / calls
+        return g
+    step, empty = per_call(preset), per_call("empty")
+    return collections.Counter({k: step[k] - empty[k] for k in set(step) | set(empty)})
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--bench", action="append", required=True, help="armctl_bench binary (-g)")
+    ap.add_argument("--label", action="append", help="column label per --bench")
+    ap.add_argument("--fast-math", action="append",
+                    help="per --bench: the fast_math.hpp it was built from ('-': the one in its "
+                         "line tables), to tell its sin/cos lines from its exp lines")
+    ap.add_argument("--presets", nargs="+", default=["fv", "backstepping", "fv_hardened"])
+    ap.add_argument("--calls", type=int, default=2000)
+    ap.add_argument("--md", help="also write the table to this file")
+    a = ap.parse_args(argv)
+    labels = a.label or [Path(b).parent.parent.name for b in a.bench]
+    lines = []
+    for preset in a.presets:
+        fm = a.fast_math or ["-"] * len(a.bench)
+        cols = [profile(b, preset, a.calls, None if f == "-" else f) for b, f in zip(a.bench, fm)]
+        keys = sorted({k for c in cols for k in c if abs(c[k]) >= 1.0},
+                      key=lambda k: -max(c[k] for c in cols))
+        lines += [f"**{preset}** (instructions per step, hot, harness removed)", "",
+                  "| where | " + " | ".join(labels) + " |",
+                  "|---|" + "---|" * len(labels)]
+        lines += [f"| {k} | " + " | ".join(f"{c[k]:.0f}" for c in cols) + " |" for k in keys]
+        lines += ["| **total** | " + " | ".join(f"**{sum(c.values()):.0f}**" for c in cols)
+                  + " |", ""]
+    text = "\n".join(lines)
+    print(text)
+    if a.md:
+        Path(a.md).write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
