@@ -191,7 +191,7 @@ def parse_rt_loop(text: str, ctrl: str, returncode: int = 0) -> dict:
             "floor: period jitter with the empty step": "floor_jitter",
             "floor: empty step time": "floor_step", "step time minus floor": "step_minus_floor"}
     for line in text.splitlines():
-        if line.startswith(("mlockall", "SCHED_FIFO", "real-time")):
+        if line.startswith(("mlockall", "SCHED_FIFO", "real-time", "vector kernels")):
             row["setup"].append(line.strip())
         for prefix, key in keys.items():
             if line.startswith(prefix + " us:"):

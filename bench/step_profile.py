@@ -28,13 +28,17 @@ _NAME = re.compile(r"^(fl|fi|fe|cfi|cfl)=\((\d+)\)(?: (.*))?$")
 
 
 def line_costs(path: Path) -> collections.Counter:
-    """Instructions per (source file, line) of a callgrind output (positions: instr line)."""
+    """Instructions per (source file, line) of a callgrind output."""
     names: dict[str, str] = {}
     cur = fn_file = None
     after_calls = False
     line = 0
     cost: collections.Counter = collections.Counter()
+    npos = 1  # "positions: line" (the default), or 2 for "instr line"
     for raw in path.read_text().splitlines():
+        if raw.startswith("positions:"):
+            npos = len(raw.split(":", 1)[1].split())
+            continue
         m = _NAME.match(raw)
         if m:
             kind, idx, name = m.groups()
@@ -54,9 +58,9 @@ def line_costs(path: Path) -> collections.Counter:
             if after_calls:
                 after_calls = False
                 continue
-            ln = parts[1]
+            ln = parts[npos - 1]
             line = (line + int(ln) if ln[0] in "+-" else line if ln == "*" else int(ln))
-            cost[(cur, line)] += int(parts[2]) if len(parts) > 2 else 0
+            cost[(cur, line)] += int(parts[npos]) if len(parts) > npos else 0
     return cost
 
 

@@ -61,6 +61,9 @@ struct LoopStats {
 
 // Real-time setup: each part is optional, the loop runs either way.
 void realtime_setup(bool want_rt) {
+  // The vector kernels (armctl/simd_path.hpp) are chosen here, at configure time, so the first
+  // step does not pay for the CPU query and the environment lookup.
+  std::printf("vector kernels: %s\n", armctl::simd_path_name(armctl::simd_path()));
   if (want_rt) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       std::printf("mlockall: ok\n");
