@@ -105,13 +105,17 @@ ARMCTL_ALWAYS_INLINE void sincos_lanes(const double* x, double* s, double* c) no
 }
 
 #if ARMCTL_SIMD_DISPATCH
-/// sincos_lanes<4> on one AVX2 vector: the same operations in the same order (no FMA), so the
-/// same bits (simd_path.hpp).
-__attribute__((target("avx2"))) inline void sincos4_avx2(const double* x, double* s,
+/// sincos_lanes<4> of (x0, x1, x2, x3) on one AVX2 vector: the same operations in the same order
+/// (no FMA), so the same bits (simd_path.hpp). The arguments come in registers, not through
+/// memory: the caller writes them with scalar stores, and one 32-byte load of four 8-byte
+/// stores cannot be forwarded from the store buffer (a stall of about a dozen cycles, larger
+/// than the gain, measured in BENCHMARKS.md).
+__attribute__((target("avx2"))) inline void sincos4_avx2(double x0, double x1, double x2,
+                                                         double x3, double* s,
                                                          double* c) noexcept {
 #define ARMCTL_K(v) _mm256_set1_pd(trig::v)
 #define ARMCTL_PAIR(a, b) _mm256_add_pd(ARMCTL_K(a), _mm256_mul_pd(z, ARMCTL_K(b)))
-  const __m256d xi = _mm256_loadu_pd(x), shift = ARMCTL_K(round_shift);
+  const __m256d xi = _mm256_set_pd(x3, x2, x1, x0), shift = ARMCTL_K(round_shift);
   const __m256d shifted = _mm256_add_pd(_mm256_mul_pd(xi, ARMCTL_K(two_over_pi)), shift);
   const __m256d kd = _mm256_sub_pd(shifted, shift);
   const __m256d r1 = _mm256_sub_pd(xi, _mm256_mul_pd(kd, ARMCTL_K(pio2_1)));
@@ -173,7 +177,7 @@ inline void sincos_n(const double* x, double* s, double* c) noexcept {
     for (int i = 0; i < K; ++i) xp[i] = x[i];
 #if ARMCTL_SIMD_DISPATCH
     if (use_avx2()) {
-      sincos4_avx2(xp, sp, cp);
+      sincos4_avx2(xp[0], xp[1], xp[2], xp[3], sp, cp);
     } else {
       sincos_lanes<4>(xp, sp, cp);
     }

@@ -63,7 +63,9 @@ __attribute__((target("avx2"))) inline void exp_block_avx2(const double* x, doub
   // outside [−708, 709] is recomputed with std::exp below, as exp_block_sse2 does.
   __m256d in_range = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (int i = 0; i < n; i += 4) {
-    const __m256d xi = _mm256_loadu_pd(x + i);
+    // Two 16-byte loads, not one 32-byte load: the arguments were just written by SSE2 code in
+    // 16-byte stores, and only a load within one store is forwarded from the store buffer.
+    const __m256d xi = _mm256_loadu2_m128d(x + i + 2, x + i);
     in_range = _mm256_and_pd(in_range, _mm256_and_pd(_mm256_cmp_pd(xi, lo, _CMP_GE_OQ),
                                                       _mm256_cmp_pd(xi, hi, _CMP_LE_OQ)));
     // fast_math.hpp's exp_in_range, line for line.
