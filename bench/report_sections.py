@@ -400,8 +400,18 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
           "-mno-avx512f`, run beside the two builds on this machine: backstepping 92 ns, FV "
           "83–103 ns, against 78 and 75 ns default and 132 and 114 ns native), so AVX-512 code "
           "generation explains most but not all of the gap; the rest was not traced. At N = 64 "
-          "the native build is faster. A "
-          "runtime-dispatched kernel would therefore target AVX2/FMA, written so the lookup "
-          "stays a pair of scalar loads per lane or a small in-register table, not AVX-512 "
-          "gathers.")
+          "the native build is faster. Hence the run-time dispatched kernels of this round "
+          "target AVX2, with the table lookup as four scalar loads per vector (no AVX-512 "
+          "gathers) and no FMA (bit identity).")
+        w("")
+    if native is not None:
+        w("Since those kernels are functions of their own, compiled for AVX2 whatever the "
+          "build's flags, the RBF layer's exp and the model's sin/cos now run the same code in "
+          "both builds on this CPU (the finding above was made on the inlined loops of the "
+          f"previous core): S(x) at N = 7 costs {fmt(db.get('rbf_In4_N7'))} ns (default) and "
+          f"{fmt(nb.get('rbf_In4_N7'))} ns (native) here, the FV step "
+          f"{fmt(db.get('fv_step_N7'))} and {fmt(nb.get('fv_step_N7'))} ns, backstepping "
+          f"{fmt(db.get('backstepping_step_N7'))} and {fmt(nb.get('backstepping_step_N7'))} ns; "
+          "what still differs is the code the flags generate around the kernels (the law's "
+          "Eigen algebra, the distances).")
         w("")

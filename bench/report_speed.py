@@ -87,6 +87,17 @@ def simd_section(w, extra: dict) -> None:
       "bits (cpp/tests/test_simd.cpp, tests/core/test_simd.py), so the n = 2 runs stay "
       "bit-identical whichever kernel the CPU selects.")
     w("")
+    w("A first version of the AVX2 kernels read their arguments with one 32-byte load and made "
+      "the N = 7 steps slower, not faster (quick interleaved runs: FV 96 against 71 ns, the "
+      "forward dynamics 42 against 25 ns), although it executed fewer instructions: the "
+      "arguments had just been written by 8- and 16-byte stores, and a load spanning several "
+      "stores is not forwarded from the store buffer (a stall of about a dozen cycles per call, "
+      "more than the kernel saves for 3 or 8 lanes). The kernels now take sin/cos arguments in "
+      "registers and load exp arguments in 16-byte halves, matching the stores; in one binary "
+      "with `ARMCTL_SIMD=sse2` against `avx2` (best of 200 rounds): forward dynamics 23–28 "
+      "against 19–21 ns, trig + M, C, G 19–21 against 12–15 ns, S(x) at N = 7 23 against "
+      "18–20 ns, a dependent chain of forward dynamics (as in RK4) 40 against 37 ns.")
+    w("")
     if ek:
         w(f"`armctl_exp_kernels` (bench/exp_kernels.cpp, flags `{ek['flags']}`): ns per block "
           "of lanes, the lowest of 50 samples of 100 blocks, median over 31 interleaved rounds; "
