@@ -412,6 +412,9 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
           f"{fmt(nb.get('rbf_In4_N7'))} ns (native) here, the FV step "
           f"{fmt(db.get('fv_step_N7'))} and {fmt(nb.get('fv_step_N7'))} ns, backstepping "
           f"{fmt(db.get('backstepping_step_N7'))} and {fmt(nb.get('backstepping_step_N7'))} ns; "
-          "what still differs is the code the flags generate around the kernels (the law's "
-          "Eigen algebra, the distances).")
+          "so with S(x) at parity the native steps' remaining excess lies outside the node "
+          "layer, in the code the flags generate around the kernels (the law's Eigen algebra "
+          "with AVX-512, the checks). Not split further: valgrind 3.19 cannot execute AVX-512 "
+          "code, so the native binary's instructions could not be counted as the default's "
+          "were, and this VM has no hardware counters.")
         w("")
