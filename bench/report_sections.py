@@ -40,6 +40,78 @@ def ok(cond: bool) -> str:
     return "met" if cond else "**not met**"
 
 
+#: Heading, introduction and table header of the sections written by table_section.
+TABLE_SECTIONS = {
+    "closed_loop": (
+        "The whole closed loop against the same loop written in Numba",
+        "`bench/bench_python.py`: the paper's 20 s run at 1 kHz (4 RK4 substeps, N = 7, paper "
+        "gains) four ways, timed in the same interleaved rounds (median over rounds): "
+        "written directly in Numba (both laws, the closed-form 2-link plant, F ω + f_d(t), the "
+        "exosystem, RK4 with τ held, the reference; logging q and τ only — about a hundred "
+        "lines), through `armctl.simulate` (the front end, result assembly included), "
+        "through `armctl_core.simulate` (which records every signal, μ, f and the "
+        "internals) and through `armctl_core.simulate(record=['q', 'tau'])` (the signals the "
+        "Numba loop logs).",
+        ["controller", "rounds", "Numba", "armctl.simulate", "core.simulate",
+         "core, q,τ only", "Numba per period", "core q,τ per period", "simulate / Numba",
+         "core / Numba", "core q,τ / Numba", "max abs q − q_simulate",
+         "agree to 1e-12 rad until"]),
+    "rt_loop": (
+        "`examples/rt_loop` beside the floor",
+        "Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
+        "step, 4 RK4 substeps of the plant) with the empty function for the same time, then "
+        "with the controller; µs. Setup: {setup}.",
+        ["controller", "what", "p50", "p99", "p99.9", "max"]),
+}
+
+
+def table_section(w, title: str, intro: str, header: list[str], rows: list[list[str]]) -> None:
+    """Writes one section of the page through `w`: its heading, an introduction and a
+    Markdown table (header cells, then one list of cells per row)."""
+    w(f"## {title}")
+    w("")
+    w(intro)
+    w("")
+    w("| " + " | ".join(header) + " |")
+    w("|" + "---|" * len(header))
+    for r in rows:
+        w("| " + " | ".join(r) + " |")
+    w("")
+
+
+def _closed_loop_rows(cls: list[dict]) -> list[list[str]]:
+    """The cells of the closed-loop-against-Numba table, one list per controller."""
+    rows = []
+    for r in cls:
+        qt = r.get("core_q_tau_ms", float("nan"))
+        rows.append([
+            r["controller"], str(r["rounds"]), f"{fmt(r['numba_ms'], 2)} ms",
+            f"{fmt(r['simulate_ms'], 2)} ms", f"{fmt(r['core_ms'], 2)} ms",
+            f"{fmt(qt, 2)} ms", f"{fmt(r['numba_per_period_ns'])} ns",
+            f"{fmt(r.get('core_q_tau_per_period_ns', float('nan')))} ns",
+            f"{fmt(r['simulate_ms'] / r['numba_ms'], 2)}×",
+            f"{fmt(r['core_ms'] / r['numba_ms'], 2)}×", f"{fmt(qt / r['numba_ms'], 2)}×",
+            f"{r['max_abs_diff_q_rad']:.1e} rad", f"{fmt(r['agree_1e12_until_s'], 2)} s"])
+    return rows
+
+
+def _rt_loop_rows(rtl: list[dict]) -> list[list[str]]:
+    """The cells of the rt_loop table: per controller its jitter, step and floor quantiles."""
+    what = (("jitter", "wake-up jitter (wake − deadline)"),
+            ("floor_jitter", "wake-up jitter, floor run"), ("step", "step time"),
+            ("floor_step", "empty step time (floor)"), ("step_minus_floor", "step − floor"))
+    rows = []
+    for r in rtl:
+        name = "FV, hardened preset" if r["controller"] == "fv" else r["controller"]
+        for key, label in what:
+            q = r.get(key)
+            if q:
+                nd = 2 if "jitter" in key else 3
+                rows.append([name, label, *(fmt(q.get(k), nd)
+                                            for k in ("p50", "p99", "p99.9", "max"))])
+    return rows
+
+
 def step_table(cpp: dict, kind: str) -> dict:
     return {m["nodes"]: m for m in cpp["measurements"]
             if m["group"] == "step" and m["controller"] == kind}
@@ -119,7 +191,7 @@ def parse_rt_loop(text: str, ctrl: str, returncode: int = 0) -> dict:
             "floor: period jitter with the empty step": "floor_jitter",
             "floor: empty step time": "floor_step", "step time minus floor": "step_minus_floor"}
     for line in text.splitlines():
-        if line.startswith(("mlockall", "SCHED_FIFO", "real-time")):
+        if line.startswith(("mlockall", "SCHED_FIFO", "real-time", "vector kernels")):
             row["setup"].append(line.strip())
         for prefix, key in keys.items():
             if line.startswith(prefix + " us:"):
@@ -260,31 +332,7 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
     # ------------------------------------------------ closed loop vs Numba
     cls = py.get("closed_loops") or []
     if cls:
-        w("## The whole closed loop against the same loop written in Numba")
-        w("")
-        w("`bench/bench_python.py`: the paper's 20 s run at 1 kHz (4 RK4 substeps, N = 7, paper "
-          "gains) four ways, timed in the same interleaved rounds (median over rounds): "
-          "written directly in Numba (both laws, the closed-form 2-link plant, F ω + f_d(t), the "
-          "exosystem, RK4 with τ held, the reference; logging q and τ only — about a hundred "
-          "lines), through `armctl.simulate` (the front end, result assembly included), "
-          "through `armctl_core.simulate` (which records every signal, μ, f and the "
-          "internals) and through `armctl_core.simulate(record=['q', 'tau'])` (the signals the "
-          "Numba loop logs).")
-        w("")
-        w("| controller | rounds | Numba | armctl.simulate | core.simulate | core, q,τ only "
-          "| Numba per period | core q,τ per period | simulate / Numba | core / Numba | "
-          "core q,τ / Numba | max abs q − q_simulate | agree to 1e-12 rad until |")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-        for r in cls:
-            qt = r.get("core_q_tau_ms", float("nan"))
-            w(f"| {r['controller']} | {r['rounds']} | {fmt(r['numba_ms'], 2)} ms | "
-              f"{fmt(r['simulate_ms'], 2)} ms | {fmt(r['core_ms'], 2)} ms | {fmt(qt, 2)} ms | "
-              f"{fmt(r['numba_per_period_ns'])} ns | "
-              f"{fmt(r.get('core_q_tau_per_period_ns', float('nan')))} ns | "
-              f"{fmt(r['simulate_ms'] / r['numba_ms'], 2)}× | "
-              f"{fmt(r['core_ms'] / r['numba_ms'], 2)}× | {fmt(qt / r['numba_ms'], 2)}× | "
-              f"{r['max_abs_diff_q_rad']:.1e} rad | {fmt(r['agree_1e12_until_s'], 2)} s |")
-        w("")
+        table_section(w, *TABLE_SECTIONS["closed_loop"], _closed_loop_rows(cls))
         w("A ratio above 1× means the core is slower than the Numba script. The backstepping "
           "trajectories agree to 1e-12 rad over the whole run (checked in "
           "tests/core/test_bench.py). "
@@ -298,26 +346,9 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
     # ------------------------------------------------ rt_loop
     rtl = extra.get("rt_loop") or []
     if rtl:
-        w("## `examples/rt_loop` beside the floor")
-        w("")
-        w("Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
-          "step, 4 RK4 substeps of the plant) with the empty function for the same time, then "
-          "with the controller; µs. Setup: " + "; ".join(rtl[0].get("setup", [])) + ".")
-        w("")
-        w("| controller | what | p50 | p99 | p99.9 | max |")
-        w("|---|---|---|---|---|---|")
-        for r in rtl:
-            name = "FV, hardened preset" if r["controller"] == "fv" else r["controller"]
-            for key, what in (("jitter", "wake-up jitter (wake − deadline)"),
-                              ("floor_jitter", "wake-up jitter, floor run"),
-                              ("step", "step time"), ("floor_step", "empty step time (floor)"),
-                              ("step_minus_floor", "step − floor")):
-                q = r.get(key)
-                if q:
-                    nd = 2 if "jitter" in key else 3
-                    w(f"| {name} | {what} | {fmt(q.get('p50'), nd)} | {fmt(q.get('p99'), nd)} | "
-                      f"{fmt(q.get('p99.9'), nd)} | {fmt(q.get('max'), nd)} |")
-        w("")
+        title, intro, header = TABLE_SECTIONS["rt_loop"]
+        setup = "; ".join(rtl[0].get("setup", []))
+        table_section(w, title, intro.format(setup=setup), header, _rt_loop_rows(rtl))
 
     # ------------------------------------------------ native
     probes = extra.get("codegen") or []
@@ -369,8 +400,21 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
           "-mno-avx512f`, run beside the two builds on this machine: backstepping 92 ns, FV "
           "83–103 ns, against 78 and 75 ns default and 132 and 114 ns native), so AVX-512 code "
           "generation explains most but not all of the gap; the rest was not traced. At N = 64 "
-          "the native build is faster. A "
-          "runtime-dispatched kernel would therefore target AVX2/FMA, written so the lookup "
-          "stays a pair of scalar loads per lane or a small in-register table, not AVX-512 "
-          "gathers.")
+          "the native build is faster. Hence the run-time dispatched kernels of this round "
+          "target AVX2, with the table lookup as four scalar loads per vector (no AVX-512 "
+          "gathers) and no FMA (bit identity).")
+        w("")
+    if native is not None:
+        w("Since those kernels are functions of their own, compiled for AVX2 whatever the "
+          "build's flags, the RBF layer's exp and the model's sin/cos now run the same code in "
+          "both builds on this CPU (the finding above was made on the inlined loops of the "
+          f"previous core): S(x) at N = 7 costs {fmt(db.get('rbf_In4_N7'))} ns (default) and "
+          f"{fmt(nb.get('rbf_In4_N7'))} ns (native) here, the FV step "
+          f"{fmt(db.get('fv_step_N7'))} and {fmt(nb.get('fv_step_N7'))} ns, backstepping "
+          f"{fmt(db.get('backstepping_step_N7'))} and {fmt(nb.get('backstepping_step_N7'))} ns; "
+          "so with S(x) at parity the native steps' remaining excess lies outside the node "
+          "layer, in the code the flags generate around the kernels (the law's Eigen algebra "
+          "with AVX-512, the checks). Not split further: valgrind 3.19 cannot execute AVX-512 "
+          "code, so the native binary's instructions could not be counted as the default's "
+          "were, and this VM has no hardware counters.")
         w("")

@@ -52,3 +52,8 @@ endif()
 add_executable(test_trajectories test_trajectories.cpp)
 target_link_libraries(test_trajectories PRIVATE armctl::armctl)
 add_test(NAME test_trajectories COMMAND test_trajectories)
+
+# test_simd (doctest): the run-time dispatched exp kernels (simd_exp.hpp) agree bit for bit.
+add_executable(test_simd test_simd.cpp)
+target_link_libraries(test_simd PRIVATE armctl::armctl)
+add_test(NAME test_simd COMMAND test_simd)
