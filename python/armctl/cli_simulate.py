@@ -10,7 +10,7 @@ from pathlib import Path
 from armctl import metrics, output, plots, scenario
 from armctl.output import CliError
 from armctl.registry import CONTROLLERS, REGISTRY
-from armctl.simulation import DEFAULT_GAINS, simulate
+from armctl.simulation import default_gains, simulate
 
 
 def _parse_gain(text: str) -> tuple[str, object]:
@@ -179,7 +179,7 @@ def cmd_simulate(args) -> int:
 
 def _gain_help() -> str:
     parts = []
-    for c, gains in DEFAULT_GAINS.items():
+    for c, gains in default_gains().items():
         if gains:
             parts.append(f"{c}: " + ", ".join(f"{k}={v}" for k, v in gains.items()))
     return "; ".join(parts)

@@ -287,8 +287,9 @@ class LongRun:
         self.status, self.failed_step = "ok", -1
         self.wall = 0.0
         self.pending = None  # rows computed but not folded yet (a partial chunk)
+        self.whole = False  # a prefix over the whole horizon ran (see prefix)
 
-    def _segment(self, max_rows: int) -> dict:
+    def _segment(self, max_rows: int, fold: bool = True) -> dict:
         """Runs the next ``max_rows`` samples and folds them into the accumulator in the
         chunks a run of ``segment_rows``-row segments from t = 0 folds (rows k·segment_rows to
         (k + 1)·segment_rows − 1; a partial chunk waits for the next segment), so the window
@@ -303,7 +304,7 @@ class LongRun:
             rows = {k: np.concatenate([self.pending[k], v]) for k, v in rows.items()}
         if seg["status"] != "ok":
             self.status, self.failed_step = seg["status"], int(seg["failed_step"])
-        m = len(rows["t"])
+        m = len(rows["t"]) if fold else 0
         done = self.cursor.done or self.status != "ok"
         lo = 0
         while lo < m:
@@ -320,7 +321,9 @@ class LongRun:
 
     def prefix(self, seconds: float):
         """The first ``seconds`` of the run (samples 0 .. round(seconds / dt)), as the result
-        of ``armctl.simulate`` over ``seconds`` with the same options. Call it first, once."""
+        of ``armctl.simulate`` over ``seconds`` with the same options. Call it first, once.
+        A prefix over the whole horizon is the whole run: it is not folded into windows
+        (nothing is left for :meth:`finish`, which then refuses)."""
         from armctl.simulation import SIGNALS, SimulationResult
 
         if self.cursor.started:
@@ -330,7 +333,8 @@ class LongRun:
             raise ValueError(f"seconds: must be in [dt, {self.duration:g}], got {seconds!r}")
         n = int(round(seconds / self.dt))  # n_periods of a run of `seconds` (simulator.hpp)
         start = time.perf_counter()
-        seg = self._segment(n + 1)
+        self.whole = n >= round(self.duration / self.dt)
+        seg = self._segment(n + 1, fold=not self.whole)
         wall = time.perf_counter() - start
         internals = {k: np.asarray(v) for k, v in seg.items()
                      if k not in SIGNALS and k not in ("status", "failed_step")}
@@ -343,6 +347,8 @@ class LongRun:
 
     def finish(self) -> dict:
         """Runs the rest of the horizon; returns the dict of :func:`run_long`."""
+        if self.whole:
+            raise ValueError("finish: the prefix was the whole run (nothing was folded)")
         while not self.cursor.done and self.status == "ok":
             if self.stop is not None and self.stop.is_set():
                 self.status = "interrupted"

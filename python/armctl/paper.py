@@ -24,7 +24,7 @@ import numpy as np
 
 from armctl import metrics, output
 from armctl.output import CliError
-from armctl.simulation import DEFAULT_GAINS, simulate
+from armctl.simulation import default_gains, simulate
 
 #: The paper's two control periods: 10 kHz (proof regime) and 1 kHz (real-time loop).
 PAPER_DTS = (1e-4, 1e-3)
@@ -93,11 +93,18 @@ def _draw_task(task) -> tuple[list[str], float]:
     return paths, time.process_time() - t0
 
 
+def _draw_tasks(tasks: list) -> list[tuple[list[str], float]]:
+    """Draws ``tasks`` in turn, each figure on a recycled one of its layout
+    (:func:`armctl.plots.reusing_figures`: the same pixels, a fifth less CPU time)."""
+    with _plots().reusing_figures():
+        return [_draw_task(t) for t in tasks]
+
+
 def _draw_child(tasks: list, conn) -> None:
     """Body of a forked figure process: draws ``tasks``, sends back the results (or the
     error's text)."""
     try:
-        conn.send(("ok", [_draw_task(t) for t in tasks]))
+        conn.send(("ok", _draw_tasks(tasks)))
     except BaseException as exc:  # noqa: BLE001 - reported by the parent, in one line
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
@@ -124,7 +131,7 @@ class FigureDrawer:
         _plots()  # imported before the fork, and no import thread left running
         number, self.n = self.n, self.n + 1
         if self.ctx is None:
-            self.results[number] = [_draw_task(t) for t in tasks]
+            self.results[number] = _draw_tasks(tasks)
             return
         while len(self.active) >= self.jobs:
             self._collect(self.active.pop(0))
@@ -241,7 +248,7 @@ def paper_scenario(duration: float, implementation: str = "core") -> dict:
     return {"duration": duration, "implementation": implementation, "dts": list(PAPER_DTS),
             "controllers": list(PAPER_CONTROLLERS), "n_nodes": 7, "known_fraction": 0.6,
             "q0": [0.3, 0.7], "qd0": [0.0, 0.0], "omega0": [1.0, 1.0],
-            "gains": {c: DEFAULT_GAINS[c] for c in PAPER_CONTROLLERS}}
+            "gains": {c: default_gains(c) for c in PAPER_CONTROLLERS}}
 
 
 #: Extra 20 s runs at 1 kHz drawn in the comparison figure beside the paper's controllers:
@@ -297,6 +304,25 @@ def _long_study(long_horizon: float, duration: float, started: dict, known: dict
     return long, figs
 
 
+def _short_run(kw: dict, dt: float, duration: float, implementation: str,
+               long_horizon: float, stop):
+    """One run of the paper-horizon study: ``(result, long_run)``.
+
+    On the compiled core it is always the first ``duration`` s of a
+    :class:`armctl.longrun.LongRun` over ``long_horizon`` (or over ``duration`` alone when
+    there is no long horizon): bit for bit the result of ``armctl.simulate`` over ``duration``
+    (``tests/studies/test_paper_pipeline.py``); ``long_run`` is that run, to be continued by
+    the long study, or None. The NumPy reference has no resumable loop and runs
+    ``armctl.simulate`` (there is no long horizon on it)."""
+    if implementation != "core":
+        return simulate(implementation=implementation, dt=dt, duration=duration, **kw), None
+    from armctl import longrun
+
+    lr = longrun.LongRun(kw["controller"], dt, max(long_horizon, duration),
+                         hardened=kw.get("hardened", False), stop=stop)
+    return lr.prefix(duration), (lr if long_horizon else None)
+
+
 def run_paper(out: Path, duration: float = 20.0, pdf: bool = False,
               implementation: str = "core", report_docs: Path | None = None,
               data: str = "npz", csv_every: int = 1, data_rate: float | None = PAPER_DATA_RATE,
@@ -341,22 +367,16 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
     started: dict = {}  # name -> longrun.LongRun paused at `duration` (with a long horizon)
     drawer = FigureDrawer(jobs)
     tasks: list = []
+    batch: list = []  # figure tasks not submitted yet
     long = None
     try:
         for i, (kw, dt) in enumerate(plan, 1):
             name = output.run_name(kw["controller"], dt, kw.get("hardened", False))
             output.progress(f"[{i}/{len(plan)}] {name}: {duration:g} s simulated ...")
             t0 = time.perf_counter()
-            if long_horizon:  # the first `duration` s of the long run (bit-identical)
-                from armctl import longrun
-
-                started[name] = longrun.LongRun(kw["controller"], dt, long_horizon,
-                                                hardened=kw.get("hardened", False),
-                                                stop=stop)
-                result = started[name].prefix(duration)
-            else:
-                result = simulate(implementation=implementation, dt=dt, duration=duration,
-                                  **kw)
+            result, lr = _short_run(kw, dt, duration, implementation, long_horizon, stop)
+            if lr is not None:
+                started[name] = lr
             sim_s = time.perf_counter() - t0
             m = metrics.summarize(result, t_from=min(metrics.T_FROM, duration / 2))
             (runs if i <= n_paper else comparison_runs)[name] = m
@@ -370,16 +390,19 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
                            "plot_s": 0.0}
             results.append(result)
             _FIG_RESULTS[:] = results
-            batch = []
-            if i <= n_paper:  # the paper's figures of this run, drawn while the next runs
-                batch = _figure_tasks([result], fig_dir, formats, rated=True)
-                batch = [(k, i - 1, *rest) for k, _, *rest in batch]
+            if i <= n_paper:  # the paper's figures of this run
+                batch += [(k, i - 1, *rest) for k, _, *rest in
+                          _figure_tasks([result], fig_dir, formats, rated=True)]
             if i == len(plan):
                 batch.append(("comparison", tuple(range(len(results))),
                               "fig14_error_comparison", str(fig_dir), formats))
-            if batch:
+            # one figure process per controller (its figures at every rate share layouts,
+            # which a process reuses), drawing while the next runs simulate; the last one
+            # also draws the comparison
+            if i == len(plan) or (i < n_paper and plan[i][0] != kw):
                 drawer.submit(batch)
                 tasks += batch
+                batch = []
             del result
         # every figure process is forked (they hold their copies of the runs): the worker
         # threads of the long study may start, and the 20 s arrays are no longer needed here

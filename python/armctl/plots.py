@@ -23,6 +23,7 @@ is "Fig. 12b" (between Fig. 12 and Fig. 13, where the paper places it).
 from __future__ import annotations
 
 from collections.abc import Iterable
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -124,7 +125,54 @@ MARGINS = {"left": 0.1, "right": 0.8, "bottom": 0.09, "top": 0.9, "hspace": 0.3,
            "wspace": 0.3}
 
 
+#: Figures kept for reuse by layout while :func:`reusing_figures` is active (else None).
+_REUSE: dict | None = None
+
+
+@contextmanager
+def reusing_figures():
+    """Within this block every figure function draws on a recycled figure of the same layout
+    (rows, columns, size) when one was drawn before in the block, instead of a new one.
+
+    Creating the axes and their tick objects is a third of a figure's cost; a recycled figure
+    keeps them (and its canvas, whose renderer caches the text layout) and loses only its
+    curves, legends, titles and labels, so the next figure is drawn with exactly the pixels a
+    new figure would have (``tests/frontend/test_outputs.py`` compares the PNGs). Only for
+    draw-then-save use: a figure function returns the same object for every figure of one
+    layout, so save each figure before drawing the next."""
+    global _REUSE
+    previous, _REUSE = _REUSE, {}
+    try:
+        yield
+    finally:
+        _REUSE = previous
+
+
+def _recycle(fig: Figure, nrows: int, ncols: int):
+    """Strips a figure of :func:`_new` back to what :func:`_new` returns: its axes with
+    grids and x labels, but no curves, legends, titles, y labels or suptitle."""
+    fig.subplots_adjust(**MARGINS)
+    if fig._suptitle is not None:
+        fig._suptitle.set_text("")
+    axes = np.array(fig.axes, dtype=object).reshape(nrows, ncols)
+    for ax in axes.flat:
+        for line in list(ax.lines):
+            line.remove()
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+        ax.set_title("")
+        ax.set_ylabel("")
+        if ax.get_yscale() != "linear":
+            ax.set_yscale("linear")
+        ax.relim()
+    return axes
+
+
 def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE, sharex: bool = True):
+    key = (nrows, ncols, tuple(figsize), sharex)
+    if _REUSE is not None and key in _REUSE:
+        fig = _REUSE[key]
+        return fig, _recycle(fig, nrows, ncols)
     fig = Figure(figsize=figsize, dpi=DPI)
     fig.subplots_adjust(**MARGINS)
     axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
@@ -132,6 +180,8 @@ def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE, sharex: bool = True):
         ax.grid(True, lw=0.4, alpha=0.5)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
+    if _REUSE is not None:
+        _REUSE[key] = fig
     return fig, axes
 
 

@@ -229,7 +229,7 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
     """Checks a scenario table and fills in defaults; returns a new, complete scenario.
 
     The result has every key of :data:`DEFAULTS` plus ``dt`` (s) and ``gains`` (a dict of
-    overrides of :data:`armctl.simulation.DEFAULT_GAINS` for the controller).
+    overrides of :func:`armctl.simulation.default_gains` for the controller).
     """
     if not isinstance(raw, dict):
         raise ScenarioError(f"scenario: expected a table of key = value, got {raw!r}")

@@ -24,15 +24,43 @@ IMPLEMENTATIONS = ("core", "reference")
 #: Names of the plant/trajectory signals every result carries, each (n, 2) except ``t`` (n,).
 SIGNALS = ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot", "tau", "f", "mu")
 
-#: Controller gains and their defaults (sec. 4.1 and 4.2), as accepted in ``gains=``.
-DEFAULT_GAINS = {
-    "backstepping": {"r1": 10.0, "r2": 10.0, "kappa": 0.3, "sigma1": 0.002, "sigma2": 0.1},
-    "fv": {"r1": 10.0, "beta": 10.0, "o0": 1.0, "o_rate": 0.2, "adaptive_law": "consistent"},
-    "zero": {},
-    # Baselines: this project's choice, see pd_controller.hpp / computed_torque_controller.hpp
-    "pd": {"kp": 100.0, "kd": 20.0},
-    "computed_torque": {"kp": 400.0, "kd": 40.0},
-}
+def default_gains(controller: str | None = None) -> dict:
+    """The design gains of a controller and their defaults (sec. 4.1 and 4.2 for the paper's
+    two; this project's choice for the baselines, see pd_controller.hpp and
+    computed_torque_controller.hpp), as accepted in ``gains=``: ``{name: default}``, or
+    ``{controller: {name: default}}`` for every controller when ``controller`` is None.
+
+    Read from the bound params class's ``__fields__`` (:mod:`armctl.schema`), the one field
+    list beside the C++ struct: the gains are its top-level fields before its first group
+    (every field list starts with the law's gains, then the nominal model, the network, the
+    initial estimates and the options that are not in the paper). Enum defaults are given by
+    their member name (``adaptive_law = "consistent"``)."""
+    if controller is None:
+        return {name: default_gains(name) for name in REGISTRY}
+    if controller not in _GAINS:
+        spec = REGISTRY[controller]
+        gains: dict = {}
+        if spec.core_params is not None:
+            cls = spec.core_params_class(7 if spec.has_network else None)
+            for d in schema.raw_fields(cls):
+                if d["kind"] == "group":
+                    break
+                gains[d["name"]] = d["default"]
+        _GAINS[controller] = gains
+    return dict(_GAINS[controller])
+
+
+_GAINS: dict[str, dict] = {}  # default_gains() by controller, read once from the core
+
+
+def __getattr__(name: str):
+    """``DEFAULT_GAINS``: :func:`default_gains` of every controller, read from the compiled
+    core when first asked for (so importing this module does not import the core)."""
+    if name == "DEFAULT_GAINS":
+        return default_gains()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 #: Initial adaptive estimates and their defaults, as accepted in ``initial=`` (backstepping's
 #: W_hat0 defaults to zeros (N, 2)).
 DEFAULT_INITIAL = {name: dict(s.initial) for name, s in REGISTRY.items()}

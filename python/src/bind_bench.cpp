@@ -17,6 +17,7 @@
 
 #include "armctl/bench_inputs.hpp"
 #include "bind_common.hpp"
+#include "bind_per_node.hpp"
 
 namespace armctl_py {
 namespace {
@@ -95,16 +96,11 @@ void def_time_step(py::module_& m) {
       "controller (left unchanged). Returns dict(median_ns, samples_ns, n_steps, ...).");
 }
 
-template <int... Ns>
-void def_all(py::module_& m, std::integer_sequence<int, Ns...>) {
-  (def_time_step<armctl::BacksteppingController<Ns>>(m), ...);
-  (def_time_step<armctl::FVController<Ns>>(m), ...);
-}
-
 }  // namespace
 
 void bind_bench_all(py::module_& m) {
-  def_all(m, kNodeCounts{});
+  for_each_networked_controller(
+      [&m](auto tag) { def_time_step<typename decltype(tag)::type>(m); });
   m.def(
       "bench_inputs",
       [](long long n, double dt) {

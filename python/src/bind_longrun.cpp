@@ -7,6 +7,7 @@
 // whatever the horizon. Segments continued with the same controller, models and settings are
 // bit-identical to one simulate() call over the whole duration (simulator.hpp).
 #include "bind_common.hpp"
+#include "bind_per_node.hpp"
 
 namespace armctl_py {
 namespace {
@@ -14,7 +15,8 @@ namespace {
 template <class Ctrl>
 py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
                     const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
-                    const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
+                    const armctl::SinusoidReference& ref, const armctl::SimSettings& set,
+                    py::handle record_arg) {
   check_or_throw(arm, "ArmParams");
   check_or_throw(dist, "DisturbanceParams");
   check_or_throw(ref, "SinusoidReference");
@@ -28,7 +30,8 @@ py::dict segment_py(Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows_obj,
     throw py::value_error("max_rows: must be an int in [1, 1e8]");
   if (cur.started && cur.k > armctl::n_periods(set) + 1)
     throw py::value_error("cursor: its sample index is beyond these settings' duration");
-  SimArrays<Ctrl> a{std::int64_t{max_rows}};
+  const std::array<bool, kSignals> record = parse_record(record_arg);
+  SimArrays<Ctrl> a(std::int64_t{max_rows}, record);
   // The controller and the cursor are in use until the segment ends (another thread touching
   // either raises RuntimeError); the models and settings are copied, so a change from another
   // thread during the GIL-free loop cannot alter this segment (docs/REALTIME.md).
@@ -52,7 +55,9 @@ const char* const kSegmentDoc =
     "the GIL released, and advances the cursor. Returns the dict of simulate() for the rows of "
     "this segment only ('status', 'failed_step' of this segment). Pass the same controller, "
     "models and settings to every segment of a run: the rows of all segments are then "
-    "bit-identical to one simulate() over settings.duration.";
+    "bit-identical to one simulate() over settings.duration. record (None: every signal) "
+    "names the signals to keep, as in simulate(): the trajectory is the same bit for bit "
+    "whatever is recorded, so segments of one run may record different signals.";
 
 template <class Ctrl>
 void def_segment(py::module_& m) {
@@ -60,20 +65,16 @@ void def_segment(py::module_& m) {
       "simulate_segment",
       [](Ctrl& ctrl, armctl::SimCursor& cur, py::handle max_rows,
          const armctl::ArmParams& arm, const armctl::DisturbanceParams& dist,
-         const armctl::SinusoidReference& ref, const armctl::SimSettings& set) {
-        return segment_py(ctrl, cur, max_rows, arm, dist, ref, set);
+         const armctl::SinusoidReference& ref, const armctl::SimSettings& set,
+         py::handle record) {
+        return segment_py(ctrl, cur, max_rows, arm, dist, ref, set, record);
       },
       py::arg("controller"), py::arg("cursor"), py::arg("max_rows"),
       py::arg("arm") = armctl::ArmParams{},
       py::arg("disturbance") = armctl::DisturbanceParams{},
       py::arg("reference") = armctl::SinusoidReference{},
-      py::arg("settings") = armctl::SimSettings{}, kSegmentDoc);
-}
-
-template <int... Ns>
-void def_segments_n(py::module_& m, std::integer_sequence<int, Ns...>) {
-  (def_segment<armctl::BacksteppingController<Ns>>(m), ...);
-  (def_segment<armctl::FVController<Ns>>(m), ...);
+      py::arg("settings") = armctl::SimSettings{}, py::kw_only(),
+      py::arg("record") = py::none(), kSegmentDoc);
 }
 
 }  // namespace
@@ -104,7 +105,8 @@ void bind_longrun_all(py::module_& m) {
   c.def("__deepcopy__", [](const SimCursor& v, py::dict) { return SimCursor(v); },
         py::arg("memo"));
 
-  def_segments_n(m, kNodeCounts{});
+  for_each_networked_controller(
+      [&m](auto tag) { def_segment<typename decltype(tag)::type>(m); });
   def_segment<armctl::PDController>(m);
   def_segment<armctl::ComputedTorqueController>(m);
   def_segment<armctl::ZeroController>(m);
