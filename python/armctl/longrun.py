@@ -30,6 +30,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from armctl import metrics
+from armctl.simulation import SIGNALS  # the plant signals; the rest are internals
 
 #: Width of the verdict windows (s). At least one period (2π s) of everything that drives the
 #: loop periodically (x_d, f_d and the persistent exosystem all at 1 rad/s), so a periodic
@@ -70,8 +71,22 @@ RUNS = (
     ("computed_torque_1kHz", "computed_torque", 1e-3, False),
 )
 
+#: The plant and reference signals a long run records after its prefix (``record=`` of
+#: ``armctl_core.simulate_segment``), besides every internal of the controller: what the
+#: windows need (e = q − x_d, τ, ‖ω‖, μ for Figs. 6 and 12, the estimates, ŴᵀS and âφ
+#: among the internals). q̇, ẋ_d, ẍ_d and f are neither stored nor (f) computed; q̇ enters the
+#: largest |signal| through the internals (ė, s for FV; z2 for backstepping).
+RECORD = ("t", "q", "omega", "xd", "tau", "mu", "internals")
+
 #: Adaptive estimates tracked per controller (the names of the controllers' internals).
 ESTIMATES = {"backstepping": ("theta_hat", "W_norm"), "fv": ("a_hat", "theta_hat")}
+
+
+def _row_norm(x) -> np.ndarray:
+    """‖x_k‖ of every row: ``np.linalg.norm(x, axis=1)`` (the same sums, so the same bits)
+    without its checks."""
+    x = np.asarray(x, dtype=float)
+    return np.sqrt(np.add.reduce(x * x, axis=1))
 
 
 class WindowAccumulator:
@@ -116,6 +131,12 @@ class WindowAccumulator:
     def _index(self, t: np.ndarray, width: float, n: int) -> np.ndarray:
         return np.minimum(np.floor(t / width + 1e-9).astype(np.int64), n - 1)
 
+    @staticmethod
+    def _runs(idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where each run of equal window indices starts, and the row after each one ends."""
+        starts = np.concatenate(([0], np.flatnonzero(idx[1:] != idx[:-1]) + 1))
+        return starts, np.append(starts[1:], len(idx))
+
     def add(self, t, error, tau, omega=None, signals=None, internals=None, mu=None) -> None:
         """Folds one segment: ``t`` (m,), ``error`` = q − x_d and ``tau`` (m, 2), ``omega``
         (m, 2) or None; ``signals``: every recorded array of the segment (for the largest
@@ -130,29 +151,28 @@ class WindowAccumulator:
         e = np.abs(np.asarray(error, dtype=float))
         tau = np.abs(np.asarray(tau, dtype=float))
         idx = self._index(t, self.window, self.n_windows)
-        starts = np.flatnonzero(np.r_[True, idx[1:] != idx[:-1]])
+        starts, stops = self._runs(idx)
         w = idx[starts]
-        self.count[w] += np.diff(np.r_[starts, len(t)])
+        self.count[w] += stops - starts
         self.max_e[w] = np.maximum(self.max_e[w], np.maximum.reduceat(e, starts, axis=0))
         self.sum_e2[w] += np.add.reduceat(e * e, starts, axis=0)
         self.max_tau[w] = np.maximum(self.max_tau[w], np.maximum.reduceat(tau, starts, axis=0))
         if omega is not None:
-            norm = np.linalg.norm(np.asarray(omega, dtype=float), axis=1)
+            norm = _row_norm(omega)
             self.omega_min[w] = np.minimum(self.omega_min[w], np.minimum.reduceat(norm, starts))
             self.omega_max[w] = np.maximum(self.omega_max[w], np.maximum.reduceat(norm, starts))
-        # largest |signal| per window: max and −min (no temporaries); NaN propagates into
-        # the peak and marks the window non-finite
-        arrays = [np.asarray(a, dtype=float) for a in (signals or {"e": e, "tau": tau}).values()]
-        bounds = np.r_[starts, len(t)]
-        for j, wi in enumerate(w):
-            lo, hi = bounds[j], bounds[j + 1]
-            peak = max(max(float(a[lo:hi].max()), -float(a[lo:hi].min())) for a in arrays)
-            if math.isnan(peak) or math.isinf(peak):
-                self.finite[wi] = False
-            else:
-                self.max_signal[wi] = max(self.max_signal[wi], peak)
+        # largest |signal| per window: max and −min of every signal side by side (one
+        # reduction per window, not one per signal); NaN propagates into the peak and marks
+        # the window non-finite
+        columns = np.concatenate([np.asarray(a, dtype=float).reshape(len(t), -1) for a in
+                                  (signals or {"e": e, "tau": tau}).values()], axis=1)
+        peaks = np.maximum(np.maximum.reduceat(columns, starts, axis=0).max(axis=1),
+                           -np.minimum.reduceat(columns, starts, axis=0).min(axis=1))
+        finite = np.isfinite(peaks)
+        self.finite[w[~finite]] = False
+        self.max_signal[w[finite]] = np.maximum(self.max_signal[w[finite]], peaks[finite])
         internals = internals or {}
-        ends = np.r_[starts[1:], len(t)] - 1
+        ends = stops - 1
         for name in self.estimates:
             if name in internals:
                 self.est[name][w] = np.asarray(internals[name], dtype=float)[ends]
@@ -165,12 +185,12 @@ class WindowAccumulator:
                 self.sum_nn_err2[w] += np.add.reduceat(err * err, starts, axis=0)
             if "a_phi" in internals:
                 self.has_bound = True
-                ok = np.linalg.norm(mu, axis=1) <= np.asarray(internals["a_phi"], dtype=float)
+                ok = _row_norm(mu) <= np.asarray(internals["a_phi"], dtype=float)
                 self.n_bound_ok[w] += np.add.reduceat(ok.astype(np.int64), starts)
         b = self._index(t, self.bin, self.n_bins)
-        bstarts = np.flatnonzero(np.r_[True, b[1:] != b[:-1]])
+        bstarts, bstops = self._runs(b)
         bw = b[bstarts]
-        self.env_count[bw] += np.diff(np.r_[bstarts, len(t)])
+        self.env_count[bw] += bstops - bstarts
         self.env_max_e[bw] = np.maximum(self.env_max_e[bw],
                                         np.maximum.reduceat(e, bstarts, axis=0))
 
@@ -289,7 +309,7 @@ class LongRun:
         self.pending = None  # rows computed but not folded yet (a partial chunk)
         self.whole = False  # a prefix over the whole horizon ran (see prefix)
 
-    def _segment(self, max_rows: int, fold: bool = True) -> dict:
+    def _segment(self, max_rows: int, fold: bool = True, record=RECORD) -> dict:
         """Runs the next ``max_rows`` samples and folds them into the accumulator in the
         chunks a run of ``segment_rows``-row segments from t = 0 folds (rows k·segment_rows to
         (k + 1)·segment_rows − 1; a partial chunk waits for the next segment), so the window
@@ -298,7 +318,7 @@ class LongRun:
 
         start = time.perf_counter()
         seg = core.simulate_segment(self.ctrl, self.cursor, max_rows, self.arm, self.dist,
-                                    self.ref, self.settings)
+                                    self.ref, self.settings, record=record)
         rows = {k: v for k, v in seg.items() if k not in ("status", "failed_step")}
         if self.pending:
             rows = {k: np.concatenate([self.pending[k], v]) for k, v in rows.items()}
@@ -311,20 +331,27 @@ class LongRun:
             hi = lo + self.segment_rows
             if hi > m and not done:
                 break
-            part = {k: v[lo:hi] for k, v in rows.items()}
-            self.acc.add(part["t"], part["q"] - part["xd"], part["tau"], part["omega"], part,
-                         part, part["mu"])
+            self._fold({k: v[lo:hi] for k, v in rows.items()})
             lo = hi
         self.pending = {k: v[lo:] for k, v in rows.items()} if lo < m else None
         self.wall += time.perf_counter() - start
         return seg
+
+    def _fold(self, part: dict) -> None:
+        """Folds one chunk of rows; its largest |signal| is taken over the signals of
+        :data:`RECORD` (the same whatever the prefix recorded)."""
+        internals = {k: v for k, v in part.items() if k not in SIGNALS}
+        signals = {k: part[k] for k in RECORD if k in part}
+        signals.update(internals)
+        self.acc.add(part["t"], part["q"] - part["xd"], part["tau"], part["omega"], signals,
+                     internals, part["mu"])
 
     def prefix(self, seconds: float):
         """The first ``seconds`` of the run (samples 0 .. round(seconds / dt)), as the result
         of ``armctl.simulate`` over ``seconds`` with the same options. Call it first, once.
         A prefix over the whole horizon is the whole run: it is not folded into windows
         (nothing is left for :meth:`finish`, which then refuses)."""
-        from armctl.simulation import SIGNALS, SimulationResult
+        from armctl.simulation import SimulationResult
 
         if self.cursor.started:
             raise ValueError("prefix: must be the run's first segment")
@@ -334,7 +361,7 @@ class LongRun:
         n = int(round(seconds / self.dt))  # n_periods of a run of `seconds` (simulator.hpp)
         start = time.perf_counter()
         self.whole = n >= round(self.duration / self.dt)
-        seg = self._segment(n + 1, fold=not self.whole)
+        seg = self._segment(n + 1, fold=not self.whole, record=None)  # a whole result
         wall = time.perf_counter() - start
         internals = {k: np.asarray(v) for k, v in seg.items()
                      if k not in SIGNALS and k not in ("status", "failed_step")}
@@ -356,8 +383,7 @@ class LongRun:
             # after a prefix, the first segment completes the pending chunk (no more copies)
             self._segment(self.segment_rows - (len(self.pending["t"]) if self.pending else 0))
         if self.pending:  # interrupted: fold what was computed
-            p = self.pending
-            self.acc.add(p["t"], p["q"] - p["xd"], p["tau"], p["omega"], p, p, p["mu"])
+            self._fold(self.pending)
             self.pending = None
         windows = self.acc.windows()
         failed_time = self.failed_step * self.dt if self.failed_step >= 0 else None
@@ -447,16 +473,19 @@ _STYLE = {"backstepping_10kHz": ("C0", "-"), "backstepping_1kHz": ("C0", "--"),
           "pd_1kHz": ("C7", ":"), "computed_torque_1kHz": ("C4", ":")}
 
 
+#: Fixed margins (figure fractions) of the figure: room on the right for the legends. Fixed
+#: rather than tight_layout and a tight bounding box, which draw the figure three times.
+MARGINS = {"left": 0.075, "right": 0.72, "bottom": 0.075, "top": 0.95, "hspace": 0.2}
+
+
 def figure(study: dict, duration: float):
     """Log-scale envelopes of max |e| (worse joint) per bin, every run, one panel per case."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     cases = list(study)
-    fig, axes = plt.subplots(len(cases), 1, figsize=(10, 3.4 * len(cases)), sharex=True,
-                             squeeze=False)
+    fig = Figure(figsize=(10.8, 3.4 * len(cases)), dpi=150)
+    fig.subplots_adjust(**MARGINS)
+    axes = fig.subplots(len(cases), 1, sharex=True, squeeze=False)
     for ax, case in zip(axes[:, 0], cases):
         for name, r in study[case].items():
             env = r["envelope"]
@@ -484,22 +513,12 @@ def figure(study: dict, duration: float):
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     axes[-1, 0].set_xlabel("time t (s); dash-dot line: the paper's 20 s horizon")
     axes[-1, 0].set_xlim(0.0, duration)
-    fig.tight_layout()
     return fig
 
 
 def save_figure(study: dict, duration: float, folder, stem: str = "fig15_long_horizon",
                 formats=("png",)) -> list:
     """Writes :func:`figure` as ``folder/stem.png`` (150 dpi) and other formats; returns paths."""
-    from pathlib import Path
+    from armctl import plots
 
-    import matplotlib.pyplot as plt
-
-    fig = figure(study, duration)
-    paths = []
-    for fmt in formats:
-        p = Path(folder) / f"{stem}.{fmt}"
-        fig.savefig(p, dpi=150, bbox_inches="tight")
-        paths.append(p)
-    plt.close(fig)
-    return paths
+    return plots.save(figure(study, duration), folder, stem, formats)

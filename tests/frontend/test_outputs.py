@@ -236,3 +236,33 @@ def test_paper_short_run_writes_thinned_data_and_prints_the_claims(tmp_path, cap
         assert timing[name]["simulate_s"] > 0 and timing[name]["write_s"] >= 0, name
     for name in summary["runs"]:
         assert timing[name]["plot_s"] > 0, name
+
+
+def test_recycled_figures_are_pixel_for_pixel_new_ones(short_runs, tmp_path):
+    """plots.reusing_figures: every figure drawn on a recycled figure of its layout (after
+    figures of other runs, controllers and kinds) is the same PNG, byte for byte, as the
+    figure drawn new."""
+    import hashlib
+
+    def digest(path):
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+    runs = short_runs[:2] + [short_runs[5]] + short_runs[2:4]  # bs, pd, then fv
+    new = {}
+    for i, r in enumerate(runs):
+        for stem, draw in plots.figure_specs(r):
+            new[i, stem] = digest(plots.save(draw(r), tmp_path, f"new{i}_{stem}")[0])
+    new["c"] = digest(plots.save(plots.error_comparison(runs), tmp_path, "newc")[0])
+    seen = set()
+    with plots.reusing_figures():
+        for i, r in enumerate(runs):
+            for stem, draw in plots.figure_specs(r):
+                fig = draw(r)
+                seen.add(id(fig))
+                got = digest(plots.save(fig, tmp_path, f"old{i}_{stem}")[0])
+                assert got == new[i, stem], (i, stem)
+        assert digest(plots.save(plots.error_comparison(runs), tmp_path, "oldc")[0]) == new["c"]
+    # figures were really recycled: far fewer figure objects than figures
+    assert len(seen) <= 6 < len(new) - 1
+    # outside the block every figure is new again
+    assert plots.figures_for(runs[0])[0][1] is not plots.figures_for(runs[0])[0][1]

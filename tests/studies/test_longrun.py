@@ -382,3 +382,54 @@ def test_long_fig12_verdict_needs_every_sample_of_the_last_half(misses, held):
                            False, 120.0)
     assert v["held"] is held
     assert f"{100 * (6000 - misses) / 6000:.4g} %" in v["evidence"]
+
+
+# --------------------------------------------------------------------------------------------
+# the study on two threads, and what a long run records
+
+
+def test_concurrent_long_runs_give_the_arrays_of_sequential_ones():
+    """run_study on two threads (the core's loop releases the GIL) against one thread: every
+    window, envelope and verdict the same, bit for bit, in both cases."""
+    runs = [r for r in longrun.RUNS if r[2] >= 1e-3] + [("fv_10kHz", "fv", 1e-4, False)]
+    kw = dict(runs=runs, short=2.0)
+    two = longrun.run_study(8.0, 2, **kw)
+    one = longrun.run_study(8.0, 1, **kw)
+    for study in (one, two):
+        for case in study.values():
+            for r in case.values():
+                r.pop("wall_time_s")
+                r["short"].pop("wall_time_s")
+    assert set(two) == set(longrun.CASES) and all(len(two[c]) == len(runs) for c in two)
+    assert two == one
+    # and the runs differ from each other (a shared object between threads would not)
+    assert two["paper"]["pd_1kHz"]["windows"] != two["persistent"]["pd_1kHz"]["windows"]
+
+
+def test_segments_recording_less_keep_the_trajectory_bit_for_bit():
+    """record= of simulate_segment: the kept signals are those of a full recording, the
+    others are absent; a run may switch recordings between segments."""
+    ctrl, arm, dist, ref, settings, _ = _objects("backstepping", 1e-3, 2.0)
+    whole = core.simulate(ctrl, arm, dist, ref, settings)
+    ctrl.reset()
+    cur = core.SimCursor()
+    first = core.simulate_segment(ctrl, cur, 700, arm, dist, ref, settings)
+    rest = core.simulate_segment(ctrl, cur, 5000, arm, dist, ref, settings,
+                                 record=list(longrun.RECORD))
+    assert cur.done and rest["status"] == "ok"
+    assert {"qd", "xd_dot", "xd_ddot", "f"}.isdisjoint(rest)
+    assert {"t", "q", "omega", "xd", "tau", "mu", "z2", "theta_hat"} <= set(rest)
+    for key in rest:
+        if key not in ("status", "failed_step"):
+            assert np.array_equal(np.concatenate([first[key], rest[key]]), whole[key]), key
+    with pytest.raises(ValueError, match="record"):
+        core.simulate_segment(ctrl, core.SimCursor(), 10, arm, dist, ref, settings,
+                              record=["speed"])
+
+
+def test_a_prefix_over_the_whole_horizon_is_the_whole_run():
+    lr = longrun.LongRun("pd", 1e-3, 2.0)
+    r = lr.prefix(2.0)
+    assert len(r.t) == 2001 and r.ok
+    with pytest.raises(ValueError, match="whole run"):
+        lr.finish()

@@ -127,3 +127,12 @@ def test_pipeline_with_a_long_horizon_gives_the_summaries_of_separate_runs(tmp_p
     paper_case = long["long"]["cases"]["paper"]["short"]
     assert set(paper_case) == {"fv_hardened_1kHz", "pd_1kHz", "computed_torque_1kHz"}
     assert paper_case == long["comparison_runs"]
+    # both take their runs from LongRun prefixes (one path): check the paper case against
+    # separate simulate() calls too
+    for name, controller, dt, hardened in longrun.RUNS:
+        if dt < 1e-3:
+            continue
+        r = simulate(controller, dt=dt, duration=2.0, hardened=hardened)
+        got = (short["runs"] if name in short["runs"] else short["comparison_runs"])[name]
+        assert _without_wall_times(got) == \
+            _without_wall_times(metrics.summarize(r, t_from=1.0)), name
