@@ -15,6 +15,8 @@ A 10 kHz, 20 s run has 200,001 samples per signal, far more than a figure has pi
 Every curve goes through :func:`minmax_envelope` first: per pixel column it keeps the smallest
 and the largest sample, in time order, so the drawn line covers exactly the band the full
 signal would cover (chattering stays visible as a band) at a fraction of the drawing cost.
+Drawing many figures in turn, :func:`reusing_figures` recycles one figure per layout (its axes,
+ticks and canvas), with the same pixels as new figures at about a fifth less CPU time.
 
 The paper's own numbering repeats "Fig. 11" for the FV adaptive parameters; here that figure
 is "Fig. 12b" (between Fig. 12 and Fig. 13, where the paper places it).
