@@ -35,7 +35,7 @@ armctl::ReferenceSample sample_of(const armctl::SinusoidReference& r, double t) 
 }
 template <class Traj>
 armctl::ReferenceSample sample_of(const Traj& r, double t) {
-  return armctl::to_reference_sample(sample(r, t));
+  return sample(r, t);
 }
 
 struct Outputs {

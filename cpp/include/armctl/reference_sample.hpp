@@ -1,9 +1,6 @@
-// armctl/reference_sample.hpp — one sample of an n-joint desired trajectory, and what the
-// trajectory types (quintic_trajectory.hpp, spline_trajectory.hpp) share.
-//
-// The generalisation of trajectory.hpp's ReferenceSample (2 joints) to NJ joints. Until the
-// n-joint core defines ReferenceSampleT<NJ> itself, it is declared here; a header that defines
-// it first also defines ARMCTL_REFERENCE_SAMPLE_T, and this declaration steps aside.
+// armctl/reference_sample.hpp — what the trajectory types (quintic_trajectory.hpp,
+// spline_trajectory.hpp) share beside the sample type ReferenceSampleT<NJ> of trajectory.hpp:
+// the configure-time number formatting of their problem texts and the NaN sample.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,27 +15,6 @@
 #include "armctl/types.hpp"
 
 namespace armctl {
-
-#ifndef ARMCTL_REFERENCE_SAMPLE_T
-#define ARMCTL_REFERENCE_SAMPLE_T
-/// One sample of a desired trajectory of NJ joints: position x_d, velocity ẋ_d and
-/// acceleration ẍ_d (each NJ), the inputs of every tracking law (sec. 3: e = q − x_d).
-template <int NJ>
-struct ReferenceSampleT {
-  Eigen::Matrix<double, NJ, 1> xd = Eigen::Matrix<double, NJ, 1>::Zero();
-  Eigen::Matrix<double, NJ, 1> xd_dot = Eigen::Matrix<double, NJ, 1>::Zero();
-  Eigen::Matrix<double, NJ, 1> xd_ddot = Eigen::Matrix<double, NJ, 1>::Zero();
-};
-#endif
-
-/// The 2-joint sample as the 2-link controllers take it (trajectory.hpp's ReferenceSample).
-inline ReferenceSample to_reference_sample(const ReferenceSampleT<2>& r) noexcept {
-  ReferenceSample s;
-  s.xd = r.xd;
-  s.xd_dot = r.xd_dot;
-  s.xd_ddot = r.xd_ddot;
-  return s;
-}
 
 namespace detail {
 
