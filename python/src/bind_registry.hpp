@@ -136,7 +136,15 @@ struct FVEntryT : NoExtras {
         [](Real dt_obj, OptObj<P> base) {
           const double dt = to_scalar(dt_obj, "dt", false);
           if (!armctl::valid_dt(dt)) throw py::value_error(kDtRequirement);
-          if (base.is_none()) return P::hardened(dt, DefaultOf<P>::make());
+          if (base.is_none()) {
+            if constexpr (!params_default_constructible<P>) {
+              // no default nominal model to harden: the caller's params are required
+              throw py::type_error(pname + ".hardened: base is required (params with the "
+                                           "nominal model, e.g. " + pname + "(model))");
+            } else {
+              return P::hardened(dt, DefaultOf<P>::make());
+            }
+          }
           const P& b = as_bound<P>(base, "base");
           check_or_throw(b, pname);
           return P::hardened(dt, b);

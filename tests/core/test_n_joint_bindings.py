@@ -74,6 +74,10 @@ def test_params_need_the_nominal_model(panda):
         core.FVParams7(panda, r1=-1.0)
     with pytest.raises(TypeError, match="unknown field 'r9'"):
         core.FVParams7(panda, r9=1.0)
+    with pytest.raises(TypeError, match=r"FVParams7_N7.hardened: base is required"):
+        core.FVParams7.hardened(1e-3)
+    h = core.FVParams7.hardened(1e-3, core.FVParams7(panda))
+    assert h.hardened_dt == 1e-3 and h.gain_bound_problem(1e-3) is None
     s = core.SafetyParams7(tau_max=[87, 87, 87, 87, 12, 12, 12])
     np.testing.assert_array_equal(s.tau_max, [87, 87, 87, 87, 12, 12, 12])
     with pytest.raises(ValueError, match=r"SafetyParams7.tau_max: every entry must be > 0"):
