@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "armctl/backstepping_controller.hpp"
+#include "armctl/fv_controller.hpp"
 #include "armctl/pinocchio_urdf.hpp"
 #include "bench_util.hpp"
 
@@ -125,6 +127,36 @@ int main(int argc, char** argv) {
   rows.emplace_back("armctl forward_dynamics (aba)", time_it(cfg, in, [&](std::size_t i) {
                       do_not_optimize(forward_dynamics(model, in.q[i], in.qd[i], in.tau[i], zero)(0));
                     }));
+
+  // The laws' steps at n = 7 (N = 7 nodes) on the 60 % nominal model, the goal being at most
+  // 1.5x the matrix terms they need (crba + computeCoriolisMatrix + computeGeneralizedGravity)
+  // timed above in this same run. Inputs near the reference keep the adaptive state bounded;
+  // steps that did not return ok are counted and reported (they would be the cheap fault path).
+  const auto nominal = model.scaled(0.6);
+  std::vector<armctl::ReferenceSampleT<7>> refs(in.q.size());
+  for (std::size_t k = 0; k < refs.size(); ++k) {
+    refs[k].xd = in.q[k] + 0.01 * in.qd[k];
+    refs[k].xd_dot = 0.5 * in.qd[k];
+    refs[k].xd_ddot = 0.1 * in.tau[k];
+  }
+  long not_ok = 0;
+  armctl::FVController<7, armctl::PinocchioModel<7>> fv(
+      armctl::FVParams<7, armctl::PinocchioModel<7>>(nominal));
+  armctl::BacksteppingController<7, armctl::PinocchioModel<7>> bs(
+      armctl::BacksteppingParams<7, armctl::PinocchioModel<7>>(nominal));
+  V7 tau_out;
+  double t_fv = 0.0, t_bs = 0.0;
+  rows.emplace_back("armctl FV step (N = 7)", time_it(cfg, in, [&](std::size_t i) {
+                      not_ok += fv.step(t_fv += 1e-3, in.q[i], in.qd[i], refs[i], 1e-3, tau_out) !=
+                                armctl::Status::ok;
+                      do_not_optimize(tau_out(0));
+                    }));
+  rows.emplace_back("armctl backstepping step (N = 7)", time_it(cfg, in, [&](std::size_t i) {
+                      not_ok += bs.step(t_bs += 1e-3, in.q[i], in.qd[i], refs[i], 1e-3, tau_out) !=
+                                armctl::Status::ok;
+                      do_not_optimize(tau_out(0));
+                    }));
+  std::fprintf(stderr, "steps that did not return ok: %ld\n", not_ok);
 
   std::string json = "{\"robot\": \"panda (fingers locked, armature 0.1)\", \"batch\": " +
                      std::to_string(cfg.batch) + ", \"results\": {";

@@ -107,6 +107,9 @@ void bind_model(py::module_& m, py::dict& registry) {
            [](Model& self, const py::object& a) { self.set_armature(vec_arg<NJ>(a, "armature")); },
            py::arg("armature"),
            "Sets the armature (n,) (finite, >= 0) and recomputes min_inertia_eigenvalue().")
+      .def("scaled", &Model::scaled, py::arg("fraction"),
+           "The nominal model: every link's mass and inertia and the armature times `fraction` "
+           "(> 0), so M, C and G are `fraction` times this model's (sec. 4: 0.6).")
       .def_property_readonly("gravity_vector", &Model::gravity_vector,
                              "Gravitational acceleration (3,) in the world frame, m/s^2.")
       .def_property_readonly("lower_position_limit", &Model::lower_position_limit,

@@ -58,3 +58,32 @@ def test_mdot_minus_2c_is_skew(name):
         np.testing.assert_allclose(n + n.T, 0.0, atol=1e-7)
         # and the Coriolis matrix is not trivially symmetric-free: N itself is non-zero
         assert np.max(np.abs(n)) > 1e-6
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_scaled_nominal_model(name):
+    """PinocchioModel.scaled(f), the nominal model of sec. 4 for any robot: M, C, G are f times
+    the robot's (to rounding), lambda_min scales by f, and the model is independent Python
+    pin with every inertial scaled by hand; a bad fraction is refused by name."""
+    robot = load_robot(name)
+    cpp = robot.core_model()
+    nom = cpp.scaled(0.6)
+    model, data = pin_model(robot.urdf, armature=0.6 * robot.armature)
+    for i in range(len(model.inertias)):
+        y = model.inertias[i]
+        model.inertias[i] = pin.Inertia(0.6 * y.mass, y.lever.copy(), 0.6 * y.inertia.copy())
+    data = model.createData()
+    rng = np.random.default_rng(29)
+    for q, qd in random_states(robot, rng, 100):
+        m, c, g, _ = pin_terms(model, data, q, qd)
+        np.testing.assert_allclose(nom.inertia(q), m, rtol=0, atol=TOL)
+        np.testing.assert_allclose(nom.coriolis(q, qd), c, rtol=0, atol=TOL)
+        np.testing.assert_allclose(nom.gravity(q), g, rtol=0, atol=TOL)
+        np.testing.assert_allclose(nom.inertia(q), 0.6 * cpp.inertia(q), rtol=0, atol=TOL)
+        np.testing.assert_allclose(nom.gravity(q), 0.6 * cpp.gravity(q), rtol=0, atol=TOL)
+    assert nom.min_inertia_eigenvalue() == pytest.approx(0.6 * cpp.min_inertia_eigenvalue(),
+                                                         rel=1e-12)
+    np.testing.assert_array_equal(nom.armature, 0.6 * robot.armature)
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="scaled: fraction must be finite and > 0"):
+            cpp.scaled(bad)

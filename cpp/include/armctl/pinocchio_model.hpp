@@ -125,6 +125,26 @@ class PinocchioModel {
     }
   }
 
+  /// The controller's nominal model for this robot: the same kinematics with every link's mass
+  /// and rotational inertia (about its centre of mass), and the armature, multiplied by
+  /// `fraction` (finite, > 0). M, C and G are linear in these, so M̄ = fraction·M,
+  /// C̄ = fraction·C and Ḡ = fraction·G (to rounding): sec. 4's "only 60 % of M, C, G known"
+  /// for any robot. Configure time (allocates; std::invalid_argument on a bad fraction).
+  PinocchioModel scaled(double fraction) const {
+    if (!(std::isfinite(fraction) && fraction > 0.0)) {
+      throw std::invalid_argument(source_ + ": scaled: fraction must be finite and > 0, got " +
+                                  std::to_string(fraction));
+    }
+    pinocchio::Model m = model_;
+    for (auto& body : m.inertias) {
+      pinocchio::Symmetric3 rot = body.inertia();
+      rot.data() *= fraction;
+      body = pinocchio::Inertia(fraction * body.mass(), body.lever(), rot);
+    }
+    const VecN armature = fraction * model_.armature;
+    return PinocchioModel(std::move(m), armature, source_, eigen_samples_);
+  }
+
   /// Gravitational acceleration in the world frame (3, m/s²; URDF default (0, 0, −9.81)).
   Eigen::Vector3d gravity_vector() const { return model_.gravity.linear(); }
   /// Sets the gravitational acceleration (3, finite). Configure time only.
