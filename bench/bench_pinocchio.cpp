@@ -140,10 +140,10 @@ int main(int argc, char** argv) {
     refs[k].xd_ddot = 0.1 * in.tau[k];
   }
   long not_ok = 0;
-  armctl::FVController<7, armctl::PinocchioModel<7>> fv(
-      armctl::FVParams<7, armctl::PinocchioModel<7>>(nominal));
-  armctl::BacksteppingController<7, armctl::PinocchioModel<7>> bs(
-      armctl::BacksteppingParams<7, armctl::PinocchioModel<7>>(nominal));
+  armctl::FVController<7, armctl::PinocchioModel<7>> fv{
+      armctl::FVParams<7, armctl::PinocchioModel<7>>(nominal)};
+  armctl::BacksteppingController<7, armctl::PinocchioModel<7>> bs{
+      armctl::BacksteppingParams<7, armctl::PinocchioModel<7>>(nominal)};
   V7 tau_out;
   double t_fv = 0.0, t_bs = 0.0;
   rows.emplace_back("armctl FV step (N = 7)", time_it(cfg, in, [&](std::size_t i) {

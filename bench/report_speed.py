@@ -15,6 +15,7 @@ from report_sections import fmt, ok
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE_MD = ROOT / "bench" / "step_profile.md"
 CLOSED_LOOP_MD = ROOT / "bench" / "closed_loop_notes.md"
+N_JOINT_MD = ROOT / "bench" / "n_joint_notes.md"
 
 # This round's targets (benchmarks, never timed tests).
 T_NUMBA_2X, T_SLOPE, T_COLD_P50_US, T_P9999_FLOOR = 2.0, 1.5, 0.3, 200.0
@@ -135,6 +136,7 @@ def simd_section(w, extra: dict) -> None:
 
 def closed_loop_notes(w) -> None:
     """The closed-loop measurements made apart from the report's run, included as they are."""
-    if CLOSED_LOOP_MD.is_file():
-        w(CLOSED_LOOP_MD.read_text().rstrip("\n"))
-        w("")
+    for notes in (CLOSED_LOOP_MD, N_JOINT_MD):
+        if notes.is_file():
+            w(notes.read_text().rstrip("\n"))
+            w("")

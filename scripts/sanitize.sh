@@ -22,9 +22,13 @@ LOG_DIR="$BUILD_DIR/sanitizer-logs"
 echo "== configure ($BUILD_DIR)"
 # -O1 -g1 (line tables for the reports) and only N = 7 bound: the instrumented build of the
 # pybind11 module is the slowest compile of the project, and the checked pytest subset uses N = 7.
+# Without the Pinocchio parts (the URDF loader, the PinocchioModel bindings and their tests):
+# instrumented, those units alone would double this pass's time and put CI over its budget;
+# the generic n-joint core is still checked here through cpp/tests/test_n_joint.cpp.
 cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DARMCTL_PY_NODE_COUNTS="${ARMCTL_PY_NODE_COUNTS:-7}" \
   -DARMCTL_BUILD_PYTHON=ON -DARMCTL_BUILD_TESTS=ON -DARMCTL_BUILD_BENCH=OFF \
+  -DARMCTL_WITH_PINOCCHIO=OFF -DARMCTL_REQUIRE_PINOCCHIO=OFF \
   -Dpybind11_DIR="$(python3 -m pybind11 --cmakedir)" \
   -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" \
   -DCMAKE_SHARED_LINKER_FLAGS="$SAN" -DCMAKE_MODULE_LINKER_FLAGS="$SAN" >/dev/null
