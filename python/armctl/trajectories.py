@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from armctl.reference.quintic import QuinticTrajectory as _RefQuintic
-from armctl.reference.spline import BOUNDARIES
+from armctl.reference.spline import BOUNDARIES, waypoint_arrays
 from armctl.reference.spline import SplineTrajectory as _RefSpline
 from armctl.reference.trajectory import ReferenceSample
 
@@ -121,14 +121,7 @@ class Spline(_Wrapped):
                  implementation: str = "auto") -> None:
         if not isinstance(boundary, str) or boundary not in BOUNDARIES:
             raise ValueError(f"boundary: expected 'clamped' or 'natural', got {boundary!r}")
-        t = np.asarray(times, dtype=float)
-        y = np.asarray(positions, dtype=float)
-        if t.ndim != 1:
-            raise ValueError(f"times: expected a 1-D array (one time per waypoint), got shape "
-                             f"{t.shape}")
-        if y.ndim != 2 or y.shape[0] != t.shape[0]:
-            raise ValueError(f"positions: expected shape ({t.shape[0]}, n) (one row of joint "
-                             f"positions per waypoint), got {y.shape}")
+        t, y = waypoint_arrays(times, positions)
         cls = _core_class("Spline", y.shape[1], implementation)
         self._impl = (cls or _RefSpline)(t, y, boundary)
         self.dof = int(y.shape[1])

@@ -29,9 +29,9 @@ from armctl.reference.trajectory import ReferenceSample
 BOUNDARIES = ("clamped", "natural")
 
 
-def validate(times, positions) -> tuple[np.ndarray, np.ndarray]:
-    """The waypoints as float arrays ``times`` (K+1,) and ``positions`` (K+1, n), or
-    ValueError naming the first bad waypoint (or the wrong shape)."""
+def waypoint_arrays(times, positions) -> tuple[np.ndarray, np.ndarray]:
+    """``times`` (K+1,) and ``positions`` (K+1, n) as float arrays, or ValueError naming the
+    argument of the wrong shape (the values are checked by :func:`validate`)."""
     t = np.asarray(times, dtype=float)
     y = np.asarray(positions, dtype=float)
     if t.ndim != 1:
@@ -40,6 +40,13 @@ def validate(times, positions) -> tuple[np.ndarray, np.ndarray]:
     if y.ndim != 2 or y.shape[0] != t.shape[0]:
         raise ValueError(f"positions: expected shape ({t.shape[0]}, n) (one row of joint "
                          f"positions per waypoint), got {y.shape}")
+    return t, y
+
+
+def validate(times, positions) -> tuple[np.ndarray, np.ndarray]:
+    """The waypoints as float arrays ``times`` (K+1,) and ``positions`` (K+1, n), or
+    ValueError naming the first bad waypoint (or the wrong shape)."""
+    t, y = waypoint_arrays(times, positions)
     if t.size < 2:
         raise ValueError(f"a spline needs at least 2 waypoints, got {t.size}")
     for k in range(t.size):
