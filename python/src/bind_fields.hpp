@@ -283,6 +283,25 @@ inline std::vector<FieldInfo>& field_info(const std::string& cname) {
   return (*m)[cname];
 }
 
+/// The keyword constructors' common part: each keyword of `kw` assigned to `value` through its
+/// checked setter (a keyword that is not a field of cname: TypeError naming it), with the
+/// per-field checks deferred, then the whole object validated (order of keywords irrelevant).
+template <class T>
+void assign_keywords_and_check(T& value, const std::string& cname, const py::dict& kw) {
+  py::object self = py::cast(&value, py::return_value_policy::reference);
+  {
+    DeferChecks defer;
+    for (auto item : kw) {
+      const std::string key = py::str(item.first);
+      bool known = false;
+      for (const FieldInfo& f : field_info(cname)) known = known || f.name == key;
+      if (!known) throw py::type_error(cname + ": unknown field '" + key + "'");
+      self.attr(key.c_str()) = item.second;
+    }
+  }
+  check_or_throw(value, cname);
+}
+
 /// Binds every field of T on cls from T's field list, plus (unless keyword_init is false) the
 /// keyword constructor, and always __repr__, pickling, copies and `__fields__`. The
 /// constructor takes keywords only, assigns each through its checked setter with the checks
@@ -298,18 +317,7 @@ void bind_fields(py::class_<T>& cls, bool keyword_init = true, const std::string
 
   auto build = [cname](py::dict kw) {
     T value = DefaultOf<T>::make();
-    py::object self = py::cast(&value, py::return_value_policy::reference);
-    {
-      DeferChecks defer;
-      for (auto item : kw) {
-        const std::string key = py::str(item.first);
-        bool known = false;
-        for (const FieldInfo& f : field_info(cname)) known = known || f.name == key;
-        if (!known) throw py::type_error(cname + ": unknown field '" + key + "'");
-        self.attr(key.c_str()) = item.second;
-      }
-    }
-    check_or_throw(value, cname);
+    assign_keywords_and_check(value, cname, kw);
     return value;
   };
   if (keyword_init) {

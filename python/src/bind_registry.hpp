@@ -74,18 +74,7 @@ void bind_init_with_nominal(py::class_<P>& cls) {
   const std::string cname = py::str(cls.attr("__name__"));
   cls.def(py::init([cname](Obj<Model> nominal, py::kwargs kw) {
             P value(as_bound<Model>(nominal, cname + ".nominal"));
-            py::object self = py::cast(&value, py::return_value_policy::reference);
-            {
-              DeferChecks defer;
-              for (auto item : kw) {
-                const std::string key = py::str(item.first);
-                bool known = false;
-                for (const FieldInfo& f : field_info(cname)) known = known || f.name == key;
-                if (!known) throw py::type_error(cname + ": unknown field '" + key + "'");
-                self.attr(key.c_str()) = item.second;
-              }
-            }
-            check_or_throw(value, cname);
+            assign_keywords_and_check(value, cname, kw);
             return value;
           }),
           py::arg("nominal"),
@@ -105,6 +94,20 @@ inline constexpr const char* kGainBoundDoc =
     "The one-period gain bound at control period dt (gain_bound.hpp, docs/REALTIME.md): None "
     "when every linear gain on the filtered variable is below 2 lambda_min(M_bar)/dt, else the "
     "message naming the gain and the joint of the limiting mode.";
+
+/// `params.gain_bound_problem(dt)` on a params class of a networked law (FV, backstepping).
+template <class P>
+void def_gain_bound_problem(py::class_<P>& p) {
+  const std::string pname = py::str(p.attr("__name__"));
+  p.def(
+      "gain_bound_problem",
+      [pname](const P& self, Real dt_obj) -> py::object {
+        const double dt = to_scalar(dt_obj, "dt", false);
+        if (!armctl::valid_dt(dt)) throw py::value_error(kDtRequirement);
+        return gain_bound_message(armctl::gain_bound_problem(self, dt), pname);
+      },
+      py::arg("dt"), kGainBoundDoc);
+}
 
 struct NoExtras {
   static constexpr bool per_n = false;
@@ -155,14 +158,7 @@ struct FVEntryT : NoExtras {
         "with leakage 0.01, the disturbance observer on (50 rad/s). No torque limits (set "
         "params.safety). base: params whose gains, nominal model and network to keep (default "
         "FVParams()).");
-    p.def(
-        "gain_bound_problem",
-        [](const P& self, Real dt_obj) -> py::object {
-          const double dt = to_scalar(dt_obj, "dt", false);
-          if (!armctl::valid_dt(dt)) throw py::value_error(kDtRequirement);
-          return gain_bound_message(armctl::gain_bound_problem(self, dt), pname);
-        },
-        py::arg("dt"), kGainBoundDoc);
+    def_gain_bound_problem(p);
   }
 };
 
@@ -183,15 +179,7 @@ struct BacksteppingEntryT : NoExtras {
   }
   template <class P>
   static void params_extras(py::class_<P>& p) {
-    static const std::string pname = py::str(p.attr("__name__"));
-    p.def(
-        "gain_bound_problem",
-        [](const P& self, Real dt_obj) -> py::object {
-          const double dt = to_scalar(dt_obj, "dt", false);
-          if (!armctl::valid_dt(dt)) throw py::value_error(kDtRequirement);
-          return gain_bound_message(armctl::gain_bound_problem(self, dt), pname);
-        },
-        py::arg("dt"), kGainBoundDoc);
+    def_gain_bound_problem(p);
   }
 };
 
