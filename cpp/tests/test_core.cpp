@@ -1,20 +1,11 @@
 // test_core.cpp — doctest tests of the core: the step functions and the simulator loop
 // allocate nothing (Eigen's EIGEN_RUNTIME_NO_MALLOC with set_is_malloc_allowed(false), plus a
-// counting global operator new); non-finite inputs return the right Status, set τ = 0 and leave
+// counting global operator new: NoAllocRegion of no_alloc_region.hpp, which also says why
+// eigen_assert is redefined); non-finite inputs return the right Status, set τ = 0 and leave
 // the adaptive state bit for bit unchanged; model values that tests/test_model_core.py checks
 // too (hand-computed from Table 1).
-//
-// Built with EIGEN_RUNTIME_NO_MALLOC (cpp/tests/CMakeLists.txt): an Eigen heap allocation while
-// malloc is disallowed fails Eigen's eigen_assert. Release builds define NDEBUG, which would
-// silence that assert, so eigen_assert is defined here to count failures instead (in every build
-// type); each no-allocation region then checks that the count did not move.
-#include <atomic>
-
-static std::atomic<long> g_eigen_assert_failures{0};
-#define eigen_assert(x)                       \
-  do {                                        \
-    if (!(x)) ++g_eigen_assert_failures;      \
-  } while (false)
+// First: it defines eigen_assert before any Eigen header (and the counting operator new).
+#include "no_alloc_region.hpp"
 
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
@@ -30,13 +21,6 @@ static std::atomic<long> g_eigen_assert_failures{0};
 #include <vector>
 
 #include "armctl/armctl.hpp"
-
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#error "test_core must be compiled with EIGEN_RUNTIME_NO_MALLOC"
-#endif
-
-// Allocation counter (g_allocations): every global operator new of this program goes through it.
-#include "counting_new.hpp"
 
 namespace {
 
@@ -59,18 +43,6 @@ bool same_bits_m(const Eigen::MatrixBase<D>& a, const Eigen::MatrixBase<D>& b) {
   }
   return true;
 }
-
-// Heap use of a region: operator new calls plus Eigen allocations refused by its no-malloc guard.
-struct NoAllocRegion {
-  long before, eigen_before;
-  NoAllocRegion() : before(g_allocations.load()), eigen_before(g_eigen_assert_failures.load()) {
-    Eigen::internal::set_is_malloc_allowed(false);
-  }
-  long count() const {
-    return (g_allocations.load() - before) + (g_eigen_assert_failures.load() - eigen_before);
-  }
-  ~NoAllocRegion() { Eigen::internal::set_is_malloc_allowed(true); }
-};
 
 // A pseudo-measurement near the paper's reference: keeps the loop in a realistic regime.
 struct Measurements {

@@ -5,13 +5,8 @@
 // plus Eigen's no-malloc guard), the per-joint safety limits, the disturbance pattern repeated
 // over the joints, the one-period gain bound check, and that the generic interface gives the
 // 2-link closed form bit for bit.
-#include <atomic>
-
-static std::atomic<long> g_eigen_assert_failures{0};
-#define eigen_assert(x)                  \
-  do {                                   \
-    if (!(x)) ++g_eigen_assert_failures; \
-  } while (false)
+// First: it defines eigen_assert before any Eigen header (and the counting operator new).
+#include "no_alloc_region.hpp"
 
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
@@ -21,13 +16,9 @@ static std::atomic<long> g_eigen_assert_failures{0};
 #include <string>
 
 #include "armctl/armctl.hpp"
-#include "counting_new.hpp"
+#include "observed_loop.hpp"
 #include "paper_equations_n.hpp"
 #include "toy_model.hpp"
-
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#error "test_n_joint must be compiled with EIGEN_RUNTIME_NO_MALLOC"
-#endif
 
 namespace {
 
@@ -35,17 +26,6 @@ using toy::M3;
 using toy::Toy3;
 using toy::V3;
 using Ref3 = armctl::ReferenceSampleT<3>;
-
-struct NoAllocRegion {
-  long before, eigen_before;
-  NoAllocRegion() : before(g_allocations.load()), eigen_before(g_eigen_assert_failures.load()) {
-    Eigen::internal::set_is_malloc_allowed(false);
-  }
-  long count() const {
-    return (g_allocations.load() - before) + (g_eigen_assert_failures.load() - eigen_before);
-  }
-  ~NoAllocRegion() { Eigen::internal::set_is_malloc_allowed(true); }
-};
 
 /// Relative closeness (scale max(1, |b|)) of every entry.
 template <class A, class B>
@@ -231,12 +211,9 @@ TEST_CASE("the observer for n = 3 estimates a constant disturbance on the exact 
 
 TEST_CASE("steps and the simulator loop of n = 3 allocate nothing") {
   const Sample3 s;
-  armctl::FVParams<5, Toy3> fp(kNominal);
-  fp.observer.enabled = true;
-  armctl::FVController<5, Toy3> fv(fp);
-  armctl::BacksteppingParams<7, Toy3> bp(kNominal);
-  bp.observer.enabled = true;
-  armctl::BacksteppingController<7, Toy3> bs(bp);
+  ObservedControllers<5, 7, Toy3> observed(kNominal);
+  auto& fv = observed.fv;
+  auto& bs = observed.bs;
   armctl::PDControllerT<Toy3> pd{armctl::PDParamsT<Toy3>(kNominal)};
   armctl::ComputedTorqueControllerT<Toy3> ct{armctl::ComputedTorqueParamsT<Toy3>(kNominal)};
   armctl::SimSettingsT<3> set;
@@ -248,11 +225,9 @@ TEST_CASE("steps and the simulator loop of n = 3 allocate nothing") {
   REQUIRE(storage.status.status == armctl::Status::ok);
   bs.reset();
   armctl::SimOutputViewT<3> view;
-  new (&view.q) armctl::SimOutputViewT<3>::MapN(storage.q.data(), rows, 3);
-  new (&view.tau) armctl::SimOutputViewT<3>::MapN(storage.tau.data(), rows, 3);
-  new (&view.mu) armctl::SimOutputViewT<3>::MapN(storage.mu.data(), rows, 3);
-  new (&view.internals) armctl::SimOutputViewT<3>::MapX(storage.internals.data(), rows,
-                                                        decltype(bs)::Output::kInternals);
+  map_q_tau_mu(view, storage, rows);
+  constexpr int kInternals = armctl::BacksteppingController<7, Toy3>::Output::kInternals;
+  new (&view.internals) armctl::SimOutputViewT<3>::MapX(storage.internals.data(), rows, kInternals);
   V3 tau;
   armctl::SimStatus st;
   long count = 0;

@@ -12,6 +12,7 @@
 #include "armctl/armctl.hpp"
 #include "armctl/pinocchio_urdf.hpp"
 #include "counting_new.hpp"
+#include "observed_loop.hpp"
 
 #ifndef ARMCTL_PANDA_URDF
 #error "test_n_joint_panda needs ARMCTL_PANDA_URDF (the Panda URDF of example-robot-data)"
@@ -43,12 +44,9 @@ armctl::SinusoidReferenceT<7> panda_reference(const Panda& m) {
 TEST_CASE("FV and backstepping on the Panda: steps and the simulator loop allocate nothing") {
   const Panda panda = load_panda();
   const armctl::SinusoidReferenceT<7> ref = panda_reference(panda);
-  armctl::FVParams<7, Panda> fp(panda);
-  fp.observer.enabled = true;
-  armctl::FVController<7, Panda> fv(fp);
-  armctl::BacksteppingParams<7, Panda> bp(panda);
-  bp.observer.enabled = true;
-  armctl::BacksteppingController<7, Panda> bs(bp);
+  ObservedControllers<7, 7, Panda> observed(panda);
+  auto& fv = observed.fv;
+  auto& bs = observed.bs;
   armctl::SimSettingsT<7> set;
   set.duration = 0.05;
   set.q0 = ref.offset;
@@ -59,9 +57,7 @@ TEST_CASE("FV and backstepping on the Panda: steps and the simulator loop alloca
   bs.reset();
   const int rows = int(armctl::n_periods(set)) + 1;
   armctl::SimOutputViewT<7> view;
-  new (&view.q) armctl::SimOutputViewT<7>::MapN(storage.q.data(), rows, 7);
-  new (&view.tau) armctl::SimOutputViewT<7>::MapN(storage.tau.data(), rows, 7);
-  new (&view.mu) armctl::SimOutputViewT<7>::MapN(storage.mu.data(), rows, 7);
+  map_q_tau_mu(view, storage, rows);
   V7 tau;
   armctl::Status s_fv = armctl::Status::ok, s_bs = armctl::Status::ok;
   const long before = g_allocations.load();

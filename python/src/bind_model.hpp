@@ -53,35 +53,34 @@ void bind_reference_n(py::module_& m, const std::string& n) {
          "The sample at time t.");
 }
 
+/// Binds T as the Python class `name` with the doc `doc` and its field list (bind_fields), unless
+/// T is bound already (the 2-link types, or bound for another model of the same joint count).
+/// The name is kept for the module's lifetime (one static copy per T).
+template <class T>
+void bind_fields_class_once(py::module_& m, const std::string& name, const char* doc) {
+  if (py::detail::get_type_info(typeid(T)) != nullptr) return;
+  static const std::string kept = name;
+  py::class_<T> c(m, kept.c_str(), doc);
+  bind_fields(c);
+}
+
 /// The value types of NJ joints, each once (NJ = 2: the 2-link classes, already bound).
 template <int NJ>
 void bind_value_types_n(py::module_& m) {
   const std::string n = std::to_string(NJ);
-  if (py::detail::get_type_info(typeid(armctl::SafetyParamsT<NJ>)) == nullptr) {
-    static const std::string name = "SafetyParams" + n;
-    py::class_<armctl::SafetyParamsT<NJ>> s(
-        m, name.c_str(),
-        "Per-joint torque limits and accepted measurement ranges of the safety layer for n "
-        "joints (safety.hpp). Defaults: no limits (inf), finiteness always checked.");
-    bind_fields(s);
-  }
+  bind_fields_class_once<armctl::SafetyParamsT<NJ>>(
+      m, "SafetyParams" + n,
+      "Per-joint torque limits and accepted measurement ranges of the safety layer for n "
+      "joints (safety.hpp). Defaults: no limits (inf), finiteness always checked.");
   if (py::detail::get_type_info(typeid(armctl::ReferenceSampleT<NJ>)) == nullptr) {
     bind_reference_n<NJ>(m, n);
   }
-  if (py::detail::get_type_info(typeid(armctl::DisturbanceParamsT<NJ>)) == nullptr) {
-    static const std::string name = "DisturbanceParams" + n;
-    py::class_<armctl::DisturbanceParamsT<NJ>> d(
-        m, name.c_str(),
-        "f = F omega + f_d(t), omega_dot = Mexo omega (sec. 4) for n joints: the paper's "
-        "2-joint pattern repeated (joint i uses the pattern of joint i mod 2).");
-    bind_fields(d);
-  }
-  if (py::detail::get_type_info(typeid(armctl::SimSettingsT<NJ>)) == nullptr) {
-    static const std::string name = "SimSettings" + n;
-    py::class_<armctl::SimSettingsT<NJ>> ss(m, name.c_str(),
-                                            "Settings of one closed-loop run of n joints.");
-    bind_fields(ss);
-  }
+  bind_fields_class_once<armctl::DisturbanceParamsT<NJ>>(
+      m, "DisturbanceParams" + n,
+      "f = F omega + f_d(t), omega_dot = Mexo omega (sec. 4) for n joints: the paper's "
+      "2-joint pattern repeated (joint i uses the pattern of joint i mod 2).");
+  bind_fields_class_once<armctl::SimSettingsT<NJ>>(
+      m, "SimSettings" + n, "Settings of one closed-loop run of n joints.");
 }
 
 }  // namespace detail_model

@@ -14,6 +14,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -53,6 +54,31 @@ Eigen::Matrix<double, NJ, 1> vec_arg(const py::object& x, const char* name) {
     }
   }
   return v;
+}
+
+/// The type of the I-th vector argument of a bound method (a Python object; I only counts).
+template <std::size_t I>
+using VecObject = const py::object&;
+
+/// Binds the const method `method` of Model, taking (n,) vectors named `names` (the Python
+/// argument names, converted by vec_arg<NJ>, which names the argument in its ValueError), as
+/// `name` with the doc `doc`: one definition for the dynamics terms M, C, G, bias, mcw_g and
+/// the forward dynamics, which differ only in their arguments.
+template <int NJ, class Model, class Class, class R, class... A, std::size_t... I>
+void def_vector_method(Class& cls, const char* name, R (Model::*method)(A...) const noexcept,
+                       const std::array<const char*, sizeof...(I)>& names, const char* doc,
+                       std::index_sequence<I...>) {
+  cls.def(
+      name,
+      [method, names](const Model& self, VecObject<I>... args) {
+        return (self.*method)(vec_arg<NJ>(args, names[I])...);
+      },
+      py::arg(names[I])..., doc);
+}
+template <int NJ, class Model, class Class, class R, class... A>
+void def_vector_method(Class& cls, const char* name, R (Model::*method)(A...) const noexcept,
+                       const std::array<const char*, sizeof...(A)>& names, const char* doc) {
+  def_vector_method<NJ>(cls, name, method, names, doc, std::index_sequence_for<A...>{});
 }
 
 armctl::UrdfSpec make_spec(const std::string& urdf, std::vector<std::string> locked,
@@ -123,45 +149,23 @@ void bind_model(py::module_& m, py::dict& registry) {
       .def_property_readonly("q_mid", &Model::q_mid, "Middle of the position limits (n,).")
       .def("min_inertia_eigenvalue", &Model::lambda_min,
            "Smallest eigenvalue of M over the sampled joint range (armature included).")
-      .def(
-          "inertia", [](const Model& s, const py::object& q) { return s.inertia(vec_arg<NJ>(q, "q")); },
-          py::arg("q"), "M(q) (n, n): symmetric positive definite, armature included.")
-      .def(
-          "coriolis",
-          [](const Model& s, const py::object& q, const py::object& qd) {
-            return s.coriolis(vec_arg<NJ>(q, "q"), vec_arg<NJ>(qd, "qd"));
-          },
-          py::arg("q"), py::arg("qd"), "C(q, qd) (n, n), Christoffel form: Mdot - 2C skew.")
-      .def(
-          "gravity", [](const Model& s, const py::object& q) { return s.gravity(vec_arg<NJ>(q, "q")); },
-          py::arg("q"), "G(q) (n,).")
-      .def(
-          "bias",
-          [](const Model& s, const py::object& q, const py::object& qd) {
-            return s.bias(vec_arg<NJ>(q, "q"), vec_arg<NJ>(qd, "qd"));
-          },
-          py::arg("q"), py::arg("qd"), "C(q, qd) qd + G(q) (n,) by one RNEA pass (zero qdd).")
-      .def(
-          "mcw_g",
-          [](const Model& s, const py::object& q, const py::object& qd, const py::object& a,
-             const py::object& w) {
-            return s.mcw_g(vec_arg<NJ>(q, "q"), vec_arg<NJ>(qd, "qd"), vec_arg<NJ>(a, "a"),
-                           vec_arg<NJ>(w, "w"));
-          },
-          py::arg("q"), py::arg("qd"), py::arg("a"), py::arg("w"),
-          "M(q) a + C(q, qd) w + G(q) (n,) in one passivity-based Newton-Euler pass.")
-      .def(
-          "forward_dynamics",
-          [](const Model& s, const py::object& q, const py::object& qd, const py::object& tau,
-             const py::object& f) {
-            return s.forward_dynamics(vec_arg<NJ>(q, "q"), vec_arg<NJ>(qd, "qd"),
-                                      vec_arg<NJ>(tau, "tau"), vec_arg<NJ>(f, "f"));
-          },
-          py::arg("q"), py::arg("qd"), py::arg("tau"), py::arg("f"),
-          "(1): qdd = M^-1 (tau - f - C qd - G) (n,) by the articulated-body algorithm.")
       .def("__repr__", [name](const Model& s) {
         return name + "(source=" + s.source() + ", joints=" + std::to_string(NJ) + ")";
       });
+  def_vector_method<NJ>(cls, "inertia", &Model::inertia, {"q"},
+                        "M(q) (n, n): symmetric positive definite, armature included.");
+  def_vector_method<NJ>(cls, "coriolis", &Model::coriolis, {"q", "qd"},
+                        "C(q, qd) (n, n), Christoffel form: Mdot - 2C skew.");
+  def_vector_method<NJ>(cls, "gravity", &Model::gravity, {"q"}, "G(q) (n,).");
+  def_vector_method<NJ>(cls, "bias", &Model::bias, {"q", "qd"},
+                        "C(q, qd) qd + G(q) (n,) by one RNEA pass (zero qdd).");
+  def_vector_method<NJ>(cls, "mcw_g", &Model::mcw_g, {"q", "qd", "a", "w"},
+                        "M(q) a + C(q, qd) w + G(q) (n,) in one passivity-based Newton-Euler "
+                        "pass.");
+  def_vector_method<NJ>(cls, "forward_dynamics", &Model::forward_dynamics,
+                        {"q", "qd", "tau", "f"},
+                        "(1): qdd = M^-1 (tau - f - C qd - G) (n,) by the articulated-body "
+                        "algorithm.");
   registry[py::int_(NJ)] = cls;
 }
 

@@ -72,16 +72,42 @@ armctl::SplineBoundary to_boundary(py::handle b) {
                        type_name(b));
 }
 
+/// The class `<kind><NJ>` (e.g. QuinticTrajectory7) of the trajectory type Traj of NJ joints,
+/// registered in `all` under NJ, with what every trajectory class has: the doc `doc` (its "{n}"
+/// replaced by NJ), `dof`, sample(t) and sample_many(t) (both through the free function
+/// sample(traj, t)) and __repr__ "<kind><NJ>(<repr_args(traj)>)". The caller adds the
+/// type's constructor and properties.
+template <int NJ, class Traj, class ReprArgs>
+py::class_<Traj> trajectory_class(py::module_& m, py::dict& all, const char* kind,
+                                  std::string doc, ReprArgs repr_args) {
+  const std::string name = kind + std::to_string(NJ);
+  for (std::string::size_type p; (p = doc.find("{n}")) != std::string::npos;)
+    doc.replace(p, 3, std::to_string(NJ));
+  py::class_<Traj> c(m, name.c_str(), doc.c_str());
+  c.def_property_readonly_static("dof", [](py::object) { return NJ; });
+  c.def("sample",
+        [](const Traj& q, Real t) { return sample_tuple<NJ>(sample(q, to_scalar(t, "t", false))); },
+        py::arg("t"), "(xd, xd_dot, xd_ddot), each (n,), at time t [s].");
+  c.def("sample_many", [](const Traj& q, py::handle ts) { return sample_many<NJ>(q, ts); },
+        py::arg("t"), "(xd, xd_dot, xd_ddot), each (len(t), n), at the times t [s].");
+  c.def("__repr__",
+        [name, repr_args](const Traj& q) { return name + "(" + repr_args(q) + ")"; });
+  all[py::int_(NJ)] = c;
+  return c;
+}
+
 template <int NJ>
 void bind_quintic(py::module_& m, py::dict& all) {
   using Q = armctl::QuinticTrajectory<NJ>;
-  const std::string name = "QuinticTrajectory" + std::to_string(NJ);
-  py::class_<Q> c(m, name.c_str(),
-                  ("Minimum-jerk move of " + std::to_string(NJ) +
-                   " joints from q0 at t0 to q1 at t1 (quintic_trajectory.hpp): x_d = q0 + "
-                   "(q1 - q0)(10u^3 - 15u^4 + 6u^5), u = (t - t0)/(t1 - t0); holds q0 before "
-                   "t0 and q1 after t1.")
-                      .c_str());
+  py::class_<Q> c = trajectory_class<NJ, Q>(
+      m, all, "QuinticTrajectory",
+      "Minimum-jerk move of {n} joints from q0 at t0 to q1 at t1 (quintic_trajectory.hpp): "
+      "x_d = q0 + (q1 - q0)(10u^3 - 15u^4 + 6u^5), u = (t - t0)/(t1 - t0); holds q0 before t0 "
+      "and q1 after t1.",
+      [](const Q& q) {
+        return "t0=" + armctl::detail::shortest_text(q.t0) +
+               ", t1=" + armctl::detail::shortest_text(q.t1);
+      });
   c.def(py::init([](Vec q0, Vec q1, Real t0, Real t1) {
           Q q;
           q.q0 = to_fixed<NJ, 0>(q0, "q0", false);
@@ -98,29 +124,23 @@ void bind_quintic(py::module_& m, py::dict& all) {
   c.def_property_readonly("q1", [](const Q& q) { return vec_n<NJ>(q.q1); });
   c.def_property_readonly("t0", [](const Q& q) { return q.t0; });
   c.def_property_readonly("t1", [](const Q& q) { return q.t1; });
-  c.def_property_readonly_static("dof", [](py::object) { return NJ; });
-  c.def("sample",
-        [](const Q& q, Real t) { return sample_tuple<NJ>(sample(q, to_scalar(t, "t", false))); },
-        py::arg("t"), "(xd, xd_dot, xd_ddot), each (n,), at time t [s].");
-  c.def("sample_many", [](const Q& q, py::handle ts) { return sample_many<NJ>(q, ts); },
-        py::arg("t"), "(xd, xd_dot, xd_ddot), each (len(t), n), at the times t [s].");
-  c.def("__repr__", [name](const Q& q) {
-    return name + "(t0=" + armctl::detail::shortest_text(q.t0) +
-           ", t1=" + armctl::detail::shortest_text(q.t1) + ")";
-  });
-  all[py::int_(NJ)] = c;
 }
 
 template <int NJ>
 void bind_spline(py::module_& m, py::dict& all) {
   using S = armctl::SplineTrajectory<NJ>;
-  const std::string name = "SplineTrajectory" + std::to_string(NJ);
-  py::class_<S> c(m, name.c_str(),
-                  ("Cubic spline of " + std::to_string(NJ) +
-                   " joints through timed waypoints (spline_trajectory.hpp); clamped (zero end "
-                   "velocities) or natural (zero end accelerations); holds the end positions "
-                   "outside [t_0, t_K].")
-                      .c_str());
+  auto boundary_name = [](const S& s) {
+    return s.boundary() == armctl::SplineBoundary::clamped ? "clamped" : "natural";
+  };
+  py::class_<S> c = trajectory_class<NJ, S>(
+      m, all, "SplineTrajectory",
+      "Cubic spline of {n} joints through timed waypoints (spline_trajectory.hpp); clamped "
+      "(zero end velocities) or natural (zero end accelerations); holds the end positions "
+      "outside [t_0, t_K].",
+      [boundary_name](const S& s) {
+        return "waypoints=" + std::to_string(s.waypoint_count()) + ", boundary='" +
+               boundary_name(s) + "'";
+      });
   c.def(py::init([](py::handle times_obj, py::handle pos_obj, py::handle boundary) {
           py::array ta = as_real_array(times_obj, "times");
           if (ta.ndim() != 1) {
@@ -145,11 +165,8 @@ void bind_spline(py::module_& m, py::dict& all) {
         py::arg("times"), py::arg("positions"), py::arg("boundary") = "clamped",
         "times (K+1,) strictly increasing [s]; positions (K+1, n) [rad]; boundary 'clamped' "
         "(default) or 'natural'.");
-  c.def_property_readonly_static("dof", [](py::object) { return NJ; });
   c.def_property_readonly("waypoint_count", &S::waypoint_count);
-  c.def_property_readonly("boundary", [](const S& s) {
-    return s.boundary() == armctl::SplineBoundary::clamped ? "clamped" : "natural";
-  });
+  c.def_property_readonly("boundary", boundary_name);
   c.def_property_readonly("times", [](const S& s) {
     py::array_t<double> a({py::ssize_t(s.waypoint_count())});
     for (int k = 0; k < s.waypoint_count(); ++k) a.mutable_data()[k] = s.time(k);
@@ -166,16 +183,6 @@ void bind_spline(py::module_& m, py::dict& all) {
   c.def_property_readonly("positions", [rows](const S& s) { return rows(s, false); });
   c.def_property_readonly("moments", [rows](const S& s) { return rows(s, true); },
                           "Second derivatives S''(t_k) at the waypoints (K+1, n).");
-  c.def("sample",
-        [](const S& s, Real t) { return sample_tuple<NJ>(s.sample(to_scalar(t, "t", false))); },
-        py::arg("t"), "(xd, xd_dot, xd_ddot), each (n,), at time t [s].");
-  c.def("sample_many", [](const S& s, py::handle ts) { return sample_many<NJ>(s, ts); },
-        py::arg("t"), "(xd, xd_dot, xd_ddot), each (len(t), n), at the times t [s].");
-  c.def("__repr__", [name](const S& s) {
-    return name + "(waypoints=" + std::to_string(s.waypoint_count()) + ", boundary='" +
-           (s.boundary() == armctl::SplineBoundary::clamped ? "clamped" : "natural") + "')";
-  });
-  all[py::int_(NJ)] = c;
 }
 
 template <int... NJ>

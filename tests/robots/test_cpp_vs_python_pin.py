@@ -18,6 +18,16 @@ from robot_helpers import pin_model, pin_terms, random_states
 TOL = 1e-12
 
 
+def assert_terms_equal(cpp, model, data, q, qd):
+    """The compiled model's M, C and G at (q, qd) equal Python pin's (atol TOL); returns pin's
+    (M, C, G, C qd + G) for further checks."""
+    m, c, g, b = pin_terms(model, data, q, qd)
+    np.testing.assert_allclose(cpp.inertia(q), m, rtol=0, atol=TOL)
+    np.testing.assert_allclose(cpp.coriolis(q, qd), c, rtol=0, atol=TOL)
+    np.testing.assert_allclose(cpp.gravity(q), g, rtol=0, atol=TOL)
+    return m, c, g, b
+
+
 @pytest.mark.parametrize("name", ["panda", "ur5"])
 def test_compiled_model_equals_python_pin(name):
     robot = load_robot(name)
@@ -26,10 +36,7 @@ def test_compiled_model_equals_python_pin(name):
     assert cpp.dof == robot.n == model.nv
     rng = np.random.default_rng(17)
     for q, qd in random_states(robot, rng, 300):
-        m, c, g, b = pin_terms(model, data, q, qd)
-        np.testing.assert_allclose(cpp.inertia(q), m, rtol=0, atol=TOL)
-        np.testing.assert_allclose(cpp.coriolis(q, qd), c, rtol=0, atol=TOL)
-        np.testing.assert_allclose(cpp.gravity(q), g, rtol=0, atol=TOL)
+        m, c, g, b = assert_terms_equal(cpp, model, data, q, qd)
         np.testing.assert_allclose(cpp.bias(q, qd), b, rtol=0, atol=TOL)
         # C qd from the Coriolis matrix equals RNEA at zero acceleration minus gravity
         np.testing.assert_allclose(cpp.coriolis(q, qd) @ qd, b - g, rtol=0, atol=TOL)
@@ -75,10 +82,7 @@ def test_scaled_nominal_model(name):
     data = model.createData()
     rng = np.random.default_rng(29)
     for q, qd in random_states(robot, rng, 100):
-        m, c, g, _ = pin_terms(model, data, q, qd)
-        np.testing.assert_allclose(nom.inertia(q), m, rtol=0, atol=TOL)
-        np.testing.assert_allclose(nom.coriolis(q, qd), c, rtol=0, atol=TOL)
-        np.testing.assert_allclose(nom.gravity(q), g, rtol=0, atol=TOL)
+        assert_terms_equal(nom, model, data, q, qd)
         np.testing.assert_allclose(nom.inertia(q), 0.6 * cpp.inertia(q), rtol=0, atol=TOL)
         np.testing.assert_allclose(nom.gravity(q), 0.6 * cpp.gravity(q), rtol=0, atol=TOL)
     assert nom.min_inertia_eigenvalue() == pytest.approx(0.6 * cpp.min_inertia_eigenvalue(),

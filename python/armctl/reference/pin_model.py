@@ -44,6 +44,17 @@ def _is_xml(urdf: str) -> bool:
     return "<robot" in urdf
 
 
+def _model_array(attribute: str, doc: str) -> property:
+    """A read-only property of PinModel: a float64 copy of the Pinocchio model's array
+    ``attribute`` (e.g. ``lowerPositionLimit``), documented by ``doc``."""
+
+    def get(self: PinModel) -> np.ndarray:
+        return np.array(getattr(self.model, attribute), dtype=float)
+
+    get.__doc__ = doc
+    return property(get)
+
+
 class PinModel:
     """A model built with Pinocchio from a URDF (the model interface of
     :mod:`armctl.reference.dynamics`).
@@ -145,10 +156,7 @@ class PinModel:
 
     # -- configuration (configure time, not the real-time path) ---------------------------
 
-    @property
-    def armature(self) -> np.ndarray:
-        """The armature [kg m^2], shape (n,) (a copy)."""
-        return np.array(self.model.armature, dtype=float)
+    armature = _model_array("armature", "The armature [kg m^2], shape (n,) (a copy).")
 
     def set_armature(self, armature) -> None:
         """Set the armature: a scalar or shape (n,), finite and >= 0 [kg m^2]."""
@@ -164,15 +172,10 @@ class PinModel:
         self.model.armature = a
         self._lambda_min = None
 
-    @property
-    def q_min(self) -> np.ndarray:
-        """Lower position limits [rad], shape (n,) (from the URDF)."""
-        return np.array(self.model.lowerPositionLimit, dtype=float)
-
-    @property
-    def q_max(self) -> np.ndarray:
-        """Upper position limits [rad], shape (n,) (from the URDF)."""
-        return np.array(self.model.upperPositionLimit, dtype=float)
+    q_min = _model_array("lowerPositionLimit",
+                         "Lower position limits [rad], shape (n,) (from the URDF).")
+    q_max = _model_array("upperPositionLimit",
+                         "Upper position limits [rad], shape (n,) (from the URDF).")
 
     @property
     def q_mid(self) -> np.ndarray:
@@ -190,15 +193,9 @@ class PinModel:
         """The gravity vector [m/s^2] in the world frame, shape (3,)."""
         return np.array(self.model.gravity.linear, dtype=float)
 
-    @property
-    def velocity_limit(self) -> np.ndarray:
-        """Velocity limits [rad/s], shape (n,) (from the URDF)."""
-        return np.array(self.model.velocityLimit, dtype=float)
-
-    @property
-    def effort_limit(self) -> np.ndarray:
-        """Torque limits [N m], shape (n,) (from the URDF)."""
-        return np.array(self.model.effortLimit, dtype=float)
+    velocity_limit = _model_array("velocityLimit",
+                                  "Velocity limits [rad/s], shape (n,) (from the URDF).")
+    effort_limit = _model_array("effortLimit", "Torque limits [N m], shape (n,) (from the URDF).")
 
     def sample_configurations(self, count: int | None = None) -> np.ndarray:
         """The configurations of the lambda_min estimate, shape (count, n) (default
