@@ -136,7 +136,11 @@ class NumbaClosedLoop:
         arm, dist, rf = ref.ArmParams(), ref.DisturbanceParams(), ref.SinusoidReference()
         self.plant = _nominal_vector(arm)  # the true arm (the laws use case.arm, 0.6 of it)
         self.F = np.ascontiguousarray(dist.F, dtype=float)
-        self.Mx = np.ascontiguousarray(dist.Mexo, dtype=float)
+        # the exosystem advanced exactly, as simulator.hpp does (e^{Mexo h/2}, e^{Mexo h})
+        from armctl.reference.disturbance import exo_transition
+        h = dt / substeps
+        self.Eh = np.ascontiguousarray(exo_transition(dist, 0.5 * h))
+        self.Ef = np.ascontiguousarray(exo_transition(dist, h))
         self.omega0 = np.array(dist.omega0, dtype=float)
         self.fd_amp = np.array(dist.fd_amplitude, dtype=float)
         self.fd_freq = float(dist.fd_frequency)
@@ -149,7 +153,7 @@ class NumbaClosedLoop:
         c = self.case
         c.reset()
         _closed_loop(0 if self.kind == "backstepping" else 1, n, self.dt, self.substeps, self.x0,
-                     self.plant, self.F, self.Mx, self.omega0, self.fd_amp, self.fd_freq,
+                     self.plant, self.F, self.Eh, self.Ef, self.omega0, self.fd_amp, self.fd_freq,
                      self.ref_p, c.gains, c.arm, c.centres, c.nib, c.W, c.theta, c.est, q, tau)
         return q, tau
 

@@ -140,14 +140,17 @@ def _step_call(kind, t, q, qd, xd, xdd, xddd, gains, arm, centres, nib, W, theta
     return tau
 
 # -----------------------------------------------------------------------------------------
-# The whole closed loop in Numba: the plant (closed-form 2-link model, F omega + f_d(t), the
-# exosystem omega' = Mexo omega), classical RK4 with `substeps` steps per period and tau held,
-# the reference x_d, and either law above; logs q and tau at every sample k = 0..n, as
-# simulator.hpp does (sec. 4). `plant` = [m1, m2, l1, lc1, lc2, I1, I2, g] of the true arm.
+# The whole closed loop in Numba: the plant (closed-form 2-link model, f = F omega + f_d(t)),
+# the same integrator as simulator.hpp (classical RK4 with `substeps` steps per period and tau
+# held; the linear exosystem omega' = Mexo omega advanced exactly by Eh = e^{Mexo h/2} and
+# Ef = e^{Mexo h}, so f is known at the three stage times), the reference x_d and either law
+# above; logs q and tau at every sample k = 0..n (sec. 4). `plant` = [m1, m2, l1, lc1, lc2,
+# I1, I2, g] of the true arm.
 # -----------------------------------------------------------------------------------------
 
 @njit(cache=False, fastmath=False)
-def _plant_rate(plant, F, Mx, fd0, fd1, q0, q1, v0, v1, w0, w1, tau, out):
+def _accel(plant, f0, f1, q0, q1, v0, v1, tau, out):
+    """(1): M q'' = tau - f - C q' - G at one stage, solved in closed form (2x2)."""
     m1, m2, l1, lc1, lc2, I1, I2, g = (plant[0], plant[1], plant[2], plant[3], plant[4],
                                        plant[5], plant[6], plant[7])
     c1 = math.cos(q0)
@@ -161,32 +164,26 @@ def _plant_rate(plant, F, Mx, fd0, fd1, q0, q1, v0, v1, w0, w1, tau, out):
     h = a * s2
     g2 = m2 * lc2 * g * c12
     g1 = (m1 * lc1 + m2 * l1) * g * c1 + g2
-    f0 = F[0, 0] * w0 + F[0, 1] * w1 + fd0  # (2): f = F omega + f_d
-    f1 = F[1, 0] * w0 + F[1, 1] * w1 + fd1
-    # (1): M q'' = tau - f - C q' - G, solved in closed form (2x2)
     b0 = tau[0] - f0 - (-h * v1 * v0 - h * (v0 + v1) * v1) - g1
     b1 = tau[1] - f1 - h * v0 * v0 - g2
     det = m11 * m22 - m12 * m12
-    out[0] = v0
-    out[1] = v1
-    out[2] = (m22 * b0 - m12 * b1) / det
-    out[3] = (m11 * b1 - m12 * b0) / det
-    out[4] = Mx[0, 0] * w0 + Mx[0, 1] * w1
-    out[5] = Mx[1, 0] * w0 + Mx[1, 1] * w1
+    out[0] = (m22 * b0 - m12 * b1) / det
+    out[1] = (m11 * b1 - m12 * b0) / det
+
 
 @njit(cache=False, fastmath=False)
-def _closed_loop(kind, n, dt, substeps, x0, plant, F, Mx, omega0, fd_amp, fd_freq, ref_p,
+def _closed_loop(kind, n, dt, substeps, x0, plant, F, Eh, Ef, omega0, fd_amp, fd_freq, ref_p,
                  gains, arm, centres, nib, W, theta, est, q_log, tau_log):
-    x = np.empty(6)  # q, qd, omega
-    x[0], x[1], x[2], x[3], x[4], x[5] = x0[0], x0[1], x0[2], x0[3], omega0[0], omega0[1]
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
-    y = np.empty(6)
+    q0, q1, v0, v1 = x0[0], x0[1], x0[2], x0[3]
+    w0, w1 = omega0[0], omega0[1]
+    a1 = np.empty(2)
+    a2 = np.empty(2)
+    a3 = np.empty(2)
+    a4 = np.empty(2)
     tau = np.empty(2)
     r = np.empty(6)
     h = dt / substeps
+    hh = 0.5 * h
     for k in range(n + 1):
         t = k * dt
         # x_d = A sin(w t + phase) + offset and its closed-form derivatives (sec. 4)
@@ -197,35 +194,40 @@ def _closed_loop(kind, n, dt, substeps, x0, plant, F, Mx, omega0, fd_amp, fd_fre
             r[2 + i] = ref_p[0, i] * ref_p[1, i] * cs
             r[4 + i] = -ref_p[0, i] * ref_p[1, i] * ref_p[1, i] * sn
         if kind == 0:
-            _bs_step(x[0], x[1], x[2], x[3], r[0], r[1], r[2], r[3], r[4], r[5], gains, arm,
+            _bs_step(q0, q1, v0, v1, r[0], r[1], r[2], r[3], r[4], r[5], gains, arm,
                      centres, nib, W, theta, dt, tau)
         else:
-            _fv_step(t, x[0], x[1], x[2], x[3], r[0], r[1], r[2], r[3], r[4], r[5], gains,
+            _fv_step(t, q0, q1, v0, v1, r[0], r[1], r[2], r[3], r[4], r[5], gains,
                      arm, centres, nib, est, dt, tau)
-        q_log[k, 0] = x[0]
-        q_log[k, 1] = x[1]
+        q_log[k, 0] = q0
+        q_log[k, 1] = q1
         tau_log[k, 0] = tau[0]
         tau_log[k, 1] = tau[1]
         if k == n:
             break
         for i in range(substeps):  # classical RK4, tau held (zero-order hold)
             ts = t + i * h
-            a0, am, a1 = fd_freq * ts, fd_freq * (ts + 0.5 * h), fd_freq * (ts + h)
-            _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(a0), fd_amp[1] * math.cos(a0),
-                        x[0], x[1], x[2], x[3], x[4], x[5], tau, k1)
-            for j in range(6):
-                y[j] = x[j] + 0.5 * h * k1[j]
-            _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(am), fd_amp[1] * math.cos(am),
-                        y[0], y[1], y[2], y[3], y[4], y[5], tau, k2)
-            for j in range(6):
-                y[j] = x[j] + 0.5 * h * k2[j]
-            _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(am), fd_amp[1] * math.cos(am),
-                        y[0], y[1], y[2], y[3], y[4], y[5], tau, k3)
-            for j in range(6):
-                y[j] = x[j] + h * k3[j]
-            _plant_rate(plant, F, Mx, fd_amp[0] * math.sin(a1), fd_amp[1] * math.cos(a1),
-                        y[0], y[1], y[2], y[3], y[4], y[5], tau, k4)
+            a0, am, ae = fd_freq * ts, fd_freq * (ts + hh), fd_freq * (ts + h)
+            wm0, wm1 = Eh[0, 0] * w0 + Eh[0, 1] * w1, Eh[1, 0] * w0 + Eh[1, 1] * w1
+            we0, we1 = Ef[0, 0] * w0 + Ef[0, 1] * w1, Ef[1, 0] * w0 + Ef[1, 1] * w1
+            # (2): f = F omega + f_d at t, t + h/2 and t + h
+            fs0 = F[0, 0] * w0 + F[0, 1] * w1 + fd_amp[0] * math.sin(a0)
+            fs1 = F[1, 0] * w0 + F[1, 1] * w1 + fd_amp[1] * math.cos(a0)
+            fm0 = F[0, 0] * wm0 + F[0, 1] * wm1 + fd_amp[0] * math.sin(am)
+            fm1 = F[1, 0] * wm0 + F[1, 1] * wm1 + fd_amp[1] * math.cos(am)
+            fe0 = F[0, 0] * we0 + F[0, 1] * we1 + fd_amp[0] * math.sin(ae)
+            fe1 = F[1, 0] * we0 + F[1, 1] * we1 + fd_amp[1] * math.cos(ae)
+            _accel(plant, fs0, fs1, q0, q1, v0, v1, tau, a1)
+            u0, u1 = v0 + hh * a1[0], v1 + hh * a1[1]
+            _accel(plant, fm0, fm1, q0 + hh * v0, q1 + hh * v1, u0, u1, tau, a2)
+            y0, y1 = v0 + hh * a2[0], v1 + hh * a2[1]
+            _accel(plant, fm0, fm1, q0 + hh * u0, q1 + hh * u1, y0, y1, tau, a3)
+            z0, z1 = v0 + h * a3[0], v1 + h * a3[1]
+            _accel(plant, fe0, fe1, q0 + h * y0, q1 + h * y1, z0, z1, tau, a4)
             w = h / 6.0
-            for j in range(6):
-                x[j] = x[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            q0 = q0 + w * (v0 + 2.0 * u0 + 2.0 * y0 + z0)
+            q1 = q1 + w * (v1 + 2.0 * u1 + 2.0 * y1 + z1)
+            v0 = v0 + w * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0])
+            v1 = v1 + w * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1])
+            w0, w1 = we0, we1
     return n + 1

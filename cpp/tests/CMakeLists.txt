@@ -57,3 +57,10 @@ add_test(NAME test_trajectories COMMAND test_trajectories)
 add_executable(test_simd test_simd.cpp)
 target_link_libraries(test_simd PRIVATE armctl::armctl)
 add_test(NAME test_simd COMMAND test_simd)
+
+# test_exosystem (doctest): the exosystem advanced exactly (e^{𝓜 s} against closed forms) and
+# the RK4 step built on it against the stages written out and against RK4 on the whole state.
+add_executable(test_exosystem test_exosystem.cpp)
+target_link_libraries(test_exosystem PRIVATE armctl::armctl)
+target_compile_definitions(test_exosystem PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+add_test(NAME test_exosystem COMMAND test_exosystem)

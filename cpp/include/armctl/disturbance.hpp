@@ -12,6 +12,9 @@
 // For n = 2 this is exactly the paper's (bit for bit).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include "armctl/fast_math.hpp"
 #include "armctl/fields.hpp"
 #include "armctl/types.hpp"
@@ -93,6 +96,42 @@ inline Vec<NJ> disturbance_fd(const DisturbanceParamsT<NJ>& d, double t) noexcep
 template <int NJ>
 inline Vec<NJ> exo_rate(const DisturbanceParamsT<NJ>& d, const Vec<NJ>& omega) noexcept {
   return d.Mexo * omega;
+}
+
+/// The exosystem's transition matrix e^{𝓜 s} (NJ × NJ): the exact solution of the linear
+/// exosystem ω̇ = 𝓜 ω of sec. 4 over a time s is ω(t + s) = e^{𝓜 s} ω(t). Scaling and
+/// squaring: A = 𝓜 s / 2^j with ‖A‖₁ ≤ 1/2, the Taylor series of e^A to degree 18 (remainder
+/// below 0.5^19 / 19! ≈ 2e-23 relative), then j squarings. Fixed-size matrices only: no
+/// allocation, no exception (a huge ‖𝓜 s‖ overflows to inf, which the loop reports as diverged).
+template <int NJ>
+inline Mat<NJ> exo_transition(const Mat<NJ>& Mexo, double s) noexcept {
+  Mat<NJ> A = Mexo * s;
+  const double norm = A.cwiseAbs().colwise().sum().maxCoeff();
+  int j = 0;
+  if (norm > 0.5) j = std::min(2100, static_cast<int>(std::ceil(std::log2(norm / 0.5))));
+  A *= std::ldexp(1.0, -j);
+  Mat<NJ> E = Mat<NJ>::Identity(), term = Mat<NJ>::Identity();
+  for (int k = 1; k <= 18; ++k) {
+    term = (term * A) / static_cast<double>(k);
+    E += term;
+  }
+  for (int i = 0; i < j; ++i) E = (E * E).eval();
+  return E;
+}
+
+/// The exosystem advanced exactly over the RK4 stage times of one step of length h: ω at
+/// t + h/2 (stages 2 and 3) and t + h (stage 4 and the next step), from the matrices computed
+/// once per run (exo_propagator), so the loop advances ω by two matrix–vector products.
+template <int NJ>
+struct ExoPropagatorT {
+  Mat<NJ> half = Mat<NJ>::Identity();  ///< e^{𝓜 h/2}
+  Mat<NJ> full = Mat<NJ>::Identity();  ///< e^{𝓜 h}
+};
+
+/// The propagator of the exosystem of `d` for steps of length h (s).
+template <int NJ>
+inline ExoPropagatorT<NJ> exo_propagator(const DisturbanceParamsT<NJ>& d, double h) noexcept {
+  return ExoPropagatorT<NJ>{exo_transition<NJ>(d.Mexo, 0.5 * h), exo_transition<NJ>(d.Mexo, h)};
 }
 
 }  // namespace armctl

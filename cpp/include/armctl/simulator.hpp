@@ -3,6 +3,7 @@
 // The controller runs once per control period dt with τ held in between (zero-order hold); the
 // plant state x = (q, q̇, ω) advances by `substeps` classical RK4 steps per period:
 //   q̇ = q̇,  q̈ = M⁻¹(τ − f(t, ω) − C q̇ − G),  ω̇ = 𝓜 ω
+// with the linear exosystem advanced exactly (ω(t + s) = e^{𝓜 s} ω(t), see rk4_step).
 // Samples k = 0..n at t_k = k dt, n = round(duration / dt): at each, the state is recorded, the
 // controller computes τ_k (and advances its adaptive laws), and τ_k, f(t_k, ω_k), the true lumped
 // uncertainty and the controller's internals are recorded. Output storage is provided by the
@@ -139,32 +140,6 @@ struct SimStatus {
 };
 
 namespace detail {
-template <int NJ>
-struct PlantState {
-  Vec<NJ> q, qd, omega;
-};
-template <class Plant, int NJ>
-inline PlantState<NJ> plant_rate(const Plant& plant, const DisturbanceParamsT<NJ>& dist,
-                                 double t, const PlantState<NJ>& x, const Vec<NJ>& tau) noexcept {
-  return PlantState<NJ>{x.qd,
-                        forward_dynamics(plant, x.q, x.qd, tau, disturbance(dist, t, x.omega)),
-                        exo_rate(dist, x.omega)};
-}
-template <int NJ>
-inline PlantState<NJ> axpy(const PlantState<NJ>& x, double h, const PlantState<NJ>& k) noexcept {
-  return PlantState<NJ>{x.q + h * k.q, x.qd + h * k.qd, x.omega + h * k.omega};
-}
-
-/// The plant rate with the time-dependent disturbance f_d already evaluated: the same
-/// arithmetic as plant_rate (f = F ω + f_d), without re-evaluating sin/cos of time.
-template <class Plant, int NJ>
-inline PlantState<NJ> plant_rate_fd(const Plant& plant, const DisturbanceParamsT<NJ>& dist,
-                                    const Vec<NJ>& fd, const PlantState<NJ>& x,
-                                    const Vec<NJ>& tau) noexcept {
-  return PlantState<NJ>{x.qd, forward_dynamics(plant, x.q, x.qd, tau, dist.F * x.omega + fd),
-                        exo_rate(dist, x.omega)};
-}
-
 template <class T, class = void>
 struct has_member_sample : std::false_type {};
 template <class T>
@@ -183,32 +158,48 @@ inline auto sample_reference(const T& r, double t) noexcept {
 }
 }  // namespace detail
 
-/// One classical RK4 step of length h of the plant with τ held; (q, q̇, ω) updated in place.
-/// Fast path: f_d is evaluated once per distinct stage time (t, t + h/2 for stages 2 and 3,
-/// t + h), the three in one vectorised sin/cos call; results are identical to evaluating
-/// f(t, ω) at each stage.
+/// One classical RK4 step of length h of the plant (1) with τ held: (q, q̇, ω) updated in
+/// place, `exo` = exo_propagator(dist, h). The linear exosystem ω̇ = 𝓜 ω (sec. 4) does not
+/// depend on the arm, so it is advanced exactly, ω(t + s) = e^{𝓜 s} ω(t), and enters the
+/// stages as the known time function f_s(t) = F ω(t), like f_d(t): the three distinct stage
+/// times t, t + h/2 (stages 2 and 3, one f shared) and t + h need one vectorised sin/cos call
+/// and two matrix–vector products for ω; the stages integrate (q, q̇) alone:
+///   k_i = (v_i, a_i),  a_i = M⁻¹(q_i)(τ − f(t_i) − C(q_i, v_i) v_i − G(q_i))   (1)
+/// This differs from RK4 on the whole state (q, q̇, ω) by less than the integration error
+/// (both are fourth order; BENCHMARKS.md states the measured difference).
 template <class Plant, int NJ>
-inline void rk4_step(const Plant& plant, const DisturbanceParamsT<NJ>& dist, double t, double h,
-                     const Vec<NJ>& tau, Vec<NJ>& q, Vec<NJ>& qd, Vec<NJ>& omega) noexcept {
-  using detail::axpy;
-  using detail::plant_rate_fd;
-  using PS = detail::PlantState<NJ>;
+inline void rk4_step(const Plant& plant, const DisturbanceParamsT<NJ>& dist,
+                     const ExoPropagatorT<NJ>& exo, double t, double h, const Vec<NJ>& tau,
+                     Vec<NJ>& q, Vec<NJ>& qd, Vec<NJ>& omega) noexcept {
   const double freq = dist.fd_frequency;
   const double arg[3] = {freq * t, freq * (t + 0.5 * h), freq * (t + h)};
   double sn[3], cs[3];
   detail::sincos_n<3>(arg, sn, cs);
-  const Vec<NJ> fd0 = disturbance_fd_from(dist, sn[0], cs[0]);
-  const Vec<NJ> fdm = disturbance_fd_from(dist, sn[1], cs[1]);
-  const Vec<NJ> fd1 = disturbance_fd_from(dist, sn[2], cs[2]);
-  const PS x{q, qd, omega};
-  const PS k1 = plant_rate_fd(plant, dist, fd0, x, tau);
-  const PS k2 = plant_rate_fd(plant, dist, fdm, axpy(x, 0.5 * h, k1), tau);
-  const PS k3 = plant_rate_fd(plant, dist, fdm, axpy(x, 0.5 * h, k2), tau);
-  const PS k4 = plant_rate_fd(plant, dist, fd1, axpy(x, h, k3), tau);
+  const Vec<NJ> om_m = exo.half * omega;  // ω(t + h/2)
+  const Vec<NJ> om_1 = exo.full * omega;  // ω(t + h)
+  const Vec<NJ> f0 = dist.F * omega + disturbance_fd_from(dist, sn[0], cs[0]);  // f(t)
+  const Vec<NJ> fm = dist.F * om_m + disturbance_fd_from(dist, sn[1], cs[1]);   // f(t + h/2)
+  const Vec<NJ> f1 = dist.F * om_1 + disturbance_fd_from(dist, sn[2], cs[2]);   // f(t + h)
+  const double hh = 0.5 * h;
+  const Vec<NJ> a1 = forward_dynamics(plant, q, qd, tau, f0);
+  const Vec<NJ> v2 = qd + hh * a1;
+  const Vec<NJ> a2 = forward_dynamics(plant, Vec<NJ>(q + hh * qd), v2, tau, fm);
+  const Vec<NJ> v3 = qd + hh * a2;
+  const Vec<NJ> a3 = forward_dynamics(plant, Vec<NJ>(q + hh * v2), v3, tau, fm);
+  const Vec<NJ> v4 = qd + h * a3;
+  const Vec<NJ> a4 = forward_dynamics(plant, Vec<NJ>(q + h * v3), v4, tau, f1);
   const double w = h / 6.0;
-  q = x.q + w * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q);
-  qd = x.qd + w * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
-  omega = x.omega + w * (k1.omega + 2.0 * k2.omega + 2.0 * k3.omega + k4.omega);
+  q = q + w * (qd + 2.0 * v2 + 2.0 * v3 + v4);
+  qd = qd + w * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  omega = om_1;
+}
+
+/// The same step with the exosystem's propagator computed here (two small matrix exponentials
+/// a call): for a few steps or tests; a loop computes exo_propagator(dist, h) once.
+template <class Plant, int NJ>
+inline void rk4_step(const Plant& plant, const DisturbanceParamsT<NJ>& dist, double t, double h,
+                     const Vec<NJ>& tau, Vec<NJ>& q, Vec<NJ>& qd, Vec<NJ>& omega) noexcept {
+  rk4_step(plant, dist, exo_propagator(dist, h), t, h, tau, q, qd, omega);
 }
 
 namespace detail {
@@ -259,6 +250,7 @@ inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dis
   const std::int64_t n = n_periods(set);
   Vec<NJ> tau;
   const double h = set.dt / set.substeps;
+  const ExoPropagatorT<NJ> exo = exo_propagator(dist, h);  // once per run (segment)
   std::int64_t work = 0;  // RK4 steps since the last poll
   finished = false;
   for (k = k0; k <= k_last; ++k) {
@@ -293,7 +285,7 @@ inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dis
       return st;
     }
     for (int i = 0; i < set.substeps; ++i) {
-      rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
+      rk4_step(arm, dist, exo, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
       if (++work == kPollInterval) {
         work = 0;
         if (!poll()) {

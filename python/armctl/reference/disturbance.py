@@ -115,3 +115,36 @@ def exo_rate(dist: DisturbanceParams, omega) -> np.ndarray:
         omega_dot, shape (n,).
     """
     return dist.Mexo @ joint_vector("omega", omega, dist.n)
+
+
+def exo_transition(dist: DisturbanceParams, s: float) -> np.ndarray:
+    """Transition matrix ``e^{Mexo s}`` of the exogenous system (sec. 4): its exact solution
+    over a time ``s`` is ``omega(t + s) = e^{Mexo s} omega(t)`` (C++ ``exo_transition``).
+
+    Scaling and squaring: halve ``Mexo s`` until its largest row sum is at most 1/2, sum the
+    Taylor series until a term no longer changes the sum, square back.
+
+    Args:
+        dist: the disturbance parameters.
+        s: the time step [s], finite.
+
+    Returns:
+        e^{Mexo s}, shape (n, n).
+    """
+    a = np.asarray(dist.Mexo, dtype=float) * float(s)
+    squarings = 0
+    norm = float(np.max(np.sum(np.abs(a), axis=1))) if a.size else 0.0
+    while norm > 0.5:
+        a, norm, squarings = a / 2.0, norm / 2.0, squarings + 1
+    e = np.eye(a.shape[0])
+    term = np.eye(a.shape[0])
+    for k in range(1, 40):
+        term = term @ a / k
+        if not np.any(term):
+            break
+        e = e + term
+        if np.max(np.abs(term)) <= 1e-18 * np.max(np.abs(e)):
+            break
+    for _ in range(squarings):
+        e = e @ e
+    return e

@@ -1,5 +1,6 @@
 """Closed-loop simulator of the reference (C++ ``simulator.hpp``): the plant (2) with the
-exogenous system, held torque over each control period, classical RK4 substeps.
+exogenous system, held torque over each control period, classical RK4 substeps (the linear
+exogenous system advanced exactly).
 
 Generic over the plant (any model of :mod:`armctl.reference.dynamics`, n joints), the
 controller (whose nominal model has the same n) and the trajectory (``sample(t)`` or any
@@ -14,7 +15,7 @@ import numpy as np
 
 from armctl import _limits
 from armctl.reference import fields as fl
-from armctl.reference.disturbance import DisturbanceParams, exo_rate
+from armctl.reference.disturbance import DisturbanceParams, exo_transition
 from armctl.reference.disturbance import disturbance as _disturbance_torque
 from armctl.reference.dynamics import forward_dynamics
 from armctl.reference.model import ArmParams
@@ -39,22 +40,6 @@ class SimSettings(fl.Validated):
                                 shape=fl.joints(("q0", "qd0")))
 
 
-def _plant_rate(
-    arm, dist: DisturbanceParams, t: float, x: np.ndarray, tau: np.ndarray
-) -> np.ndarray:
-    """Right-hand side of the plant (2) with the exogenous system, x = [q, qd, omega]
-    (3n,), n = arm.dof.
-
-    ``d/dt q = qd``, ``d/dt qd = M^{-1}(tau - f(t, omega) - C qd - G)``,
-    ``d/dt omega = Mexo omega``.
-    """
-    n = arm.dof
-    q, qd, omega = x[0:n], x[n:2 * n], x[2 * n:3 * n]
-    f = _disturbance_torque(dist, t, omega)
-    qdd = forward_dynamics(arm, q, qd, tau, f)
-    return np.concatenate([qd, qdd, exo_rate(dist, omega)])
-
-
 def _rk4_period(
     arm,
     dist: DisturbanceParams,
@@ -63,17 +48,46 @@ def _rk4_period(
     tau: np.ndarray,
     dt: float,
     substeps: int,
+    exo: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
-    """Advance x from t0 to t0 + dt by ``substeps`` classical RK4 steps, tau held."""
+    """Advance x = [q, qd, omega] (3n,) from t0 to t0 + dt by ``substeps`` classical RK4 steps
+    of the plant (2), tau held.
+
+    The exogenous system ``omega_dot = Mexo omega`` is linear and independent of the arm, so
+    omega is advanced exactly, ``omega(t + s) = e^{Mexo s} omega(t)``; the disturbance
+    ``f(t) = F omega(t) + f_d(t)`` is then a known function of time, needed at the three
+    distinct stage times t, t + h/2 (stages 2 and 3) and t + h, and RK4 integrates
+    ``d/dt q = qd``, ``d/dt qd = M^{-1}(tau - f(t) - C qd - G)``.
+
+    Args:
+        exo: (e^{Mexo h/2}, e^{Mexo h}) for h = dt / substeps (computed here when None).
+    """
+    n = arm.dof
     h = dt / substeps
+    e_half, e_full = exo if exo is not None else exo_propagator(dist, h)
+    q, qd, omega = x[0:n], x[n:2 * n], x[2 * n:3 * n]
     for i in range(substeps):
         t = t0 + i * h
-        k1 = _plant_rate(arm, dist, t, x, tau)
-        k2 = _plant_rate(arm, dist, t + 0.5 * h, x + 0.5 * h * k1, tau)
-        k3 = _plant_rate(arm, dist, t + 0.5 * h, x + 0.5 * h * k2, tau)
-        k4 = _plant_rate(arm, dist, t + h, x + h * k3, tau)
-        x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return x
+        omega_mid, omega_end = e_half @ omega, e_full @ omega
+        f_start = _disturbance_torque(dist, t, omega)
+        f_mid = _disturbance_torque(dist, t + 0.5 * h, omega_mid)
+        f_end = _disturbance_torque(dist, t + h, omega_end)
+        a1 = forward_dynamics(arm, q, qd, tau, f_start)
+        v2 = qd + 0.5 * h * a1
+        a2 = forward_dynamics(arm, q + 0.5 * h * qd, v2, tau, f_mid)
+        v3 = qd + 0.5 * h * a2
+        a3 = forward_dynamics(arm, q + 0.5 * h * v2, v3, tau, f_mid)
+        v4 = qd + h * a3
+        a4 = forward_dynamics(arm, q + h * v3, v4, tau, f_end)
+        q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
+        qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        omega = omega_end
+    return np.concatenate([q, qd, omega])
+
+
+def exo_propagator(dist: DisturbanceParams, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(e^{Mexo h/2}, e^{Mexo h})``: the exogenous system over half and a whole RK4 step."""
+    return exo_transition(dist, 0.5 * h), exo_transition(dist, h)
 
 
 def _controller_step(controller, t: float, q, qd, ref: ReferenceSample, dt: float):
@@ -175,6 +189,7 @@ def simulate(
 
     n = round(duration / dt)
     x = np.concatenate([q0, qd0, dist.omega0])
+    exo = exo_propagator(dist, dt / substeps)
     rows: dict[str, list] = {
         k: [] for k in ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot", "tau", "f", "mu")
     }
@@ -211,7 +226,7 @@ def simulate(
 
         if k < n:
             with np.errstate(all="ignore"):  # a diverging run may overflow; checked at k + 1
-                x = _rk4_period(arm, dist, t, x, tau, dt, substeps)
+                x = _rk4_period(arm, dist, t, x, tau, dt, substeps, exo)
 
     # (n_rows,) for t, (n_rows, joints) for the rest, also when no row was kept
     width = {"t": ()}
