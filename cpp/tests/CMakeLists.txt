@@ -57,3 +57,7 @@ armctl_add_test(test_trajectories)
 
 # test_simd (doctest): the run-time dispatched exp kernels (simd_exp.hpp) agree bit for bit.
 armctl_add_test(test_simd)
+
+# test_exosystem (doctest): the exosystem advanced exactly (e^{𝓜 s} against closed forms) and
+# the RK4 step built on it against the stages written out and against RK4 on the whole state.
+armctl_add_test(test_exosystem NO_MALLOC)
