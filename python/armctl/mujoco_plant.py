@@ -24,10 +24,12 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from armctl.simulation import SimulationResult
 
 __all__ = ["arm_mjcf", "MujocoPlant", "MujocoResult", "simulate_mujoco"]
 
@@ -188,36 +190,32 @@ class MujocoPlant:
 
 
 @dataclass
-class MujocoResult:
-    """A closed loop with MuJoCo as the plant. Arrays sampled at t_k = k dt: ``t`` (m,), and
-    ``q, qd, xd, xd_dot, xd_ddot, tau, f`` (m, n), ``omega`` (m, 2); ``status`` "ok" or the
-    first failure ("diverged" for a non-finite or MuJoCo-rejected plant state, else the
-    controller's status name) and ``failed_step`` (-1 when ok); ``us_per_period``: wall time
-    of the loop per control period (µs), controller and MuJoCo together."""
+class MujocoResult(SimulationResult):
+    """A closed loop with MuJoCo as the plant: a :class:`armctl.simulation.SimulationResult`
+    (the same arrays, sampled at t_k = k dt: ``t`` (m,), ``q, qd, xd, xd_dot, xd_ddot, tau,
+    f`` (m, n), ``omega`` (m, 2) for the paper's 2-joint disturbance, (m, n) for an n-joint
+    one; ``mu`` is NaN: the true lumped uncertainty needs armctl's own model of the plant),
+    plus ``us_per_period``: wall time of the loop per control period (µs), controller and
+    MuJoCo together. ``status`` is "ok" or the first failure ("diverged" for a non-finite or
+    MuJoCo-rejected plant state, else the controller's status name), ``failed_step`` -1 when
+    ok; ``internals`` holds the controller's internals when the Python loop was asked to
+    record them (``record_internals=True``)."""
 
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    omega: np.ndarray
-    xd: np.ndarray
-    xd_dot: np.ndarray
-    xd_ddot: np.ndarray
-    tau: np.ndarray
-    f: np.ndarray
-    status: str = "ok"
-    failed_step: int = -1
-    wall_time: float = float("nan")
     us_per_period: float = float("nan")
-    config: dict = field(default_factory=dict)
 
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
 
-    @property
-    def error(self) -> np.ndarray:
-        """Tracking error e = q − x_d (m, n)."""
-        return self.q - self.xd
+def _result(controller, raw: dict, internals: dict, status: str, failed: int, wall: float,
+            kept: int, config: dict) -> MujocoResult:
+    q = np.asarray(raw["q"])
+    module = type(controller).__module__ or ""
+    return MujocoResult(
+        controller=type(controller).__name__,
+        implementation="core" if module.startswith("armctl_core") else "reference",
+        config=config, internals=internals, status=status, failed_step=failed, wall_time=wall,
+        n_adaptive_parameters=int(getattr(controller, "n_adaptive_parameters", 0)),
+        us_per_period=1e6 * wall / max(kept, 1), mu=np.full(q.shape, np.nan),
+        **{k: np.asarray(raw[k]) for k in ("t", "q", "qd", "omega", "xd", "xd_dot", "xd_ddot",
+                                           "tau", "f")})
 
 
 def _status_name(status) -> str:
@@ -229,9 +227,12 @@ def _part(ref, i: int, name: str):
 
 
 class _Disturbance:
-    """f(t, ω) = F ω + f_d(t) of sec. 4 for n joints (joint i: pattern of joint i mod 2), the
-    exosystem ω̇ = M_exo ω advanced exactly over a substep h by Φ = exp(M_exo h). Plain floats:
-    it runs at every substep of the Python loop, where small NumPy operations would dominate."""
+    """f(t, ω) = F ω + f_d(t) of sec. 4, the exosystem ω̇ = M_exo ω advanced exactly over a
+    substep h by Φ = exp(M_exo h). The paper's 2-joint DisturbanceParams on n joints: joint i
+    takes the pattern of joint i mod 2 (plain floats: it runs at every substep of the Python
+    loop, where small NumPy operations would dominate); an n-joint one (``F`` (n, n), e.g.
+    ``armctl_core.DisturbanceParams7``): ω has n entries, f_d,i = A_i sin(w t) on even and
+    A_i cos(w t) on odd joints (``disturbance.hpp``)."""
 
     def __init__(self, dist, n: int, h: float) -> None:
         from scipy.linalg import expm
@@ -239,9 +240,21 @@ class _Disturbance:
         self.off = dist is None
         self.n = n
         self.w1 = self.w2 = 0.0
+        self.general = False
         if self.off:
             return
-        F = np.asarray(dist.F, dtype=float).reshape(2, 2)
+        F = np.asarray(dist.F, dtype=float)
+        if F.shape == (n, n) and n != 2:
+            self.general = True
+            self.Fn = F
+            self.w = np.asarray(dist.omega0, dtype=float).copy()
+            self.amp = np.asarray(dist.fd_amplitude, dtype=float)
+            self.freq = float(dist.fd_frequency)
+            self.even = np.arange(n) % 2 == 0
+            self.phin = expm(np.asarray(dist.Mexo, dtype=float) * h)
+            self.phi = self.phin
+            return
+        F = F.reshape(2, 2)
         self.F = [float(x) for x in F.ravel()]
         self.w1, self.w2 = (float(x) for x in np.asarray(dist.omega0, dtype=float).reshape(2))
         self.a1, self.a2 = (float(x) for x in np.asarray(dist.fd_amplitude).reshape(2))
@@ -250,26 +263,39 @@ class _Disturbance:
         self.phi = [float(x) for x in phi.ravel()]
 
     @property
-    def omega(self) -> tuple[float, float]:
-        return (self.w1, self.w2)
+    def width(self) -> int:
+        """Entries of ω."""
+        return self.n if self.general else 2
 
-    def force(self, t: float) -> list[float]:
+    @property
+    def omega(self):
+        return self.w.copy() if self.general else (self.w1, self.w2)
+
+    def force(self, t: float):
         if self.off:
             return [0.0] * self.n
-        F, wt = self.F, self.freq * t
+        wt = self.freq * t
+        if self.general:
+            return self.Fn @ self.w + self.amp * np.where(self.even, math.sin(wt), math.cos(wt))
+        F = self.F
         f1 = F[0] * self.w1 + F[1] * self.w2 + self.a1 * math.sin(wt)
         f2 = F[2] * self.w1 + F[3] * self.w2 + self.a2 * math.cos(wt)
         return [f1, f2] * (self.n // 2) + [f1] * (self.n % 2)
 
     def advance(self) -> None:
-        if not self.off:
-            p = self.phi
-            self.w1, self.w2 = p[0] * self.w1 + p[1] * self.w2, p[2] * self.w1 + p[3] * self.w2
+        if self.off:
+            return
+        if self.general:
+            self.w = self.phin @ self.w
+            return
+        p = self.phi
+        self.w1, self.w2 = p[0] * self.w1 + p[1] * self.w2, p[2] * self.w1 + p[3] * self.w2
 
 
 def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e-3,
                     substeps: int = 4, duration: float = 20.0, q0=None, qd0=None,
-                    disturbance="paper", loop: str = "auto") -> MujocoResult:
+                    disturbance="paper", loop: str = "auto",
+                    record_internals: bool = False) -> MujocoResult:
     """Closed loop of ``controller`` on the MuJoCo ``plant``.
 
     Args:
@@ -292,6 +318,8 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
             compiled SinusoidReference / QuinticTrajectory2 / SplineTrajectory2; it runs on
             its own MjData, leaving ``plant.data`` as it was), or "auto" (default): "cpp"
             where it applies, else "python". ``result.config["loop"]`` says which ran.
+        record_internals: the Python loop also records the controller's ``internals`` (a
+            dict of arrays read after every step) into ``result.internals``.
 
     Returns:
         MujocoResult; the loop stops at the first failure, keeping the rows before it.
@@ -337,17 +365,14 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
                         dist, required=loop == "cpp")
         if cpp is not None:
             raw, wall = cpp
-            kept = len(raw["t"])
-            return MujocoResult(
-                **{k: np.asarray(raw[k]) for k in ("t", "q", "qd", "omega", "xd", "xd_dot",
-                                                    "xd_ddot", "tau", "f")},
-                status=str(raw["status"]), failed_step=int(raw["failed_step"]), wall_time=wall,
-                us_per_period=1e6 * wall / max(kept, 1), config={**config, "loop": "cpp"})
+            return _result(controller, raw, {}, str(raw["status"]), int(raw["failed_step"]),
+                           wall, len(raw["t"]), {**config, "loop": "cpp"})
     step_fn = getattr(controller, "try_step", None)
     rows = steps + 1
     out = {k: np.full((rows, n), np.nan) for k in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau",
                                                     "f")}
-    out["omega"] = np.full((rows, 2), np.nan)
+    out["omega"] = np.full((rows, dist.width), np.nan)
+    internals: dict[str, list] = {}
     t_out = np.full(rows, np.nan)
     status, failed = "ok", -1
     bad_qacc = mj.mjtWarning.mjWARN_BADQACC
@@ -379,6 +404,9 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
         out["xd_ddot"][k] = _part(ref, 2, "xd_ddot")
         out["omega"][k] = dist.omega
         out["f"][k] = dist.force(t)
+        if record_internals:
+            for name, value in controller.internals.items():
+                internals.setdefault(name, []).append(np.array(value, dtype=float))
         if k == steps:
             break
         for i in range(substeps):
@@ -387,13 +415,11 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
             dist.advance()
     wall = time.perf_counter() - start
     kept = k + 1 if status == "ok" else failed
-    periods = max(kept, 1)
-    return MujocoResult(
-        t=t_out[:kept], omega=out["omega"][:kept],
-        **{name: out[name][:kept] for name in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau", "f")},
-        status=status, failed_step=failed, wall_time=wall, us_per_period=1e6 * wall / periods,
-        config={**config, "loop": "python"},
-    )
+    raw = {name: out[name][:kept] for name in out}
+    raw["t"] = t_out[:kept]
+    kept_internals = {name: np.array(v[:kept]) for name, v in internals.items()}
+    return _result(controller, raw, kept_internals, status, failed, wall, kept,
+                   {**config, "loop": "python"})
 
 
 def _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0, qd0, dist,

@@ -21,7 +21,7 @@ import importlib.metadata
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -188,6 +188,68 @@ def robot_from_urdf(name: str, urdf: str | Path, locked_joints: Sequence[str] = 
                  lower_position_limit=np.array(lo), upper_position_limit=np.array(hi),
                  velocity_limit=np.array(vel), torque_limit=np.array(eff), armature=arm,
                  gravity=np.asarray(gravity, dtype=float))
+
+
+def with_payload(robot: Robot, mass: float) -> Robot:
+    """``robot`` carrying a point mass of ``mass`` kg at the frame origin of its last link
+    (the child link of its last movable joint in URDF order: the Panda's ``panda_link7``, the
+    UR's ``wrist_3_link``). The mass is merged into that link's ``<inertial>``: the new centre
+    of mass is the mass-weighted mean, the new inertia tensor the sum of both about it
+    (parallel-axis theorem; the point mass has none of its own), written in the link frame
+    (``rpy = 0``). This is what Pinocchio's ``Inertia`` addition does, so M(q) and G(q) grow by
+    exactly the terms of a point mass there (tests/robots/test_robot_frontend.py checks it
+    against Python pin). ``mass`` = 0 returns ``robot`` unchanged; TypeError/ValueError
+    naming ``payload`` unless it is a finite real >= 0."""
+    if isinstance(mass, (bool, np.bool_)) or not isinstance(mass, (int, float, np.integer,
+                                                                   np.floating)):
+        raise TypeError(f"payload: expected a mass in kg (a real number), got "
+                        f"{type(mass).__name__} {mass!r}")
+    mass = float(mass)
+    if not (math.isfinite(mass) and mass >= 0):
+        raise ValueError(f"payload: must be a finite mass >= 0 kg, got {mass!r}")
+    if mass == 0:
+        return robot
+    root = ET.fromstring(robot.urdf)
+    joints = {j.get("name"): j for j in root.iter("joint") if j.get("type") is not None}
+    last = joints[robot.joint_names[-1]].find("child").get("link")
+    link = next(x for x in root.iter("link") if x.get("name") == last)
+    inertial = link.find("inertial")
+    m0, c0, i0 = 0.0, np.zeros(3), np.zeros((3, 3))
+    if inertial is not None:
+        origin = inertial.find("origin")
+        xyz = origin.get("xyz", "0 0 0") if origin is not None else "0 0 0"
+        rpy = origin.get("rpy", "0 0 0") if origin is not None else "0 0 0"
+        c0 = np.array([float(v) for v in xyz.split()])
+        rot = _rpy_matrix(*(float(v) for v in rpy.split()))
+        m0 = float(inertial.find("mass").get("value"))
+        e = inertial.find("inertia")
+        g = {k: float(e.get(k, 0.0)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+        i0 = rot @ np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
+                             [g["ixz"], g["iyz"], g["izz"]]]) @ rot.T
+        link.remove(inertial)
+    total = m0 + mass
+    c = m0 * c0 / total  # the payload sits at the origin
+
+    def shift(m: float, d: np.ndarray) -> np.ndarray:  # a point mass m at offset d
+        return m * (float(d @ d) * np.eye(3) - np.outer(d, d))
+
+    inertia = i0 + shift(m0, c0 - c) + shift(mass, -c)
+    new = ET.SubElement(link, "inertial")
+    ET.SubElement(new, "origin", xyz=" ".join(repr(float(v)) for v in c), rpy="0 0 0")
+    ET.SubElement(new, "mass", value=repr(total))
+    ET.SubElement(new, "inertia", **{k: repr(float(inertia[a, b])) for k, (a, b) in (
+        ("ixx", (0, 0)), ("ixy", (0, 1)), ("ixz", (0, 2)), ("iyy", (1, 1)), ("iyz", (1, 2)),
+        ("izz", (2, 2)))})
+    return replace(robot, urdf=ET.tostring(root, encoding="unicode"))
+
+
+def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
+    """URDF's fixed-axis roll-pitch-yaw rotation Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y),
+                              math.sin(y))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
 
 
 # -------------------------------------------------------------------------------------------

@@ -249,13 +249,19 @@ def simulate(
     dt: float = 1e-3,
     substeps: int = 4,
     duration: float = 20.0,
-    q0=(0.3, 0.7),
-    qd0=(0.0, 0.0),
+    q0=None,
+    qd0=None,
     width: float = 2.0,
     centres=None,
     widths=None,
     hardened: bool = False,
     memory_budget: float | str | None = None,
+    robot=None,
+    plant: str = "armctl",
+    payload: float = 0.0,
+    armature=None,
+    trajectory=None,
+    record=None,
 ) -> SimulationResult:
     """Runs one closed loop of the paper's scenario (sec. 4) or a variation of it.
 
@@ -276,7 +282,8 @@ def simulate(
         disturbance: overrides of DisturbanceParams (``F, Mexo, omega0, ...``, sec. 4).
         reference: overrides of SinusoidReference (``amplitude, frequency, ...`` of x_d).
         dt: control period (s); substeps: RK4 steps per period; duration: simulated time (s).
-        q0, qd0: initial joint angles and velocities.
+        q0, qd0: initial joint angles and velocities (default (0.3, 0.7) and rest, sec. 4.1;
+            with ``robot``: the trajectory's start and rest).
         width, centres, widths: the RBF network (default centres spread over [−1.5, 1.5]).
         hardened: FV only: the 1 kHz-safe preset ``FVParams.hardened(dt)`` of docs/REALTIME.md
             (robust gain capped inside the one-period bound, bounded estimates, disturbance
@@ -284,6 +291,14 @@ def simulate(
         memory_budget: bytes (or a size such as ``"2GiB"``) the run's outputs may take;
             default the environment variable ARMCTL_MEMORY_BUDGET, else 2 GiB. A run above it
             raises MemoryError before anything is allocated.
+        robot: None (the paper's 2-link arm, closed form) or a robot: a name of
+            ``armctl.robots.ROBOTS`` ("panda", "ur5", ...), a URDF path, an
+            ``armctl.robots.Robot`` or ``{"urdf": path, "locked_joints": [...], "joints":
+            [...]}``; the run is then :func:`armctl.robot_sim.simulate_robot`'s (arrays (m, n)),
+            which also takes ``plant`` ("armctl" or "mujoco"), ``payload`` (kg, plant only),
+            ``armature``, ``trajectory``, ``nominal`` (another robot) and ``record``; ``arm``,
+            ``reference``, ``width``, ``centres`` and ``widths`` do not apply to it.
+        record: core only: the signals to keep (``armctl_core.simulate``'s ``record=``).
 
     Every argument is checked before anything runs, with the same rules for both
     implementations: int fields (``n_nodes``, ``substeps``) take ints only, ``hardened`` a
@@ -292,6 +307,16 @@ def simulate(
     """
     _check_choice("controller", controller, CONTROLLERS)
     _check_choice("implementation", implementation, IMPLEMENTATIONS)
+    if robot is not None:
+        return _simulate_robot(locals())
+    given = {"plant": not (isinstance(plant, str) and plant == "armctl"),
+             "payload": not (isinstance(payload, (int, float)) and payload == 0),
+             "armature": armature is not None, "trajectory": trajectory is not None}
+    for name, is_given in given.items():
+        if is_given:
+            raise ValueError(f"{name}: applies to robot runs only (give robot=...)")
+    q0 = (0.3, 0.7) if q0 is None else q0
+    qd0 = (0.0, 0.0) if qd0 is None else qd0
     n_nodes = _int_arg("n_nodes", n_nodes)
     substeps = _int_arg("substeps", substeps)
     if not isinstance(hardened, (bool, np.bool_)):
@@ -336,10 +361,13 @@ def simulate(
         "duration": float(duration), "q0": list(map(float, q0)), "qd0": list(map(float, qd0)),
         "width": float(width), "hardened": bool(hardened),
     }
+    if record is not None and implementation != "core":
+        raise ValueError("record: the reference implementation records every signal")
     runner = _run_core if implementation == "core" else _run_reference
     start = time.perf_counter()
     try:
-        raw, n_params = runner(controller, config, centres, widths, init_v, memory_budget)
+        raw, n_params = runner(controller, config, centres, widths, init_v, memory_budget,
+                               *(() if record is None else (record,)))
     except (ValueError, TypeError):  # a value the params refuse: named group.path there
         raise
     wall = time.perf_counter() - start
@@ -388,12 +416,49 @@ def _vec_arg(name: str, value) -> list:
     return [float(v) for v in arr]
 
 
-def _run_core(controller, cfg, centres, widths, init, memory_budget=None):
+def _run_core(controller, cfg, centres, widths, init, memory_budget=None, record=None):
     import armctl_core as core
 
     ctrl, arm, dist, ref, settings, n_params = core_objects(controller, cfg, centres, widths,
                                                             init)
-    return core.simulate(ctrl, arm, dist, ref, settings, memory_budget=memory_budget), n_params
+    return core.simulate(ctrl, arm, dist, ref, settings, memory_budget=memory_budget,
+                         record=record), n_params
+
+
+def _simulate_robot(args: dict) -> SimulationResult:
+    """:func:`simulate` with ``robot`` given: :func:`armctl.robot_sim.simulate_robot`."""
+    from armctl import robot_sim
+
+    if args["implementation"] != "core":
+        raise ValueError("implementation: robot runs use the compiled core ('core')")
+    for name in ("arm", "reference", "centres", "widths"):
+        if args[name] is not None:
+            raise ValueError(f"{name}: does not apply to robot runs (the plant is the robot's "
+                             "URDF; the reference is trajectory=)")
+    if args["width"] != 2.0:
+        raise ValueError("width: does not apply to robot runs (the n-joint default network)")
+    nominal = args["nominal"]
+    if isinstance(nominal, Mapping) and "urdf" not in nominal:
+        raise ValueError("nominal: with robot=, another robot (a name, a URDF path, a Robot or "
+                         "{'urdf': ...}); known_fraction scales it")
+    checked = {"dt": _real_arg("dt", args["dt"]), "duration": _real_arg("duration",
+                                                                          args["duration"]),
+               "substeps": _int_arg("substeps", args["substeps"]),
+               "n_nodes": _int_arg("n_nodes", args["n_nodes"])}
+    kf = _real_arg("known_fraction", args["known_fraction"])
+    if not (math.isfinite(kf) and 0 < kf <= 1):
+        raise ValueError(f"known_fraction: must be in (0, 1] (the fraction of M, C, G the "
+                         f"controller knows), got {kf!r}")
+    if not isinstance(args["hardened"], (bool, np.bool_)):
+        raise TypeError(f"hardened: expected a bool, got {type(args['hardened']).__name__}")
+    _limits.check_settings(checked["dt"], checked["substeps"], checked["duration"])
+    return robot_sim.simulate_robot(
+        args["controller"], robot=args["robot"], plant=args["plant"], payload=args["payload"],
+        armature=args["armature"], trajectory=args["trajectory"], nominal=nominal,
+        known_fraction=kf, gains=args["gains"], initial=args["initial"],
+        hardened=bool(args["hardened"]), q0=args["q0"], qd0=args["qd0"],
+        disturbance=args["disturbance"], memory_budget=args["memory_budget"],
+        record=args["record"], **checked)
 
 
 def core_objects(controller, cfg, centres, widths, init):
