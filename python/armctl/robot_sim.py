@@ -297,6 +297,61 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
     from armctl import robots as rb
     from armctl.simulation import SIGNALS, SimulationResult, _jsonable
 
+    o = robot_objects(controller, robot=robot, plant=plant, payload=payload, armature=armature,
+                      trajectory=trajectory, nominal=nominal, known_fraction=known_fraction,
+                      gains=gains, initial=initial, hardened=hardened, dt=dt,
+                      substeps=substeps, duration=duration, q0=q0, qd0=qd0,
+                      disturbance=disturbance, n_nodes=n_nodes)
+    ctrl, config, loaded, dist = o["controller"], o["config"], o["loaded"], o["disturbance"]
+    q0, qd0, n = o["q0"], o["qd0"], o["robot"].n
+    t0 = time.perf_counter()
+    if plant == "armctl":
+        import armctl_core as core
+
+        settings = getattr(core, f"SimSettings{n}")(dt=dt, substeps=substeps,
+                                                   duration=duration, q0=q0, qd0=qd0)
+        raw = core.simulate(ctrl, o["plant_model"], dist, o["reference"], settings,
+                            memory_budget=memory_budget, record=record)
+        wall = time.perf_counter() - t0
+        internals = {k: np.asarray(v) for k, v in raw.items()
+                     if k not in SIGNALS and k not in ("status", "failed_step")}
+        arrays = {name: np.asarray(raw[name]) for name in SIGNALS}
+        status, failed = str(raw["status"]), int(raw["failed_step"])
+    else:
+        from armctl.mujoco_plant import MujocoPlant, simulate_mujoco
+
+        mj = MujocoPlant(rb.mujoco_model_from_urdf(loaded.urdf, armature=loaded.armature,
+                                                    gravity=loaded.gravity,
+                                                    timestep=dt / substeps))
+        run = simulate_mujoco(ctrl, mj, o["sampler"], dt=dt, substeps=substeps,
+                              duration=duration, q0=q0, qd0=qd0, disturbance=dist,
+                              record_internals=True)
+        wall = run.wall_time
+        internals = dict(run.internals)
+        arrays = {name: getattr(run, name) for name in SIGNALS}
+        status, failed = run.status, run.failed_step
+        config["loop"] = run.config["loop"]
+        if record is not None:
+            keep = set(record)
+            arrays = {k: (v if k in keep or k == "t" else v[:0]) for k, v in arrays.items()}
+            internals = internals if "internals" in keep else {}
+    return SimulationResult(
+        controller=controller, implementation="core", config=_jsonable(config),
+        internals=internals, status=status, failed_step=failed, wall_time=wall,
+        n_adaptive_parameters=int(ctrl.n_adaptive_parameters), **arrays)
+
+
+def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: float = 0.0,
+                  armature=None, trajectory=None, nominal=None, known_fraction: float = 0.6,
+                  gains=None, initial=None, hardened: bool = False, dt: float = 1e-3,
+                  substeps: int = 4, duration: float = 20.0, q0=None, qd0=None,
+                  disturbance=None, n_nodes: int = 7) -> dict:
+    """Everything :func:`simulate_robot` builds before it runs, checked (arguments as
+    there): ``{"robot": Robot, "loaded": Robot with the payload, "nominal_robot",
+    "plant_model", "nominal_model", "controller", "params", "reference" (core sinusoid or
+    None), "sampler", "disturbance", "q0", "qd0", "config"}``."""
+    from armctl import robots as rb
+
     if plant not in PLANTS:
         raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {plant!r}")
     spec = REGISTRY[controller]
@@ -334,8 +389,8 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
     dist = _disturbance(disturbance, rob)
 
     plant_model = loaded.core_model()
-    nominal_model = nominal_robot.core_model()
-    base = params_cls(nominal_model.scaled(known_fraction))
+    nominal_model = nominal_robot.core_model().scaled(known_fraction)  # what the law knows
+    base = params_cls(nominal_model)
     params = overrides.build_core(params_cls, {**gains_v, **init_v}, base, where="gains.")
     if hardened:
         params = params_cls.hardened(dt, params)
@@ -347,40 +402,10 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
               "n_nodes": int(n_nodes), "dt": float(dt), "substeps": int(substeps),
               "duration": float(duration), "q0": q0.tolist(), "qd0": qd0.tolist(),
               "trajectory": _describe(trajectory, ref), "disturbance": str(dist)}
-    t0 = time.perf_counter()
-    if plant == "armctl":
-        import armctl_core as core
-
-        settings = getattr(core, f"SimSettings{n}")(dt=dt, substeps=substeps,
-                                                   duration=duration, q0=q0, qd0=qd0)
-        raw = core.simulate(ctrl, plant_model, dist, ref, settings,
-                            memory_budget=memory_budget, record=record)
-        wall = time.perf_counter() - t0
-        internals = {k: np.asarray(v) for k, v in raw.items()
-                     if k not in SIGNALS and k not in ("status", "failed_step")}
-        arrays = {name: np.asarray(raw[name]) for name in SIGNALS}
-        status, failed = str(raw["status"]), int(raw["failed_step"])
-    else:
-        from armctl.mujoco_plant import MujocoPlant, simulate_mujoco
-
-        mj = MujocoPlant(rb.mujoco_model_from_urdf(loaded.urdf, armature=loaded.armature,
-                                                    gravity=loaded.gravity,
-                                                    timestep=dt / substeps))
-        run = simulate_mujoco(ctrl, mj, sampler, dt=dt, substeps=substeps, duration=duration,
-                              q0=q0, qd0=qd0, disturbance=dist, record_internals=True)
-        wall = run.wall_time
-        internals = dict(run.internals)
-        arrays = {name: getattr(run, name) for name in SIGNALS}
-        status, failed = run.status, run.failed_step
-        config["loop"] = run.config["loop"]
-        if record is not None:
-            keep = set(record)
-            arrays = {k: (v if k in keep or k == "t" else v[:0]) for k, v in arrays.items()}
-            internals = internals if "internals" in keep else {}
-    return SimulationResult(
-        controller=controller, implementation="core", config=_jsonable(config),
-        internals=internals, status=status, failed_step=failed, wall_time=wall,
-        n_adaptive_parameters=int(ctrl.n_adaptive_parameters), **arrays)
+    return {"robot": rob, "loaded": loaded, "nominal_robot": nominal_robot,
+            "plant_model": plant_model, "nominal_model": nominal_model, "controller": ctrl,
+            "params": params, "reference": ref, "sampler": sampler, "disturbance": dist,
+            "q0": q0, "qd0": qd0, "config": config}
 
 
 def _describe(trajectory, ref):
