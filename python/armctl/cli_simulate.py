@@ -29,6 +29,7 @@ def scenario_from_args(args) -> dict:
     """The validated scenario: the TOML file (if any), then the options on top of it."""
     raw = scenario.load(args.scenario) if args.scenario else {}
     raw = dict(raw)
+    _robot_options(raw, args)
     for key in ("controller", "implementation", "duration", "known_fraction", "omega0", "q0",
                 "qd0", "nodes", "width", "substeps", "hardened"):
         value = getattr(args, key)
@@ -60,6 +61,34 @@ def scenario_from_args(args) -> dict:
         raise scenario.ScenarioError(f"{where}{exc}") from None
 
 
+def _robot_options(raw: dict, args) -> None:
+    """``--robot NAME|URDF``, ``--plant``, ``--payload`` into the raw scenario's ``[robot]``
+    table (on top of the file's)."""
+    robot = getattr(args, "robot", None)
+    table = raw.get("robot")
+    if robot is not None:
+        from armctl.robots import ROBOTS
+
+        table = {k: v for k, v in (table if isinstance(table, dict) else {}).items()
+                 if k not in ("name", "urdf", "locked_joints", "joints")}
+        if robot in ROBOTS:
+            table["name"] = robot
+        elif robot.endswith(".urdf") or "/" in robot:
+            table["urdf"] = robot
+        else:
+            raise CliError(f"--robot: unknown robot {robot!r}; known: {', '.join(ROBOTS)} "
+                           "(or a path to a .urdf file)")
+    for key in ("plant", "payload"):
+        value = getattr(args, key, None)
+        if value is None:
+            continue
+        if not isinstance(table, dict):
+            raise CliError(f"--{key}: applies to robot runs (give --robot or a [robot] table)")
+        table = {**table, key: value}
+    if table is not None:
+        raw["robot"] = table
+
+
 def _apply_set(raw: dict, text: str) -> None:
     """``--set group.field=value`` into the raw scenario: ``gains.safety.tau_max=50,20``,
     ``arm.m1=2.5``, ``nominal.m2=0.5``, ``disturbance.fd_frequency=2``, ``settings.duration=5``;
@@ -85,7 +114,8 @@ def _apply_set(raw: dict, text: str) -> None:
         return
     if group not in scenario.GROUPS:
         group, rest = "gains", path
-    fields = group_fields(group, controller)
+    fields = _robot_fields(raw, group, controller, path) if isinstance(raw.get("robot"), dict) \
+        else group_fields(group, controller)
     if rest not in fields:
         raise CliError(f"--set {group}.{rest}: unknown field (known: "
                             f"{', '.join(group + '.' + p for p in fields) or 'none'})")
@@ -93,6 +123,25 @@ def _apply_set(raw: dict, text: str) -> None:
     table = dict(table) if isinstance(table, dict) else {}
     table[rest] = schema.parse_text(fields[rest], value, name=f"{group}.{rest}")
     raw[group] = table
+
+
+def _robot_fields(raw: dict, group: str, controller: str, path: str) -> dict:
+    """The fields ``--set`` parses for a robot run: the n-joint params and disturbance."""
+    from armctl import robot_sim
+
+    if group not in ("gains", "disturbance"):
+        raise CliError(f"--set {path}: the group {group!r} does not apply to robot runs "
+                       "(gains and disturbance do)")
+    table = raw["robot"]
+    spec = table.get("name") or {k: table[k] for k in ("urdf", "locked_joints", "joints")
+                                 if k in table}
+    try:
+        n = robot_sim.resolve_robot(spec).n
+        if group == "gains":
+            return robot_sim.gain_fields(controller, n, raw.get("nodes", 7))
+        return robot_sim.group_fields("disturbance", n)
+    except (TypeError, ValueError) as exc:
+        raise scenario.ScenarioError(str(exc)) from None
 
 
 def _setting(path: str, key: str, text: str):
@@ -136,7 +185,8 @@ def cmd_simulate(args) -> int:
     output.clear_previous(out)
     data_dir = output.writable_dir(out / "data") if args.data != "none" else None
     fig_dir = None if args.no_figures else output.writable_dir(out / "figures")
-    output.progress(f"{sc['controller']} at {plots.rate_label(sc['dt'])} "
+    on = f" on {sc['robot']['name']} ({sc['robot']['plant']})" if sc.get("robot") else ""
+    output.progress(f"{sc['controller']}{on} at {plots.rate_label(sc['dt'])} "
               f"({sc['implementation']}), {sc['duration']:g} s simulated ...")
     t0 = time.perf_counter()
     result = simulate(**scenario.to_simulate_kwargs(sc))
@@ -148,8 +198,13 @@ def cmd_simulate(args) -> int:
         files.update(output.write_run_data(result, out, data_dir, name, args.data, args.csv_every))
     if fig_dir is not None:
         tag = plots.rate_tag(result.config["dt"])
+        specs = plots.figure_specs(result)
+        if sc.get("robot"):
+            from armctl import robot_plots
+
+            specs = robot_plots.figure_specs(result)
         files["figures"] = [output.rel(Path(path), out)
-                            for stem, draw in plots.figure_specs(result)
+                            for stem, draw in specs
                             for path in plots.save(draw(result), fig_dir, f"{stem}_{tag}",
                                                    formats)]
     # steady window t >= 10 s as in the paper run; for runs of 20 s or less, the second half
@@ -166,7 +221,7 @@ def cmd_simulate(args) -> int:
     m = summary["metrics"]
     tr = summary["tracks"]
     print(f"status:   {result.status}; max|e| over t >= {m['t_from']:g} s = "
-          f"{m['max_abs_e'][0]:.3g}, {m['max_abs_e'][1]:.3g} rad; tracks: "
+          f"{', '.join(f'{v:.3g}' for v in m['max_abs_e'])} rad; tracks: "
           f"{'yes' if tr['tracks'] else 'no'} (|e| <= {tr['e_tol']:g} rad, "
           f"|tau| <= {tr['tau_limit']:g} N·m)")
     if fig_dir is not None:
@@ -225,6 +280,17 @@ def add_simulate(sub) -> None:
                        help=f"{scenario.DESCRIPTIONS[key]} (default: {d[key][0]:g} "
                        f"{d[key][1]:g})")
     _numbers(p, (("nodes", int, "N"), ("width", float, "B"), ("substeps", int, "K")))
+    p.add_argument("--robot", metavar="NAME|URDF",
+                   help="run on a robot: a packaged one (panda, ur3, ur5, ur10, z1, xarm7, "
+                   "paper2) or a URDF file; the controller knows known_fraction of its URDF, "
+                   "torques limited to its effort limits (docs/ROBOTS.md) (default: the "
+                   "paper's 2-link arm)")
+    p.add_argument("--plant", choices=("armctl", "mujoco"),
+                   help="robot runs: armctl's simulator on the Pinocchio model, or MuJoCo from "
+                   "the same URDF (default: armctl)")
+    p.add_argument("--payload", type=float, metavar="KG",
+                   help="robot runs: a point mass at the last link, in the plant only "
+                   "(default: 0)")
     p.add_argument("--gain", action="append", metavar="NAME=VALUE",
                    help="override one controller gain (repeatable) (default: the gains of "
                    "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")

@@ -159,7 +159,10 @@ DESCRIPTIONS: dict[str, str] = {
 #: named after a group of the controller's params (``[safety]``, ``[observer]``) means
 #: ``[gains.safety]``...; ``[settings]`` holds run settings (``dt``, ``duration``, ...).
 GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
-KEYS = (*DEFAULTS, "dt", *GROUPS, "settings")
+KEYS = (*DEFAULTS, "dt", *GROUPS, "settings", "robot")
+#: The keys of a ``[robot]`` table: ``name`` (a packaged robot) or ``urdf`` (a file, relative to
+#: the scenario file), and ``locked_joints``, ``joints``, ``armature``, ``payload``, ``plant``.
+ROBOT_KEYS = ("name", "urdf", "locked_joints", "joints", "armature", "payload", "plant")
 
 #: Upper limits of the integer fields and of the run length, checked here so a bad value is
 #: refused before anything is allocated: the same caps as the compiled core and the reference
@@ -261,8 +264,8 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
     # > 0 as the nominal model requires (a zero-mass model), <= 1: a fraction of the arm
     if not 0.0 < out["known_fraction"] <= 1.0:
         raise ScenarioError(f"known_fraction: must be in (0, 1], got {out['known_fraction']}")
-    for key in ("omega0", "q0", "qd0"):
-        out[key] = _pair(key, sc[key])
+    for key in ("omega0", "q0", "qd0"):  # a robot's: n values each, checked with the robot
+        out[key] = _pair(key, sc[key]) if raw.get("robot") is None else None
     out["nodes"] = _number("nodes", sc["nodes"], positive=True, integer=True)
     out["width"] = _number("width", sc["width"], positive=True)
     out["substeps"] = _number("substeps", sc["substeps"], positive=True, integer=True)
@@ -281,6 +284,8 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
         raise ScenarioError(f"hardened: only the fv controller has a hardened preset, "
                             f"not {out['controller']}")
     out["hardened"] = sc["hardened"]
+    if raw.get("robot") is not None:
+        return _robot_scenario(raw, out)
     out["gains"] = check_gains(out["controller"], sc.get("gains"))
     for group in GROUPS[1:]:
         out[group] = _check_group(group, sc.get(group), out["controller"])
@@ -289,6 +294,82 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
             raise ScenarioError("disturbance.omega0: given twice (omega0 and "
                                 "disturbance.omega0)")
         out["omega0"] = out["disturbance"].pop("omega0")
+    return out
+
+
+def _robot_scenario(raw: dict, out: dict) -> dict:
+    """The rest of :func:`validate` for a scenario with a ``[robot]`` table: the robot (loaded
+    to know its joint count n), its options, the gains and the disturbance checked against
+    the n-joint params; ``q0``/``qd0`` only when given (n values each; default the
+    trajectory's start and rest). ScenarioError naming ``robot.<key>`` or the field."""
+    from armctl import robot_sim
+    from armctl.robots import ROBOTS
+
+    table = raw["robot"]
+    if not isinstance(table, dict):
+        raise ScenarioError(f"robot: expected a table ([robot] with name or urdf), got {table!r}")
+    unknown = [k for k in table if k not in ROBOT_KEYS]
+    if unknown:
+        raise ScenarioError(f"robot.{unknown[0]}: unknown key (known: {', '.join(ROBOT_KEYS)})")
+    if ("name" in table) == ("urdf" in table):
+        raise ScenarioError("robot: give either name (one of " + ", ".join(ROBOTS) +
+                            ") or urdf (a path), not both or neither")
+    if out["implementation"] != "core":
+        raise ScenarioError("implementation: robot runs use the compiled core (\"core\")")
+    for key in ("arm", "nominal", "reference", "omega0"):
+        if raw.get(key) is not None:
+            raise ScenarioError(f"{key}: does not apply to a [robot] scenario (the plant is the "
+                                "robot's URDF)")
+    if "name" in table:
+        name = table["name"]
+        if not isinstance(name, str) or name not in ROBOTS:
+            raise ScenarioError(f"robot.name: unknown robot {name!r}; known: {', '.join(ROBOTS)}")
+        for key in ("locked_joints", "joints"):
+            if key in table:
+                raise ScenarioError(f"robot.{key}: applies to a robot given by urdf")
+        spec: Any = name
+    else:
+        spec = {k: table[k] for k in ("urdf", "locked_joints", "joints") if k in table}
+        if not isinstance(spec["urdf"], str):
+            raise ScenarioError(f"robot.urdf: expected a path, got {spec['urdf']!r}")
+    plant = _choice("robot.plant", table.get("plant", "armctl"), robot_sim.PLANTS)
+    payload = table.get("payload", 0.0)
+    if isinstance(payload, bool) or not isinstance(payload, (int, float)) or not (
+            math.isfinite(payload) and payload >= 0):
+        raise ScenarioError(f"robot.payload: must be a finite mass >= 0 kg, got {payload!r}")
+    try:
+        rob = robot_sim.resolve_robot(spec, table.get("armature"))
+    except (TypeError, ValueError) as exc:
+        text = str(exc)
+        raise ScenarioError(text if text.startswith("robot") else f"robot.{text}") from None
+    n = rob.n
+    try:
+        robot_sim.core_classes(out["controller"], n, out["nodes"])
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
+    out["robot"] = {"robot": spec, "name": rob.name, "n": n, "plant": plant,
+                    "payload": float(payload),
+                    "armature": None if table.get("armature") is None else
+                    rob.armature.tolist()}
+    from armctl import overrides
+
+    try:
+        out["gains"] = overrides.check("gains", raw.get("gains") or {},
+                                       robot_sim.gain_fields(out["controller"], n, out["nodes"]))
+        out["disturbance"] = overrides.check("disturbance", raw.get("disturbance") or {},
+                                             robot_sim.group_fields("disturbance", n))
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(str(exc)) from None
+    for key in ("q0", "qd0"):
+        value = raw.get(key)
+        if value is None:
+            out[key] = None
+            continue
+        if not isinstance(value, list) or len(value) != n:
+            raise ScenarioError(f"{key}: expected {n} numbers (the robot's joints), got "
+                                f"{value!r}")
+        out[key] = [_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
+    out["omega0"] = None
     return out
 
 
@@ -361,11 +442,26 @@ def load(path: str | Path) -> dict[str, Any]:
     unknown = [k for k in data if k not in KEYS]
     if unknown:
         raise ScenarioError(f"{path}: {unknown[0]}: unknown key (known: {', '.join(KEYS)})")
+    robot = data.get("robot")
+    if isinstance(robot, dict) and isinstance(robot.get("urdf"), str) and \
+            not Path(robot["urdf"]).is_absolute():  # relative to the scenario file
+        data["robot"] = {**robot, "urdf": str(path.parent / robot["urdf"])}
     return data
 
 
 def to_simulate_kwargs(sc: dict[str, Any]) -> dict[str, Any]:
     """Maps a validated scenario onto the keyword arguments of :func:`armctl.simulate`."""
+    if sc.get("robot"):
+        rob = sc["robot"]
+        kw = {"controller": sc["controller"], "robot": rob["robot"], "plant": rob["plant"],
+              "payload": rob["payload"], "armature": rob["armature"],
+              "n_nodes": sc["nodes"], "gains": dict(sc["gains"]),
+              "known_fraction": sc["known_fraction"],
+              "disturbance": dict(sc["disturbance"]), "dt": sc["dt"],
+              "substeps": sc["substeps"], "duration": sc["duration"],
+              "hardened": sc["hardened"]}
+        kw.update({k: sc[k] for k in ("q0", "qd0") if sc.get(k) is not None})
+        return kw
     return {
         "controller": sc["controller"],
         "implementation": sc["implementation"],

@@ -105,6 +105,8 @@ def _gains_of(study: dict, name: str):
 def _simulate_kwargs(run: dict, study: dict) -> dict:
     from armctl.simulation import group_fields
 
+    if run.get("robot"):
+        return _robot_kwargs(run, study)
     defaults = group_fields("disturbance")
     scale = run["disturbance_scale"]
     dist = {k: (scale * np.asarray(defaults[k].default)).tolist() for k in ("F", "fd_amplitude")}
@@ -123,6 +125,27 @@ def _simulate_kwargs(run: dict, study: dict) -> dict:
     return kw
 
 
+def _robot_kwargs(run: dict, study: dict) -> dict:
+    """:func:`armctl.simulate`'s arguments of a robot run: the robot's default disturbance
+    (:func:`armctl.robot_sim.default_disturbance`) scaled by ``disturbance_scale``; q(0) the
+    trajectory's start."""
+    from armctl import robot_sim
+
+    dist = robot_sim.default_disturbance(robot_sim.resolve_robot(run["robot"]))
+    scale = run["disturbance_scale"]
+    kw = dict(
+        robot=run["robot"], payload=run.get("payload", 0.0), n_nodes=run["n_nodes"],
+        gains=_gains_of(study, run["controller"]), known_fraction=run["known_fraction"],
+        hardened=split_preset(run["controller"])[1] == "hardened",
+        disturbance={"F": (scale * np.asarray(dist.F)).tolist(),
+                     "fd_amplitude": (scale * np.asarray(dist.fd_amplitude)).tolist()},
+        dt=1.0 / run["rate_hz"], substeps=study["substeps"], duration=study["duration"])
+    for name, value in json.loads(run.get("fields", "{}")).items():
+        group, _, path = name.partition(".")
+        kw[group] = {**(kw.get(group) or {}), path: value}
+    return kw
+
+
 def run_one(run: dict, study: dict) -> dict:
     """Runs one closed loop and returns its table row. Never raises for a bad run: a
     divergence, a failed step or an exception becomes the row's ``status``/``message``.
@@ -130,7 +153,8 @@ def run_one(run: dict, study: dict) -> dict:
     ship it."""
     from armctl.simulation import simulate
 
-    row = {k: run[k] for k in _ID_COLUMNS + tuple(PARAMETERS)}
+    row = {k: run.get(k, d) for k, d in zip(_ID_COLUMNS, (None,) * 4 + ("", 2))}
+    row.update({k: run.get(k, PARAMETERS[k]) for k in PARAMETERS})
     row["fields"] = run.get("fields", "{}")  # a run made by hand may have no field parameters
     row.update(status="ok", failed_step=-1, failed_time=math.nan, message="")
     row.update({m: math.nan for m in METRICS})
@@ -153,14 +177,24 @@ def run_one(run: dict, study: dict) -> dict:
     if result.ok:
         t_from = study["t_from"]
         with np.errstate(all="ignore"):
-            values = (max_abs_error(result, t_from) + rms_error(result, t_from)
-                      + max_abs_torque(result, None) + max_abs_torque(result, t_from)
-                      + torque_variation_rate(result, t_from))
-        row.update({m: float(v) for m, v in zip(METRICS, values)})
+            per_joint = (max_abs_error(result, t_from), rms_error(result, t_from),
+                         max_abs_torque(result, None), max_abs_torque(result, t_from),
+                         torque_variation_rate(result, t_from))
+        for i, values in enumerate(per_joint):  # joints 1 and 2 of any robot
+            row.update({METRICS[2 * i]: float(values[0]), METRICS[2 * i + 1]: float(values[1])})
+        row["max_abs_e_all"] = float(max(per_joint[0]))
+        row["max_abs_tau_all"] = float(max(per_joint[2]))
         row["bounded"] = bool(is_bounded(result, study["bound"]))
-        row["tracks"] = bool(_tracks_row(
-            [row["max_abs_e1"], row["max_abs_e2"]], [row["max_abs_tau1"], row["max_abs_tau2"]],
-            True, study.get("track_tol", 0.2), study.get("track_tau", 100.0)))
+        if row["robot"]:  # every joint, each against its own effort limit
+            limit = np.asarray(result.config["gains"]["safety.tau_max"], dtype=float)
+            row["tracks"] = bool(_tracks_row(per_joint[0], [0.0], True,
+                                             study.get("track_tol", 0.2), 1.0) and
+                                 np.all(np.asarray(per_joint[2]) <= limit + 1e-9))
+        else:
+            row["tracks"] = bool(_tracks_row(
+                [row["max_abs_e1"], row["max_abs_e2"]],
+                [row["max_abs_tau1"], row["max_abs_tau2"]],
+                True, study.get("track_tol", 0.2), study.get("track_tau", 100.0)))
     return row
 
 

@@ -54,6 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"comma-separated subset of {', '.join(run_names())} "
                         "(a preset after the colon: fv:hardened is the 1 kHz-safe FV) "
                         f"(default: {','.join(DEFAULT_CONTROLLERS)})")
+    parser.add_argument("--robots", metavar="A,B",
+                        help="comma-separated robots (panda, xarm7, ... or URDF files): every "
+                        "draw runs on each, the table's robot column says which "
+                        "(docs/ROBOTS.md) (default: none, the paper's 2-link arm)")
     parser.add_argument("--mode", choices=("grid", "random"),
                         help="grid: every combination of the listed values; random: --runs "
                         "independent draws (default: grid)")
@@ -127,6 +131,8 @@ def study_from_args(args) -> Study:
                          "runs = N in the study file)")
     if args.controllers:
         d["controllers"] = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    if getattr(args, "robots", None):
+        d["robots"] = [r.strip() for r in args.robots.split(",") if r.strip()]
     params = dict(d.get("parameters", {}))
     for name in PARAMETERS:
         text = getattr(args, f"p_{name}")

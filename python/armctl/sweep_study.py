@@ -28,6 +28,7 @@ PARAMETERS: dict[str, float] = {
     "qd0_2": 0.0,
     "rate_hz": 1000.0,
     "n_nodes": 7,
+    "payload": 0.0,  # kg at a robot's last link (robot runs only)
 }
 INT_PARAMETERS = ("n_nodes",)
 #: The four controllers a study compares by default (``zero`` is allowed too).
@@ -42,9 +43,13 @@ DEFAULT_CONTROLLERS = ("pd", "computed_torque", "backstepping", "fv")
 METRICS = (
     "max_abs_e1", "max_abs_e2", "rms_e1", "rms_e2",
     "max_abs_tau1", "max_abs_tau2", "max_abs_tau_steady1", "max_abs_tau_steady2",
-    "tau_tv1", "tau_tv2",
+    "tau_tv1", "tau_tv2", "max_abs_e_all", "max_abs_tau_all",
 )
-_ID_COLUMNS = ("run_id", "draw", "controller", "seed")
+#: ``robot``: the robot of a run (empty: the paper's 2-link arm, closed form); ``joints`` its
+#: joint count. For a robot, the columns ``*1``, ``*2`` are its joints 1 and 2, and
+#: ``max_abs_e_all`` / ``max_abs_tau_all`` the largest over all its joints; ``tracks`` holds
+#: every joint to track_tol and to the robot's effort limits (not track_tau).
+_ID_COLUMNS = ("run_id", "draw", "controller", "seed", "robot", "joints")
 _STATUS_COLUMNS = ("status", "failed_step", "failed_time", "message")
 #: The groups whose numeric fields a study may set or sweep as ``"<group>.<path>"``
 #: (``"gains.r1"``, ``"gains.safety.tau_rate_max"``, ``"arm.m1"``, ``"nominal.m2"``): the
@@ -97,6 +102,7 @@ class Study:
     bound: float = 1e6
     track_tol: float = 0.2
     track_tau: float = 100.0
+    robots: tuple = ()
 
     def __post_init__(self) -> None:
         if self.parameters is None:
@@ -118,6 +124,12 @@ class Study:
                                                                  (list, tuple)):
             raise ValueError(f"controllers: expected a list of names, got {self.controllers!r}")
         self.controllers = tuple(self.controllers)
+        if isinstance(self.robots, str):
+            self.robots = (self.robots,)
+        if not isinstance(self.robots, (list, tuple)):
+            raise ValueError(f"robots: expected a list of robot names or URDF paths, got "
+                             f"{self.robots!r}")
+        self.robots = tuple(self.robots)
         self.validate()
 
     def validate(self) -> None:
@@ -157,6 +169,7 @@ class Study:
                 or self.implementation not in IMPLEMENTATIONS:
             raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}, "
                              f"got {self.implementation!r}")
+        _check_robots(self)
         for c, g in self.gains.items():
             if c not in run_names():
                 raise ValueError(f"gains.{c}: unknown controller "
@@ -174,14 +187,16 @@ class Study:
         _check_periods(self)
 
     def n_draws(self) -> int:
-        """Number of parameter sets: the grid's size, or ``runs`` in random mode."""
+        """Number of parameter sets: the grid's size, or ``runs`` in random mode (each run on
+        every robot of ``robots``)."""
         if self.mode != "grid":
             return self.runs
         return math.prod(len(self.parameters[p]) for p in self.swept)
 
     def n_runs(self) -> int:
-        """Number of closed loops: draws x controllers (computed without building them)."""
-        return self.n_draws() * len(self.controllers)
+        """Number of closed loops: draws x robots x controllers (computed without building
+        them)."""
+        return self.n_draws() * max(len(self.robots), 1) * len(self.controllers)
 
     def _size_key(self) -> str:
         if self.mode != "grid":
@@ -200,7 +215,8 @@ class Study:
                 "duration": float(self.duration), "substeps": int(self.substeps),
                 "implementation": self.implementation, "t_from": float(self.t_from),
                 "bound": float(self.bound), "track_tol": float(self.track_tol),
-                "track_tau": float(self.track_tau)}
+                "track_tau": float(self.track_tau),
+                **({"robots": list(self.robots)} if self.robots else {})}
 
     def fingerprint(self) -> str:
         """SHA-256 of the canonical JSON of the study: a resumed sweep must match it."""
@@ -210,7 +226,8 @@ class Study:
     @classmethod
     def from_dict(cls, d: dict) -> Study:
         known = {"controllers", "mode", "runs", "seed", "parameters", "gains", "duration",
-                 "substeps", "implementation", "t_from", "bound", "track_tol", "track_tau"}
+                 "substeps", "implementation", "t_from", "bound", "track_tol", "track_tau",
+                 "robots"}
         if not isinstance(d, dict):
             raise ValueError(f"study: expected a table of options, got {d!r}")
         for k in d:
@@ -240,6 +257,31 @@ def read_toml(path: str | Path) -> dict:
         raise ValueError(f"{path}: study.{twice[0]}: given both in [study] and at the top")
     d.update(extra)
     return d
+
+
+def _check_robots(study) -> None:
+    """ValueError naming ``robots`` unless each is a packaged robot or a URDF file, listed
+    once, with the core's n-joint controllers for its joint count; the parameters that set
+    the 2-link arm's state (q0_*, qd0_*, omega0_*) do not apply to robots."""
+    if not study.robots:
+        return
+    from armctl import robot_sim
+
+    if len(set(study.robots)) != len(study.robots):
+        raise ValueError("robots: listed twice")
+    for name in study.robots:
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"robots: expected robot names or URDF paths, got {name!r}")
+        try:
+            rob = robot_sim.resolve_robot(name)
+            for c in study.controllers:
+                robot_sim.core_classes(split_preset(c)[0], rob.n)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"robots: {name}: {exc}") from None
+    for p in study.parameters:
+        if p.startswith(("q0_", "qd0_", "omega0_")) or p.split(".")[0] in ("arm", "nominal",
+                                                                          "reference"):
+            raise ValueError(f"parameters.{p}: does not apply to robot runs (robots = ...)")
 
 
 def parameter_names(study) -> list[str]:
@@ -341,6 +383,7 @@ _PARAMETER_RULES = {
     "disturbance_scale": (lambda v: v >= 0.0, ">= 0"),
     "rate_hz": (lambda v: 0.0 < v <= 1e300, "> 0 Hz"),
     "n_nodes": (lambda v: 1 <= v <= 10_000, "an integer in [1, 10000]"),
+    "payload": (lambda v: v >= 0.0, ">= 0 kg"),
 }
 
 
@@ -434,15 +477,25 @@ def build_runs(study: Study) -> list[dict]:
     else:
         points = [None] * study.runs
     children = np.random.SeedSequence(study.seed).spawn(len(points))
+    robots = study.robots or ("",)
+    joints = {r: (robot_joints(r) if r else 2) for r in robots}
     runs = []
     for d, (point, child) in enumerate(zip(points, children)):
         seed = _seed_of(child)
         params = draw_parameters(study, seed, point if point is not None else None)
         fields = json.dumps({p: params.pop(p) for p in field_parameters(study)},
                             sort_keys=True)
-        for ci, controller in enumerate(study.controllers):
-            runs.append({"run_id": d * len(study.controllers) + ci, "draw": d,
-                         "controller": controller, "seed": seed, **params,
-                         "fields": fields})
+        for robot in robots:  # every draw on every robot, the same seed (paired)
+            for controller in study.controllers:
+                runs.append({"run_id": len(runs), "draw": d, "controller": controller,
+                             "seed": seed, "robot": robot, "joints": joints[robot], **params,
+                             "fields": fields})
     return runs
+
+
+def robot_joints(robot: str) -> int:
+    """The joint count of a robot of ``robots``."""
+    from armctl import robot_sim
+
+    return robot_sim.resolve_robot(robot).n
 
