@@ -1,0 +1,482 @@
+"""The Panda study of docs/ROBOTS.md: every controller on the Panda (7 joints) at 1 kHz.
+
+The matrix: 5 controllers (backstepping, FV as designed, FV hardened, PD + gravity, computed
+torque) x 2 plants (armctl's own simulator with the Pinocchio model, MuJoCo) x 2 cases (the
+nominal model knows 60 % of every inertial; the same plus an unknown 2 kg payload on the hand).
+Torques are limited to the Panda's URDF effort limits (87 N m joints 1-4, 12 N m joints 5-7)
+by the safety layer (``SafetyParams7.tau_max``); every joint has an armature of 0.1 kg m^2 in
+the plant and in the nominal model (scaled by 0.6 like every inertial); the paper's disturbance
+f = F omega + f_d(t) (sec. 4) is applied with joint i taking the pattern of joint i mod 2.
+
+Run: ``python -m armctl.robot_study --out DIR`` (one line per run; writes DIR/robots_study.json,
+DIR/robots_tables.md and the figures DIR/robots_*.png; ``--docs`` also refreshes docs/ROBOTS.md,
+docs/figures and BENCHMARKS.md's Remark 2 section). The tables in the documents are generated
+from the JSON by :func:`tables` and :func:`remark2_table` (tests/robots/test_robot_study.py
+checks they are not stale).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+CONTROLLERS = ("backstepping", "fv", "fv_hardened", "pd", "computed_torque")
+LABELS = {"backstepping": "backstepping", "fv": "FV as designed", "fv_hardened": "FV hardened",
+          "pd": "PD + gravity", "computed_torque": "computed torque"}
+PLANTS = ("armctl", "mujoco")
+#: case -> payload mass (kg) on the hand, unknown to the controller
+CASES = {"nominal": 0.0, "payload": 2.0}
+DT = 1e-3               #: control period (s): 1 kHz
+SUBSTEPS = 2            #: plant integration steps per period (RK4, both plants)
+DURATION = 10.0         #: simulated time per run (s)
+TAIL = 5.0              #: the metrics are taken over the last TAIL seconds
+KNOWN_FRACTION = 0.6    #: the nominal model: every inertial of the URDF times 0.6
+AMPLITUDE = 0.3         #: rad, every joint, about the mid configuration
+FREQUENCY = 1.0         #: rad/s (the paper's x_d = [sin t, cos t])
+PAYLOAD_OFFSET = 0.1034  #: m along the hand's z axis (the Panda's tool centre point)
+PAYLOAD_SIDE = 0.1      #: m, the payload is a uniform cube of this side
+#: MuJoCo only: joint damping (N m s/rad) and Coulomb friction loss (N m) the controllers do
+#: not know (armctl's plant has neither)
+MUJOCO_DAMPING = 0.1
+MUJOCO_FRICTIONLOSS = 0.2
+#: the paper's disturbance (sec. 4) is scaled by this factor: its peak, 30 N m at t = 0 on the
+#: joints of pattern 1, would exceed the wrist's 12 N m limit (docs/ROBOTS.md)
+DISTURBANCE_SCALE = 0.25
+_SAT_EPS = 1e-9         #: |tau_i| >= (1 - eps) tau_max_i counts as saturated
+
+MARK_BEGIN = "<!-- begin generated: robot_study tables -->"
+MARK_END = "<!-- end generated: robot_study tables -->"
+BENCH_BEGIN = "<!-- begin generated: robot_study remark 2 -->"
+BENCH_END = "<!-- end generated: robot_study remark 2 -->"
+ROOT = Path(__file__).resolve().parents[2]
+STORED_JSON = ROOT / "docs" / "figures" / "robots_study.json"
+
+
+# -------------------------------------------------------------------------------------------
+# set-up
+# -------------------------------------------------------------------------------------------
+
+
+def with_payload(robot, mass: float):
+    """``robot`` (armctl.robots.Robot, the Panda) with a uniform cube of ``mass`` kg fixed to
+    the hand at its tool centre point (``PAYLOAD_OFFSET`` m along the hand's z); the same
+    record when ``mass`` is 0."""
+    if mass == 0.0:
+        return robot
+    from armctl.robots import robot_from_urdf
+
+    root = ET.fromstring(robot.urdf)
+    inertia = mass * PAYLOAD_SIDE ** 2 / 6.0  # cube about its centre
+    link = ET.SubElement(root, "link", name="payload")
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "origin", xyz="0 0 0", rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=repr(float(mass)))
+    ET.SubElement(inertial, "inertia", ixx=repr(inertia), iyy=repr(inertia), izz=repr(inertia),
+                  ixy="0", ixz="0", iyz="0")
+    joint = ET.SubElement(root, "joint", name="payload_joint", type="fixed")
+    ET.SubElement(joint, "origin", xyz=f"0 0 {PAYLOAD_OFFSET!r}", rpy="0 0 0")
+    ET.SubElement(joint, "parent", link="panda_hand")
+    ET.SubElement(joint, "child", link="payload")
+    return robot_from_urdf(robot.name, ET.tostring(root, encoding="unicode"),
+                           armature=robot.armature, gravity=tuple(robot.gravity))
+
+
+def reference(robot):
+    """The desired trajectory (SinusoidReference7): x_d,i = A sin(w t + phase_i) + q_mid,i,
+    A = AMPLITUDE, w = FREQUENCY, phase pi/2 on odd joints (the paper's sin/cos pattern)."""
+    import armctl_core as core
+
+    n = robot.n
+    phase = np.array([0.0 if i % 2 == 0 else math.pi / 2 for i in range(n)])
+    return core.SinusoidReference7(amplitude=np.full(n, AMPLITUDE),
+                                   frequency=np.full(n, FREQUENCY), phase=phase,
+                                   offset=robot.q_mid)
+
+
+def check_trajectory(robot) -> float:
+    """The smallest distance (rad) of the trajectory to a joint limit (> 0: within them)."""
+    lo, hi = robot.lower_position_limit, robot.upper_position_limit
+    return float(min(np.min(robot.q_mid - AMPLITUDE - lo), np.min(hi - robot.q_mid - AMPLITUDE)))
+
+
+def disturbance(n: int = 7, scale: float = DISTURBANCE_SCALE):
+    """(armctl plant's DisturbanceParams7, MuJoCo's 2-link DisturbanceParams): the paper's
+    f = F omega + f_d(t) of sec. 4 with joint i taking the pattern of joint i mod 2, times
+    ``scale``. For the 7th joint the core's block-diagonal F keeps only F_11 omega_7; the entry
+    F[6, 5] = F_12 (omega_6 follows omega_2's exosystem) restores f_7 = f_1, as armctl's MuJoCo
+    loop applies it, so both plants see the same f."""
+    import armctl_core as core
+
+    d7, d2 = core.DisturbanceParams7(), core.DisturbanceParams()
+    F = np.asarray(d7.F, dtype=float).copy()
+    if n % 2:
+        F[n - 1, n - 2] = np.asarray(d2.F)[0, 1]
+    d7.F = scale * F
+    d7.fd_amplitude = scale * np.asarray(d7.fd_amplitude, dtype=float)
+    d2.F = scale * np.asarray(d2.F, dtype=float)
+    d2.fd_amplitude = scale * np.asarray(d2.fd_amplitude, dtype=float)
+    return d7, d2
+
+
+def make_controller(name: str, nominal, tau_max, network=None):
+    """The compiled 7-joint controller ``name`` on ``nominal`` with the torque limits
+    ``tau_max`` (7,) N m; ``network`` replaces the default RBF network (FV, backstepping)."""
+    import armctl_core as core
+
+    if name == "backstepping":
+        p = core.BacksteppingParams7(nominal)
+    elif name == "fv":
+        p = core.FVParams7(nominal)
+    elif name == "fv_hardened":
+        p = core.FVParams7.hardened(DT, core.FVParams7(nominal))
+    elif name == "pd":
+        p = core.PDParams7(nominal)
+    elif name == "computed_torque":
+        p = core.ComputedTorqueParams7(nominal)
+    else:
+        raise ValueError(f"controller: expected one of {', '.join(CONTROLLERS)}, got {name!r}")
+    if network is not None:
+        p.network = network
+    safety = p.safety
+    safety.tau_max = np.asarray(tau_max, dtype=float)
+    p.safety = safety
+    cls = {"backstepping": core.BacksteppingController7, "pd": core.PDController7,
+           "computed_torque": core.ComputedTorqueController7}.get(name, core.FVController7)
+    return cls(p)
+
+
+def build(name: str, payload: float = 0.0, robot=None, network=None):
+    """(controller, plant robot record, nominal robot record): the controller ``name`` on the
+    60 % nominal model of the Panda without payload; the plant with ``payload`` kg."""
+    from armctl.robots import load_robot
+
+    robot = robot or load_robot("panda")
+    nominal = robot.core_model().scaled(KNOWN_FRACTION)
+    return make_controller(name, nominal, robot.torque_limit, network), \
+        with_payload(robot, payload), robot
+
+
+def run_one(name: str, plant: str, payload: float, duration: float = DURATION, robot=None,
+            network=None) -> dict:
+    """One closed-loop run: arrays t (K,), q, xd, tau (K, 7), status; on armctl's plant also
+    mu (lumped uncertainty), f and the controller's internals."""
+    import armctl_core as core
+
+    ctrl, plant_robot, robot = build(name, payload, robot, network)
+    ref = reference(robot)
+    s0 = ref.sample(0.0)
+    q0 = np.asarray(s0.xd, dtype=float)
+    d7, d2 = disturbance(robot.n)
+    start = time.perf_counter()
+    if plant == "armctl":
+        settings = core.SimSettings7(dt=DT, substeps=SUBSTEPS, duration=duration, q0=q0,
+                                     qd0=np.zeros(robot.n))
+        out = core.simulate(ctrl, plant_robot.core_model(), d7, ref, settings)
+        run = {k: np.asarray(v) for k, v in out.items() if isinstance(v, np.ndarray)}
+        run["status"] = str(out["status"])
+    elif plant == "mujoco":
+        from armctl.mujoco_plant import MujocoPlant, simulate_mujoco
+
+        mj = MujocoPlant(plant_robot.mjcf(damping=MUJOCO_DAMPING,
+                                          frictionloss=MUJOCO_FRICTIONLOSS))
+        res = simulate_mujoco(ctrl, mj, ref, dt=DT, substeps=SUBSTEPS, duration=duration,
+                              q0=q0, qd0=np.zeros(robot.n), disturbance=d2)
+        run = {k: np.asarray(getattr(res, k)) for k in ("t", "q", "qd", "xd", "tau", "f")}
+        run["status"] = res.status
+    else:
+        raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {plant!r}")
+    run["wall_s"] = time.perf_counter() - start
+    run["tau_max"] = np.asarray(robot.torque_limit, dtype=float)
+    return run
+
+
+# -------------------------------------------------------------------------------------------
+# metrics
+# -------------------------------------------------------------------------------------------
+
+
+def metrics(run: dict, tail: float = TAIL) -> dict:
+    """Per joint over t >= t_end - tail: max |e| and RMS of e = q - x_d (rad); over the whole
+    run: max |tau| / tau_max and the share of periods with |tau_i| at its limit; the share of
+    periods with any joint saturated. A run that stopped early gets status != "ok" and its
+    metrics over the rows it kept."""
+    t, e, tau = run["t"], run["q"] - run["xd"], run["tau"]
+    lim = run["tau_max"]
+    tail_rows = t >= t[-1] - tail + 0.5 * DT
+    et = e[tail_rows]
+    sat = np.abs(tau) >= (1.0 - _SAT_EPS) * lim
+    return {
+        "status": run["status"], "t_end": float(t[-1]),
+        "max_e": np.max(np.abs(et), axis=0).tolist(),
+        "rms_e": np.sqrt(np.mean(et ** 2, axis=0)).tolist(),
+        "max_tau_ratio": (np.max(np.abs(tau), axis=0) / lim).tolist(),
+        "sat_share": np.mean(sat, axis=0).tolist(),
+        "sat_any": float(np.mean(np.any(sat, axis=1))),
+    }
+
+
+def network_terms(name: str, run: dict, tail: float = TAIL) -> dict | None:
+    """What the RBF network contributes, on armctl's plant (where mu, the lumped uncertainty,
+    is known), over the tail: backstepping's ||W_hat^T S|| (eq. 9) against ||mu||; FV's robust
+    network term ||s|| (a phi)^2 / sqrt(||s||^2 (a phi)^2 + o^2) of (19) and its bound a phi
+    against ||mu||, with ||S|| = phi - 1, the network's own part of phi."""
+    if "mu" not in run:
+        return None
+    rows = run["t"] >= run["t"][-1] - tail + 0.5 * DT
+    mu = np.linalg.norm(run["mu"][rows], axis=1)
+    out = {"mu_rms": float(np.sqrt(np.mean(mu ** 2))), "mu_max": float(np.max(mu))}
+    if name == "backstepping":
+        ws = np.linalg.norm(run["nn_output"][rows], axis=1)
+        out.update(net_rms=float(np.sqrt(np.mean(ws ** 2))), net_max=float(np.max(ws)),
+                   W_norm_end=float(run["W_norm"][-1]))
+    elif name.startswith("fv"):
+        s = np.linalg.norm(run["s"][rows], axis=1)
+        aphi, o = run["a_phi"][rows].ravel(), run["o"][rows].ravel()
+        term = s * aphi ** 2 / np.sqrt(s ** 2 * aphi ** 2 + o ** 2)
+        S = run["phi"][rows].ravel() - 1.0
+        out.update(net_rms=float(np.sqrt(np.mean(term ** 2))), net_max=float(np.max(term)),
+                   a_phi_mean=float(np.mean(aphi)), S_min=float(np.min(S)),
+                   S_max=float(np.max(S)))
+    else:
+        return None
+    return out
+
+
+def spread_centres(robot, n_inputs: int, n_nodes: int) -> np.ndarray:
+    """RBF centres (n_inputs, n_nodes) spread over the trajectory's range instead of the
+    default [-1.5, 1.5] diagonal: node j at q = q_mid + A (2j/(N-1) - 1) in the position
+    inputs and velocity-like inputs (the rest) at A w (2j/(N-1) - 1)."""
+    n = robot.n
+    c = np.empty((n_inputs, n_nodes))
+    for j in range(n_nodes):
+        u = 2.0 * j / (n_nodes - 1) - 1.0
+        c[:n, j] = robot.q_mid + AMPLITUDE * u
+        c[n:, j] = AMPLITUDE * FREQUENCY * u
+    return c
+
+
+def centre_check(duration: float = DURATION, log=print) -> list[dict]:
+    """Backstepping and FV (N = 7, the only node count bound for 7 joints) on armctl's plant,
+    nominal case, with the default centres and with :func:`spread_centres` (same widths)."""
+    import armctl_core as core
+    from armctl.robots import load_robot
+
+    robot = load_robot("panda")
+    rows = []
+    for name, n_in in (("backstepping", 4 * robot.n), ("fv", 2 * robot.n)):
+        default = core.RbfNetwork_[(7, n_in)]
+        for placement in ("default", "spread"):
+            net = None
+            if placement == "spread":
+                base = make_controller(name, robot.core_model().scaled(KNOWN_FRACTION),
+                                       robot.torque_limit).params.network
+                net = default(spread_centres(robot, n_in, 7), np.asarray(base.widths))
+            run = run_one(name, "armctl", 0.0, duration, robot, net)
+            m, nt = metrics(run), network_terms(name, run)
+            rows.append({"controller": name, "inputs": n_in, "nodes": 7, "centres": placement,
+                         "max_e": max(m["max_e"]), "status": m["status"], **nt})
+            log(f"centres {name:13s} {placement:8s} max|e| {max(m['max_e']):.3e} rad  "
+                f"net rms {nt['net_rms']:.3g}  |mu| rms {nt['mu_rms']:.3g}")
+    return rows
+
+
+# -------------------------------------------------------------------------------------------
+# Remark 2: adaptive parameters and step times at n = 7
+# -------------------------------------------------------------------------------------------
+
+
+def remark2_timing(rounds: int = 21, steps: int = 2000, log=print) -> dict:
+    """FV and backstepping steps on the Panda (N = 7, 60 % nominal model), timed from Python
+    in interleaved rounds (FV, backstepping, backstepping, FV, ...) on the states of an FV run:
+    median ns per call of ``try_step`` (binding overhead included, the same for both)."""
+    from armctl.robots import load_robot
+
+    import armctl_core as core
+
+    robot = load_robot("panda")
+    run = run_one("fv", "armctl", 0.0, steps * DT, robot)
+    ref = reference(robot)
+    samples = [(float(t), np.ascontiguousarray(q), np.ascontiguousarray(qd), ref.sample(float(t)))
+               for t, q, qd in zip(run["t"], run["q"], run["qd"])]
+    nominal = robot.core_model().scaled(KNOWN_FRACTION)
+    ctrls = {name: make_controller(name, nominal, robot.torque_limit)
+             for name in ("fv", "backstepping")}
+    times = {name: [] for name in ctrls}
+    for r in range(rounds):
+        order = ("fv", "backstepping") if r % 2 == 0 else ("backstepping", "fv")
+        for name in order:
+            c = ctrls[name]
+            c.reset()
+            step = c.try_step
+            t0 = time.perf_counter_ns()
+            for t, q, qd, s in samples:
+                step(t, q, qd, s, DT)
+            times[name].append((time.perf_counter_ns() - t0) / len(samples))
+    nodes = core.FVParams7.n_nodes
+    out = {"rounds": rounds, "steps": len(samples), "nodes": nodes,
+           "params_fv": 2, "params_bs": nodes * robot.n + 1,
+           "fv_ns": float(np.median(times["fv"])),
+           "bs_ns": float(np.median(times["backstepping"]))}
+    out["ratio"] = out["bs_ns"] / out["fv_ns"]
+    log(f"remark 2: FV {out['fv_ns']:.0f} ns, backstepping {out['bs_ns']:.0f} ns per step "
+        f"({rounds} interleaved rounds of {len(samples)} steps)")
+    return out
+
+
+# -------------------------------------------------------------------------------------------
+# the matrix, tables, documents
+# -------------------------------------------------------------------------------------------
+
+
+def run_study(duration: float = DURATION, controllers=CONTROLLERS, plants=PLANTS, cases=CASES,
+              log=print, keep_runs: bool = False):
+    """Every (controller, plant, case); returns (results, runs): results JSON-ready, runs the
+    arrays by key "controller/plant/case" (only with ``keep_runs``)."""
+    from armctl.robots import load_robot
+
+    robot = load_robot("panda")
+    results = {"config": {"robot": "panda", "dt": DT, "substeps": SUBSTEPS, "duration": duration,
+                          "tail": TAIL, "known_fraction": KNOWN_FRACTION, "amplitude": AMPLITUDE,
+                          "frequency": FREQUENCY, "armature": robot.armature.tolist(),
+                          "tau_max": robot.torque_limit.tolist(),
+                          "payload": {k: v for k, v in cases.items()},
+                          "mujoco_damping": MUJOCO_DAMPING,
+                          "mujoco_frictionloss": MUJOCO_FRICTIONLOSS,
+                          "limit_margin": check_trajectory(robot)},
+               "runs": []}
+    runs = {}
+    for case in cases:
+        for plant in plants:
+            for name in controllers:
+                run = run_one(name, plant, cases[case], duration, robot)
+                row = {"controller": name, "plant": plant, "case": case,
+                       "wall_s": run["wall_s"], **metrics(run)}
+                nt = network_terms(name, run)
+                if nt:
+                    row["network"] = nt
+                results["runs"].append(row)
+                log(f"{name:15s} {plant:6s} {case:8s} {row['status']:10s} "
+                    f"max|e| {max(row['max_e']):.3e} rad  max|tau|/lim "
+                    f"{max(row['max_tau_ratio']):.2f}  sat {100 * row['sat_any']:.1f} %  "
+                    f"({run['wall_s']:.1f} s)")
+                if keep_runs:
+                    runs[f"{name}/{plant}/{case}"] = run
+    return results, runs
+
+
+def _e(x: float) -> str:
+    return f"{x:.2e}" if x < 1e-2 or x >= 100 else f"{x:.3f}"
+
+
+def tables(results: dict) -> str:
+    """The markdown tables of the study (from the JSON of :func:`run_study`)."""
+    cfg = results["config"]
+    L = [f"Generated by `python -m armctl.robot_study --docs` from "
+         f"`docs/figures/robots_study.json`: {cfg['duration']:g} s at "
+         f"{1 / cfg['dt']:g} Hz, errors over the last {cfg['tail']:g} s, torques over the "
+         f"whole run.", "",
+         "| controller | plant | case | status | max \\|e\\| (rad), joints 1–7 | worst RMS e (rad) "
+         "| max \\|τ\\|/limit, joints 1–7 | periods saturated |",
+         "|---|---|---|---|---|---|---|---|"]
+    for r in results["runs"]:
+        st = r["status"] if r["status"] == "ok" else f"**{r['status']}** at {r['t_end']:.3f} s"
+        L.append(f"| {LABELS[r['controller']]} | {r['plant']} | {r['case']} | {st} | "
+                 + " ".join(_e(x) for x in r["max_e"]) + f" | {_e(max(r['rms_e']))} | "
+                 + " ".join(f"{x:.2f}" for x in r["max_tau_ratio"])
+                 + f" | {100 * r['sat_any']:.1f} % |")
+    L += ["", "The network on armctl's plant (last "
+          f"{cfg['tail']:g} s; ‖μ‖ the lumped uncertainty the plant reports):", "",
+          "| controller | case | network term RMS (N m) | max | ‖μ‖ RMS (N m) | max | "
+          "‖S‖ range (FV) |", "|---|---|---|---|---|---|---|"]
+    for r in results["runs"]:
+        nt = r.get("network")
+        if not nt:
+            continue
+        what = "‖ŴᵀS‖" if r["controller"] == "backstepping" else "FV robust network term"
+        srange = (f"{nt['S_min']:.2e} – {nt['S_max']:.2e}" if "S_min" in nt else "—")
+        L.append(f"| {LABELS[r['controller']]} ({what}) | {r['case']} | {_e(nt['net_rms'])} | "
+                 f"{_e(nt['net_max'])} | {_e(nt['mu_rms'])} | {_e(nt['mu_max'])} | {srange} |")
+    if results.get("centres"):
+        L += ["", "Centre placement (N = 7, armctl's plant, nominal case):", "",
+              "| controller | inputs | centres | status | max \\|e\\| (rad) | network term RMS "
+              "(N m) | ‖μ‖ RMS (N m) |", "|---|---|---|---|---|---|---|"]
+        for c in results["centres"]:
+            L.append(f"| {LABELS[c['controller']]} | {c['inputs']} | {c['centres']} | "
+                     f"{c['status']} | {_e(c['max_e'])} | {_e(c['net_rms'])} | "
+                     f"{_e(c['mu_rms'])} |")
+    if results.get("remark2"):
+        L += ["", remark2_table(results)]
+    return "\n".join(L)
+
+
+def remark2_table(results: dict) -> str:
+    """Remark 2 at n = 7: adaptive parameter counts and the measured step times."""
+    r = results["remark2"]
+    return "\n".join([
+        f"Remark 2 at n = 7 (N = {r['nodes']}; {r['rounds']} interleaved rounds of "
+        f"{r['steps']} steps of `try_step` from Python, median ns per call):", "",
+        "| controller | adaptive parameters | step (ns) |", "|---|---|---|",
+        f"| FV | {r['params_fv']} | {r['fv_ns']:.0f} |",
+        f"| backstepping | N·n + 1 = {r['params_bs']} | {r['bs_ns']:.0f} |",
+        "", f"Backstepping / FV step time: {r['ratio']:.3f}."])
+
+
+def replace_between(text: str, begin: str, end: str, body: str) -> str:
+    """``text`` with what lies between the marker lines ``begin`` and ``end`` replaced."""
+    pat = re.compile(re.escape(begin) + r".*?" + re.escape(end), re.S)
+    if not pat.search(text):
+        raise ValueError(f"marker {begin!r} ... {end!r} not found")
+    return pat.sub(lambda _: f"{begin}\n{body}\n{end}", text)
+
+
+def update_documents(results: dict, root: Path = ROOT) -> None:
+    """Write the tables into docs/ROBOTS.md and the Remark 2 table into BENCHMARKS.md."""
+    for path, (b, e, body) in ((root / "docs" / "ROBOTS.md", (MARK_BEGIN, MARK_END,
+                                                              tables(results))),
+                               (root / "BENCHMARKS.md", (BENCH_BEGIN, BENCH_END,
+                                                         remark2_table(results)))):
+        path.write_text(replace_between(path.read_text(), b, e, body))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m armctl.robot_study", description=__doc__.split(
+        "\n")[0])
+    ap.add_argument("--out", required=True, help="folder for the JSON, tables and figures")
+    ap.add_argument("--duration", type=float, default=DURATION, help="seconds per run")
+    ap.add_argument("--docs", action="store_true",
+                    help="also write docs/figures/robots_*.png and the stored JSON, and "
+                         "refresh the tables of docs/ROBOTS.md and BENCHMARKS.md")
+    args = ap.parse_args(argv)
+    from armctl import robot_study_figures as figs
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    cpu0 = time.process_time()
+    results, runs = run_study(args.duration, keep_runs=True)
+    results["centres"] = centre_check(args.duration)
+    results["remark2"] = remark2_timing()
+    results["config"]["cpu_s"] = round(time.process_time() - cpu0, 1)
+    (out / "robots_study.json").write_text(json.dumps(results, indent=1) + "\n")
+    (out / "robots_tables.md").write_text(tables(results) + "\n")
+    fig_dirs = [out] + ([ROOT / "docs" / "figures"] if args.docs else [])
+    for d in fig_dirs:
+        for path in figs.write_figures(results, runs, d):
+            print(f"wrote {path}")
+    if args.docs:
+        STORED_JSON.write_text(json.dumps(results, indent=1) + "\n")
+        update_documents(results)
+        print("updated docs/ROBOTS.md, BENCHMARKS.md, " + str(STORED_JSON.relative_to(ROOT)))
+    print(f"CPU {results['config']['cpu_s']} s; wrote {out / 'robots_study.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
