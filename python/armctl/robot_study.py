@@ -426,7 +426,8 @@ def remark2_table(results: dict) -> str:
         "| controller | adaptive parameters | step (ns) |", "|---|---|---|",
         f"| FV | {r['params_fv']} | {r['fv_ns']:.0f} |",
         f"| backstepping | N·n + 1 = {r['params_bs']} | {r['bs_ns']:.0f} |",
-        "", f"Backstepping / FV step time: {r['ratio']:.3f}."])
+        "", f"Backstepping / FV step time: {r['ratio']:.3f} (difference "
+        f"{r['bs_ns'] - r['fv_ns']:.0f} ns; the binding's per-call overhead is in both)."])
 
 
 def replace_between(text: str, begin: str, end: str, body: str) -> str:

@@ -16,7 +16,7 @@ DPI = 150
 _COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
 
 
-def _thin(t, x, rows: int = 1500):
+def _thin(t, x, rows: int = 700):
     """Every k-th row so that a 10 s run at 1 kHz draws about ``rows`` points per line."""
     k = max(1, len(t) // rows)
     return t[::k], x[::k]
@@ -25,7 +25,7 @@ def _thin(t, x, rows: int = 1500):
 def controller_figure(name: str, runs: dict, case: str = "nominal") -> Figure:
     """Two rows (|e_i| on a log axis, |tau_i| with the limits dashed) by one column per plant,
     for the controller ``name``; ``runs`` maps "controller/plant/case" to run_one's arrays."""
-    fig = Figure(figsize=(9.0, 5.2), dpi=DPI)
+    fig = Figure(figsize=(8.0, 4.8), dpi=DPI)
     axes = fig.subplots(2, len(PLANTS), sharex=True, squeeze=False)
     for col, plant in enumerate(PLANTS):
         run = runs.get(f"{name}/{plant}/{case}")

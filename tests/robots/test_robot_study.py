@@ -60,7 +60,8 @@ def test_metrics_match_the_arrays(panda, short_runs, key):
     np.testing.assert_allclose(run["xd"], desired(panda, t), atol=1e-12)
     tail = 0.2
     m = rs.metrics(run, tail=tail)
-    rows = [k for k in range(len(t)) if t[k] >= SHORT - tail - 1e-9]
+    rows = [k for k in range(len(t)) if t[k] > SHORT - tail + 1e-9]  # the last tail/dt periods
+    assert len(rows) == round(tail / rs.DT)
     e = run["q"][rows] - desired(panda, t[rows])
     for i in range(7):
         assert m["max_e"][i] == pytest.approx(max(abs(e[:, i])), rel=1e-9)
@@ -92,14 +93,14 @@ def test_a_saturating_run_is_counted(panda):
 def test_network_terms_from_the_internals(short_runs):
     bs = short_runs["backstepping/armctl/nominal"]
     nt = rs.network_terms("backstepping", bs, tail=0.2)
-    rows = bs["t"] >= SHORT - 0.2 - 1e-9
+    rows = bs["t"] > SHORT - 0.2 + 1e-9
     ws = np.sqrt((bs["nn_output"][rows] ** 2).sum(axis=1))
     mu = np.sqrt((bs["mu"][rows] ** 2).sum(axis=1))
     assert nt["net_max"] == pytest.approx(ws.max()) and nt["mu_max"] == pytest.approx(mu.max())
     fv = short_runs["fv/armctl/nominal"]
     nt = rs.network_terms("fv", fv, tail=0.2)
     # the FV network term of (19) is bounded by a_hat phi (it is that times a factor < 1)
-    assert nt["net_max"] <= np.max(fv["a_phi"][fv["t"] >= SHORT - 0.2 - 1e-9]) + 1e-12
+    assert nt["net_max"] <= np.max(fv["a_phi"][fv["t"] > SHORT - 0.2 + 1e-9]) + 1e-12
     assert nt["S_min"] >= 0.0 and nt["S_max"] <= math.sqrt(7)  # ||S|| of 7 Gaussians
     assert rs.network_terms("pd", short_runs["pd/armctl/nominal"]) is None
     assert rs.network_terms("fv", short_runs["fv/mujoco/nominal"]) is None  # no mu there
