@@ -23,7 +23,6 @@ import math
 import re
 import sys
 import time
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -39,17 +38,10 @@ SUBSTEPS = 2            #: plant integration steps per period (RK4, both plants)
 DURATION = 10.0         #: simulated time per run (s)
 TAIL = 5.0              #: the metrics are taken over the last TAIL seconds
 KNOWN_FRACTION = 0.6    #: the nominal model: every inertial of the URDF times 0.6
-AMPLITUDE = 0.3         #: rad, every joint, about the mid configuration
-FREQUENCY = 1.0         #: rad/s (the paper's x_d = [sin t, cos t])
-PAYLOAD_OFFSET = 0.1034  #: m along the hand's z axis (the Panda's tool centre point)
-PAYLOAD_SIDE = 0.1      #: m, the payload is a uniform cube of this side
 #: MuJoCo only: joint damping (N m s/rad) and Coulomb friction loss (N m) the controllers do
 #: not know (armctl's plant has neither)
 MUJOCO_DAMPING = 0.1
 MUJOCO_FRICTIONLOSS = 0.2
-#: the paper's disturbance (sec. 4) is scaled by this factor: its peak, 30 N m at t = 0 on the
-#: joints of pattern 1, would exceed the wrist's 12 N m limit (docs/ROBOTS.md)
-DISTURBANCE_SCALE = 0.25
 _SAT_EPS = 1e-9         #: |tau_i| >= (1 - eps) tau_max_i counts as saturated
 
 MARK_BEGIN = "<!-- begin generated: robot_study tables -->"
@@ -65,131 +57,84 @@ STORED_JSON = ROOT / "docs" / "figures" / "robots_study.json"
 # -------------------------------------------------------------------------------------------
 
 
-def with_payload(robot, mass: float):
-    """``robot`` (armctl.robots.Robot, the Panda) with a uniform cube of ``mass`` kg fixed to
-    the hand at its tool centre point (``PAYLOAD_OFFSET`` m along the hand's z); the same
-    record when ``mass`` is 0."""
-    if mass == 0.0:
-        return robot
-    from armctl.robots import robot_from_urdf
-
-    root = ET.fromstring(robot.urdf)
-    inertia = mass * PAYLOAD_SIDE ** 2 / 6.0  # cube about its centre
-    link = ET.SubElement(root, "link", name="payload")
-    inertial = ET.SubElement(link, "inertial")
-    ET.SubElement(inertial, "origin", xyz="0 0 0", rpy="0 0 0")
-    ET.SubElement(inertial, "mass", value=repr(float(mass)))
-    ET.SubElement(inertial, "inertia", ixx=repr(inertia), iyy=repr(inertia), izz=repr(inertia),
-                  ixy="0", ixz="0", iyz="0")
-    joint = ET.SubElement(root, "joint", name="payload_joint", type="fixed")
-    ET.SubElement(joint, "origin", xyz=f"0 0 {PAYLOAD_OFFSET!r}", rpy="0 0 0")
-    ET.SubElement(joint, "parent", link="panda_hand")
-    ET.SubElement(joint, "child", link="payload")
-    return robot_from_urdf(robot.name, ET.tostring(root, encoding="unicode"),
-                           armature=robot.armature, gravity=tuple(robot.gravity))
-
-
 def reference(robot):
-    """The desired trajectory (SinusoidReference7): x_d,i = A sin(w t + phase_i) + q_mid,i,
-    A = AMPLITUDE, w = FREQUENCY, phase pi/2 on odd joints (the paper's sin/cos pattern)."""
-    import armctl_core as core
+    """The desired trajectory, armctl.simulate(robot=...)'s default (armctl.robot_sim): the
+    sinusoid x_d,i = q_mid,i + A_i sin(t + phase_i), phase pi/2 on odd joints, A_i = min(0.2 rad,
+    a quarter of joint i's half range) (0.2 rad on every Panda joint)."""
+    from armctl.robot_sim import trajectory_of
 
-    n = robot.n
-    phase = np.array([0.0 if i % 2 == 0 else math.pi / 2 for i in range(n)])
-    return core.SinusoidReference7(amplitude=np.full(n, AMPLITUDE),
-                                   frequency=np.full(n, FREQUENCY), phase=phase,
-                                   offset=robot.q_mid)
+    return trajectory_of(None, robot, DURATION, robot.n)[0]
 
 
 def check_trajectory(robot) -> float:
     """The smallest distance (rad) of the trajectory to a joint limit (> 0: within them)."""
+    ref = reference(robot)
+    amp = np.abs(np.asarray(ref.amplitude)) + np.abs(np.asarray(ref.offset) - robot.q_mid)
     lo, hi = robot.lower_position_limit, robot.upper_position_limit
-    return float(min(np.min(robot.q_mid - AMPLITUDE - lo), np.min(hi - robot.q_mid - AMPLITUDE)))
+    return float(min(np.min(robot.q_mid - amp - lo), np.min(hi - robot.q_mid - amp)))
 
 
-def disturbance(n: int = 7, scale: float = DISTURBANCE_SCALE):
-    """(armctl plant's DisturbanceParams7, MuJoCo's 2-link DisturbanceParams): the paper's
-    f = F omega + f_d(t) of sec. 4 with joint i taking the pattern of joint i mod 2, times
-    ``scale``. For the 7th joint the core's block-diagonal F keeps only F_11 omega_7; the entry
-    F[6, 5] = F_12 (omega_6 follows omega_2's exosystem) restores f_7 = f_1, as armctl's MuJoCo
-    loop applies it, so both plants see the same f."""
-    import armctl_core as core
+def _objects(name: str, plant: str, payload: float, duration: float, robot):
+    from armctl.robot_sim import robot_objects
 
-    d7, d2 = core.DisturbanceParams7(), core.DisturbanceParams()
-    F = np.asarray(d7.F, dtype=float).copy()
-    if n % 2:
-        F[n - 1, n - 2] = np.asarray(d2.F)[0, 1]
-    d7.F = scale * F
-    d7.fd_amplitude = scale * np.asarray(d7.fd_amplitude, dtype=float)
-    d2.F = scale * np.asarray(d2.F, dtype=float)
-    d2.fd_amplitude = scale * np.asarray(d2.fd_amplitude, dtype=float)
-    return d7, d2
-
-
-def make_controller(name: str, nominal, tau_max, network=None):
-    """The compiled 7-joint controller ``name`` on ``nominal`` with the torque limits
-    ``tau_max`` (7,) N m; ``network`` replaces the default RBF network (FV, backstepping)."""
-    import armctl_core as core
-
-    if name == "backstepping":
-        p = core.BacksteppingParams7(nominal)
-    elif name == "fv":
-        p = core.FVParams7(nominal)
-    elif name == "fv_hardened":
-        p = core.FVParams7.hardened(DT, core.FVParams7(nominal))
-    elif name == "pd":
-        p = core.PDParams7(nominal)
-    elif name == "computed_torque":
-        p = core.ComputedTorqueParams7(nominal)
-    else:
+    base, hardened = ("fv", True) if name == "fv_hardened" else (name, False)
+    if base not in ("backstepping", "fv", "pd", "computed_torque"):
         raise ValueError(f"controller: expected one of {', '.join(CONTROLLERS)}, got {name!r}")
-    if network is not None:
-        p.network = network
-    safety = p.safety
-    safety.tau_max = np.asarray(tau_max, dtype=float)
-    p.safety = safety
-    cls = {"backstepping": core.BacksteppingController7, "pd": core.PDController7,
-           "computed_torque": core.ComputedTorqueController7}.get(name, core.FVController7)
-    return cls(p)
+    return robot_objects(base, robot=robot, plant=plant, payload=payload, hardened=hardened,
+                         known_fraction=KNOWN_FRACTION, dt=DT, substeps=SUBSTEPS,
+                         duration=duration)
 
 
-def build(name: str, payload: float = 0.0, robot=None, network=None):
-    """(controller, plant robot record, nominal robot record): the controller ``name`` on the
-    60 % nominal model of the Panda without payload; the plant with ``payload`` kg."""
+def make_controller(name: str, robot=None, network=None):
+    """The compiled 7-joint controller ``name`` of the study (armctl.robot_sim.robot_objects:
+    60 % nominal model, the Panda's torque limits), its RBF network replaced by ``network``
+    (FV, backstepping) when given."""
     from armctl.robots import load_robot
 
-    robot = robot or load_robot("panda")
-    nominal = robot.core_model().scaled(KNOWN_FRACTION)
-    return make_controller(name, nominal, robot.torque_limit, network), \
-        with_payload(robot, payload), robot
+    o = _objects(name, "armctl", 0.0, DURATION, robot or load_robot("panda"))
+    if network is None:
+        return o["controller"]
+    params = o["params"]
+    params.network = network
+    return type(o["controller"])(params)
 
 
 def run_one(name: str, plant: str, payload: float, duration: float = DURATION, robot=None,
             network=None) -> dict:
-    """One closed-loop run: arrays t (K,), q, xd, tau (K, 7), status; on armctl's plant also
-    mu (lumped uncertainty), f and the controller's internals."""
+    """One closed-loop run through armctl's robot front end (``armctl.simulate(robot=...)``'s
+    objects: nominal model, payload in the plant only, torque limits, disturbance): arrays t
+    (K,), q, xd, tau, f (K, 7), the controller's internals, status; on armctl's plant also mu
+    (lumped uncertainty). MuJoCo gets the joint damping and friction loss of MUJOCO_DAMPING and
+    MUJOCO_FRICTIONLOSS (the front end has none)."""
     import armctl_core as core
+    from armctl.robots import load_robot
 
-    ctrl, plant_robot, robot = build(name, payload, robot, network)
-    ref = reference(robot)
-    s0 = ref.sample(0.0)
-    q0 = np.asarray(s0.xd, dtype=float)
-    d7, d2 = disturbance(robot.n)
+    robot = robot or load_robot("panda")
+    o = _objects(name, plant, payload, duration, robot)
+    ctrl = o["controller"]
+    if network is not None:
+        ctrl = make_controller(name, robot, network)
     start = time.perf_counter()
     if plant == "armctl":
-        settings = core.SimSettings7(dt=DT, substeps=SUBSTEPS, duration=duration, q0=q0,
-                                     qd0=np.zeros(robot.n))
-        out = core.simulate(ctrl, plant_robot.core_model(), d7, ref, settings)
+        settings = core.SimSettings7(dt=DT, substeps=SUBSTEPS, duration=duration, q0=o["q0"],
+                                     qd0=o["qd0"])
+        out = core.simulate(ctrl, o["plant_model"], o["disturbance"], o["reference"], settings)
         run = {k: np.asarray(v) for k, v in out.items() if isinstance(v, np.ndarray)}
         run["status"] = str(out["status"])
     elif plant == "mujoco":
         from armctl.mujoco_plant import MujocoPlant, simulate_mujoco
+        from armctl.robots import mujoco_model_from_urdf
 
-        mj = MujocoPlant(plant_robot.mjcf(damping=MUJOCO_DAMPING,
-                                          frictionloss=MUJOCO_FRICTIONLOSS))
-        res = simulate_mujoco(ctrl, mj, ref, dt=DT, substeps=SUBSTEPS, duration=duration,
-                              q0=q0, qd0=np.zeros(robot.n), disturbance=d2)
+        loaded = o["loaded"]
+        mj = MujocoPlant(mujoco_model_from_urdf(loaded.urdf, armature=loaded.armature,
+                                                gravity=loaded.gravity,
+                                                timestep=DT / SUBSTEPS),
+                         damping=MUJOCO_DAMPING, frictionloss=MUJOCO_FRICTIONLOSS)
+        res = simulate_mujoco(ctrl, mj, o["sampler"], dt=DT, substeps=SUBSTEPS,
+                              duration=duration, q0=o["q0"], qd0=o["qd0"],
+                              disturbance=o["disturbance"], record_internals=True)
         run = {k: np.asarray(getattr(res, k)) for k in ("t", "q", "qd", "xd", "tau", "f")}
+        run.update({k: np.asarray(v) for k, v in res.internals.items()})
         run["status"] = res.status
     else:
         raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {plant!r}")
@@ -253,13 +198,16 @@ def network_terms(name: str, run: dict, tail: float = TAIL) -> dict | None:
 def spread_centres(robot, n_inputs: int, n_nodes: int) -> np.ndarray:
     """RBF centres (n_inputs, n_nodes) spread over the trajectory's range instead of the
     default [-1.5, 1.5] diagonal: node j at q = q_mid + A (2j/(N-1) - 1) in the position
-    inputs and velocity-like inputs (the rest) at A w (2j/(N-1) - 1)."""
+    inputs and velocity-like inputs (the rest) at A w (2j/(N-1) - 1), A, w the reference's
+    amplitudes and frequencies."""
+    ref = reference(robot)
     n = robot.n
+    amp, w = np.asarray(ref.amplitude), np.asarray(ref.frequency)
     c = np.empty((n_inputs, n_nodes))
     for j in range(n_nodes):
         u = 2.0 * j / (n_nodes - 1) - 1.0
-        c[:n, j] = robot.q_mid + AMPLITUDE * u
-        c[n:, j] = AMPLITUDE * FREQUENCY * u
+        c[:n, j] = np.asarray(ref.offset) + amp * u
+        c[n:, j] = np.tile(amp * w * u, n_inputs // n - 1)
     return c
 
 
@@ -276,8 +224,7 @@ def centre_check(duration: float = DURATION, log=print) -> list[dict]:
         for placement in ("default", "spread"):
             net = None
             if placement == "spread":
-                base = make_controller(name, robot.core_model().scaled(KNOWN_FRACTION),
-                                       robot.torque_limit).params.network
+                base = make_controller(name, robot).params.network
                 net = default(spread_centres(robot, n_in, 7), np.asarray(base.widths))
             run = run_one(name, "armctl", 0.0, duration, robot, net)
             m, nt = metrics(run), network_terms(name, run)
@@ -306,9 +253,7 @@ def remark2_timing(rounds: int = 21, steps: int = 2000, log=print) -> dict:
     ref = reference(robot)
     samples = [(float(t), np.ascontiguousarray(q), np.ascontiguousarray(qd), ref.sample(float(t)))
                for t, q, qd in zip(run["t"], run["q"], run["qd"])]
-    nominal = robot.core_model().scaled(KNOWN_FRACTION)
-    ctrls = {name: make_controller(name, nominal, robot.torque_limit)
-             for name in ("fv", "backstepping")}
+    ctrls = {name: make_controller(name, robot) for name in ("fv", "backstepping")}
     times = {name: [] for name in ctrls}
     for r in range(rounds):
         order = ("fv", "backstepping") if r % 2 == 0 else ("backstepping", "fv")
@@ -344,8 +289,9 @@ def run_study(duration: float = DURATION, controllers=CONTROLLERS, plants=PLANTS
 
     robot = load_robot("panda")
     results = {"config": {"robot": "panda", "dt": DT, "substeps": SUBSTEPS, "duration": duration,
-                          "tail": TAIL, "known_fraction": KNOWN_FRACTION, "amplitude": AMPLITUDE,
-                          "frequency": FREQUENCY, "armature": robot.armature.tolist(),
+                          "tail": TAIL, "known_fraction": KNOWN_FRACTION,
+                          "amplitude": np.asarray(reference(robot).amplitude).tolist(),
+                          "armature": robot.armature.tolist(),
                           "tau_max": robot.torque_limit.tolist(),
                           "payload": {k: v for k, v in cases.items()},
                           "mujoco_damping": MUJOCO_DAMPING,

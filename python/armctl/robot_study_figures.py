@@ -16,7 +16,7 @@ DPI = 150
 _COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
 
 
-def _thin(t, x, rows: int = 700):
+def _thin(t, x, rows: int = 500):
     """Every k-th row so that a 10 s run at 1 kHz draws about ``rows`` points per line."""
     k = max(1, len(t) // rows)
     return t[::k], x[::k]

@@ -1,6 +1,6 @@
 """The Panda study (armctl.robot_study): its metrics on short runs against numbers computed
-here from the arrays and from the Panda's published limits, the payload against a Jacobian of
-Python pin, the table generator, the figures' labels, and that the generated parts of
+here from the arrays and from the Panda's published limits, the same disturbance on both
+plants, the table generator, the figures' labels, and that the generated parts of
 docs/ROBOTS.md and BENCHMARKS.md are what the module makes of its stored JSON."""
 
 from __future__ import annotations
@@ -10,12 +10,10 @@ import math
 import re
 
 import numpy as np
-import pinocchio as pin
 import pytest
 from armctl import robot_study as rs
 from armctl import robot_study_figures as rsf
 from armctl.robots import load_robot
-from robot_helpers import pin_model
 
 #: The Panda's joint torque limits (Franka's data sheet), written out independently of the URDF.
 PANDA_TAU_MAX = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
@@ -37,9 +35,9 @@ def short_runs(panda):
 
 
 def desired(panda, t):
-    """x_d of the study written out: 0.3 sin(t + phase_i) + q_mid_i, phase pi/2 on odd joints."""
+    """x_d of the study written out: 0.2 sin(t + phase_i) + q_mid_i, phase pi/2 on odd joints."""
     phase = np.array([0.0, math.pi / 2] * 3 + [0.0])
-    return 0.3 * np.sin(t[:, None] + phase) + panda.q_mid
+    return 0.2 * np.sin(t[:, None] + phase) + panda.q_mid
 
 
 def test_the_trajectory_stays_within_the_joint_limits(panda):
@@ -78,7 +76,12 @@ def test_a_saturating_run_is_counted(panda):
     """A torque limit far below what the law asks: every period saturates and is counted."""
     import armctl_core as core
 
-    ctrl = rs.make_controller("pd", panda.core_model().scaled(0.6), np.full(7, 0.5))
+    ctrl = rs.make_controller("pd", panda)
+    p = ctrl.params
+    safety = p.safety
+    safety.tau_max = np.full(7, 0.5)
+    p.safety = safety
+    ctrl = core.PDController7(p)
     ref = rs.reference(panda)
     q0 = np.asarray(ref.sample(0.0).xd)
     out = core.simulate(ctrl, panda.core_model(), core.DisturbanceParams7(), ref,
@@ -88,6 +91,16 @@ def test_a_saturating_run_is_counted(panda):
     m = rs.metrics(run)
     assert np.max(np.abs(out["tau"])) == pytest.approx(0.5)
     assert m["sat_any"] > 0.9 and max(m["max_tau_ratio"]) == pytest.approx(1.0)
+
+
+def test_both_plants_see_the_same_disturbance_and_mujoco_tracks_alike(short_runs):
+    a, b = short_runs["fv/armctl/nominal"], short_runs["fv/mujoco/nominal"]
+    assert np.max(np.abs(a["f"])) > 0.1
+    np.testing.assert_allclose(b["f"], a["f"], atol=1e-9)
+    # MuJoCo's damping and friction loss are small against the torques: same error to 20 %
+    ea = np.max(np.abs(a["q"] - a["xd"]), axis=0)
+    eb = np.max(np.abs(b["q"] - b["xd"]), axis=0)
+    np.testing.assert_allclose(eb, ea, rtol=0.2)
 
 
 def test_network_terms_from_the_internals(short_runs):
@@ -104,24 +117,6 @@ def test_network_terms_from_the_internals(short_runs):
     assert nt["S_min"] >= 0.0 and nt["S_max"] <= math.sqrt(7)  # ||S|| of 7 Gaussians
     assert rs.network_terms("pd", short_runs["pd/armctl/nominal"]) is None
     assert rs.network_terms("fv", short_runs["fv/mujoco/nominal"]) is None  # no mu there
-
-
-def test_the_payload_is_a_2kg_mass_at_the_tool_centre_point(panda):
-    """G(q) of the payload plant minus G(q) of the Panda = J_tcp^T (0, 0, m g): the gravity
-    of a point mass at the TCP frame of the original URDF (Python pin's frame Jacobian)."""
-    heavy = rs.with_payload(panda, 2.0)
-    assert heavy.n == 7 and rs.with_payload(panda, 0.0) is panda
-    model, data = pin_model(panda.urdf, armature=0.1)
-    rng = np.random.default_rng(3)
-    for _ in range(5):
-        q = rng.uniform(panda.lower_position_limit, panda.upper_position_limit)
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        fid = model.getFrameId("panda_hand_tcp")
-        jac = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        expected = jac[:3].T @ np.array([0.0, 0.0, 2.0 * 9.81])
-        diff = np.asarray(heavy.core_model().gravity(q)) - np.asarray(panda.core_model().gravity(q))
-        np.testing.assert_allclose(diff, expected, atol=1e-9)
 
 
 def fake_results():
@@ -202,9 +197,8 @@ def test_remark2_counts_and_timing(panda):
     """2 adaptive parameters (a_hat, theta_hat) against N n + 1 = 50 (W_hat N x n, theta_hat),
     read from the controllers' states; the timing runs and returns positive medians (speed is
     recorded in BENCHMARKS.md, never asserted)."""
-    nominal = panda.core_model().scaled(0.6)
-    bs = rs.make_controller("backstepping", nominal, panda.torque_limit)
-    fv = rs.make_controller("fv", nominal, panda.torque_limit)
+    bs = rs.make_controller("backstepping", panda)
+    fv = rs.make_controller("fv", panda)
     assert np.asarray(bs.state.W_hat).size + 1 == 50
     assert {"a_hat", "theta_hat"} <= set(dir(fv.state))
     r = rs.remark2_timing(rounds=2, steps=50, log=lambda *_: None)
