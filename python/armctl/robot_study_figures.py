@@ -36,18 +36,19 @@ def controller_figure(name: str, runs: dict, case: str = "nominal") -> Figure:
             _, tau = _thin(run["t"], np.abs(run["tau"]))
             for i in range(e.shape[1]):
                 c = _COLOURS[i % len(_COLOURS)]
-                ax_e.semilogy(t, np.maximum(e[:, i], 1e-12), lw=0.7, color=c, label=f"joint {i + 1}")
+                ax_e.semilogy(t, np.maximum(e[:, i], 1e-8), lw=0.7, color=c, label=f"joint {i + 1}")
                 ax_t.plot(t, tau[:, i], lw=0.7, color=c)
             for lim in np.unique(run["tau_max"]):
                 ax_t.axhline(lim, color="k", ls="--", lw=0.8)
-        ax_e.set_ylabel("|e_i| = |q_i − x_d,i| (rad)")
-        ax_t.set_ylabel("|τ_i| (N·m), limits dashed")
+        ax_e.set_ylabel("|q_i − x_d,i| (rad)")
+        ax_t.set_ylabel("|τ_i| (N·m)")
         ax_t.set_xlabel("t (s)")
         for ax in (ax_e, ax_t):
             ax.grid(True, lw=0.4, alpha=0.5)
     axes[0, 0].legend(fontsize=6, ncol=4, loc="lower left")
-    fig.suptitle(f"Panda, {LABELS[name]}, 60 % nominal model ({case} case), 1 kHz", fontsize=10)
-    fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.09, hspace=0.15, wspace=0.25)
+    fig.suptitle(f"Panda, {LABELS[name]}, 60 % nominal model ({case} case), 1 kHz; "
+                 "dashed: torque limits", fontsize=10)
+    fig.subplots_adjust(left=0.1, right=0.98, top=0.9, bottom=0.1, hspace=0.15, wspace=0.25)
     return fig
 
 
@@ -90,6 +91,16 @@ def figures(results: dict, runs: dict) -> list[tuple[str, Figure]]:
     return out
 
 
+def _shrink(path: Path) -> None:
+    """Re-save the PNG with an adaptive 128-colour palette (the docs' figures stay <= 150 kB;
+    the lines' colours are kept)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        small = im.convert("RGB").quantize(colors=128)
+    small.save(path, optimize=True)
+
+
 def write_figures(results: dict, runs: dict, folder: Path) -> list[Path]:
     """Writes :func:`figures` into ``folder`` (PNG, 150 dpi); returns the paths."""
     folder = Path(folder)
@@ -98,5 +109,6 @@ def write_figures(results: dict, runs: dict, folder: Path) -> list[Path]:
     for fname, fig in figures(results, runs):
         path = folder / fname
         fig.savefig(path, dpi=DPI)
+        _shrink(path)
         paths.append(path)
     return paths
