@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import re
 import sys
 import time
@@ -107,6 +106,7 @@ def run_one(name: str, plant: str, payload: float, duration: float = DURATION, r
     (lumped uncertainty). MuJoCo gets the joint damping and friction loss of MUJOCO_DAMPING and
     MUJOCO_FRICTIONLOSS (the front end has none)."""
     import armctl_core as core
+
     from armctl.robots import load_robot
 
     robot = robot or load_robot("panda")
@@ -215,6 +215,7 @@ def centre_check(duration: float = DURATION, log=print) -> list[dict]:
     """Backstepping and FV (N = 7, the only node count bound for 7 joints) on armctl's plant,
     nominal case, with the default centres and with :func:`spread_centres` (same widths)."""
     import armctl_core as core
+
     from armctl.robots import load_robot
 
     robot = load_robot("panda")
@@ -244,9 +245,9 @@ def remark2_timing(rounds: int = 21, steps: int = 2000, log=print) -> dict:
     """FV and backstepping steps on the Panda (N = 7, 60 % nominal model), timed from Python
     in interleaved rounds (FV, backstepping, backstepping, FV, ...) on the states of an FV run:
     median ns per call of ``try_step`` (binding overhead included, the same for both)."""
-    from armctl.robots import load_robot
-
     import armctl_core as core
+
+    from armctl.robots import load_robot
 
     robot = load_robot("panda")
     run = run_one("fv", "armctl", 0.0, steps * DT, robot)
