@@ -37,6 +37,12 @@ target_link_libraries(test_n_joint PRIVATE armctl::armctl)
 target_compile_definitions(test_n_joint PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 add_test(NAME test_n_joint COMMAND test_n_joint)
 
+# test_per_joint_gains (doctest): the per-joint (diagonal) gains of joint_gains.hpp: equal
+# entries are the scalar gain bit for bit, a joint's gain acts on that joint only, the field kind.
+add_executable(test_per_joint_gains test_per_joint_gains.cpp)
+target_link_libraries(test_per_joint_gains PRIVATE armctl::armctl)
+add_test(NAME test_per_joint_gains COMMAND test_per_joint_gains)
+
 # test_n_joint_panda (doctest): the generic core on the Panda as PinocchioModel<7> (fingers
 # locked, armature 0.1): allocation-free FV/backstepping steps and simulator loop, the gain
 # bound. Built when Pinocchio is found (armctl::pinocchio) with the installed Panda URDF.

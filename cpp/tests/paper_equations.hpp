@@ -95,7 +95,7 @@ struct BsExpect {
 inline BsExpect expect_bs(const armctl::BacksteppingParams<7>& p, const Eigen::Matrix<double, 7, 2>& W,
                    double theta, const Vec2& q, const Vec2& qd, const ReferenceSample& r,
                    double dt) {
-  const double k1 = (1 + 2 * p.r1) / 2, k2 = (1 + 2 * p.r2) / 2;
+  const double k1 = (1 + 2 * p.r1(0)) / 2, k2 = (1 + 2 * p.r2(0)) / 2;  // equal per-joint gains: the paper's scalars
   const Vec2 z1 = q - r.xd;
   const Vec2 alpha = r.xd_dot - k1 * z1;
   const Vec2 alpha_dot = r.xd_ddot - k1 * (qd - r.xd_dot);
@@ -141,7 +141,7 @@ inline FvExpect expect_fv(const armctl::FVParams<7>& p, double a, double theta, 
   const ArmParams nom = scaled(ArmParams{}, 0.6);
   const Mat2 C = paper_C(nom, q, qd);
   FvExpect x_;
-  x_.tau = -p.r1 * s + C * qd + paper_G(nom, q) - C * s - paper_M(nom, q) * L -
+  x_.tau = -p.r1(0) * s + C * qd + paper_G(nom, q) - C * s - paper_M(nom, q) * L -
            2 * s * theta * theta / std::sqrt(ns * ns * theta * theta + o * o) -
            s * a * a * phi * phi / std::sqrt(ns * ns * a * a * phi * phi + o * o);
   x_.s = s;

@@ -126,7 +126,7 @@ TEST_CASE("FV for n = 3: one step is (19) with a 2n-input network") {
   armctl::FVController<5, Toy3> ctrl(p);
   V3 tau;
   REQUIRE(ctrl.step(s.t, s.q, s.qd, s.ref, s.dt, tau) == armctl::Status::ok);
-  const auto want = paper_n::fv_step<3, 5>(kNominal, p.r1, p.beta, p.o0, p.o_rate,
+  const auto want = paper_n::fv_step<3, 5>(kNominal, p.r1(0), p.beta, p.o0, p.o_rate,
                                            p.network.centres(), p.network.widths(), p.a_hat0,
                                            p.theta_hat0, s.t, s.q, s.qd, s.ref, s.dt);
   CHECK(close(tau, want.tau));
@@ -157,7 +157,7 @@ TEST_CASE("backstepping for n = 3: one step is (7), (9) with a 4n-input network,
   armctl::BacksteppingController<7, Toy3> ctrl(p);
   V3 tau;
   REQUIRE(ctrl.step(s.t, s.q, s.qd, s.ref, s.dt, tau) == armctl::Status::ok);
-  const auto want = paper_n::bs_step<3, 7>(kNominal, p.r1, p.r2, p.kappa, p.sigma1, p.sigma2,
+  const auto want = paper_n::bs_step<3, 7>(kNominal, p.r1(0), p.r2(0), p.kappa, p.sigma1, p.sigma2,
                                            p.network.centres(), p.network.widths(), p.W_hat0,
                                            p.theta_hat0, s.q, s.qd, s.ref, s.dt);
   CHECK(close(tau, want.tau));
@@ -322,6 +322,16 @@ TEST_CASE("the one-period gain bound names the gain and the joint of the limitin
   armctl::describe(prob, "FVParams", buf, sizeof buf);
   CHECK(std::string(buf).find("FVParams.r1: the loop gain 70") == 0);
   CHECK(std::string(buf).find("joint 2") != std::string::npos);
+  // Per-joint gains: only joint 0 over the bound is named, with its own gain.
+  p.r1 = Eigen::Vector3d(65.0, 10.0, 20.0);
+  prob = armctl::gain_bound_problem(p, dt);
+  REQUIRE(prob);
+  CHECK(prob.joint == 0);
+  CHECK(prob.gain_value == 65.0);
+  armctl::describe(prob, "FVParams", buf, sizeof buf);
+  CHECK(std::string(buf).find("FVParams.r1[0]: the loop gain 65 N m s/rad of joint 0") == 0);
+  p.r1 = Eigen::Vector3d(59.0, 10.0, 20.0);  // every joint inside
+  CHECK(!armctl::gain_bound_problem(p, dt));
   p.r1 = 10.0;
   p.robust_gain_max = 55.0;
   prob = armctl::gain_bound_problem(p, dt);
@@ -335,6 +345,12 @@ TEST_CASE("the one-period gain bound names the gain and the joint of the limitin
   prob = armctl::gain_bound_problem(b, dt);
   REQUIRE(prob);
   CHECK(std::string(prob.gain) == "r2");
+  b.r2 = Eigen::Vector3d(10.0, 80.0, 10.0);  // k2 = 80.5 on joint 1 only
+  prob = armctl::gain_bound_problem(b, dt);
+  REQUIRE(prob);
+  CHECK(std::string(prob.gain) == "r2");
+  CHECK(prob.joint == 1);
+  CHECK(prob.gain_value == 80.5);
   // The 2-link arm: the default gains are inside, a very stiff r1 is not.
   armctl::FVParams<7> arm;
   CHECK(!armctl::gain_bound_problem(arm, dt));

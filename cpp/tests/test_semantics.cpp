@@ -134,7 +134,7 @@ TEST_CASE("backstepping (9): one step from a hand-set state, Ŵ and θ̂ updates
   CHECK((c.state().W_hat - (W + (e.W - W + dt * p.sigma1 * W))).cwiseAbs().maxCoeff() >
         0.5 * dt * p.sigma1 * W.cwiseAbs().maxCoeff());
   // The update direction is +S z2ᵀ (the sign that cancels z2ᵀW̃ᵀS in V̇2).
-  const double k1 = (1 + 2 * p.r1) / 2;
+  const double k1 = (1 + 2 * p.r1(0)) / 2;
   const Vec2 alpha = r.xd_dot - k1 * (kQ - r.xd);
   const Vec2 z2 = kQd - alpha;
   const Eigen::Matrix<double, 7, 2> dW = c.state().W_hat - (1 - dt * p.sigma1) * W;

@@ -11,8 +11,10 @@ parameter reference ``docs/PARAMETERS.md`` (``python -m armctl.schema --markdown
 Type rules, the same for ``armctl.simulate``, TOML scenarios, ``--set`` and sweeps: a ``real``
 takes an int or a float (never a bool or a string), an ``int`` an int only (``7.0``, ``7.9`` and
 ``"7"`` are refused), a ``bool`` True/False only, an ``enum`` one of its member names, a
-``vector``/``matrix`` a (nested) sequence of reals of the field's shape. A wrong type is a
-TypeError, a wrong shape or value a ValueError; each message starts with the field's name.
+``vector``/``matrix`` a (nested) sequence of reals of the field's shape, a ``per_joint`` gain
+(a diagonal gain: r1, r2, kp, kd) a real (the same on every joint) or a sequence of one real per
+joint. A wrong type is a TypeError, a wrong shape or value a ValueError; each message starts with
+the field's name. A sweep varies a per-joint gain by a number, set on every joint.
 """
 
 from __future__ import annotations
@@ -60,8 +62,9 @@ class Field:
 
     @property
     def numeric(self) -> bool:
-        """Whether the field is a single number (what a sweep can vary)."""
-        return self.kind in ("real", "int")
+        """Whether the field takes a single number (what a sweep can vary; a per-joint gain
+        takes it on every joint)."""
+        return self.kind in ("real", "int", "per_joint")
 
 
 def raw_fields(cls_or_obj) -> tuple[dict, ...]:
@@ -70,7 +73,17 @@ def raw_fields(cls_or_obj) -> tuple[dict, ...]:
     raw = getattr(cls, "__fields__", None)
     if not isinstance(raw, tuple):
         raise TypeError(f"{cls.__name__}: not a params class of the schema (no __fields__)")
-    return raw
+    return tuple(_scalar_default(d) for d in raw)
+
+
+def _scalar_default(d: Mapping) -> Mapping:
+    """A per-joint gain whose default is the same on every joint (the paper's scalar) with
+    that number as its default: what ``gains=``, TOML and the docs give for it."""
+    default = d.get("default")
+    if d.get("kind") == "per_joint" and isinstance(default, list) and default and all(
+            v == default[0] for v in default):
+        return {**d, "default": float(default[0])}
+    return d
 
 
 def _field(path: str, d: Mapping) -> Field:
@@ -255,6 +268,10 @@ def check(field: Field, value, name: str | None = None):
         return boolean(name, value)
     if field.kind == "enum":
         return choice(name, value, field.choices or ())
+    if field.kind == "per_joint":
+        if isinstance(value, (str, bytes)) or _is_bool(value) or np.ndim(value) == 0:
+            return real(name, value, finite=not field.allow_inf, allow_inf=field.allow_inf)
+        return array(name, value, field.shape or (), allow_inf=field.allow_inf)
     if field.kind in ("vector", "matrix"):
         return array(name, value, field.shape or (), allow_inf=field.allow_inf)
     raise TypeError(f"{name}: a group, not a value (give its fields, e.g. {name}.<field>)")
@@ -263,7 +280,8 @@ def check(field: Field, value, name: str | None = None):
 def parse_text(field: Field, text: str, name: str | None = None):
     """The value of ``--set path=text`` for ``field``: a number, an integer, true/false, an
     enum member name, or comma-separated numbers for a vector (rows separated by ``;`` for a
-    matrix); ``inf``/``-inf`` where the field accepts them. ValueError names the field."""
+    matrix); a per-joint gain a number (every joint) or one number per joint, ``1,2`` or
+    ``[1,2]``; ``inf``/``-inf`` where the field accepts them. ValueError names the field."""
     name = name or field.path
     t = text.strip()
     try:
@@ -277,6 +295,11 @@ def parse_text(field: Field, text: str, name: str | None = None):
             return t.lower() == "true"
         if field.kind == "enum":
             return check(field, t, name)
+        if field.kind == "per_joint":
+            inner = t[1:-1] if t.startswith("[") and t.endswith("]") else t
+            if "," not in inner and inner == t:
+                return check(field, float(t), name)
+            return check(field, [float(v) for v in inner.split(",")], name)
         if field.kind in ("vector", "matrix"):
             rows = [[float(v) for v in row.split(",")] for row in t.split(";")]
             return check(field, rows[0] if field.kind == "vector" else rows, name)
@@ -290,7 +313,8 @@ def parse_text(field: Field, text: str, name: str | None = None):
 def _expected(field: Field) -> str:
     return {"real": "a number", "int": "an integer", "bool": "true or false",
             "enum": "one of " + ", ".join(field.choices or ()),
-            "vector": "comma-separated numbers", "matrix": "rows a,b;c,d"}.get(field.kind,
+            "vector": "comma-separated numbers", "matrix": "rows a,b;c,d",
+            "per_joint": "a number or one per joint, 1,2 or [1,2]"}.get(field.kind,
                                                                                 field.kind)
 
 
@@ -361,7 +385,11 @@ def markdown() -> str:
         "`gains={\"safety\": {\"tau_max\": [50, 20]}}` or `gains={\"safety.tau_max\": "
         "[50, 20]}`, in a TOML scenario as a table per group (`[gains.safety]`, `[arm]`, "
         "`[nominal]`, ...), on the command line as `--set gains.safety.tau_max=50,20`, and "
-        "in `armctl sweep` as a parameter `gains.r1` (numeric fields).",
+        "in `armctl sweep` as a parameter `gains.r1` (numeric fields). A per-joint gain "
+        "(kind per_joint: `r1`, `r2`, `kp`, `kd`; the default lists every joint) takes a "
+        "number, set on every joint, or one number per joint: `gains={\"r1\": [20, 10]}`, "
+        "`--set gains.r1=5` or `--set gains.r1=[20,10]`; a sweep of it varies the number on "
+        "every joint.",
         "",
     ]
     body = [markdown_table(cls, title) for title, _group, cls in parameter_classes()]

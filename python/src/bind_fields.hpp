@@ -8,6 +8,9 @@
 // attribute `__fields__` (a tuple of dicts, one per field, in definition order).
 // Error messages: ValueError "<Class>.<dotted.path>: must be <rule> (got <value>)", written by
 // the core's fields::describe, so C++ and Python say the same thing.
+// Per-joint gains (armctl/joint_gains.hpp, kind "per_joint", shape (n,)): read as a float64
+// array (n,), set from a real (every joint) or a sequence/array of n; a bad entry is named as
+// "<Class>.r1[6]: must be ...", a wrong length "<Class>.r1: expected shape (7,) ...".
 #pragma once
 
 #include <cctype>
@@ -22,6 +25,16 @@
 namespace armctl_py {
 
 namespace fl = armctl::fields;
+
+/// An Eigen vector/matrix field or a per-joint gain (both bound as NumPy arrays).
+template <class M>
+inline constexpr bool is_array_v = fl::is_eigen<M>::value || fl::is_per_joint<M>::value;
+
+struct PerJointTag {
+  static constexpr auto name = py::detail::const_name("float | numpy.typing.ArrayLike");
+};
+/// The setter argument of a per-joint gain: a real (every joint) or an array of n.
+using PerJoint = Hinted<PerJointTag>;
 
 /// The message for the first invalid field of v ("<root>.<path>: must be ..."), or "" when v
 /// is valid.
@@ -66,7 +79,7 @@ void after_set(T&, const char*) {}
 template <int N, class Model>
 void after_set(armctl::FVParams<N, Model>& p, const char* name) {
   if (!(p.hardened_dt > 0.0)) return;
-  const bool r1 = std::strcmp(name, "r1") == 0 && std::isfinite(p.r1) && p.r1 > 0.0;
+  const bool r1 = std::strcmp(name, "r1") == 0 && armctl::gains_valid(p.r1);
   const bool nominal =
       std::strcmp(name, "nominal") == 0 && armctl::invalid_model(p.nominal) == nullptr;
   if (r1 || nominal) p.robust_gain_max = armctl::hardened_robust_gain_max(p, p.hardened_dt);
@@ -78,20 +91,24 @@ const char* hint_of() {
   if constexpr (std::is_same_v<M, double>) return "float";
   else if constexpr (std::is_same_v<M, int>) return "int";
   else if constexpr (std::is_same_v<M, bool>) return "bool";
+  else if constexpr (fl::is_per_joint<M>::value) return "float | numpy.ndarray";
   else return "numpy.ndarray";
 }
 
 /// The argument type of the setter of a field of type M (a typed hint for signatures, stubs).
 template <class M>
-using ArgOf =
-    std::conditional_t<std::is_same_v<M, double>, Real,
-                       std::conditional_t<std::is_same_v<M, int>, Int,
-                                          std::conditional_t<std::is_same_v<M, bool>, Bool, Vec>>>;
+using ArgOf = std::conditional_t<
+    std::is_same_v<M, double>, Real,
+    std::conditional_t<
+        std::is_same_v<M, int>, Int,
+        std::conditional_t<std::is_same_v<M, bool>, Bool,
+                           std::conditional_t<fl::is_per_joint<M>::value, PerJoint, Vec>>>>;
 
 /// A field's value for Python: a float, int or bool, or a read-only array.
 template <class M>
 auto to_python(const M& v) {
   if constexpr (fl::is_eigen<M>::value) return to_numpy_ro(v, M::ColsAtCompileTime == 1);
+  else if constexpr (fl::is_per_joint<M>::value) return to_numpy_ro(v.diag(), true);
   else return v;
 }
 
@@ -105,6 +122,14 @@ M from_python(py::handle v, const std::string& path, const fl::Rule& r) {
     return int(to_int(v, path, static_cast<long long>(r.min), static_cast<long long>(r.max)));
   } else if constexpr (std::is_same_v<M, bool>) {
     return to_bool(v, path);
+  } else if constexpr (fl::is_per_joint<M>::value) {
+    // A real sets every joint; otherwise a sequence/array of n (entries checked by the
+    // validator, which names the entry).
+    const bool scalar = py::isinstance<py::array>(v)
+                            ? py::reinterpret_borrow<py::array>(v).ndim() == 0
+                            : !py::isinstance<py::sequence>(v);
+    if (scalar) return M(to_scalar(v, path.c_str(), false));
+    return M(to_fixed<M::RowsAtCompileTime, 0>(v, path.c_str(), false));
   } else {
     constexpr int cols = M::ColsAtCompileTime;
     return to_fixed<M::RowsAtCompileTime, (cols == 1 ? 0 : cols)>(v, path.c_str(), false);
@@ -178,10 +203,15 @@ struct FieldBinder {
       kind = "enumeration";
       hint = type;
     } else {
-      if constexpr (fl::is_eigen<M>::value) def = to_python(defaults.*member);
+      if constexpr (is_array_v<M>) def = to_python(defaults.*member);
       else def = py::cast(defaults.*member);
       hint = hint_of<M>();
-      if constexpr (fl::is_eigen<M>::value) {
+      if constexpr (fl::is_per_joint<M>::value) {
+        def = def.attr("tolist")();
+        shape = py::make_tuple(int(M::RowsAtCompileTime));
+        type = "ndarray";
+        kind = "per_joint";
+      } else if constexpr (fl::is_eigen<M>::value) {
         def = def.attr("tolist")();
         constexpr int rows = M::RowsAtCompileTime, cols = M::ColsAtCompileTime;
         if constexpr (cols == 1) shape = py::make_tuple(rows);
@@ -195,7 +225,7 @@ struct FieldBinder {
     }
     if (kind == "enumeration") kind = "enum";
     const std::string doc = docstring(f.doc, f.unit, f.rule.text, std::string(py::repr(def)),
-                                      f.equation, fl::is_eigen<M>::value);
+                                      f.equation, is_array_v<M>);
     py::dict d = entry(f.name, "", type, def, shape, f.unit, f.doc, f.equation);
     d["kind"] = kind;
     if constexpr (!std::is_same_v<M, bool> && !std::is_enum_v<M>) {

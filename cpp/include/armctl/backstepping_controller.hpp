@@ -1,6 +1,7 @@
 // armctl/backstepping_controller.hpp — the NN-based backstepping controller of sec. 3.1.
 //
-// With k1 = (1 + 2 r1)/2 and k2 = (1 + 2 r2)/2:
+// With k1 = (1 + 2 r1)/2 and k2 = (1 + 2 r2)/2 (per joint: r1, r2 are diagonal gains, the
+// products below elementwise, k1 z1 = k1 ∘ z1; the paper's scalars are equal entries):
 //   z1 = q − x_d,  α = ẋ_d − k1 z1                                                   (7)
 //   z2 = q̇ − α,    α̇ = ẍ_d − k1 (q̇ − ẋ_d)
 //   τ  = −k2 z2 + C̄ α + Ḡ − Ŵᵀ S(Z) − 2κ(θ̂ + ½) z2,   Z = [q, q̇, α, α̇]              (9)
@@ -54,8 +55,10 @@ struct BacksteppingParams {
   static constexpr int kDof = dof_v<Model>;  ///< joint count n
   using Network = RbfNetwork<N, 4 * kDof>;
   using Weights = Eigen::Matrix<double, N, kDof>;
-  double r1 = 10.0;      ///< gain of the virtual control (7), > 0
-  double r2 = 10.0;      ///< gain of the z2 feedback (9), > 0
+  /// Gain of the virtual control (7), per joint (diagonal, dim n; a scalar sets every joint), > 0.
+  JointGains<kDof> r1 = 10.0;
+  /// Gain of the z2 feedback (9), per joint (diagonal, dim n; a scalar sets every joint), > 0.
+  JointGains<kDof> r2 = 10.0;
   double kappa = 0.3;    ///< robust gain, the paper's `l1` of (9), > 0
   double sigma1 = 0.002; ///< σ-modification of Ŵ, ≥ 0
   double sigma2 = 0.1;   ///< σ-modification of θ̂, ≥ 0
@@ -82,8 +85,10 @@ struct BacksteppingParams {
     using fields::field;
     using fields::group;
     using P = BacksteppingParams;
-    v(field("r1", &P::r1, fields::positive(), "1/s", "gain of the virtual control alpha", "(7)"));
-    v(field("r2", &P::r2, fields::positive(), "N m s/rad", "gain on z2", "(9)"));
+    v(field("r1", &P::r1, fields::positive(), "1/s",
+            "gain of the virtual control alpha, per joint (diagonal)", "(7)"));
+    v(field("r2", &P::r2, fields::positive(), "N m s/rad", "gain on z2, per joint (diagonal)",
+            "(9)"));
     v(field("kappa", &P::kappa, fields::positive(), "s/rad",
             "robust gain, the paper's l1 (renamed: not a link length)", "(9)"));
     v(field("sigma1", &P::sigma1, fields::non_negative(), "1/s", "sigma-modification of W_hat",
@@ -153,8 +158,8 @@ inline BacksteppingState<N, dof_v<Model>> initial_state(
   return s;
 }
 
-/// The backstepping errors of (7) at (q, q̇, reference sample), with k1 = (1 + 2 r1)/2:
-/// z1 = q − x_d, α = ẋ_d − k1 z1, α̇ = ẍ_d − k1 (q̇ − ẋ_d), z2 = q̇ − α (dim n each).
+/// The backstepping errors of (7) at (q, q̇, reference sample), with k1 = (1 + 2 r1)/2 per
+/// joint: z1 = q − x_d, α = ẋ_d − k1 ∘ z1, α̇ = ẍ_d − k1 ∘ (q̇ − ẋ_d), z2 = q̇ − α (dim n each).
 template <int NJ>
 struct BacksteppingErrorsT {
   Vec<NJ> z1, alpha, alpha_dot, z2;
@@ -165,11 +170,11 @@ template <int N, class Model>
 inline BacksteppingErrorsT<dof_v<Model>> backstepping_errors(
     const BacksteppingParams<N, Model>& p, const Vec<dof_v<Model>>& q,
     const Vec<dof_v<Model>>& qd, const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
-  const double k1 = 0.5 + p.r1;
+  const Vec<dof_v<Model>> k1 = p.r1.array() + 0.5;  // per joint; 0.5 + r1_i rounds alike
   BacksteppingErrorsT<dof_v<Model>> b;
   b.z1 = q - ref.xd;
-  b.alpha = ref.xd_dot - k1 * b.z1;
-  b.alpha_dot = ref.xd_ddot - k1 * (qd - ref.xd_dot);
+  b.alpha = ref.xd_dot - k1.cwiseProduct(b.z1);
+  b.alpha_dot = ref.xd_ddot - k1.cwiseProduct(qd - ref.xd_dot);
   b.z2 = qd - b.alpha;
   return b;
 }
@@ -225,11 +230,11 @@ struct BacksteppingLaw {
 
   static State initial_state(const Params& p) noexcept { return armctl::initial_state(p); }
 
-  /// τ of (9), −k2 z2 + C̄ α + Ḡ − Ŵᵀ S(Z) − 2κ(θ̂ + ½) z2 with Z = [q, q̇, α, α̇] and the
+  /// τ of (9), −k2 ∘ z2 + C̄ α + Ḡ − Ŵᵀ S(Z) − 2κ(θ̂ + ½) z2 with Z = [q, q̇, α, α̇] and the
   /// current Ŵ, θ̂ of `state`, at (q, q̇, reference sample); t unused. Fills `k`; returns τ.
   static V torque(const Params& p, const State& state, double /*t*/, const V& q, const V& qd,
                   const ReferenceSampleT<kDof>& ref, Terms& k) noexcept {
-    const double k2 = 0.5 + p.r2;
+    const V k2 = p.r2.array() + 0.5;  // per joint (9)
     k.b = backstepping_errors(p, q, qd, ref);
     const V& z2 = k.b.z2;
     Eigen::Matrix<double, 4 * kDof, 1> Z;
@@ -237,7 +242,7 @@ struct BacksteppingLaw {
     k.S = p.network.evaluate(Z);
     k.nn = state.W_hat.transpose() * k.S;
     k.nom = dynamics_terms(p.nominal, q, qd);
-    return -k2 * z2 + k.nom.C * k.b.alpha + k.nom.G - k.nn -
+    return -k2.cwiseProduct(z2) + k.nom.C * k.b.alpha + k.nom.G - k.nn -
            2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
   }
 

@@ -1,6 +1,6 @@
 // armctl/computed_torque_controller.hpp — baseline 2: computed torque on the nominal model.
 //
-//   e = q − x_d,  ė = q̇ − ẋ_d,  v = ẍ_d − Kd ė − Kp e
+//   e = q − x_d,  ė = q̇ − ẋ_d,  v = ẍ_d − Kd ė − Kp e   (Kp, Kd diagonal: elementwise)
 //   τ = M̄(q) v + C̄(q, q̇) q̇ + Ḡ(q)
 //
 // Not in the paper: a baseline for the comparison study (docs/STUDIES.md). M̄, C̄, Ḡ are the
@@ -35,8 +35,10 @@ namespace armctl {
 template <class Model = ArmParams>
 struct ComputedTorqueParamsT {
   static constexpr int kDof = dof_v<Model>;  ///< joint count n
-  double kp = 400.0;  ///< proportional gain Kp (s⁻², on the acceleration), > 0
-  double kd = 40.0;   ///< derivative gain Kd (s⁻¹), ≥ 0
+  /// Proportional gain Kp per joint (s⁻², on the acceleration, dim n; a scalar sets every
+  /// joint), > 0.
+  JointGains<kDof> kp = 400.0;
+  JointGains<kDof> kd = 40.0;  ///< derivative gain Kd per joint (s⁻¹, dim n), ≥ 0
   Model nominal = default_nominal<Model>();  ///< known model M̄, C̄, Ḡ (ArmParams: 60 %)
   SafetyParamsT<kDof> safety{};  ///< torque limits and measurement ranges (safety.hpp; off)
 
@@ -70,7 +72,8 @@ inline Vec<dof_v<Model>> lumped_uncertainty(const ComputedTorqueParamsT<Model>& 
                                             const Vec<dof_v<Model>>& qd,
                                             const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
   constexpr int NJ = dof_v<Model>;
-  const Vec<NJ> v = ref.xd_ddot - p.kd * (qd - ref.xd_dot) - p.kp * (q - ref.xd);
+  const Vec<NJ> v =
+      ref.xd_ddot - p.kd.cwiseProduct(qd - ref.xd_dot) - p.kp.cwiseProduct(q - ref.xd);
   const DynamicsTerms<NJ> tru = dynamics_terms(plant, q, qd);
   const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
   const Mat<NJ> dM = tru.M - nom.M;
@@ -104,7 +107,7 @@ struct ComputedTorqueLawT : NonAdaptiveLaw<dof_v<Model>, 3> {
                   const ReferenceSampleT<NJ>& ref, Terms& k) noexcept {
     k.e = q - ref.xd;
     k.edot = qd - ref.xd_dot;
-    k.v = ref.xd_ddot - p.kd * k.edot - p.kp * k.e;
+    k.v = ref.xd_ddot - p.kd.cwiseProduct(k.edot) - p.kp.cwiseProduct(k.e);
     const V& v = k.v;
     const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
     return nom.M * v + nom.C * qd + nom.G;
@@ -119,17 +122,11 @@ struct ComputedTorqueLawT : NonAdaptiveLaw<dof_v<Model>, 3> {
 /// The 2-link arm's computed-torque law.
 using ComputedTorqueLaw = ComputedTorqueLawT<ArmParams>;
 
-/// One control step (controller_step with ComputedTorqueLawT). Arguments as the adaptive
-/// controllers' step (t unused: the law is time-invariant; dt checked for the common
-/// interface, unused otherwise). Returns Status::ok, or a failure status with out.tau = the
-/// fault torque (zero by default) and `state` unchanged.
+/// step(ComputedTorqueParamsT, ...) is the baselines' step of controller.hpp, with this law.
 template <class Model>
-inline Status step(const ComputedTorqueParamsT<Model>& p, NonAdaptiveState<dof_v<Model>>& state,
-                   double t, const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
-                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
-                   NonAdaptiveOutput<dof_v<Model>, 3>& out) noexcept {
-  return controller_step<ComputedTorqueLawT<Model>>(p, state, t, q, qd, ref, dt, out);
-}
+struct NonAdaptiveLawOf<ComputedTorqueParamsT<Model>> {
+  using type = ComputedTorqueLawT<Model>;
+};
 
 /// The computed-torque controller on the nominal model type `Model`.
 template <class Model>

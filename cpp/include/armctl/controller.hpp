@@ -44,6 +44,7 @@
 #include <array>
 
 #include "armctl/disturbance_observer.hpp"
+#include "armctl/joint_gains.hpp"
 #include "armctl/model.hpp"
 #include "armctl/safety.hpp"
 #include "armctl/trajectory.hpp"
@@ -179,6 +180,24 @@ inline Status controller_step(const typename Law::Params& p, typename Law::State
   out.saturated = saturated;
   out.tau = tau;
   return Status::ok;
+}
+
+/// The law run by a params type of a law without adaptive estimates (the baselines): each
+/// baseline specialises it beside its law (`using type = ...`); empty for every other type, so
+/// that the one `step` below is only a candidate for those params.
+template <class Params>
+struct NonAdaptiveLawOf {};
+
+/// One control step of a baseline (PD, computed torque): controller_step with the law of its
+/// params. Arguments as the adaptive controllers' step (t unused: the laws are time-invariant;
+/// dt checked for the common interface, unused otherwise). Returns Status::ok, or a failure
+/// status with out.tau = the fault torque (zero by default) and `state` unchanged.
+template <class Params, class Law = typename NonAdaptiveLawOf<Params>::type>
+inline Status step(const Params& p, NonAdaptiveState<Law::kDof>& state, double t,
+                   const Vec<Law::kDof>& q, const Vec<Law::kDof>& qd,
+                   const ReferenceSampleT<Law::kDof>& ref, double dt,
+                   typename Law::Output& out) noexcept {
+  return controller_step<Law>(p, state, t, q, qd, ref, dt, out);
 }
 
 namespace detail {

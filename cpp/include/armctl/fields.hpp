@@ -23,6 +23,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "armctl/joint_gains.hpp"
 #include "armctl/types.hpp"
 
 namespace armctl {
@@ -31,7 +32,9 @@ namespace fields {
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// What a field holds (the `kind` of the Python `__fields__`).
-enum class Kind : int { real, integer, boolean, enumeration, vector, matrix, group };
+/// per_joint: a diagonal gain (JointGains<n>, joint_gains.hpp), one entry per joint, each checked
+/// against the rule and named `name[i]` in a message.
+enum class Kind : int { real, integer, boolean, enumeration, vector, matrix, group, per_joint };
 
 /// A requirement on a field's value (per entry for vectors and matrices). NaN is never
 /// accepted; ±inf only when allow_inf (and then still subject to the bounds: a lower bound
@@ -198,8 +201,14 @@ template <int R, int C, int O, int MR, int MC>
 struct is_eigen<Eigen::Matrix<double, R, C, O, MR, MC>> : std::true_type {};
 
 template <class M>
+struct is_per_joint : std::false_type {};
+template <int NJ>
+struct is_per_joint<JointGains<NJ>> : std::true_type {};
+
+template <class M>
 constexpr Kind kind_of() {
   if constexpr (std::is_same_v<M, double>) return Kind::real;
+  else if constexpr (is_per_joint<M>::value) return Kind::per_joint;
   else if constexpr (std::is_same_v<M, bool>) return Kind::boolean;
   else if constexpr (std::is_same_v<M, int>) return Kind::integer;
   else if constexpr (std::is_enum_v<M>) return Kind::enumeration;
@@ -240,7 +249,7 @@ struct SiblingLookup {
     if constexpr (std::is_same_v<M, double>) {
       value = obj.*(f.member);
       found = true;
-    } else if constexpr (is_eigen<M>::value) {
+    } else if constexpr (is_eigen<M>::value || is_per_joint<M>::value) {
       value = (obj.*(f.member)).coeff(index);
       found = true;
     }
@@ -266,6 +275,16 @@ bool real_ok(const T& obj, const Rule& r, double v, int index) noexcept {
   if (r.min_sibling != nullptr) {
     double lo = 0.0;
     if (sibling_value(obj, r.min_sibling, index < 0 ? 0 : index, lo) && !(v >= lo)) return false;
+  }
+  return true;
+}
+
+/// Every entry of `v` the same (NaN counts as equal to NaN).
+template <class V>
+bool uniform_entries(const V& v) noexcept {
+  for (Eigen::Index i = 1; i < v.size(); ++i) {
+    const double a = v.coeff(i), b = v.coeff(0);
+    if (!(a == b || (std::isnan(a) && std::isnan(b)))) return false;
   }
   return true;
 }
@@ -302,7 +321,7 @@ struct Validator {
     } else if constexpr (std::is_enum_v<M>) {
       ok = enum_ok(v);
       got = static_cast<double>(static_cast<int>(v));
-    } else if constexpr (is_eigen<M>::value) {
+    } else if constexpr (is_eigen<M>::value || is_per_joint<M>::value) {
       for (Eigen::Index i = 0; i < v.size() && ok; ++i) {
         if (!real_ok(obj, f.rule, v.coeff(i), int(i))) {
           ok = false;
@@ -310,6 +329,11 @@ struct Validator {
           index = int(i);
         }
       }
+    }
+    if constexpr (is_per_joint<M>::value) {
+      // A uniform gain (every joint the same bad value: the scalar spelling) is named without
+      // an entry, "r1: must be ...", like the paper's scalar; otherwise "r1[i]".
+      if (!ok && uniform_entries(v)) index = -1;
     }
     if (ok && f.extra != nullptr && !f.extra(obj)) {
       ok = false;
@@ -319,7 +343,7 @@ struct Validator {
       done = true;
       out.path[out.depth++] = f.name;
       out.rule = f.rule.text;
-      out.kind = kind_of<M>();
+      out.kind = (is_per_joint<M>::value && index < 0) ? Kind::real : kind_of<M>();
       out.got = got;
       out.index = index;
       out.has_got = !std::is_same_v<M, bool>;
@@ -374,7 +398,8 @@ const char* invalid_field_of(const T& obj) noexcept {
 
 /// Writes the message for `p` into buf (at most n bytes, NUL-terminated; truncated if short):
 /// "<root>.<path>: must be <rule> (got <value>)"; vectors and matrices read "every entry must
-/// be ...", a rule starting with "not " reads "must not be ...". Returns the length it wanted.
+/// be ...", a per-joint gain names its entry, "<root>.r1[6]: must be ... (got <value>)", a rule
+/// starting with "not " reads "must not be ...". Returns the length it wanted.
 inline int describe(const Problem& p, const char* root, char* buf, std::size_t n) noexcept {
   if (n == 0) return 0;
   buf[0] = '\0';
@@ -393,6 +418,11 @@ inline int describe(const Problem& p, const char* root, char* buf, std::size_t n
     if (i > 0 || (root != nullptr && *root != '\0')) put(".");
     put(p.path[i]);
   }
+  if (p.kind == Kind::per_joint && p.index >= 0) {
+    char idx[24];
+    std::snprintf(idx, sizeof idx, "[%d]", p.index);
+    put(idx);
+  }
   const char* rule = p.rule != nullptr ? p.rule : "valid";
   const bool entries = p.kind == Kind::vector || p.kind == Kind::matrix;
   put(entries ? ": every entry must " : ": must ");
@@ -407,7 +437,7 @@ inline int describe(const Problem& p, const char* root, char* buf, std::size_t n
     char num[64];
     if (p.kind == Kind::integer || p.kind == Kind::enumeration) {
       std::snprintf(num, sizeof num, " (got %.0f)", p.got);
-    } else if (p.index >= 0) {
+    } else if (p.index >= 0 && p.kind != Kind::per_joint) {
       std::snprintf(num, sizeof num, " (got %g at entry %d)", p.got, p.index);
     } else {
       std::snprintf(num, sizeof num, " (got %g)", p.got);

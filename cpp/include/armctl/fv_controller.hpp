@@ -2,7 +2,7 @@
 //
 //   e = q − x_d,  ė = q̇ − ẋ_d,  s = β e + ė,  L = β ė − ẍ_d,  φ = ‖S([q, q̇])‖ + 1
 //   o(t) = o0 exp(−o_rate t)
-//   τ = −r1 s + C̄ q̇ + Ḡ − C̄ s − M̄ L
+//   τ = −R1 s + C̄ q̇ + Ḡ − C̄ s − M̄ L,   R1 = diag(r1) (the paper's scalar r1: every entry r1)
 //       − 2 s θ̂² / sqrt(‖s‖² θ̂² + o²) − s â² φ² / sqrt(‖s‖² â² φ² + o²)            (19)
 //   θ̂̇ = 2‖s‖,  â̇ = ‖s‖ φ       (consistent with the proof (21)-(22), the default)
 //   â̇ = 2‖s‖,  θ̂̇ = ‖s‖ φ       (as printed in (19), AdaptiveLaw::printed)
@@ -70,7 +70,8 @@ template <int N, class Model = ArmParams>
 struct FVParams {
   static constexpr int kDof = dof_v<Model>;  ///< joint count n
   using Network = RbfNetwork<N, 2 * kDof>;
-  double r1 = 10.0;      ///< gain on s (19), > 0
+  /// Gain on s (19), per joint (diagonal R1 = diag(r1), dim n; a scalar sets every joint), > 0.
+  JointGains<kDof> r1 = 10.0;
   double beta = 10.0;    ///< the paper's β1 in s = β e + ė, > 0
   double o0 = 1.0;       ///< o(0) of o(t) = o0 exp(−o_rate t), > 0 (sec. 4.2: exp(−0.2 t))
   double o_rate = 0.2;   ///< decay rate of o(t), ≥ 0
@@ -108,7 +109,7 @@ struct FVParams {
   /// must not exceed the preset's cap for the current nominal model and r1.
   static bool hardened_cap_ok(const FVParams& p) noexcept {
     if (!(p.hardened_dt > 0.0 && p.hardened_dt <= kMaxDt)) return true;
-    if (invalid_model(p.nominal) != nullptr || !(std::isfinite(p.r1) && p.r1 > 0.0)) return true;
+    if (invalid_model(p.nominal) != nullptr || !gains_valid(p.r1)) return true;
     return !(p.robust_gain_max > hardened_robust_gain_max(p, p.hardened_dt) * (1.0 + 1e-12));
   }
 
@@ -118,8 +119,8 @@ struct FVParams {
     using fields::field;
     using fields::group;
     using P = FVParams;
-    v(field("r1", &P::r1, fields::positive(), "N m s/rad", "gain on the filtered variable s",
-            "(19)"));
+    v(field("r1", &P::r1, fields::positive(), "N m s/rad",
+            "gain on the filtered variable s, per joint (diagonal)", "(19)"));
     v(field("beta", &P::beta, fields::positive(), "1/s", "beta1 of s = beta1 e + e_dot",
             "sec. 3.2, sec. 4.2"));
     v(field("o0", &P::o0, fields::positive(), "N m rad/s", "o(0) of o(t) = o0 exp(-o_rate t)",
@@ -157,7 +158,7 @@ struct FVParams {
     v(field("robust_gain_max", &P::robust_gain_max,
             fields::positive_or_inf().with_text(
                 "> 0 (inf allowed) and, on hardened params (hardened_dt > 0), at most the "
-                "preset's cap max(lambda_min(M_bar)/hardened_dt - r1, 0.1) for the current "
+                "preset's cap max(lambda_min(M_bar)/hardened_dt - max(r1), 0.1) for the current "
                 "nominal and r1 (call hardened(dt, params) again after changing them in place)"),
             "N m s/rad",
             "cap on the small-|s| gain (2 theta_hat^2 + a_hat^2 phi^2)/o, enforced by raising o "
@@ -217,11 +218,13 @@ inline double max_loop_gain(const Model& nominal, double dt, double factor = 1.0
 }
 
 /// The robust-gain cap of the hardened preset for p.nominal, p.r1 and dt (REALTIME.md): the
-/// one-period bound max_loop_gain(nominal, dt, kHardenedGainFactor) minus r1, never below
-/// kHardenedMinRobustGain.
+/// one-period bound max_loop_gain(nominal, dt, kHardenedGainFactor) minus the largest joint's
+/// r1, never below kHardenedMinRobustGain. The robust terms of (19) are a scalar gain times s
+/// (the same on every joint), so their cap is one number: the joint with the largest r1 leaves
+/// the least room (docs/DESIGN.md, "Per-joint gains"); with equal r1 it is the scalar case.
 template <int N, class Model>
 inline double hardened_robust_gain_max(const FVParams<N, Model>& p, double dt) noexcept {
-  return std::max(max_loop_gain(p.nominal, dt, kHardenedGainFactor) - p.r1,
+  return std::max(max_loop_gain(p.nominal, dt, kHardenedGainFactor) - p.r1.maxCoeff(),
                   kHardenedMinRobustGain);
 }
 
@@ -333,7 +336,8 @@ struct FVLaw {
     // The terms of (19) in its printed order and grouping, as armctl.reference computes them
     // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
     // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
-    return -p.r1 * s + Cn * qd + k.nom.G - Cn * s - k.nom.M * L -
+    // −R1 s elementwise: −(r1_i s_i) rounds like the scalar (−r1) s_i (negation is exact).
+    return -p.r1.cwiseProduct(s) + Cn * qd + k.nom.G - Cn * s - k.nom.M * L -
            2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) - s * ap2 / std::sqrt(ns2 * ap2 + o2);
   }
 

@@ -1,12 +1,13 @@
 // armctl/pd_controller.hpp — baseline 1: PD feedback plus nominal gravity compensation.
 //
 //   e = q − x_d,  ė = q̇ − ẋ_d
-//   τ = −Kp e − Kd ė + Ḡ(q)
+//   τ = −Kp e − Kd ė + Ḡ(q),   Kp = diag(kp), Kd = diag(kd) (elementwise products)
 //
 // Not in the paper: a baseline for the comparison study (docs/STUDIES.md). Ḡ is the gravity of
 // the nominal (known-fraction) model, the same Ḡ the adaptive controllers of (9) and (19) use,
-// so the comparison is at equal model knowledge. Kp, Kd are scalars (the same gain on every
-// joint), like the gains of (9) and (19). Generic over the model (PDParamsT<Model>, n joints).
+// so the comparison is at equal model knowledge. Kp, Kd are per-joint (diagonal) gains, like
+// r1, r2 of (9) and (19); a scalar sets every joint (joint_gains.hpp). Generic over the model
+// (PDParamsT<Model>, n joints).
 //
 // Defaults Kp = 100 N m/rad, Kd = 20 N m s/rad (a choice of this project, the paper gives no
 // baseline): stiffness comparable with the backstepping loop (k1 k2 ≈ 110, k2 ≈ 10.5), and
@@ -35,8 +36,8 @@ namespace armctl {
 template <class Model = ArmParams>
 struct PDParamsT {
   static constexpr int kDof = dof_v<Model>;  ///< joint count n
-  double kp = 100.0;  ///< proportional gain Kp (N m/rad), > 0
-  double kd = 20.0;   ///< derivative gain Kd (N m s/rad), ≥ 0
+  JointGains<kDof> kp = 100.0;  ///< proportional gain Kp per joint (N m/rad, dim n), > 0
+  JointGains<kDof> kd = 20.0;   ///< derivative gain Kd per joint (N m s/rad, dim n), ≥ 0
   Model nominal = default_nominal<Model>();  ///< known model Ḡ (ArmParams: 60 %, sec. 4)
   SafetyParamsT<kDof> safety{};  ///< torque limits and measurement ranges (safety.hpp; off)
 
@@ -102,7 +103,8 @@ struct PDLawT : NonAdaptiveLaw<dof_v<Model>, 2> {
                   const ReferenceSampleT<NJ>& ref, Terms& k) noexcept {
     k.e = q - ref.xd;
     k.edot = qd - ref.xd_dot;
-    return -p.kp * k.e - p.kd * k.edot + gravity(p.nominal, q);
+    // Elementwise: −(kp_i e_i) rounds like the scalar (−kp) e_i (negation is exact).
+    return -p.kp.cwiseProduct(k.e) - p.kd.cwiseProduct(k.edot) + gravity(p.nominal, q);
   }
   /// Writes e, ė into `out` (there is no state to update).
   static void commit(const Terms& k, const Estimates&, State&, Output& out) noexcept {
@@ -113,17 +115,11 @@ struct PDLawT : NonAdaptiveLaw<dof_v<Model>, 2> {
 /// The 2-link arm's PD law.
 using PDLaw = PDLawT<ArmParams>;
 
-/// One control step (controller_step with PDLawT). Arguments as the adaptive controllers' step
-/// (t unused: the law is time-invariant; dt checked for the common interface, unused
-/// otherwise). Returns Status::ok, or a failure status with out.tau = the fault torque (zero by
-/// default) and `state` unchanged.
+/// step(PDParamsT, ...) is the baselines' step of controller.hpp, with this law.
 template <class Model>
-inline Status step(const PDParamsT<Model>& p, NonAdaptiveState<dof_v<Model>>& state, double t,
-                   const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
-                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
-                   NonAdaptiveOutput<dof_v<Model>, 2>& out) noexcept {
-  return controller_step<PDLawT<Model>>(p, state, t, q, qd, ref, dt, out);
-}
+struct NonAdaptiveLawOf<PDParamsT<Model>> {
+  using type = PDLawT<Model>;
+};
 
 /// The PD + gravity-compensation controller on the nominal model type `Model`.
 template <class Model>

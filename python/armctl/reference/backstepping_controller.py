@@ -30,6 +30,11 @@ def _gain(default, doc, eq="(9)", positive=True):
     return fl.real(default, "1", doc, eq, min=0.0, min_inclusive=not positive)
 
 
+def _joint_gain(default, doc, eq="(9)"):
+    return fl.per_joint(default, "1", doc + ", per joint (a real: every joint)", eq, min=0.0,
+                        min_inclusive=False)
+
+
 @dataclass(eq=False)
 class BacksteppingParams(fl.Validated):
     """Gains and models of the backstepping controller (sec. 3.1, values of sec. 4.1).
@@ -39,8 +44,9 @@ class BacksteppingParams(fl.Validated):
     (``||W||_F <= W_bound``, radial scaling), applied after each Euler step.
     """
 
-    r1: float = _gain(10.0, "design gain of the virtual control, k1 = (1 + 2 r1)/2", "(7)")
-    r2: float = _gain(10.0, "design gain of the z2 feedback, k2 = (1 + 2 r2)/2")
+    r1: float | np.ndarray = _joint_gain(
+        10.0, "design gain of the virtual control, k1 = (1 + 2 r1)/2", "(7)")
+    r2: float | np.ndarray = _joint_gain(10.0, "design gain of the z2 feedback, k2 = (1 + 2 r2)/2")
     kappa: float = _gain(0.3, "robust gain (the paper's l1)")
     sigma1: float = _gain(0.002, "leakage of the NN weight law", positive=False)
     sigma2: float = _gain(0.1, "leakage of the disturbance-bound law", positive=False)
@@ -133,7 +139,7 @@ class BacksteppingController(Controller):
     def _errors(self, q, qd, ref: ReferenceSample):
         """Tracking errors and virtual control, (7): returns z1, z2, alpha, alpha_dot."""
         p = self.params
-        k1 = (1.0 + 2.0 * p.r1) / 2.0
+        k1 = (1.0 + 2.0 * fl.as_diagonal(p.r1, len(q))) / 2.0  # per joint, entrywise
         z1 = q - ref.xd
         alpha = ref.xd_dot - k1 * z1  # (7)
         # d/dt of (7) with z1_dot = qd - xd_dot (exact, no differentiation of signals)
@@ -144,7 +150,7 @@ class BacksteppingController(Controller):
     def _torque(self, t, q, qd, ref: ReferenceSample):
         """Torque (9) with the current estimates (t unused: the law is time-invariant)."""
         p = self.params
-        k2 = (1.0 + 2.0 * p.r2) / 2.0
+        k2 = (1.0 + 2.0 * fl.as_diagonal(p.r2, len(q))) / 2.0  # per joint, entrywise
         z1, z2, alpha, alpha_dot = self._errors(q, qd, ref)
         Z = np.concatenate([q, qd, alpha, alpha_dot])  # NN input (4n-vector), DESIGN.md defaults
         S = p.network.evaluate(Z)

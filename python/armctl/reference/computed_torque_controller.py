@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
 from armctl.reference.dynamics import coriolis, gravity, inertia, joint_vector
@@ -23,8 +25,8 @@ class ComputedTorqueParams(ForModel, fl.Validated):
     """Gains and model of the computed-torque baseline on the nominal model:
     ``tau = Mbar (xd_ddot - kd e_dot - kp e) + Cbar qd + Gbar``."""
 
-    kp: float = _CT[0]
-    kd: float = _CT[1]
+    kp: float | np.ndarray = _CT[0]
+    kd: float | np.ndarray = _CT[1]
     nominal: ArmParams = _CT[2]
     safety: SafetyParams = _CT[3]
 
@@ -42,7 +44,8 @@ class ComputedTorqueController(Controller):
         p = self.params
         e = q - ref.xd
         edot = qd - ref.xd_dot
-        v = ref.xd_ddot - p.kd * edot - p.kp * e
+        n = len(q)  # Kp = diag(kp), Kd = diag(kd): entrywise products
+        v = ref.xd_ddot - fl.as_diagonal(p.kd, n) * edot - fl.as_diagonal(p.kp, n) * e
         return e, edot, v
 
     def _torque(self, t, q, qd, ref: ReferenceSample):

@@ -35,7 +35,7 @@ _META = "armctl"
 class Spec:
     """What one field accepts (the name comes from the dataclass field)."""
 
-    kind: str  # "real" | "int" | "bool" | "enum" | "vector" | "matrix" | "group"
+    kind: str  # "real" | "int" | "bool" | "enum" | "vector" | "matrix" | "group" | "per_joint"
     type: str  # Python type name, enum class name or group class name
     unit: str = "1"
     doc: str = ""
@@ -120,6 +120,25 @@ def matrix(default: Callable, unit: str, doc: str, equation: str = "", shape=(2,
     return _field(default, Spec("matrix", "ndarray", unit, doc, equation, shape=shape, **bounds))
 
 
+def _joint_count(obj) -> int:
+    """n of the object's nominal model (2, the paper's arm, while it has none)."""
+    dof = getattr(getattr(obj, "nominal", None), "dof", 2)
+    return dof if isinstance(dof, int) and dof >= 1 else 2
+
+
+def per_joint(default: float, unit: str, doc: str, equation: str = "", **bounds):
+    """A per-joint (diagonal) gain: a real (the same on every joint, kept as a float) or a
+    sequence of n = nominal.dof entries (kept as a read-only float array); each entry is
+    checked against the bounds, a bad one named ``path[i]`` (all equal: ``path``)."""
+    return _field(default, Spec("per_joint", "ndarray", unit, doc, equation,
+                                shape=lambda obj: (_joint_count(obj),), **bounds))
+
+
+def as_diagonal(gain, n: int) -> np.ndarray:
+    """A per-joint gain as its diagonal, shape (n,) (a real: every joint)."""
+    return np.broadcast_to(np.asarray(gain, dtype=float), (n,))
+
+
 def group(default: Callable, cls, doc: str, equation: str = "", extra=None, accepts=None):
     """A nested params object of class ``cls`` (validated by its own fields); ``accepts``: a
     wider class (or ``isinstance`` target) the value may have instead (a nominal model)."""
@@ -193,7 +212,10 @@ def _check_value(path: str, name: str, spec: Spec, value, obj, normalised: dict)
         if value not in (spec.choices or ()):
             raise ValueError(f"{bad} (got {value!r})")
         return value
-    if spec.kind in ("real", "int"):
+    scalar_gain = spec.kind == "per_joint" and _is_real_scalar(value)
+    if scalar_gain:
+        arr = np.array(float(value))
+    elif spec.kind in ("real", "int"):
         if not _is_real_scalar(value) or (spec.kind == "int" and not isinstance(
                 value, (int, np.integer))):
             raise TypeError(f"{bad} (got {type(value).__name__})")
@@ -221,9 +243,13 @@ def _check_value(path: str, name: str, spec: Spec, value, obj, normalised: dict)
     if spec.extra is not None:
         ok &= bool(spec.extra[1](arr, obj))
     if not np.all(ok):
-        shown = value if spec.kind in ("real", "int") else arr.tolist()
+        if spec.kind == "per_joint" and arr.ndim == 1 and not np.all(arr == arr[0]) and not (
+                np.all(np.isnan(arr))):
+            i = int(np.flatnonzero(~ok)[0])  # the first bad joint, named as in the core
+            raise ValueError(f"{path}[{i}]: must be {spec.rule()} (got {float(arr[i])!r})")
+        shown = value if spec.kind in ("real", "int") or scalar_gain else arr.tolist()
         raise ValueError(f"{bad} (got {shown!r})")
-    if spec.kind == "real":
+    if spec.kind == "real" or scalar_gain:
         return float(arr)
     if spec.kind == "int":
         return int(arr)
@@ -300,7 +326,9 @@ def table(cls, instance=None) -> tuple[dict, ...]:
     rows = []
     for name, spec in specs(cls):
         value = getattr(obj, name)
-        array = spec.kind in ("vector", "matrix")
+        array = spec.kind in ("vector", "matrix", "per_joint")
+        if spec.kind == "per_joint":  # the diagonal (n,), as the core reads it
+            value = as_diagonal(value, spec.shape(obj)[0])
         rows.append({
             "name": name, "kind": spec.kind, "type": spec.type,
             "default": None if spec.kind == "group" else _plain(value),

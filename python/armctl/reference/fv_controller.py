@@ -51,18 +51,33 @@ def max_loop_gain(nominal, dt: float, factor: float = 1.0) -> float:
     return factor * min_inertia_eigenvalue(nominal) / dt
 
 
+def _largest_r1(p) -> float:
+    """The largest joint's r1 (the robust terms' gain is one scalar on every joint, so the
+    joint with the largest r1 leaves the least room under the bound)."""
+    return float(np.max(np.asarray(p.r1, dtype=float)))
+
+
 def _hardened_cap(p) -> float:
-    """The robust-gain cap of the hardened preset for p.nominal, p.r1 and p.hardened_dt."""
-    return max(max_loop_gain(p.nominal, p.hardened_dt, HARDENED_GAIN_FACTOR) - p.r1,
+    """The robust-gain cap of the hardened preset for p.nominal, p.r1 and p.hardened_dt:
+    ``max(lambda_min(Mbar)/dt - max_i r1_i, 0.1)``."""
+    return max(max_loop_gain(p.nominal, p.hardened_dt, HARDENED_GAIN_FACTOR) - _largest_r1(p),
                HARDENED_MIN_ROBUST_GAIN)
+
+
+def _r1_valid(r1) -> bool:
+    try:
+        arr = np.asarray(r1, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return arr.ndim <= 1 and arr.size >= 1 and bool(np.all(np.isfinite(arr) & (arr > 0)))
 
 
 def _cap_not_stale(value, p) -> bool:
     """While hardened_dt > 0, robust_gain_max may not exceed the preset's cap (a stale cap
     after the nominal model or r1 changed)."""
     dt = getattr(p, "hardened_dt", 0.0)
-    if not (fl._is_real_scalar(dt) and 0.0 < dt <= _limits.MAX_DT and fl._is_real_scalar(p.r1)
-            and math.isfinite(p.r1) and is_model(p.nominal)):
+    if not (fl._is_real_scalar(dt) and 0.0 < dt <= _limits.MAX_DT and _r1_valid(p.r1)
+            and is_model(p.nominal)):
         return True  # hardened_dt itself is checked on its own line
     return bool(value <= _hardened_cap(p) * (1.0 + 1e-12))
 
@@ -86,8 +101,9 @@ class FVParams(fl.Validated):
     safety) are all off by default.
     """
 
-    r1: float = fl.real(10.0, "N m s/rad", "feedback gain on s", "(19)", min=0.0,
-                        min_inclusive=False)
+    r1: float | np.ndarray = fl.per_joint(
+        10.0, "N m s/rad", "feedback gain on s, per joint (a real: every joint)", "(19)",
+        min=0.0, min_inclusive=False)
     beta: float = fl.real(10.0, "1/s", "the paper's beta1 in s = beta e + e_dot", "sec. 3.2",
                           min=0.0, min_inclusive=False)
     o0: float = fl.real(1.0, "N m", "o(0) of o(t) = o0 exp(-o_rate t)", "sec. 4.2", min=0.0,
@@ -145,7 +161,7 @@ class FVParams(fl.Validated):
         a_hat and theta_hat projected onto [0, 10] with leakage 0.01, observer on at 50 rad/s.
         No torque limits (set ``safety``)."""
         p = cls(**overrides)
-        return replace(p, robust_gain_max=max(max_loop_gain(p.nominal, dt) - p.r1,
+        return replace(p, robust_gain_max=max(max_loop_gain(p.nominal, dt) - _largest_r1(p),
                                               HARDENED_MIN_ROBUST_GAIN),
                        o_min=1e-3, a_min=0.0, a_max=10.0, theta_min=0.0, theta_max=10.0,
                        sigma_a=0.01, sigma_theta=0.01, hardened_dt=float(dt),
@@ -222,9 +238,10 @@ class FVController(Controller):
         g_bar = gravity(p.nominal, q)
         th = self.theta_hat
         a_phi = self.a_hat * phi
+        r1 = fl.as_diagonal(p.r1, len(s))  # R1 = diag(r1): R1 s is r1 * s entrywise
         # (19)
         tau = (
-            -p.r1 * s
+            -r1 * s
             + c_bar @ qd
             + g_bar
             - c_bar @ s

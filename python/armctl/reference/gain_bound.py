@@ -8,9 +8,13 @@ the 2-link arm, over sampled configurations for a PinModel):
 
     K <= KGAIN_BOUND_FACTOR * lambda_min(Mbar) / dt,   KGAIN_BOUND_FACTOR = 2.
 
-The gains checked: FV (19): r1, then r1 + robust_gain_max when the cap is finite; backstepping
-(9): k2 = (1 + 2 r2)/2, then k2 + 2 kappa (theta_hat0 + 1/2).  The mode that leaves the bound
-first is the eigenvector of lambda_min(Mbar(q = 0)); the message names its dominant joint.
+The gains checked, per joint i (r1, r2 are per-joint gains; the bound is the same for every
+joint, which makes it sufficient: ``max_i K_i <= 2 lambda_min / dt`` bounds
+``lambda_max(Mbar^-1 K)``): FV (19): r1_i, then r1_i + robust_gain_max when the cap is finite;
+backstepping (9): k2_i = (1 + 2 r2_i)/2, then k2_i + 2 kappa (theta_hat0 + 1/2).  The message
+names the gain and the joint with the largest gain, ``r1[j]``; a gain equal on every joint is
+named ``r1`` with the joint dominating the eigenvector of lambda_min(Mbar(q = 0)), the mode
+that leaves the bound first.
 """
 
 from __future__ import annotations
@@ -29,13 +33,15 @@ KGAIN_BOUND_FACTOR = 2.0
 
 
 class GainBoundProblem(NamedTuple):
-    """The first gain over the bound: the params field, the joint (0-based) dominating the
-    limiting mode, the total linear gain K and the bound [N m s/rad]."""
+    """The first gain over the bound: the params field, the joint (0-based) whose gain is over
+    (for a gain equal on every joint: the one dominating the limiting mode), the total linear
+    gain K on it and the bound [N m s/rad], and whether the gain is equal on every joint."""
 
     gain: str
     joint: int
     gain_value: float
     bound: float
+    uniform: bool = True
 
 
 def limiting_joint(nominal) -> int:
@@ -44,9 +50,16 @@ def limiting_joint(nominal) -> int:
     return int(np.argmax(np.abs(v[:, 0])))
 
 
-def _exceeds(gain: str, k: float, bound: float, nominal):
-    return GainBoundProblem(gain, limiting_joint(nominal), float(k), float(bound)) \
-        if k > bound else None
+def _exceeds(gain: str, k, bound: float, nominal):
+    """The problem when some joint's total gain ``k`` (a real: every joint, or shape (n,)) is
+    over ``bound``."""
+    k = np.broadcast_to(np.asarray(k, dtype=float), (nominal.dof,))
+    j = int(np.argmax(k))
+    if not k[j] > bound:
+        return None
+    uniform = bool(np.all(k == k[j]))
+    return GainBoundProblem(gain, limiting_joint(nominal) if uniform else j, float(k[j]),
+                            float(bound), uniform)
 
 
 def gain_bound_problem(params, dt: float) -> GainBoundProblem | None:
@@ -59,12 +72,13 @@ def gain_bound_problem(params, dt: float) -> GainBoundProblem | None:
         return None
     bound = max_loop_gain(params.nominal, dt, KGAIN_BOUND_FACTOR)
     if name == "FVParams":
-        prob = _exceeds("r1", params.r1, bound, params.nominal)
+        r1 = np.asarray(params.r1, dtype=float)
+        prob = _exceeds("r1", r1, bound, params.nominal)
         if prob is None and math.isfinite(params.robust_gain_max):
-            prob = _exceeds("robust_gain_max", params.r1 + params.robust_gain_max, bound,
+            prob = _exceeds("robust_gain_max", r1 + params.robust_gain_max, bound,
                             params.nominal)
         return prob
-    k2 = 0.5 + params.r2
+    k2 = 0.5 + np.asarray(params.r2, dtype=float)
     prob = _exceeds("r2", k2, bound, params.nominal)
     if prob is None:
         prob = _exceeds("kappa", k2 + 2.0 * params.kappa * (params.theta_hat0 + 0.5), bound,
@@ -78,6 +92,11 @@ def describe(prob: GainBoundProblem | None, root: str = "") -> str:
     if prob is None:
         return ""
     head = f"{root}.{prob.gain}" if root else prob.gain
+    if not prob.uniform:
+        return (f"{head}[{prob.joint}]: the loop gain {prob.gain_value:g} N m s/rad of joint "
+                f"{prob.joint} (counted from 0) exceeds the one-period bound 2 "
+                f"lambda_min(M_bar)/dt = {prob.bound:g} N m s/rad (the sampled loop would "
+                "diverge): lower the gain or the control period")
     return (f"{head}: the loop gain {prob.gain_value:g} N m s/rad exceeds the one-period bound "
             f"2 lambda_min(M_bar)/dt = {prob.bound:g} N m s/rad (the sampled loop would "
             f"diverge; the limiting mode moves mostly joint {prob.joint}, counted from 0): "

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
 from armctl.reference.dynamics import Model, gravity, joint_vector
@@ -18,9 +20,9 @@ def baseline_fields(kp: float, kp_unit: str, kd: float, kd_unit: str, model: str
     """kp > 0, kd >= 0, the nominal model and the safety layer of a baseline (defaults: this
     project's choice, not in the paper)."""
     return (
-        fl.real(kp, kp_unit, "proportional gain (not in the paper)", "", min=0.0,
-                min_inclusive=False),
-        fl.real(kd, kd_unit, "derivative gain (not in the paper)", "", min=0.0),
+        fl.per_joint(kp, kp_unit, "proportional gain, per joint (not in the paper)", "",
+                     min=0.0, min_inclusive=False),
+        fl.per_joint(kd, kd_unit, "derivative gain, per joint (not in the paper)", "", min=0.0),
         fl.group(default_nominal, ArmParams, f"the known model ({model}; 60 %)", "sec. 4",
                  accepts=Model),
         fl.group(SafetyParams, SafetyParams,
@@ -47,8 +49,8 @@ class PDParams(ForModel, fl.Validated):
     """Gains and model of the PD + nominal gravity compensation baseline:
     ``tau = -kp e - kd e_dot + Gbar(q)``, ``e = q - xd``."""
 
-    kp: float = _PD[0]
-    kd: float = _PD[1]
+    kp: float | np.ndarray = _PD[0]
+    kd: float | np.ndarray = _PD[1]
     nominal: ArmParams = _PD[2]
     safety: SafetyParams = _PD[3]
 
@@ -67,7 +69,8 @@ class PDController(Controller):
         p = self.params
         e = q - ref.xd
         edot = qd - ref.xd_dot
-        tau = -p.kp * e - p.kd * edot + gravity(p.nominal, q)
+        n = len(q)  # Kp = diag(kp), Kd = diag(kd): entrywise products
+        tau = -fl.as_diagonal(p.kp, n) * e - fl.as_diagonal(p.kd, n) * edot + gravity(p.nominal, q)
         return tau, {"e": e, "edot": edot}
 
     def lumped_uncertainty(
