@@ -44,31 +44,36 @@ def _version() -> str:
 
 # figures are drawn in worker processes (fork) that read the runs from this module global
 _FIG_RESULTS: list = []
-# the thread importing armctl.plots (matplotlib) in the background, see _preload_plots
+# the thread importing matplotlib in the background, see _preload_plots
 _plots_loader: threading.Thread | None = None
 
 
-def _import_quietly(name: str) -> None:
-    try:
-        importlib.import_module(name)
-    except BaseException:  # noqa: BLE001 - the main thread's own import reports it
-        pass
+def _import_quietly(names) -> None:
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except BaseException:  # noqa: BLE001 - the main thread's own import reports it
+            return
 
 
 def _preload_plots() -> None:
-    """Starts importing matplotlib (through :mod:`armctl.plots`) on a thread, so the import
-    (a quarter of a second, the largest part of the start-up) overlaps the first run's loop,
-    which releases the GIL. :func:`_plots` joins it before anything draws or forks."""
+    """Starts importing matplotlib (:data:`armctl.plots.MATPLOTLIB_MODULES`) on a thread, so
+    the import (a quarter of a second, the largest part of the start-up) overlaps the first
+    run's loop, which releases the GIL. :func:`_plots` joins it before anything draws or
+    forks."""
     global _plots_loader
-    if _plots_loader is None and "armctl.plots" not in sys.modules:
-        _plots_loader = threading.Thread(target=_import_quietly, args=("armctl.plots",),
-                                         name="armctl-import-plots", daemon=True)
+    from armctl import plots
+
+    if _plots_loader is None and not all(m in sys.modules for m in plots.MATPLOTLIB_MODULES):
+        _plots_loader = threading.Thread(target=_import_quietly,
+                                         args=(plots.MATPLOTLIB_MODULES,),
+                                         name="armctl-import-matplotlib", daemon=True)
         _plots_loader.start()
 
 
 def _plots():
-    """:mod:`armctl.plots`, once the background import (if any) has ended: no thread of
-    this module runs after this returns, so a fork is safe."""
+    """:mod:`armctl.plots`, once the background import of matplotlib (if any) has ended: no
+    thread of this module runs after this returns, so a fork is safe."""
     global _plots_loader
     if _plots_loader is not None:
         _plots_loader.join()

@@ -15,7 +15,9 @@ A 10 kHz, 20 s run has 200,001 samples per signal, far more than a figure has pi
 Every curve goes through :func:`minmax_envelope` first: per pixel column it keeps the smallest
 and the largest sample, in time order, so the drawn line covers exactly the band the full
 signal would cover (chattering stays visible as a band) at a fraction of the drawing cost.
-Drawing many figures in turn, :func:`reusing_figures` recycles one figure per layout (its axes,
+matplotlib itself is imported when the first figure is drawn (:data:`MATPLOTLIB_MODULES`), not
+with this module, so the command line starts without it. Drawing many figures in turn,
+:func:`reusing_figures` recycles one figure per layout (its axes,
 ticks and canvas), with the same pixels as new figures at about a fifth less CPU time.
 
 The paper's own numbering repeats "Fig. 11" for the FV adaptive parameters; here that figure
@@ -27,14 +29,20 @@ from __future__ import annotations
 from collections.abc import Iterable
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
+
+if TYPE_CHECKING:  # matplotlib is imported when the first figure is drawn (see _new)
+    from matplotlib.figure import Figure
 
 from armctl import registry
 from armctl.output import rate_label, rate_tag  # noqa: F401  (part of this module's API)
 from armctl.registry import PAPER_CONTROLLERS, PRESET_COLOURS, REGISTRY
 
+#: The matplotlib modules a figure needs (the figure, the Agg canvas that writes the PNG),
+#: imported on first use; :mod:`armctl.paper` imports them ahead on a thread.
+MATPLOTLIB_MODULES = ("matplotlib.figure", "matplotlib.backends.backend_agg")
 #: Resolution of every written figure (dots per inch).
 DPI = 150
 #: Default figure size (inches): 1080 x 690 px at :data:`DPI`.
@@ -175,6 +183,8 @@ def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE, sharex: bool = True):
     if _REUSE is not None and key in _REUSE:
         fig = _REUSE[key]
         return fig, _recycle(fig, nrows, ncols)
+    from matplotlib.figure import Figure  # here, so `import armctl.plots` stays light
+
     fig = Figure(figsize=figsize, dpi=DPI)
     fig.subplots_adjust(**MARGINS)
     axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
