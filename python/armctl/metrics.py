@@ -84,25 +84,36 @@ def final_estimates(result) -> dict[str, float]:
     return out
 
 
-def max_abs_signal(result) -> float:
-    """The largest magnitude of any recorded signal (plant, reference, τ, μ and internals)."""
-    peak = 0.0
+def _signal_extremes(result) -> list[tuple[float, float]]:
+    """(min, max) of every non-empty recorded signal: two passes over each array and no
+    temporary |x| (NaN propagates through both, so a NaN or an infinity shows in them)."""
+    out = []
     for value in result.signals().values():
         a = np.asarray(value, dtype=float)
         if a.size:
-            peak = max(peak, float(np.max(np.abs(a))))
+            out.append((a.min(), a.max()))
+    return out
+
+
+def _peak(lo, hi) -> float:
+    """max |x| from min and max: exact (negation is), NaN when either is NaN."""
+    return float(np.maximum(-lo, hi))
+
+
+def max_abs_signal(result, _extremes=None) -> float:
+    """The largest magnitude of any recorded signal (plant, reference, τ, μ and internals)."""
+    peak = 0.0
+    for lo, hi in _signal_extremes(result) if _extremes is None else _extremes:
+        peak = max(peak, _peak(lo, hi))
     return peak
 
 
-def is_bounded(result, bound: float = BOUND) -> bool:
+def is_bounded(result, bound: float = BOUND, _extremes=None) -> bool:
     """True when the run completed and every recorded signal is finite and below ``bound``."""
     if not result.ok:
         return False
-    for value in result.signals().values():
-        a = np.asarray(value, dtype=float)
-        if a.size and not (np.all(np.isfinite(a)) and np.max(np.abs(a)) < bound):
-            return False
-    return True
+    return all(np.isfinite(lo) and np.isfinite(hi) and _peak(lo, hi) < bound
+               for lo, hi in (_signal_extremes(result) if _extremes is None else _extremes))
 
 
 def window_max_error(result, window: float = WINDOW) -> list[dict]:
@@ -111,15 +122,17 @@ def window_max_error(result, window: float = WINDOW) -> list[dict]:
     out = []
     if not len(t):
         return out
+    abs_e = np.abs(result.error)
     start = 0.0
     while start < t[-1] - 1e-9:
         stop = start + window
-        m = (t >= start - 1e-9) & (t < stop - 1e-9)
-        if stop >= t[-1] - 1e-9:
-            m = t >= start - 1e-9
-        if m.any():
+        # the samples with start <= t < stop (up to 1e-9 s), t in time order: a slice
+        lo = int(np.searchsorted(t, start - 1e-9, side="left"))
+        hi = len(t) if stop >= t[-1] - 1e-9 else int(np.searchsorted(t, stop - 1e-9,
+                                                                       side="left"))
+        if hi > lo:
             out.append({"from": start, "to": min(stop, float(t[-1])),
-                        "max_abs_e": _per_joint(np.max(np.abs(result.error[m]), axis=0))})
+                        "max_abs_e": _per_joint(np.max(abs_e[lo:hi], axis=0))})
         start = stop
     return out
 
@@ -181,8 +194,22 @@ def bound_fraction(result, t_from: float | None = T_FROM) -> float:
     return float(np.mean(mu_norm <= np.asarray(result.internals["a_phi"])[m]))
 
 
+class _ErrorOnce:
+    """``result`` with its tracking error (a property computing q − x_d on every read)
+    computed once, for the several metrics of :func:`summarize` that read it."""
+
+    def __init__(self, result):
+        self._result = result
+        self.error = result.error
+
+    def __getattr__(self, name):
+        return getattr(self._result, name)
+
+
 def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
     """Every metric of one run, as a JSON-able dict."""
+    result = _ErrorOnce(result)
+    extremes = _signal_extremes(result)
     windows = window_max_error(result)
     out = {
         "controller": result.controller,
@@ -203,8 +230,8 @@ def summarize(result, t_from: float = T_FROM, bound: float = BOUND) -> dict:
         "final_estimates": final_estimates(result),
         "n_adaptive_parameters": int(result.n_adaptive_parameters),
         "bound": float(bound),
-        "max_abs_signal": max_abs_signal(result),
-        "bounded": is_bounded(result, bound),
+        "max_abs_signal": max_abs_signal(result, extremes),
+        "bounded": is_bounded(result, bound, extremes),
         "tracks": tracks(result, t_from),
         "windows": windows,
         "error_decreasing": error_decreasing(windows),
