@@ -340,6 +340,7 @@ def test_sweep_row_columns_recomputed_independently(controller):
         "max_abs_tau_steady1": abs(tau[m, 0]).max(), "max_abs_tau_steady2": abs(tau[m, 1]).max(),
         "tau_tv1": abs(np.diff(tau[m, 0])).sum() / (r.t[m][-1] - r.t[m][0]),
         "tau_tv2": abs(np.diff(tau[m, 1])).sum() / (r.t[m][-1] - r.t[m][0]),
+        "max_abs_e_all": abs(e[m]).max(), "max_abs_tau_all": abs(tau).max(),  # every joint
     }
     for k, v in expect.items():
         assert row[k] == pytest.approx(v, rel=1e-12), k
