@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import sys
 import time
@@ -140,6 +141,7 @@ def run_one(name: str, plant: str, payload: float, duration: float = DURATION, r
         raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {plant!r}")
     run["wall_s"] = time.perf_counter() - start
     run["tau_max"] = np.asarray(robot.torque_limit, dtype=float)
+    run["nominal"], run["params"] = o["nominal_model"], ctrl.params
     return run
 
 
@@ -193,6 +195,34 @@ def network_terms(name: str, run: dict, tail: float = TAIL) -> dict | None:
     else:
         return None
     return out
+
+
+def fv_requested(run: dict) -> dict | None:
+    """What the FV law (19) asked for before the safety layer clipped it, recomputed from an
+    FV run on armctl's plant (internals s, a_phi, o; theta_hat of the previous period, the
+    estimate the torque used; the nominal M, C, G at the recorded q, q_dot):
+    tau = -r1 s + C q_dot + G - C s - M L - 2 s th^2 / sqrt(|s|^2 th^2 + o^2)
+          - s (a phi)^2 / sqrt(|s|^2 (a phi)^2 + o^2),  L = beta e_dot - xd_ddot.
+    Returns the largest |tau_i| asked for per joint, and the largest mismatch with the applied
+    torque over the periods nothing saturated (the recomputation's own check)."""
+    if "a_phi" not in run or "xd_ddot" not in run:
+        return None
+    p, nom = run["params"], run["nominal"]
+    r1, beta = float(np.max(p.r1)), float(np.max(p.beta))
+    th = np.concatenate([[float(p.theta_hat0)], run["theta_hat"].ravel()[:-1]])
+    asked = np.zeros_like(run["tau"])
+    for k in range(len(run["t"])):
+        q, qd, s = run["q"][k], run["qd"][k], run["s"][k]
+        L = beta * (qd - run["xd_dot"][k]) - run["xd_ddot"][k]
+        C = np.asarray(nom.coriolis(q, qd))
+        ns, ap, o = np.linalg.norm(s), float(run["a_phi"][k]), float(run["o"][k])
+        asked[k] = (-r1 * s + C @ qd + np.asarray(nom.gravity(q)) - C @ s
+                    - np.asarray(nom.inertia(q)) @ L
+                    - 2 * s * th[k] ** 2 / np.sqrt(ns ** 2 * th[k] ** 2 + o ** 2)
+                    - s * ap ** 2 / np.sqrt(ns ** 2 * ap ** 2 + o ** 2))
+    free = ~np.any(np.abs(run["tau"]) >= (1.0 - _SAT_EPS) * run["tau_max"], axis=1)
+    return {"asked_max": np.max(np.abs(asked), axis=0).tolist(),
+            "check": float(np.max(np.abs(asked[free] - run["tau"][free])))}
 
 
 def spread_centres(robot, n_inputs: int, n_nodes: int) -> np.ndarray:
@@ -309,6 +339,8 @@ def run_study(duration: float = DURATION, controllers=CONTROLLERS, plants=PLANTS
                 nt = network_terms(name, run)
                 if nt:
                     row["network"] = nt
+                if name == "fv" and plant == "armctl":
+                    row["asked"] = fv_requested(run)
                 results["runs"].append(row)
                 log(f"{name:15s} {plant:6s} {case:8s} {row['status']:10s} "
                     f"max|e| {max(row['max_e']):.3e} rad  max|tau|/lim "
@@ -351,6 +383,17 @@ def tables(results: dict) -> str:
         srange = (f"{nt['S_min']:.2e} – {nt['S_max']:.2e}" if "S_min" in nt else "—")
         L.append(f"| {LABELS[r['controller']]} ({what}) | {r['case']} | {_e(nt['net_rms'])} | "
                  f"{_e(nt['net_max'])} | {_e(nt['mu_rms'])} | {_e(nt['mu_max'])} | {srange} |")
+    asked = [r for r in results["runs"] if r.get("asked")]
+    if asked:
+        L += ["", "What FV as designed asked for (armctl's plant; recomputed from its internals, "
+              "max over the run, N m):", "",
+              "| case | max \\|τ\\| asked, joints 1–7 | limits | recomputation check (N m) |",
+              "|---|---|---|---|"]
+        for r in asked:
+            lim = results["config"].get("tau_max", [math.nan] * 7)
+            L.append(f"| {r['case']} | " + " ".join(f"{x:.1f}" for x in r["asked"]["asked_max"])
+                     + " | " + " ".join(f"{x:g}" for x in lim)
+                     + f" | {r['asked']['check']:.1e} |")
     if results.get("centres"):
         L += ["", "Centre placement (N = 7, armctl's plant, nominal case):", "",
               "| controller | inputs | centres | status | max \\|e\\| (rad) | network term RMS "

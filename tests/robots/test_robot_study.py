@@ -119,6 +119,17 @@ def test_network_terms_from_the_internals(short_runs):
     assert rs.network_terms("fv", short_runs["fv/mujoco/nominal"]) is None  # no mu there
 
 
+def test_what_fv_asked_for_is_the_applied_torque_where_nothing_saturates(short_runs):
+    run = short_runs["fv/armctl/nominal"]
+    asked = rs.fv_requested(run)
+    assert asked["check"] < 1e-9
+    sat = np.any(np.abs(run["tau"]) >= run["tau_max"] * (1 - 1e-9), axis=1)
+    if not sat.any():
+        np.testing.assert_allclose(asked["asked_max"], np.max(np.abs(run["tau"]), axis=0),
+                                   rtol=1e-12)
+    assert rs.fv_requested(short_runs["pd/armctl/nominal"]) is None
+
+
 def fake_results():
     run = {"controller": "fv", "plant": "armctl", "case": "nominal", "status": "ok",
            "t_end": 10.0, "max_e": [0.0123, 2e-4, 3e-3, 4e-3, 5e-3, 6e-3, 7e-3],
