@@ -48,7 +48,10 @@ MARK_BEGIN = "<!-- begin generated: robot_study tables -->"
 MARK_END = "<!-- end generated: robot_study tables -->"
 BENCH_BEGIN = "<!-- begin generated: robot_study remark 2 -->"
 BENCH_END = "<!-- end generated: robot_study remark 2 -->"
-ROOT = Path(__file__).resolve().parents[2]
+#: the checkout whose documents --docs refreshes: this module's, when run from a checkout
+#: (python/armctl/), else the current directory (an installed package)
+_HERE = Path(__file__).resolve().parents[2]
+ROOT = _HERE if (_HERE / "docs" / "ROBOTS.md").is_file() else Path.cwd()
 STORED_JSON = ROOT / "docs" / "figures" / "robots_study.json"
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from armctl.robots import load_robot
 #: The Panda's joint torque limits (Franka's data sheet), written out independently of the URDF.
 PANDA_TAU_MAX = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
 SHORT = 0.5  # s
+REPO = Path(__file__).resolve().parents[2]  # the checkout (the package may be installed)
 
 
 @pytest.fixture(scope="module")
@@ -188,17 +190,17 @@ def test_the_documents_are_generated_from_the_stored_json():
     """Staleness check: the tables between the markers of docs/ROBOTS.md and BENCHMARKS.md
     are what the module generates from docs/figures/robots_study.json, and the figures exist
     (PNG, at most 150 kB)."""
-    results = json.loads(rs.STORED_JSON.read_text())
-    doc = (rs.ROOT / "docs" / "ROBOTS.md").read_text()
+    results = json.loads((REPO / "docs" / "figures" / "robots_study.json").read_text())
+    doc = (REPO / "docs" / "ROBOTS.md").read_text()
     inner = doc.split(rs.MARK_BEGIN + "\n", 1)[1].split("\n" + rs.MARK_END, 1)[0]
     assert inner == rs.tables(results)
-    bench = (rs.ROOT / "BENCHMARKS.md").read_text()
+    bench = (REPO / "BENCHMARKS.md").read_text()
     inner = bench.split(rs.BENCH_BEGIN + "\n", 1)[1].split("\n" + rs.BENCH_END, 1)[0]
     assert inner == rs.remark2_table(results)
     assert {(r["controller"], r["plant"], r["case"]) for r in results["runs"]} == {
         (c, p, k) for c in rs.CONTROLLERS for p in rs.PLANTS for k in rs.CASES}
     for name in [f"robots_{c}.png" for c in rs.CONTROLLERS] + ["robots_comparison.png"]:
-        path = rs.ROOT / "docs" / "figures" / name
+        path = REPO / "docs" / "figures" / name
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
         assert path.stat().st_size <= 150_000, (name, path.stat().st_size)
         assert f"figures/{name}" in doc, name
