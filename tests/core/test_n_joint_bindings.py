@@ -68,7 +68,7 @@ def test_params_need_the_nominal_model(panda):
     with pytest.raises(TypeError):
         core.FVParams7()
     p = core.FVParams7(panda, r1=5.0, beta=3.0)
-    assert (p.r1, p.beta) == (5.0, 3.0)
+    assert np.array_equal(p.r1, np.full(7, 5.0)) and p.beta == 3.0  # r1: per joint
     assert p.network.n_inputs == 14
     with pytest.raises(ValueError, match=r"FVParams7_N7.r1: must be finite and > 0"):
         core.FVParams7(panda, r1=-1.0)

@@ -26,7 +26,7 @@ KEYS = {
     "name", "kind", "type", "default", "shape", "unit", "rule", "min", "max", "min_inclusive",
     "max_inclusive", "allow_inf", "choices", "doc", "equation", "settable",
 }
-KINDS = {"real", "int", "bool", "enum", "vector", "matrix", "group"}
+KINDS = {"real", "int", "bool", "enum", "vector", "matrix", "group", "per_joint"}
 NS = sorted({3, 7} & set(core.NODE_COUNTS))
 
 
@@ -129,7 +129,7 @@ def test_fields_format(cls):
         assert isinstance(f["equation"], str)
         if not f["equation"]:
             assert "not in the paper" in f["doc"], f["name"]
-        if f["kind"] in ("vector", "matrix"):
+        if f["kind"] in ("vector", "matrix", "per_joint"):
             assert f["type"] == "ndarray" and isinstance(f["shape"], tuple)
         else:
             assert f["shape"] is None
@@ -158,7 +158,7 @@ def test_defaults_equal_default_constructed(cls):
             assert type(value).__name__ == f["type"]
         elif f["kind"] == "enum":
             assert value.name == f["default"]
-        elif f["kind"] in ("vector", "matrix"):
+        elif f["kind"] in ("vector", "matrix", "per_joint"):
             assert value.shape == f["shape"]
             assert value.tolist() == f["default"]
         else:
@@ -263,13 +263,13 @@ def test_sibling_bound(cls, path, f, owner):
 @pytest.mark.parametrize("cls, path, f, owner", CASES)
 def test_wrong_type(cls, path, f, owner):
     wrong = {"real": "1.0", "int": 1.5, "bool": 1, "enum": 0, "vector": "ab",
-             "matrix": "ab"}[f["kind"]]
+             "matrix": "ab", "per_joint": "ab"}[f["kind"]]
     _expect_refused(_make(cls), path, wrong, exc=TypeError)
 
 
 @pytest.mark.parametrize("cls, path, f, owner", CASES)
 def test_wrong_shape(cls, path, f, owner):
-    if f["kind"] not in ("vector", "matrix", "real"):
+    if f["kind"] not in ("vector", "matrix", "real", "per_joint"):
         return
     shape = (3,) if f["kind"] == "real" else tuple(d + 1 for d in f["shape"])
     _expect_refused(_make(cls), path, np.zeros(shape))

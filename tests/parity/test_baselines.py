@@ -148,7 +148,7 @@ def test_bad_input_zero_torque_and_named_errors(name):
     p = params_cls()
     with pytest.raises(ValueError, match="kp"):
         p.kp = 0.0
-    assert p.kp == (100.0 if name == "pd" else 400.0)  # the old value is kept
+    assert np.all(p.kp == (100.0 if name == "pd" else 400.0))  # the old value is kept
     ref_cls = R.PDParams if name == "pd" else R.ComputedTorqueParams
     with pytest.raises(ValueError, match="kp"):
         ref_cls(kp=0.0)

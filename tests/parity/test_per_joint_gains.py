@@ -111,10 +111,11 @@ def test_unequal_gains_n7_core_equals_reference_per_step(law):
     rng = np.random.default_rng(4207)
     worst = 0.0
     for _ in range(10):
-        c_ref, network, _gains, est = NJP._random_law_case(rng, law, nominal)
-        gains = _unequal7(rng, law)
-        for name, value in gains.items():
+        c_ref, network, gains, est = NJP._random_law_case(rng, law, nominal)
+        unequal = _unequal7(rng, law)
+        for name, value in unequal.items():
             setattr(c_ref.params, name, value)
+        gains = {**gains, **unequal}  # the other random gains too, on both sides
         c_core = cn.controller(law, cnominal, network, gains)
         for name, value in est.items():
             setattr(c_ref, name, np.array(value) if np.ndim(value) else value)
@@ -124,8 +125,8 @@ def test_unequal_gains_n7_core_equals_reference_per_step(law):
         tau_core = cn.step(c_core, t, q, qd, sample, dt)
         worst = max([worst, rel_diff(tau_core, tau_ref)] + [
             rel_diff(cn.estimate(c_core, k), getattr(c_ref, k)) for k in est])
-        assert np.array_equal(np.asarray(getattr(c_core.params, next(iter(gains)))),
-                              gains[next(iter(gains))])
+        for name, value in unequal.items():
+            assert np.array_equal(np.asarray(getattr(c_core.params, name)), value)
     assert worst <= RTOL_STEP, law
 
 

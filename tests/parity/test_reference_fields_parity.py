@@ -135,9 +135,11 @@ def test_reference_table_is_complete_and_in_the_agreed_format(ref_cls):
     assert [r["name"] for r in rows] == [f.name for f in dataclasses.fields(ref_cls)]
     for r in rows:
         assert set(r) == KEYS, r["name"]
-        assert r["kind"] in ("real", "int", "bool", "enum", "vector", "matrix", "group")
+        assert r["kind"] in ("real", "int", "bool", "enum", "vector", "matrix", "group",
+                             "per_joint")
         assert isinstance(r["doc"], str) and r["doc"], r["name"]
-        assert (r["shape"] is not None) == (r["kind"] in ("vector", "matrix")), r["name"]
+        assert (r["shape"] is not None) == (r["kind"] in ("vector", "matrix", "per_joint")), \
+            r["name"]
         assert (r["choices"] is not None) == (r["kind"] == "enum"), r["name"]
         if r["kind"] == "enum":
             assert r["default"] in r["choices"]
@@ -147,12 +149,13 @@ def test_reference_table_is_complete_and_in_the_agreed_format(ref_cls):
 
 def test_defaults_of_the_table_are_the_paper_values():
     by = {r["name"]: r for r in fl.table(ref.FVParams)}
-    assert by["r1"]["default"] == 10.0 and by["beta"]["default"] == 10.0  # sec. 4.2
+    # r1 per joint: the paper's 10 on both joints
+    assert by["r1"]["default"] == [10.0, 10.0] and by["beta"]["default"] == 10.0  # sec. 4.2
     assert by["o_rate"]["default"] == 0.2 and by["a_hat0"]["default"] == 0.5
     assert by["adaptive_law"]["default"] == "consistent"
     bs = {r["name"]: r for r in fl.table(ref.BacksteppingParams)}
     assert (bs["r1"]["default"], bs["kappa"]["default"], bs["sigma1"]["default"]) == (
-        10.0, 0.3, 0.002)  # sec. 4.1
+        [10.0, 10.0], 0.3, 0.002)  # sec. 4.1
     assert np.array_equal(bs["W_hat0"]["default"], np.zeros((N, 2)))
     arm = {r["name"]: r["default"] for r in fl.table(ref.ArmParams)}
     assert (arm["m1"], arm["m2"], arm["l1"], arm["g"]) == (2.0, 0.85, 0.35, 9.8)  # Table 1

@@ -81,7 +81,26 @@ def _bad_numbers(spec: fl.Spec, current, obj, path: str):
     return cases
 
 
+def _bad_per_joint(spec: fl.Spec, current, obj, path: str):
+    """A per-joint gain: the scalar's bad cases (a real sets every joint), each bad value also
+    on the last joint of an otherwise valid array of n, a wrong length and a wrong dtype."""
+    n = spec.shape(obj)[0]
+    first = float(np.ravel(current)[0])
+    scalar = [c for c in _bad_numbers(dataclasses.replace(spec, kind="real"), first, obj, path)
+              if c[0] != "array"]
+    per = []
+    for label, value, exc, setup in scalar:
+        if isinstance(value, float):
+            a = np.full(n, first)
+            a[-1] = value
+            per.append((f"joint-{label}", a, exc, setup))
+    return scalar + per + [("wrong-shape", np.ones(n + 1), ValueError, {}),
+                           ("str-dtype", np.full(n, "a"), TypeError, {})]
+
+
 def bad_cases(spec: fl.Spec, current, obj, path: str):
+    if spec.kind == "per_joint":
+        return _bad_per_joint(spec, current, obj, path)
     if spec.kind in ("real", "int", "vector", "matrix"):
         return _bad_numbers(spec, current, obj, path)
     if spec.kind == "bool":
@@ -129,7 +148,7 @@ def assert_same(before: dict, after: dict) -> None:
 
 
 def _starts_with(path: str) -> str:
-    return "^" + re.escape(path) + ": "
+    return "^" + re.escape(path) + r"(\[\d+\])?: "  # a per-joint gain names its entry
 
 
 @pytest.mark.parametrize("owner, path, value, exc, setup", CASES)
