@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Tests that judge a mutant by comparing the core with the reference (not by the paper).
 COMPARING = ("tests/parity/test_core_vs_reference.py",)
 #: The CTest entries a C++ mutant is judged by (built in the scratch tree).
-CTEST_TARGETS = ("test_semantics",)
+CTEST_TARGETS = ("test_semantics", "test_per_joint_gains")
 BEGIN, END = "<!-- mutants:begin -->", "<!-- mutants:end -->"
 IGNORE = shutil.ignore_patterns(".venv", "build", "_build*", "results", ".git", "__pycache__",
                                 "*.egg-info", ".pytest_cache", ".ruff_cache", "armctl-*",
