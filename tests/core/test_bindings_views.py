@@ -21,7 +21,7 @@ Q, QD = np.array([0.3, 0.7]), np.array([0.0, 0.0])
 def test_params_write_takes_effect(cls):
     a, b = cls(), cls()
     b.params.r1 = 20.0
-    assert b.params.r1 == 20.0
+    assert np.all(b.params.r1 == 20.0)  # a per-joint gain: every joint
     assert not np.array_equal(a.step(0.0, Q, QD, REF, 1e-3), b.step(0.0, Q, QD, REF, 1e-3))
     # The same change made through a fresh params object gives the same torque.
     p = cls().params
@@ -35,7 +35,7 @@ def test_invalid_params_write_rejected_and_nothing_changes(cls):
     c = cls()
     with pytest.raises(ValueError, match="r1"):
         c.params.r1 = -1.0
-    assert c.params.r1 == 10.0
+    assert np.all(c.params.r1 == 10.0)
     with pytest.raises(ValueError, match="m1"):
         c.params.nominal.m1 = 0.0
     assert c.params.nominal.m1 == pytest.approx(1.2)

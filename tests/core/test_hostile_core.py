@@ -342,7 +342,7 @@ def test_hardened_cap_follows_the_nominal_model():
     heavier = core.nominal(core.ArmParams(m1=4.0, m2=2.0), 0.6)
     p.nominal = heavier  # assignment recomputes the cap
     assert p.robust_gain_max == pytest.approx(
-        max(core.max_loop_gain(heavier, 1e-3) - p.r1, 0.1))
+        max(core.max_loop_gain(heavier, 1e-3) - max(p.r1), 0.1))  # r1: per joint
     assert p.robust_gain_max > cap0
     q = core.FVParams.hardened(1e-3)
     q.nominal.m1 = 0.5  # in place: lighter arm, the old cap is now too high -> refused

@@ -102,6 +102,9 @@ def _reached(result_config, controller, group, path, value):
     got = _plain(schema.get_path(obj, path))
     if isinstance(value, list):
         np.testing.assert_array_equal(np.asarray(got, dtype=float), np.asarray(value))
+    elif isinstance(got, list):  # a per-joint gain given one number: every joint
+        np.testing.assert_array_equal(np.asarray(got, dtype=float),
+                                      np.full(len(got), float(value)))
     else:
         assert got == value, (group, path, got, value)
 
