@@ -378,21 +378,26 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
         for i, (kw, dt) in enumerate(plan, 1):
             name = output.run_name(kw["controller"], dt, kw.get("hardened", False))
             output.progress(f"[{i}/{len(plan)}] {name}: {duration:g} s simulated ...")
-            t0 = time.perf_counter()
+            # wall seconds (perf_counter) and CPU seconds of this thread (thread_time: the
+            # loop runs on it, the matplotlib import thread does not count) per phase
+            clocks = [(time.perf_counter(), time.thread_time())]
             result, lr = _short_run(kw, dt, duration, implementation, long_horizon, stop)
             if lr is not None:
                 started[name] = lr
-            sim_s = time.perf_counter() - t0
+            clocks.append((time.perf_counter(), time.thread_time()))
             m = metrics.summarize(result, t_from=min(metrics.T_FROM, duration / 2))
             (runs if i <= n_paper else comparison_runs)[name] = m
-            t1 = time.perf_counter()
+            clocks.append((time.perf_counter(), time.thread_time()))
             files[name] = {"figures": []}
             if data_dir is not None:
                 files[name].update(output.write_run_data(
                     result, out, data_dir, name, data, csv_every,
                     output.store_every(dt, data_rate)))
-            times[name] = {"simulate_s": sim_s, "write_s": time.perf_counter() - t1,
-                           "plot_s": 0.0}
+            clocks.append((time.perf_counter(), time.thread_time()))
+            times[name] = {"plot_s": 0.0}
+            for phase, (a, b) in zip(("simulate", "metrics", "write"), zip(clocks, clocks[1:])):
+                times[name][f"{phase}_s"] = b[0] - a[0]
+                times[name][f"{phase}_cpu_s"] = b[1] - a[1]
             results.append(result)
             _FIG_RESULTS[:] = results
             if i <= n_paper:  # the paper's figures of this run
@@ -416,11 +421,12 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
         output.progress(f"drawing {len(tasks)} figures ({jobs} "
                         f"process{'es' if jobs > 1 else ''}) ...")
         if long_horizon:
-            t_long = time.perf_counter()
+            t_long, cpu_long = time.perf_counter(), time.process_time()
             long, long_figs = _long_study(long_horizon, duration, started, comparison_runs,
                                           fig_dir, formats, out, stop)
             started.clear()
             long_s = time.perf_counter() - t_long
+            long_cpu = time.process_time() - cpu_long  # its two threads and this one
         t_plot = time.perf_counter()
         drawn = drawer.finish()
     finally:
@@ -437,7 +443,7 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
             times.setdefault("comparison", {"plot_s": 0.0})["plot_s"] += secs
     if long is not None:
         files["long_horizon"] = {"figures": long_figs}
-        times["long_horizon"] = {"total_s": long_s}
+        times["long_horizon"] = {"total_s": long_s, "cpu_s": long_cpu}
     summary = {
         "generated_by": "armctl paper",
         "armctl_version": _version(),
@@ -454,6 +460,9 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
         summary["long"] = long
     summary["claims"] = report.evaluate_claims(summary)
     summary["output_timing_s"]["total_s"] = time.perf_counter() - t_start
+    # CPU seconds of this process since it started (imports included; not the figure
+    # processes, whose seconds are the runs' plot_s)
+    summary["output_timing_s"]["main_cpu_s"] = time.process_time()
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     written = ["summary.json"] + [f for v in files.values() for f in v.get("figures", [])]
