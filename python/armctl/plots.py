@@ -87,9 +87,19 @@ def minmax_envelope(t, x, n_columns: int) -> tuple[np.ndarray, np.ndarray]:
     x2 = x.reshape(n, -1)
     base = np.arange(n_blocks) * k
     keep = [np.array([0, n - 1])]
+    n_full = n // k  # blocks of k samples; a shorter last block when pad > 0
     for j in range(x2.shape[1]):
         xj = x2[:, j]
         finite = np.isfinite(xj)
+        if finite.all():  # the usual case: views of the full blocks, no padded copies
+            full = xj[:n_full * k].reshape(n_full, k)
+            lo_i, hi_i = np.argmin(full, axis=1), np.argmax(full, axis=1)
+            if pad:
+                last = xj[n_full * k:]
+                lo_i = np.append(lo_i, np.argmin(last))
+                hi_i = np.append(hi_i, np.argmax(last))
+            keep += [base + lo_i, base + hi_i]
+            continue
         lo = np.concatenate([np.where(finite, xj, np.inf), np.full(pad, np.inf)])
         hi = np.concatenate([np.where(finite, xj, -np.inf), np.full(pad, -np.inf)])
         keep.append(base + np.argmin(lo.reshape(n_blocks, k), axis=1))
