@@ -16,6 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PROFILE_MD = ROOT / "bench" / "step_profile.md"
 CLOSED_LOOP_MD = ROOT / "bench" / "closed_loop_notes.md"
 N_JOINT_MD = ROOT / "bench" / "n_joint_notes.md"
+ROBOT_STUDY_MD = ROOT / "bench" / "robot_study_notes.md"  # python -m armctl.robot_study --docs
 
 # This round's targets (benchmarks, never timed tests).
 T_NUMBA_2X, T_SLOPE, T_COLD_P50_US, T_P9999_FLOOR = 2.0, 1.5, 0.3, 200.0
@@ -136,7 +137,7 @@ def simd_section(w, extra: dict) -> None:
 
 def closed_loop_notes(w) -> None:
     """The closed-loop measurements made apart from the report's run, included as they are."""
-    for notes in (CLOSED_LOOP_MD, N_JOINT_MD):
+    for notes in (CLOSED_LOOP_MD, N_JOINT_MD, ROBOT_STUDY_MD):
         if notes.is_file():
             w(notes.read_text().rstrip("\n"))
             w("")

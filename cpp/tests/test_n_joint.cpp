@@ -18,6 +18,7 @@
 #include "armctl/armctl.hpp"
 #include "observed_loop.hpp"
 #include "paper_equations_n.hpp"
+#include "same_bits.hpp"
 #include "toy_model.hpp"
 
 namespace {
@@ -33,14 +34,6 @@ bool close(const A& a, const B& b, double tol = 1e-12) {
   for (Eigen::Index i = 0; i < a.size(); ++i) {
     const double x = a.coeff(i), y = b.coeff(i);
     if (!(std::abs(x - y) <= tol * std::max(1.0, std::abs(y)))) return false;
-  }
-  return true;
-}
-template <class A>
-bool same_bits(const A& a, const A& b) {
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    const double x = a.coeff(i), y = b.coeff(i);
-    if (std::memcmp(&x, &y, sizeof x) != 0) return false;
   }
   return true;
 }

@@ -15,6 +15,7 @@
 
 #include "armctl/armctl.hpp"
 #include "toy_model.hpp"
+#include "same_bits.hpp"
 
 namespace {
 
@@ -31,14 +32,6 @@ struct Sample3 {
   Ref3 ref = armctl::SinusoidReferenceT<3>{}.sample(0.37);
 };
 
-template <class A>
-bool same_bits(const A& a, const A& b) {
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    const double x = a.coeff(i), y = b.coeff(i);
-    if (std::memcmp(&x, &y, sizeof x) != 0) return false;
-  }
-  return true;
-}
 
 /// τ of one step of a fresh controller with params p at the sample.
 template <class Controller, class Params>

@@ -432,11 +432,15 @@ def replace_between(text: str, begin: str, end: str, body: str) -> str:
 
 
 def update_documents(results: dict, root: Path = ROOT) -> None:
-    """Write the tables into docs/ROBOTS.md and the Remark 2 table into BENCHMARKS.md."""
+    """Write the tables into docs/ROBOTS.md and the Remark 2 table into BENCHMARKS.md and
+    bench/robot_study_notes.md (the source bench/make_report.py includes when it rewrites
+    BENCHMARKS.md)."""
     for path, (b, e, body) in ((root / "docs" / "ROBOTS.md", (MARK_BEGIN, MARK_END,
                                                               tables(results))),
                                (root / "BENCHMARKS.md", (BENCH_BEGIN, BENCH_END,
-                                                         remark2_table(results)))):
+                                                         remark2_table(results))),
+                               (root / "bench" / "robot_study_notes.md",
+                                (BENCH_BEGIN, BENCH_END, remark2_table(results)))):
         path.write_text(replace_between(path.read_text(), b, e, body))
 
 

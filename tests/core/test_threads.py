@@ -119,7 +119,7 @@ def test_views_taken_before_a_run_cannot_change_it():
             refused.append(name)
     t.join()
     assert len(refused) == 4, refused
-    assert c.params.r1 == 10.0
+    np.testing.assert_array_equal(c.params.r1, [10.0, 10.0])
 
 
 def test_settings_and_arm_changed_during_a_run_do_not_change_it():
