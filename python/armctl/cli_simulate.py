@@ -10,6 +10,7 @@ from pathlib import Path
 from armctl import metrics, output, plots, scenario
 from armctl.output import CliError
 from armctl.registry import CONTROLLERS, REGISTRY
+from armctl.robots import ROBOTS
 from armctl.simulation import default_gains, simulate
 
 
@@ -67,8 +68,6 @@ def _robot_options(raw: dict, args) -> None:
     robot = getattr(args, "robot", None)
     table = raw.get("robot")
     if robot is not None:
-        from armctl.robots import ROBOTS
-
         table = {k: v for k, v in (table if isinstance(table, dict) else {}).items()
                  if k not in ("name", "urdf", "locked_joints", "joints")}
         if robot in ROBOTS:
@@ -281,8 +280,8 @@ def add_simulate(sub) -> None:
                        f"{d[key][1]:g})")
     _numbers(p, (("nodes", int, "N"), ("width", float, "B"), ("substeps", int, "K")))
     p.add_argument("--robot", metavar="NAME|URDF",
-                   help="run on a robot: a packaged one (panda, ur3, ur5, ur10, z1, xarm7, "
-                   "paper2) or a URDF file; the controller knows known_fraction of its URDF, "
+                   help=f"run on a robot: a packaged one ({', '.join(ROBOTS)}) or a URDF "
+                   "file; the controller knows known_fraction of its URDF, "
                    "torques limited to its effort limits (docs/ROBOTS.md) (default: the "
                    "paper's 2-link arm)")
     p.add_argument("--plant", choices=("armctl", "mujoco"),
