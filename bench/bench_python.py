@@ -126,12 +126,17 @@ class NumbaClosedLoop:
     """The paper's closed loop (sec. 4) for one law at N = 7, written in Numba (``_closed_loop``).
 
     Same plant, disturbance, exosystem, reference, RK4 substeps and paper gains as
-    ``armctl.simulate(kind)``; logs q and tau only. ``run(duration)`` returns (q, tau), each of
-    shape (n + 1, 2), on fresh adaptive states.
+    ``armctl.simulate(kind, dt=dt, substeps=substeps)``: ``substeps`` 0 (the default) takes the
+    count from the rate by the same rule (``armctl._limits.substeps_for_rate``: the fewest RK4
+    steps with dt/substeps <= 0.25 ms). Logs q and tau only. ``run(duration)`` returns (q, tau),
+    each of shape (n + 1, 2), on fresh adaptive states.
     """
 
-    def __init__(self, kind: str, n: int = 7, dt: float = DT, substeps: int = 4):
+    def __init__(self, kind: str, n: int = 7, dt: float = DT, substeps: int = 0):
+        from armctl._limits import substeps_for_rate
+
         self.case = NumbaCase(kind, n)
+        substeps = substeps if substeps > 0 else substeps_for_rate(dt)
         self.kind, self.dt, self.substeps = kind, dt, substeps
         arm, dist, rf = ref.ArmParams(), ref.DisturbanceParams(), ref.SinusoidReference()
         self.plant = _nominal_vector(arm)  # the true arm (the laws use case.arm, 0.6 of it)
@@ -164,37 +169,40 @@ def agreement_horizon(q_a: np.ndarray, q_b: np.ndarray, tol: float) -> float:
     return (len(q_a) - 1 if bad.size == 0 else int(bad[0]) - 1) * DT
 
 
-def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
+def closed_loop_comparison(kind: str, duration: float, rounds: int, substeps: int = 0) -> dict:
     """The same closed loop four ways, timed in interleaved rounds (medians over the rounds):
     the Numba loop above, ``armctl.simulate`` (the front end), ``armctl_core.simulate`` (every
     signal) and ``armctl_core.simulate(record=["q", "tau"])`` (the signals the Numba loop logs);
-    plus the largest |q| and |tau| differences of the Numba loop to ``armctl.simulate``."""
+    plus the largest |q| and |tau| differences of the Numba loop to ``armctl.simulate``. Every
+    one at 1 kHz with ``substeps`` RK4 steps a period (0: the rule's count, 4 at 1 kHz). Each
+    is timed in wall ns (``*_ms``) and in CPU seconds of this thread (``*_cpu_ms``:
+    ``time.thread_time``; every loop runs on it), which a loaded machine moves less."""
     import armctl
 
-    loop = NumbaClosedLoop(kind)
+    loop = NumbaClosedLoop(kind, substeps=substeps)
     loop.run(0.01)  # compilation
     q_nb, tau_nb = loop.run(duration)
-    res = armctl.simulate(kind, duration=duration)
-    settings = core.SimSettings(duration=duration)
+    res = armctl.simulate(kind, duration=duration, substeps=substeps)
+    settings = core.SimSettings(duration=duration, substeps=substeps)
     samples: dict = {"numba_ms": [], "simulate_ms": [], "core_ms": [], "core_q_tau_ms": []}
+    cpu: dict = {k.replace("_ms", "_cpu_ms"): [] for k in samples}
+
+    def timed(key, fn, *args, **kw):
+        t0, c0 = time.perf_counter_ns(), time.thread_time_ns()
+        fn(*args, **kw)
+        samples[key].append((time.perf_counter_ns() - t0) * 1e-6)
+        cpu[key.replace("_ms", "_cpu_ms")].append((time.thread_time_ns() - c0) * 1e-6)
+
     for _ in range(rounds):
-        t0 = time.perf_counter_ns()
-        loop.run(duration)
-        samples["numba_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
-        t0 = time.perf_counter_ns()
-        armctl.simulate(kind, duration=duration)
-        samples["simulate_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
-        c = core_controller(kind, 7)
-        t0 = time.perf_counter_ns()
-        core.simulate(c, settings=settings)
-        samples["core_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
-        c = core_controller(kind, 7)
-        t0 = time.perf_counter_ns()
-        core.simulate(c, settings=settings, record=["q", "tau"])
-        samples["core_q_tau_ms"].append((time.perf_counter_ns() - t0) * 1e-6)
+        timed("numba_ms", loop.run, duration)
+        timed("simulate_ms", armctl.simulate, kind, duration=duration, substeps=substeps)
+        timed("core_ms", core.simulate, core_controller(kind, 7), settings=settings)
+        timed("core_q_tau_ms", core.simulate, core_controller(kind, 7), settings=settings,
+              record=["q", "tau"])
+    samples.update(cpu)
     periods = int(round(duration / DT))
     row = {"controller": kind, "nodes": 7, "duration_s": duration, "periods": periods,
-           "substeps": 4, "rounds": rounds, "samples_ms": samples,
+           "substeps": loop.substeps, "rounds": rounds, "samples_ms": samples,
            "max_abs_diff_q_rad": float(np.max(np.abs(q_nb - res.q))),
            "max_abs_diff_tau": float(np.max(np.abs(tau_nb - res.tau))),
            "max_abs_q_rad": float(np.max(np.abs(res.q))),
@@ -204,6 +212,7 @@ def closed_loop_comparison(kind: str, duration: float, rounds: int) -> dict:
         row[key] = med
         row[key.replace("_ms", "_per_period_ns")] = med * 1e6 / periods
     row["ratio_numba_to_simulate"] = row["numba_ms"] / row["simulate_ms"]
+    row["cpu_ratio_numba_to_simulate"] = row["numba_cpu_ms"] / row["simulate_cpu_ms"]
     row["ratio_numba_to_core"] = row["numba_ms"] / row["core_ms"]
     row["ratio_numba_to_core_q_tau"] = row["numba_ms"] / row["core_q_tau_ms"]
     return row
@@ -378,12 +387,34 @@ def run(quick: bool) -> dict:
     return out
 
 
+def substep_comparison(substeps=(1, 4), duration: float = 20.0, rounds: int = 7) -> dict:
+    """Only the closed-loop comparison, for each controller at each substep count (1 kHz):
+    ``--closed-loop-substeps 1 4``."""
+    rows = [closed_loop_comparison(kind, duration, rounds, s)
+            for s in substeps for kind in ("backstepping", "fv")]
+    for r in rows:
+        print(f"{r['controller']:12s} substeps {r['substeps']}: CPU per period numba "
+              f"{r['numba_cpu_ms'] * 1e6 / r['periods']:.0f} ns, armctl.simulate "
+              f"{r['simulate_cpu_ms'] * 1e6 / r['periods']:.0f} ns, core q,tau "
+              f"{r['core_q_tau_cpu_ms'] * 1e6 / r['periods']:.0f} ns, max |dq| "
+              f"{r['max_abs_diff_q_rad']:.1e}", file=sys.stderr)
+    return {"closed_loops": rows, "loadavg": list(os.getloadavg())}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a few seconds, for CI")
     ap.add_argument("--json", help="write the results here (default: stdout)")
+    ap.add_argument("--closed-loop-substeps", type=int, nargs="+", default=None, metavar="K",
+                    help="only the closed loop (Numba, armctl.simulate, core) at 1 kHz with "
+                         "each of these substep counts (0: the rule's count)")
+    ap.add_argument("--rounds", type=int, default=7, help="rounds of --closed-loop-substeps")
     args = ap.parse_args(argv)
-    result = run(args.quick)
+    if args.closed_loop_substeps:
+        result = substep_comparison(args.closed_loop_substeps, 2.0 if args.quick else 20.0,
+                                    args.rounds)
+    else:
+        result = run(args.quick)
     text = json.dumps(result, indent=2)
     if args.json:
         with open(args.json, "w") as f:

@@ -9,7 +9,8 @@
 // `valgrind --tool=callgrind`, which a shared machine's load does not move.
 //
 // Cases: backstepping, FV and the ZeroController (τ = 0: the plant, RK4 and the loop alone),
-// each recording every signal or only q and τ, at 4 substeps (the default) and 1 substep.
+// each recording every signal or only q and τ, at 4 substeps (what the default rule,
+// SimSettings.substeps = 0, gives at 1 kHz: h ≤ 0.25 ms) and 1 substep.
 // Compiling the same file against another checkout's cpp/include times that core's loop on
 // the same machine in the same way (how BENCHMARKS.md compares before and after a change).
 // Output: one line per case, ns a period (median, min, max over rounds) and the last run's

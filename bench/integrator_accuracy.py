@@ -1,15 +1,21 @@
 """How accurate is the plant integration at each substep count, and what does it cost?
 
 The closed loop of sec. 4 holds τ over a control period and advances the plant by `substeps`
-classical RK4 steps. This script runs the paper's 20 s scenario (N = 7, paper gains) through
-`armctl_core.simulate` at 1 kHz and 10 kHz with substeps 1, 2, 4 (the default) and 8, and
-compares q against a reference solution of the same sampled loop whose plant is integrated
-much more finely (1 kHz: 64 substeps, h = 15.6 µs; 10 kHz: 16 substeps, h = 6.25 µs). The
-controller samples the same instants in every run, so the difference is the integration error
-alone (and, for loops that amplify differences, what that error grows into). Times are medians
-of interleaved repeats, recording only q and τ.
+classical RK4 steps. This script runs every controller of the paper study (backstepping, FV as
+designed, FV hardened, PD, computed torque; the 20 s scenario of ``armctl.simulate``, N = 7,
+paper gains) on the compiled core at 1 kHz and 10 kHz with substeps 1, 2, 4 and 8, and compares
+q and τ against a fine solution of the same sampled loop: the same rate with the plant
+integrated by 32 substeps (1 kHz, h = 31.25 µs) or 16 (10 kHz, h = 6.25 µs). The controller
+samples the same instants in every run, only the plant integration differs, so the difference
+is the integration error (and, in a loop that amplifies differences, what that error grows
+into: hence the first second beside the whole run). The cost is the CPU seconds of the calling
+thread (``time.thread_time``: the loop runs on it with the GIL released) per control period,
+the median of interleaved repeats, recording only q and τ.
 
-    python bench/integrator_accuracy.py [--repeats 5] [--json PATH]
+    python bench/integrator_accuracy.py [--repeats 3] [--json PATH] [--markdown PATH]
+        [--duration 20]
+
+``--markdown`` writes the table of docs/INTEGRATOR.md.
 """
 
 from __future__ import annotations
@@ -20,54 +26,100 @@ import time
 
 import armctl_core as core
 import numpy as np
+from armctl import longrun
 
 SUBSTEPS = (1, 2, 4, 8)
-REFERENCE_SUBSTEPS = {1e-3: 64, 1e-4: 16}
-CONTROLLERS = {"backstepping": core.BacksteppingController_N7, "fv": core.FVController_N7}
+#: Substeps of the fine solution at each control period (s).
+FINE_SUBSTEPS = {1e-3: 32, 1e-4: 16}
+#: The paper study's controllers: label -> (controller, hardened).
+CONTROLLERS = {
+    "backstepping": ("backstepping", False),
+    "FV as designed": ("fv", False),
+    "FV hardened": ("fv", True),
+    "PD": ("pd", False),
+    "computed torque": ("computed_torque", False),
+}
+#: Samples of q and τ compared (every sample) and the head of the run reported apart (s).
+FIRST = 1.0
 
 
-def run(make, dt: float, substeps: int) -> tuple[np.ndarray, float]:
-    settings = core.SimSettings(dt=dt, duration=20.0, substeps=substeps)
-    t0 = time.perf_counter()
-    out = core.simulate(make(), settings=settings, record=["q", "tau"])
-    wall = time.perf_counter() - t0
+def _setup(controller: str, dt: float, duration: float, hardened: bool):
+    ctrl, arm, dist, ref, settings, _ = longrun._core_setup(controller, dt, duration, hardened,
+                                                              None)
+    return ctrl, arm, dist, ref, settings
+
+
+def run(objs, substeps: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """One run of ``objs`` (see :func:`_setup`) at ``substeps``: (q, τ, CPU s)."""
+    ctrl, arm, dist, ref, s = objs
+    settings = core.SimSettings(dt=s.dt, substeps=substeps, duration=s.duration, q0=s.q0,
+                                qd0=s.qd0)
+    ctrl.reset()
+    t0 = time.thread_time()
+    out = core.simulate(ctrl, arm, dist, ref, settings, record=["q", "tau"])
+    cpu = time.thread_time() - t0
     if out["status"] != "ok":
-        raise RuntimeError(f"dt={dt} substeps={substeps}: {out['status']}")
-    return out["q"], wall
+        raise RuntimeError(f"dt={s.dt} substeps={substeps}: {out['status']}")
+    return np.asarray(out["q"]), np.asarray(out["tau"]), cpu
+
+
+def measure(repeats: int = 3, duration: float = 20.0, rates=(1e-3, 1e-4)) -> list[dict]:
+    """Every row of the table (see the module's docstring)."""
+    rows = []
+    for label, (controller, hardened) in CONTROLLERS.items():
+        for dt in rates:
+            objs = _setup(controller, dt, duration, hardened)
+            fine_sub = FINE_SUBSTEPS[dt]
+            q_f, tau_f, _ = run(objs, fine_sub)
+            n = q_f.shape[0] - 1
+            head = int(round(FIRST / dt)) + 1  # samples of the first second
+            cpu: dict[int, list[float]] = {s: [] for s in SUBSTEPS}
+            errs = {}
+            for _ in range(repeats):  # interleaved: every substep count in every round
+                for s in SUBSTEPS:
+                    q, tau, c = run(objs, s)
+                    cpu[s].append(c)
+                    dq, dtau = np.abs(q - q_f), np.abs(tau - tau_f)
+                    errs[s] = (float(dq.max()), float(dq[:head].max()), float(dtau.max()),
+                               float(dtau[:head].max()))
+            for s in SUBSTEPS:
+                med = float(np.median(cpu[s]))
+                rows.append({"controller": label, "rate_hz": round(1.0 / dt), "substeps": s,
+                             "step_us": dt / s * 1e6, "fine_substeps": fine_sub,
+                             "max_dq_rad": errs[s][0], "max_dq_first_s_rad": errs[s][1],
+                             "max_dtau_nm": errs[s][2], "max_dtau_first_s_nm": errs[s][3],
+                             "cpu_s": med, "cpu_ns_per_period": med * 1e9 / n,
+                             "duration_s": duration})
+    return rows
+
+
+def markdown(rows: list[dict]) -> str:
+    """The table of docs/INTEGRATOR.md."""
+    lines = ["| controller | rate | substeps | h (µs) | max abs Δq, whole run (rad) "
+             "| max abs Δq, first 1 s (rad) | max abs Δτ, whole run (N m) "
+             "| max abs Δτ, first 1 s (N m) | CPU ns / period |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['controller']} | {r['rate_hz'] // 1000} kHz | {r['substeps']} | "
+                     f"{r['step_us']:g} | {r['max_dq_rad']:.1e} | {r['max_dq_first_s_rad']:.1e} "
+                     f"| {r['max_dtau_nm']:.1e} | {r['max_dtau_first_s_nm']:.1e} "
+                     f"| {r['cpu_ns_per_period']:.0f} |")
+    return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--json", default=None, help="write the table as JSON here")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=20.0, help="simulated time (s)")
+    ap.add_argument("--json", default=None, help="write the rows as JSON here")
+    ap.add_argument("--markdown", default=None, help="write the Markdown table here")
     args = ap.parse_args(argv)
-    rows = []
-    for name, make in CONTROLLERS.items():
-        for dt, ref_sub in REFERENCE_SUBSTEPS.items():
-            q_ref, _ = run(make, dt, ref_sub)
-            n = q_ref.shape[0] - 1
-            first = int(round(1.0 / dt)) + 1  # samples of the first second
-            walls: dict[int, list[float]] = {s: [] for s in SUBSTEPS}
-            errs = {}
-            for _ in range(args.repeats):  # interleaved: every substep count in every round
-                for s in SUBSTEPS:
-                    q, wall = run(make, dt, s)
-                    walls[s].append(wall)
-                    errs[s] = (float(np.max(np.abs(q - q_ref))),
-                               float(np.max(np.abs(q[:first] - q_ref[:first]))))
-            for s in SUBSTEPS:
-                med = float(np.median(walls[s]))
-                rows.append({"controller": name, "rate_hz": round(1.0 / dt), "substeps": s,
-                             "reference_substeps": ref_sub, "max_err_rad": errs[s][0],
-                             "max_err_first_s_rad": errs[s][1], "median_ms": med * 1e3,
-                             "per_period_ns": med * 1e9 / n})
-    print("| controller | rate | substeps | max abs q − q_ref, 20 s (rad) | first 1 s (rad) "
-          "| run (ms) | per period (ns) |")
-    print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        print(f"| {r['controller']} | {r['rate_hz']} Hz | {r['substeps']} | "
-              f"{r['max_err_rad']:.1e} | {r['max_err_first_s_rad']:.1e} | "
-              f"{r['median_ms']:.2f} | {r['per_period_ns']:.0f} |")
+    rows = measure(args.repeats, args.duration)
+    table = markdown(rows)
+    print(table, end="")
+    if args.markdown:
+        with open(args.markdown, "w") as fh:
+            fh.write(table)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"rows": rows}, fh, indent=1)

@@ -97,8 +97,12 @@ LoopStats run_loop(Ctrl& ctrl, double seconds, double rate) {
   const armctl::DisturbanceParams dist;
   const armctl::SinusoidReference reference;
   armctl::Vec2 q(0.3, 0.7), qd(0.0, 0.0), omega = dist.omega0, tau(0.0, 0.0);
-  const int substeps = 4;
+  // The plant's integration step follows the rate (SimSettings' rule, docs/INTEGRATOR.md):
+  // the fewest RK4 steps with h = dt/substeps <= 0.25 ms (4 at 1 kHz, 1 at 10 kHz), and the
+  // exosystem's propagator e^{𝓜 h/2}, e^{𝓜 h} computed once, before the loop.
+  const int substeps = armctl::substeps_for_rate(dt);
   const double h = dt / substeps;
+  const auto exo = armctl::exo_propagator(dist, h);
   long failures = 0, overruns = 0;
   double e_max[2] = {0.0, 0.0}, tau_max = 0.0;
 
@@ -124,7 +128,7 @@ LoopStats run_loop(Ctrl& ctrl, double seconds, double rate) {
       tau_max = std::max(tau_max, tau.cwiseAbs().maxCoeff());
     }
     // The "hardware": the simulated plant over one period with τ held.
-    for (int i = 0; i < substeps; ++i) armctl::rk4_step(arm, dist, t + i * h, h, tau, q, qd, omega);
+    for (int i = 0; i < substeps; ++i) armctl::rk4_step(arm, dist, exo, t + i * h, h, tau, q, qd, omega);
 
     add_ns(next, period_ns);
     clock_gettime(CLOCK_MONOTONIC, &t1);

@@ -67,3 +67,6 @@ armctl_add_test(test_simd)
 # test_exosystem (doctest): the exosystem advanced exactly (e^{𝓜 s} against closed forms) and
 # the RK4 step built on it against the stages written out and against RK4 on the whole state.
 armctl_add_test(test_exosystem NO_MALLOC)
+
+# test_substep_rule (doctest): the default substep count from the rate (h <= 0.25 ms).
+armctl_add_test(test_substep_rule)

@@ -200,10 +200,12 @@ TEST_CASE("int range") {
   CHECK(bad(s).empty());
   s.substeps = armctl::kMaxSubsteps;
   CHECK(bad(s).empty());
-  s.substeps = 0;
+  s.substeps = 0;  // from the rate (substeps_for_rate)
+  CHECK(bad(s).empty());
+  s.substeps = -1;
   CHECK(bad(s) == "substeps");
   CHECK(message(s, "SimSettings") ==
-        "SimSettings.substeps: must be an int in [1, 1000000] (got 0)");
+        "SimSettings.substeps: must be an int in [0, 1000000] (got -1)");
   s.substeps = armctl::kMaxSubsteps + 1;
   CHECK(bad(s) == "substeps");
 }

@@ -17,6 +17,10 @@ import re
 DEFAULT_MEMORY_BUDGET = 2.0 * 1024**3
 MAX_DT = 3600.0            #: largest control period (s): kMaxDt of types.hpp
 MAX_SUBSTEPS = 1_000_000   #: kMaxSubsteps of simulator.hpp
+#: Longest RK4 step h (s) of the default substep rule, kMaxStep of simulator.hpp: with
+#: ``substeps = 0`` a run takes the fewest RK4 steps per control period with dt/substeps <=
+#: MAX_STEP (docs/INTEGRATOR.md: 4 at 1 kHz, 1 at 10 kHz).
+MAX_STEP = 0.25e-3
 MAX_PERIODS = 1e9          #: duration / dt cap, kMaxPeriods of simulator.hpp
 MIN_WIDTH = 1e-150         #: smallest RBF width b_j, kMinWidth of rbf_network.hpp
 
@@ -73,12 +77,27 @@ def format_bytes(b: float) -> str:
     return f"{b / 1024.0:.1f} KiB"
 
 
+def substeps_for_rate(dt: float) -> int:
+    """RK4 steps per control period of the rule ``substeps = 0`` (simulator.hpp
+    ``substeps_for_rate``, written apart here): the fewest m >= 1 with dt/m <= MAX_STEP, the
+    ratio taken up to a relative 1e-12 so that dt = 1 ms gives exactly 4 (and 0.1 ms 1, 1/3 ms
+    2, 10 ms 40), capped at MAX_SUBSTEPS. ``dt``: the control period (s), finite and > 0."""
+    m = math.ceil(dt / MAX_STEP * (1.0 - 1e-12))
+    return int(min(max(m, 1), MAX_SUBSTEPS))
+
+
+def resolve_substeps(dt: float, substeps: int) -> int:
+    """The RK4 steps per period a run takes: ``substeps`` when given (>= 1), else (0) the
+    rule's count :func:`substeps_for_rate`."""
+    return int(substeps) if substeps > 0 else substeps_for_rate(dt)
+
+
 def check_settings(dt, substeps, duration) -> None:
     """The SimSettings rules of the core (simulator.hpp invalid_field), with its messages."""
     if not (math.isfinite(dt) and 0 < dt <= MAX_DT):
         raise ValueError("SimSettings.dt: must be finite, > 0 and <= 3600 s (kMaxDt)")
-    if not 1 <= substeps <= MAX_SUBSTEPS:
-        raise ValueError(f"SimSettings.substeps: must be an int in [1, {MAX_SUBSTEPS}], "
+    if not 0 <= substeps <= MAX_SUBSTEPS:
+        raise ValueError(f"SimSettings.substeps: must be an int in [0, {MAX_SUBSTEPS}], "
                          f"got {substeps}")
     if not (math.isfinite(duration) and duration >= dt and duration / dt <= MAX_PERIODS):
         raise ValueError("SimSettings.duration: must be finite, >= dt and at most 1e9 control "

@@ -249,8 +249,14 @@ def measure_step_times(controllers=PAPER_CONTROLLERS, n_nodes: int = 7, n_steps:
 
 
 def paper_scenario(duration: float, implementation: str = "core") -> dict:
-    """The sec. 4 scenario (defaults of armctl.simulate) as recorded in summary.json."""
+    """The sec. 4 scenario (defaults of armctl.simulate) as recorded in summary.json;
+    ``substeps``: the RK4 steps per period each rate of ``dts`` takes by the default rule
+    (h = dt/substeps <= ``max_step_s``, docs/INTEGRATOR.md)."""
+    from armctl import _limits
+
     return {"duration": duration, "implementation": implementation, "dts": list(PAPER_DTS),
+            "substeps": [_limits.substeps_for_rate(dt) for dt in PAPER_DTS],
+            "max_step_s": _limits.MAX_STEP,
             "controllers": list(PAPER_CONTROLLERS), "n_nodes": 7, "known_fraction": 0.6,
             "q0": [0.3, 0.7], "qd0": [0.0, 0.0], "omega0": [1.0, 1.0],
             "gains": {c: default_gains(c) for c in PAPER_CONTROLLERS}}

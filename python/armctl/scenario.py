@@ -12,7 +12,7 @@ A scenario is a flat table (plus an optional ``[gains]`` table)::
     qd0 = [0.0, 0.0]             # rad/s (sec. 4.1)
     nodes = 7                    # RBF node count N
     width = 2.0                  # RBF width b (the paper gives none; our choice)
-    substeps = 4                 # RK4 steps per control period
+    substeps = 0                 # RK4 steps per control period (0: h <= 0.25 ms)
 
     [gains]                      # any field of the controller's params
     r1 = 10.0
@@ -133,7 +133,7 @@ DEFAULTS: dict[str, Any] = {
     "qd0": [0.0, 0.0],
     "nodes": 7,
     "width": 2.0,
-    "substeps": 4,
+    "substeps": 0,
     "hardened": False,
 }
 
@@ -150,7 +150,8 @@ DESCRIPTIONS: dict[str, str] = {
     "qd0": "initial joint velocities in rad/s, two numbers (sec. 4.1)",
     "nodes": "RBF node count N",
     "width": "RBF Gaussian width b of every node (paper silent; docs/DESIGN.md)",
-    "substeps": "RK4 steps of the plant per control period",
+    "substeps": "RK4 steps of the plant per control period; 0: from the rate, the fewest "
+                "with dt/substeps <= 0.25 ms (docs/INTEGRATOR.md)",
     "hardened": "FV only: the 1 kHz-safe preset FVParams.hardened(dt) (docs/REALTIME.md)",
 }
 
@@ -268,9 +269,12 @@ def validate(raw: dict[str, Any]) -> dict[str, Any]:
         out[key] = _pair(key, sc[key]) if raw.get("robot") is None else None
     out["nodes"] = _number("nodes", sc["nodes"], positive=True, integer=True)
     out["width"] = _number("width", sc["width"], positive=True)
-    out["substeps"] = _number("substeps", sc["substeps"], positive=True, integer=True)
+    out["substeps"] = _number("substeps", sc["substeps"], integer=True)
+    if out["substeps"] < 0:
+        raise ScenarioError(f"substeps: must be >= 0 (0: from the rate), got {out['substeps']}")
     if out["substeps"] > MAX_SUBSTEPS:
         raise ScenarioError(f"substeps: at most {MAX_SUBSTEPS}, got {out['substeps']}")
+    out["substeps"] = _limits.resolve_substeps(out["dt"], out["substeps"])  # the count run
     if out["nodes"] > MAX_NODES:
         raise ScenarioError(f"nodes: at most {MAX_NODES}, got {out['nodes']}")
     if out["duration"] / out["dt"] > MAX_PERIODS:

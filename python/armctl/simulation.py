@@ -247,7 +247,7 @@ def simulate(
     disturbance: dict | None = None,
     reference: dict | None = None,
     dt: float = 1e-3,
-    substeps: int = 4,
+    substeps: int = 0,
     duration: float = 20.0,
     q0=None,
     qd0=None,
@@ -281,7 +281,11 @@ def simulate(
             ``known_fraction`` × the plant (sec. 4: 0.6 of M, C, G); the plant is unchanged.
         disturbance: overrides of DisturbanceParams (``F, Mexo, omega0, ...``, sec. 4).
         reference: overrides of SinusoidReference (``amplitude, frequency, ...`` of x_d).
-        dt: control period (s); substeps: RK4 steps per period; duration: simulated time (s).
+        dt: control period (s); duration: simulated time (s).
+        substeps: RK4 steps of the plant per control period; 0 (the default): from the rate,
+            the fewest with h = dt/substeps <= 0.25 ms (4 at 1 kHz, 1 at 10 kHz, 2 at 3 kHz,
+            40 at 100 Hz; docs/INTEGRATOR.md tabulates the accuracy). A count >= 1 is used as
+            given. ``result.config["substeps"]`` is the count the run took.
         q0, qd0: initial joint angles and velocities (default (0.3, 0.7) and rest, sec. 4.1;
             with ``robot``: the trajectory's start and rest).
         width, centres, widths: the RBF network (default centres spread over [−1.5, 1.5]).
@@ -335,6 +339,7 @@ def simulate(
     q0 = _vec_arg("q0", q0)
     qd0 = _vec_arg("qd0", qd0)
     _limits.check_settings(dt, substeps, duration)
+    substeps = _limits.resolve_substeps(dt, substeps)  # 0: from the rate
     _limits.check_memory(dt, duration, _limits.INTERNALS[controller], memory_budget)
     spec = REGISTRY[controller]
     if hardened and "hardened" not in spec.presets:
@@ -452,6 +457,7 @@ def _simulate_robot(args: dict) -> SimulationResult:
     if not isinstance(args["hardened"], (bool, np.bool_)):
         raise TypeError(f"hardened: expected a bool, got {type(args['hardened']).__name__}")
     _limits.check_settings(checked["dt"], checked["substeps"], checked["duration"])
+    checked["substeps"] = _limits.resolve_substeps(checked["dt"], checked["substeps"])
     return robot_sim.simulate_robot(
         args["controller"], robot=args["robot"], plant=args["plant"], payload=args["payload"],
         armature=args["armature"], trajectory=args["trajectory"], nominal=nominal,

@@ -105,7 +105,7 @@ def test_keyword_order_does_not_matter():
 
 def test_stated_limits_are_the_enforced_ones():
     s = core.SimSettings()
-    with pytest.raises(ValueError, match=r"SimSettings.substeps: must be an int in \[1, 1000000\]"):
+    with pytest.raises(ValueError, match=r"SimSettings.substeps: must be an int in \[0, 1000000\]"):
         s.substeps = 2_000_000
     s.substeps = 1_000_000  # the cap itself is accepted
     with pytest.raises(ValueError, match=r"SimSettings.substeps"):
@@ -252,7 +252,7 @@ BAD = [
     ({"dt": 1e-300, "duration": 1.0}, ValueError, "SimSettings.duration"),
     ({"duration": 1e6}, MemoryError, "memory budget"),
     ({"dt": 1e4, "duration": 1e5}, ValueError, "SimSettings.dt"),
-    ({"substeps": 0}, ValueError, "substeps"),
+    ({"substeps": -1}, ValueError, "substeps"),
     ({"centres": np.zeros((4, 5))}, ValueError, "centres"),
     ({"widths": np.zeros(7)}, ValueError, "widths"),
     ({"q0": "ab"}, TypeError, "q0"),

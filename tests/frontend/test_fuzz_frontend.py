@@ -67,7 +67,7 @@ SCENARIO_BAD = {
     "qd0": BAD_PAIR,
     "nodes": BAD_INT + [0, -1, 10**6, HUGE_INT],
     "width": BAD_POSITIVE,
-    "substeps": BAD_INT + [0, -1, 2_000_000, HUGE_INT],
+    "substeps": BAD_INT + [-1, 2_000_000, HUGE_INT],  # 0: from the rate
     "hardened": BAD_BOOL,
     "gains": [5, "r1", [1.0], True, {"nope": 1.0}, {"r1": "x"}, {"r1": NAN}, {"r1": True},
               {"r1": [1.0]}, {"kappa": INF}, {"r1": {"a": 1}}],
@@ -363,7 +363,7 @@ _SIM_OPTS = {  # option -> (scenario key, bad texts)
     "--known-fraction": ("known_fraction", ["0", "-0", "-0.5", "1.5", "nan", "inf", "x"]),
     "--nodes": ("nodes", ["0", "-1", "7.9", "7.0", "x", "1000000", "99999999999999999999999"]),
     "--width": ("width", ["0", "-2", "nan", "inf", "w"]),
-    "--substeps": ("substeps", ["0", "-1", "2.5", "2000000", "x", "99999999999999999999999"]),
+    "--substeps": ("substeps", ["-1", "2.5", "2000000", "x", "99999999999999999999999"]),
     "--controller": ("controller", ["pid", "FV", "", "5"]),
     "--implementation": ("implementation", ["C++", "", "numpy"]),
     "--q0": ("q0", [["nan", "0"], ["inf", "0"], ["a", "0"]]),

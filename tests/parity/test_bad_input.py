@@ -255,7 +255,7 @@ def test_simulate_non_positive_dt(impl, value):
             ref.simulate(ref.ZeroController(), dt=value, duration=0.01)
 
 
-@pytest.mark.parametrize("value", [0, -1, 1.5, True, "4"])
+@pytest.mark.parametrize("value", [-1, 1.5, True, "4"])  # 0: from the rate
 @pytest.mark.parametrize("impl", IMPLS)
 def test_simulate_bad_substeps(impl, value):
     if impl == "core":

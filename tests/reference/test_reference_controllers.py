@@ -213,7 +213,7 @@ def test_other_validation():
     with pytest.raises(ValueError, match="dt"):
         ref.simulate(ref.ZeroController(), dt=0.0)
     with pytest.raises(ValueError, match="substeps"):
-        ref.simulate(ref.ZeroController(), substeps=0)
+        ref.simulate(ref.ZeroController(), substeps=-1)
     with pytest.raises(ValueError, match="dt"):
         ref.FVController().step(
             0.0, np.zeros(2), np.zeros(2), ref.SinusoidReference().sample(0.0), -1e-3

@@ -1,7 +1,9 @@
 // armctl/simulator.hpp — the closed loop of sec. 4: a sampled controller on the continuous plant.
 //
 // The controller runs once per control period dt with τ held in between (zero-order hold); the
-// plant state x = (q, q̇, ω) advances by `substeps` classical RK4 steps per period:
+// plant state x = (q, q̇, ω) advances by `substeps` classical RK4 steps per period (by default
+// the fewest with h = dt/substeps ≤ kMaxStep = 0.25 ms: a fixed integration step whatever the
+// rate, see substeps_for_rate and docs/INTEGRATOR.md):
 //   q̇ = q̇,  q̈ = M⁻¹(τ − f(t, ω) − C q̇ − G),  ω̇ = 𝓜 ω
 // with the linear exosystem advanced exactly (ω(t + s) = e^{𝓜 s} ω(t), see rk4_step).
 // Samples k = 0..n at t_k = k dt, n = round(duration / dt): at each, the state is recorded, the
@@ -18,6 +20,7 @@
 // every result is unchanged bit for bit.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 #include <utility>
@@ -31,6 +34,20 @@ namespace armctl {
 /// Caps of SimSettings, enforced by invalid_field() (and stated by the Python messages).
 inline constexpr int kMaxSubsteps = 1000000;   ///< substeps ≤ 10⁶
 inline constexpr double kMaxPeriods = 1e9;     ///< duration / dt ≤ 10⁹ control periods
+/// Longest RK4 step h (s) of the default substep rule (SimSettings.substeps = 0).
+inline constexpr double kMaxStep = 0.25e-3;
+
+/// RK4 steps per control period of the default rule: the fewest m ≥ 1 with h = dt/m ≤
+/// kMaxStep, so the integration step stays ≤ 0.25 ms whatever the rate (4 at 1 kHz, the paper
+/// study's count; 1 at 10 kHz; 2 at 3 kHz; 14 at 300 Hz; 40 at 100 Hz), capped at
+/// kMaxSubsteps. The ratio dt/kMaxStep is taken up to a relative 10⁻¹² so that dt = 1 ms gives
+/// exactly 4 whatever its last bit. `dt`: the control period (s), finite and > 0 (anything
+/// else gives 1; invalid_field rejects such settings anyway).
+inline int substeps_for_rate(double dt) noexcept {
+  const double m = std::ceil(dt / kMaxStep * (1.0 - 1e-12));
+  if (!(m > 1.0)) return 1;  // also NaN
+  return m < double(kMaxSubsteps) ? static_cast<int>(m) : kMaxSubsteps;
+}
 
 /// Settings of one closed-loop run of NJ joints (sec. 4.1 initial state; for n ≠ 2 the
 /// paper's q(0) = [0.3, 0.7] repeated over the joints — set q0 to a robot's own configuration).
@@ -38,7 +55,9 @@ template <int NJ>
 struct SimSettingsT {
   static constexpr int kDof = NJ;
   double dt = 1e-3;             ///< control period (s), finite, > 0 and ≤ kMaxDt
-  int substeps = 4;             ///< RK4 steps per control period, 1 ≤ substeps ≤ kMaxSubsteps
+  /// RK4 steps per control period, 0 ≤ substeps ≤ kMaxSubsteps; 0 (the default): from the
+  /// rate, substeps_for_rate(dt) (h ≤ kMaxStep); see steps_per_period().
+  int substeps = 0;
   double duration = 20.0;       ///< simulated time (s), finite, ≥ dt, duration/dt ≤ kMaxPeriods
   Vec<NJ> q0 = default_q0();    ///< q(0) (rad)
   Vec<NJ> qd0 = Vec<NJ>::Zero();  ///< q̇(0) (rad/s)
@@ -48,6 +67,11 @@ struct SimSettingsT {
     Vec<NJ> q;
     for (int i = 0; i < NJ; ++i) q(i) = (i % 2 == 0) ? 0.3 : 0.7;
     return q;
+  }
+
+  /// The RK4 steps a period of this run takes: `substeps` when ≥ 1, else the rule's count.
+  int steps_per_period() const noexcept {
+    return substeps > 0 ? substeps : substeps_for_rate(dt);
   }
 
   /// duration/dt <= kMaxPeriods (the output of a run stays addressable).
@@ -65,8 +89,12 @@ struct SimSettingsT {
                                         "finite, > 0 and <= 3600 s (kMaxDt)"),
             "s", "control period (not in the paper: it simulates continuous time)", ""));
     static_assert(kMaxSubsteps == 1000000, "the rule text below states kMaxSubsteps");
-    v(field("substeps", &S::substeps, fields::int_range(1, kMaxSubsteps, "an int in [1, 1000000]"),
-            "1", "RK4 steps of the plant per control period (not in the paper)", ""));
+    static_assert(kMaxStep == 0.25e-3, "the meaning text below states kMaxStep");
+    v(field("substeps", &S::substeps, fields::int_range(0, kMaxSubsteps, "an int in [0, 1000000]"),
+            "1",
+            "RK4 steps of the plant per control period; 0: from the rate, the fewest with "
+            "dt/substeps <= 0.25 ms (kMaxStep; not in the paper)",
+            ""));
     v(field("duration", &S::duration,
             fields::at_least("dt", "finite, >= dt and at most 1e9 control periods "
                                    "(duration/dt <= 1e9)"),
@@ -249,7 +277,8 @@ inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dis
   const Recorded rec(out);
   const std::int64_t n = n_periods(set);
   Vec<NJ> tau;
-  const double h = set.dt / set.substeps;
+  const int m = set.steps_per_period();  // substeps, or the rule's count (h ≤ kMaxStep)
+  const double h = set.dt / m;
   const ExoPropagatorT<NJ> exo = exo_propagator(dist, h);  // once per run (segment)
   std::int64_t work = 0;  // RK4 steps since the last poll
   finished = false;
@@ -284,7 +313,7 @@ inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dis
       finished = true;
       return st;
     }
-    for (int i = 0; i < set.substeps; ++i) {
+    for (int i = 0; i < m; ++i) {
       rk4_step(arm, dist, exo, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
       if (++work == kPollInterval) {
         work = 0;

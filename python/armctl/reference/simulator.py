@@ -28,8 +28,9 @@ class SimSettings(fl.Validated):
 
     dt: float = fl.real(1e-3, "s", "control period", "sec. 4.1", min=0.0,
                         min_inclusive=False, max=_limits.MAX_DT)
-    substeps: int = fl.integer(4, "1", "RK4 steps per control period (not in the paper)",
-                               min=1, max=_limits.MAX_SUBSTEPS)
+    substeps: int = fl.integer(0, "1", "RK4 steps per control period; 0: from the rate, the "
+                               "fewest with dt/substeps <= 0.25 ms (not in the paper)",
+                               min=0, max=_limits.MAX_SUBSTEPS)
     duration: float = fl.real(20.0, "s", "simulated time", "sec. 4.1", min="dt",
                               extra=("at most 1e9 control periods (duration/dt <= 1e9)",
                                      lambda v, s: v / s.dt <= _limits.MAX_PERIODS))
@@ -116,7 +117,7 @@ def simulate(
     disturbance: DisturbanceParams | None = None,
     reference=None,
     dt: float = 1e-3,
-    substeps: int = 4,
+    substeps: int = 0,
     duration: float = 20.0,
     q0=None,
     qd0=None,
@@ -145,7 +146,9 @@ def simulate(
             ``t -> (xd, xd_dot, xd_ddot)``, each of shape (n,) (default
             SinusoidReference(), the paper's [sin t, cos t]; n = 2 only).
         dt: control period [s], > 0.
-        substeps: RK4 steps per control period, integer >= 1.
+        substeps: RK4 steps per control period, an integer >= 1, or 0 (the default): from the
+            rate, the fewest with h = dt/substeps <= 0.25 ms (``_limits.substeps_for_rate``:
+            4 at 1 kHz, 1 at 10 kHz; docs/INTEGRATOR.md).
         duration: simulated time [s], >= dt, at most 1e9 periods (the core's rules).
         q0, qd0: initial joint angles [rad] and velocities [rad/s], shape (n,) (sec. 4.1;
             defaults: the paper's [0.3, 0.7] repeated over the joints, qd0 = 0).
@@ -176,7 +179,8 @@ def simulate(
                          "(DisturbanceParams.for_joints)")
     # The core's rules and caps (simulator.hpp, armctl._limits), checked before anything runs.
     settings = SimSettings(dt=dt, substeps=substeps, duration=duration, q0=q0, qd0=qd0)
-    dt, substeps, duration = settings.dt, settings.substeps, settings.duration
+    dt, duration = settings.dt, settings.duration
+    substeps = _limits.resolve_substeps(dt, settings.substeps)
     q0, qd0 = settings.q0, settings.qd0
     if q0.shape != (joints,):
         raise ValueError(f"SimSettings.q0: must have shape ({joints},) for the {joints}-joint "
