@@ -175,7 +175,7 @@ def test_known_rules_read_from_the_list():
     assert by["network"]["type"] == "RbfNetwork_N7_In4"
     s = {f["name"]: f for f in core.SimSettings.__fields__}
     assert s["substeps"]["kind"] == "int" and (s["substeps"]["min"], s["substeps"]["max"]) == (
-        1.0, float(core.MAX_SUBSTEPS))
+        0.0, float(core.MAX_SUBSTEPS))  # 0: from the rate
     assert s["duration"]["min"] == "dt"
 
 
