@@ -50,8 +50,8 @@ DEFAULTS = [
     ("RBF nodes, centres, widths", "N = 7; centres evenly over [−1.5, 1.5] in every input; "
      "widths b = 2", "the common textbook choice; DESIGN.md, RBF network"),
     ("sampling", "controller at a fixed rate, τ held between samples, adaptive laws by one "
-     "forward-Euler step per sample; plant by RK4, 4 steps per period",
-     "DESIGN.md, simulator"),
+     "forward-Euler step per sample; plant by RK4 steps of at most 0.25 ms (4 a period at "
+     "1 kHz, 1 at 10 kHz)", "DESIGN.md, simulator; INTEGRATOR.md"),
     ("control rates", "10 kHz (regime of the continuous-time proofs) and 1 kHz (a real-time "
      "loop)", "this project: the proofs are in continuous time, real loops run at 1 kHz"),
     ("FV adaptive laws", "the consistent (un-swapped) form", "the proof (21)-(22); DESIGN.md, FV"),
