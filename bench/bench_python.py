@@ -1,6 +1,7 @@
 """Python-side benchmark of one control step , all on the same inputs, in one run.
 
     PYTHONPATH=build/<dir>:python python3 bench/bench_python.py [--quick] [--json PATH]
+        [--closed-loop-substeps K [K ...] [--rounds R]]
 
 For each controller (backstepping, FV) and node count N it times, per control step:
 
@@ -17,6 +18,9 @@ and, per controller at N = 7, the whole 20 s closed loop inside ``armctl_core.si
 Numba (``_closed_loop``: the plant, the disturbance and exosystem, RK4 with the same substeps,
 logging q and tau), through ``armctl.simulate`` and through ``armctl_core.simulate``.
 Every timing is a median over repeats; ratios are to ``cpp`` measured in the same run.
+``--closed-loop-substeps 1 4`` runs only that closed-loop comparison, at 1 kHz with each
+substep count (0: the default rule's count), timed in wall and in CPU seconds of the calling
+thread (docs/INTEGRATOR.md quotes the CPU figures).
 The inputs are ``armctl_core.bench_inputs`` (armctl/bench_inputs.hpp): the
 reference trajectory plus small deterministic perturbations, cycled through a ring of
 ``armctl_core.BENCH_RING`` samples.
@@ -38,6 +42,7 @@ import time
 import armctl_core as core
 import numpy as np
 from armctl import reference as ref
+from armctl._limits import resolve_substeps
 
 try:
     import numba
@@ -374,7 +379,8 @@ def run(quick: bool) -> dict:
         med = statistics.median(samples)
         out["loops"].append({
             "controller": kind, "nodes": 7, "duration_s": duration, "periods": periods,
-            "substeps": 4, "median_ms": med * 1e-6, "per_period_ns": med / periods,
+            "substeps": resolve_substeps(DT, settings.substeps), "median_ms": med * 1e-6,
+            "per_period_ns": med / periods,
             "samples_ms": [s * 1e-6 for s in samples], "status": status,
         })
         if numba is not None:
