@@ -175,6 +175,46 @@ def _draw_all(tasks: list, jobs: int) -> list[tuple[list[str], float]]:
     return drawer.finish()
 
 
+#: CPU seconds of drawing and writing one figure (by stem without its rate) on a process that
+#: has drawn a figure of its layout before: the weights by which :func:`split_by_cost` shares
+#: the figures out. Measured on the 20 s runs (both rates within 0.02 s of each other):
+#: states figures with four panels are the dearest, one-panel figures the cheapest.
+FIGURE_CPU_S = {
+    "fig03_bs_states": 0.09, "fig04_bs_z1": 0.075, "fig05_bs_z2": 0.05, "fig06_bs_mu": 0.06,
+    "fig07_bs_adaptive": 0.05, "fig08_bs_tau": 0.045, "fig09_fv_states": 0.1,
+    "fig10_fv_e": 0.075, "fig11_fv_edot": 0.06, "fig12_fv_mu_bound": 0.06,
+    "fig12b_fv_adaptive": 0.045, "fig13_fv_tau": 0.07, "fig14_error_comparison": 0.25,
+}
+#: Weight of a figure :data:`FIGURE_CPU_S` does not list (the baselines' two figures).
+DEFAULT_FIGURE_CPU_S = 0.06
+#: Share of the last controller's figure cost that ``armctl paper`` draws in its own process
+#: (besides the comparison figure) instead of the last figure process: by then the main
+#: process has only the three 1 kHz comparison runs left, and would otherwise wait idle
+#: while the figure process draws alone what two CPUs could share.
+MAIN_FIGURE_SHARE = 0.25
+
+
+def figure_cost(task) -> float:
+    """The weight (:data:`FIGURE_CPU_S`) of one figure task of :func:`_figure_tasks`."""
+    stem = task[2].rsplit("_", 1)[0] if task[0] == "rated" else task[2]
+    return FIGURE_CPU_S.get(stem, DEFAULT_FIGURE_CPU_S)
+
+
+def split_by_cost(tasks: list, share: float) -> tuple[list, list]:
+    """Splits ``tasks`` into ``(rest, kept)``: ``kept`` the cheapest tasks (by
+    :func:`figure_cost`) whose costs add up to at most ``share`` of the total, ``rest`` the
+    others; each in the order of ``tasks`` (so figures of one layout stay neighbours)."""
+    total = sum(figure_cost(t) for t in tasks)
+    budget, chosen = share * total, set()
+    for k in sorted(range(len(tasks)), key=lambda k: (figure_cost(tasks[k]), k)):
+        if figure_cost(tasks[k]) > budget:
+            break
+        budget -= figure_cost(tasks[k])
+        chosen.add(k)
+    return ([t for k, t in enumerate(tasks) if k not in chosen],
+            [t for k, t in enumerate(tasks) if k in chosen])
+
+
 def _figure_tasks(results: list, fig_dir: Path, formats, rated: bool) -> list:
     """One task per figure of each run; stems carry the rate when ``rated``."""
     plots = _plots()
@@ -373,6 +413,7 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
     drawer = FigureDrawer(jobs)
     tasks: list = []
     batch: list = []  # figure tasks not submitted yet
+    own: list = []  # figure tasks this process draws after its last run
     long = None
     try:
         for i, (kw, dt) in enumerate(plan, 1):
@@ -403,19 +444,27 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
             if i <= n_paper:  # the paper's figures of this run
                 batch += [(k, i - 1, *rest) for k, _, *rest in
                           _figure_tasks([result], fig_dir, formats, rated=True)]
-            if i == len(plan):
-                batch.append(("comparison", tuple(range(len(results))),
-                              "fig14_error_comparison", str(fig_dir), formats))
             # one figure process per controller (its figures at every rate share layouts,
-            # which a process reuses), drawing while the next runs simulate; the last one
-            # also draws the comparison
-            if i == len(plan) or (i < n_paper and plan[i][0] != kw):
+            # which a process reuses), drawing while the next runs simulate; of the last
+            # controller's figures this process keeps the cheapest MAIN_FIGURE_SHARE, drawn
+            # with the comparison after its last run, while the figure processes draw
+            if i == n_paper:
+                batch, own = split_by_cost(batch, MAIN_FIGURE_SHARE)
+            if i == n_paper or (i < n_paper and plan[i][0] != kw):
                 drawer.submit(batch)
                 tasks += batch
                 batch = []
+            if i == len(plan):
+                own.append(("comparison", tuple(range(len(results))),
+                            "fig14_error_comparison", str(fig_dir), formats))
             del result
-        # every figure process is forked (they hold their copies of the runs): the worker
-        # threads of the long study may start, and the 20 s arrays are no longer needed here
+        cpu_own = time.process_time()
+        drawn_own = _draw_tasks(own)
+        cpu_own = time.process_time() - cpu_own
+        tasks += own
+        # every figure process is forked (they hold their copies of the runs) and this one
+        # has drawn its figures: the worker threads of the long study may start, and the
+        # 20 s arrays are no longer needed here
         results.clear()
         _FIG_RESULTS.clear()
         output.progress(f"drawing {len(tasks)} figures ({jobs} "
@@ -428,7 +477,7 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
             long_s = time.perf_counter() - t_long
             long_cpu = time.process_time() - cpu_long  # its two threads and this one
         t_plot = time.perf_counter()
-        drawn = drawer.finish()
+        drawn = drawer.finish() + drawn_own
     finally:
         _FIG_RESULTS.clear()
     plot_wait = time.perf_counter() - t_plot
@@ -454,6 +503,7 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
         "timing": timing,
         "files": files,
         "output_timing_s": {"runs": times, "plot_wait_s": plot_wait, "jobs": jobs,
+                            "main_plot_cpu_s": cpu_own, "main_plot_figures": len(own),
                             "data": data, "data_rate_hz": data_rate or None},
     }
     if long is not None:

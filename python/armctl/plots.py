@@ -193,18 +193,35 @@ def _new(nrows: int = 1, ncols: int = 1, figsize=FIGSIZE, sharex: bool = True):
     if _REUSE is not None and key in _REUSE:
         fig = _REUSE[key]
         return fig, _recycle(fig, nrows, ncols)
-    from matplotlib.figure import Figure  # here, so `import armctl.plots` stays light
+    # here, so `import armctl.plots` stays light
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     fig = Figure(figsize=figsize, dpi=DPI)
+    # the Agg canvas from the start: savefig then draws on it instead of a new canvas per
+    # save, so a recycled figure keeps its renderer, whose text-metrics and mathtext caches
+    # are keyed by the renderer
+    FigureCanvasAgg(fig)
     fig.subplots_adjust(**MARGINS)
     axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
     for ax in axes.flat:
         ax.grid(True, lw=0.4, alpha=0.5)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
+    for ax in axes[:-1].flat:
+        # an empty x label (the rows above the last, sharing its time axis): a fixed position
+        # spares matplotlib placing it below tick labels it recomputes for that at every draw
+        ax.xaxis.set_label_coords(0.5, 0.0)
     if _REUSE is not None:
         _REUSE[key] = fig
     return fig, axes
+
+
+def _panel_title(ax, text: str) -> None:
+    """A panel title at the top of the axes (``y=1``): where matplotlib would put it for
+    these panels (no tick labels or offset text above them), without the search for what it
+    could overlap that an automatic position costs at every draw."""
+    ax.set_title(text, fontsize=9, y=1.0)
 
 
 def _sub(symbol: str, index) -> str:
@@ -247,7 +264,7 @@ def states(result, number: str) -> Figure:
         _plot(ax, t, result.q[:, i], color=JOINT_COLOURS[i], lw=1.2, label=f"$q_{i + 1}$")
         _plot(ax, t, result.xd[:, i], label=f"$x_{{d,{i + 1}}}$", **REF_STYLE)
         ax.set_ylabel(f"$q_{i + 1}$, $x_{{d,{i + 1}}}$ (rad)")
-        ax.set_title(f"joint {i + 1}", fontsize=9)
+        _panel_title(ax, f"joint {i + 1}")
         ax = axes[1, i]
         _plot(ax, t, result.qd[:, i], color=JOINT_COLOURS[i], lw=1.2,
               label=f"$\\dot q_{i + 1}$")
@@ -436,8 +453,8 @@ def error_comparison(results: Iterable) -> Figure:
         norm = np.maximum(np.linalg.norm(r.error, axis=1), LOG_FLOOR)
         _plot(bottom, r.t, norm, color=_COMPARISON_COLOURS.get(_comparison_key(r), "k"),
               lw=1.0, ls=styles[k % len(styles)], label=run_label(r))
-    top.set_title("the paper's controllers at each control rate", fontsize=9)
-    bottom.set_title(f"every controller at {rate_label(slow_dt)}", fontsize=9)
+    _panel_title(top, "the paper's controllers at each control rate")
+    _panel_title(bottom, f"every controller at {rate_label(slow_dt)}")
     for ax in (top, bottom):
         ax.set_yscale("log")
         ax.set_ylabel("$\\|e\\| = \\|q - x_d\\|$ (rad, log)")
@@ -448,12 +465,16 @@ def error_comparison(results: Iterable) -> Figure:
 
 def save(fig: Figure, out_dir: Path, stem: str, formats=("png",)) -> list[Path]:
     """Writes ``fig`` as ``out_dir/stem.<fmt>`` for each format; returns the paths."""
+    from armctl import png
+
     paths = []
     for fmt in formats:
         path = Path(out_dir) / f"{stem}.{fmt}"
-        # zlib level 1: a third of the encoding time of the default level for PNGs about
-        # 1.5 times larger (line plots compress well either way)
-        extra = {"pil_kwargs": {"compress_level": 1}} if fmt == "png" else {}
-        fig.savefig(path, format=fmt, dpi=DPI, **extra)
+        if fmt == "png" and fig.dpi == DPI:
+            # the pixels savefig would write, encoded without Pillow's per-row filter search
+            # (armctl.png: 10 instead of 20 ms a figure, files about a tenth larger)
+            png.write_figure(fig, path)
+        else:
+            fig.savefig(path, format=fmt, dpi=DPI)
         paths.append(path)
     return paths
