@@ -52,12 +52,14 @@ def _cpu_children() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def run_once(out: Path, extra: list[str]) -> dict:
+def run_once(out: Path, extra: list[str], env: dict | None = None) -> dict:
+    """One ``armctl paper`` in a fresh process (``env``: its environment, default this
+    one's): wall and CPU seconds (with its figure processes), load before, bytes, timings."""
     load = os.getloadavg()[0]
     cpu0 = _cpu_children()
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, "-m", "armctl.cli", "paper", "--out", str(out), *extra],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         raise SystemExit(f"armctl paper failed:\n{p.stderr}")
@@ -82,8 +84,9 @@ def _phases(rep: dict) -> dict[str, float]:
     ph["plot"] = sum(v.get("plot_s", 0.0) for v in per_run)
     ph["long horizon"] = runs.get("long_horizon", {}).get("cpu_s", 0.0)
     main = rep["timing"].get("main_cpu_s", float("nan"))
+    # the figures the main process draws itself count in "plot" (their runs' plot_s)
     ph["start-up, step timing, summary"] = main - ph["simulate"] - ph["metrics"] - \
-        ph["write"] - ph["long horizon"]
+        ph["write"] - ph["long horizon"] - rep["timing"].get("main_plot_cpu_s", 0.0)
     ph["total (all processes)"] = rep["cpu_s"]
     return ph
 
@@ -122,8 +125,12 @@ def _variant_lines(name: str, extra: list[str], reps: list[dict]) -> list[str]:
     long = [r["timing"]["runs"]["long_horizon"]["total_s"] for r in reps
             if "long_horizon" in r["timing"]["runs"]]
     wait = _median([r["timing"]["plot_wait_s"] for r in reps])
-    lines += ["", f"{reps[0]['timing']['jobs']} figure processes; after the last run (and the "
-              f"long study) the command waited a median {wait:.2f} s for them; "
+    own = [r["timing"].get("main_plot_figures", 0) for r in reps]
+    own_cpu = _median([r["timing"].get("main_plot_cpu_s", 0.0) for r in reps])
+    lines += ["", f"{reps[0]['timing']['jobs']} figure processes, and the main process drew "
+              f"{max(own)} figures itself after its last run (median {own_cpu:.2f} CPU-s); "
+              f"after the last run (and the long study) the command waited a median "
+              f"{wait:.2f} s for the figure processes; "
               + (f"the long-horizon study took a median {_median(long):.2f} s (wall, two "
                  "threads, while the figure processes draw); " if long else "")
               + f"{_median([r['timing']['total_s'] for r in reps]):.2f} s from the start of "

@@ -207,7 +207,7 @@ def split_by_cost(tasks: list, share: float) -> tuple[list, list]:
     total = sum(figure_cost(t) for t in tasks)
     budget, chosen = share * total, set()
     for k in sorted(range(len(tasks)), key=lambda k: (figure_cost(tasks[k]), k)):
-        if figure_cost(tasks[k]) > budget:
+        if figure_cost(tasks[k]) > budget + 1e-9:  # (rounding of the running sum)
             break
         budget -= figure_cost(tasks[k])
         chosen.add(k)
