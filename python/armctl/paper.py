@@ -4,7 +4,9 @@
 controllers at 10 kHz (the regime of the continuous-time proofs) and 1 kHz (the real-time loop)
 plus the hardened FV and the two baselines at 1 kHz, writes one data file per run
 (:mod:`armctl.output`), draws Figs. 3-14 in forked processes while the next runs simulate
-(:class:`FigureDrawer`), optionally rules every claim again over a long horizon
+(:class:`FigureDrawer`; the cheapest of the last controller's figures, by
+:data:`FIGURE_CPU_S`, and the comparison figure in this process after its last run),
+optionally rules every claim again over a long horizon
 (:mod:`armctl.longrun`), and writes ``summary.json`` with the claims and their verdicts
 (:mod:`armctl.report`) and ``manifest.json``. The command line (``armctl.cli``) only parses
 and checks the options.

@@ -18,7 +18,9 @@ signal would cover (chattering stays visible as a band) at a fraction of the dra
 matplotlib itself is imported when the first figure is drawn (:data:`MATPLOTLIB_MODULES`), not
 with this module, so the command line starts without it. Drawing many figures in turn,
 :func:`reusing_figures` recycles one figure per layout (its axes,
-ticks and canvas), with the same pixels as new figures at about a fifth less CPU time.
+ticks, Agg canvas and renderer with its text caches), with the same pixels as new figures at
+about a fifth less CPU time. PNGs are written by :mod:`armctl.png` (the pixels savefig would
+write, without Pillow's per-row filter search).
 
 The paper's own numbering repeats "Fig. 11" for the FV adaptive parameters; here that figure
 is "Fig. 12b" (between Fig. 12 and Fig. 13, where the paper places it).

@@ -17,7 +17,6 @@ against Python ``pin``).
 
 from __future__ import annotations
 
-import importlib.metadata
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
@@ -105,6 +104,8 @@ class Robot:
 
 def robots_folder() -> Path:
     """The folder of example-robot-data's robot descriptions (a clear error if not installed)."""
+    import importlib.metadata  # here: 20-30 ms of start-up that `armctl paper` never needs
+
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
