@@ -84,9 +84,8 @@ def _phases(rep: dict) -> dict[str, float]:
     ph["plot"] = sum(v.get("plot_s", 0.0) for v in per_run)
     ph["long horizon"] = runs.get("long_horizon", {}).get("cpu_s", 0.0)
     main = rep["timing"].get("main_cpu_s", float("nan"))
-    # the figures the main process draws itself count in "plot" (their runs' plot_s)
     ph["start-up, step timing, summary"] = main - ph["simulate"] - ph["metrics"] - \
-        ph["write"] - ph["long horizon"] - rep["timing"].get("main_plot_cpu_s", 0.0)
+        ph["write"] - ph["long horizon"]
     ph["total (all processes)"] = rep["cpu_s"]
     return ph
 
@@ -125,12 +124,9 @@ def _variant_lines(name: str, extra: list[str], reps: list[dict]) -> list[str]:
     long = [r["timing"]["runs"]["long_horizon"]["total_s"] for r in reps
             if "long_horizon" in r["timing"]["runs"]]
     wait = _median([r["timing"]["plot_wait_s"] for r in reps])
-    own = [r["timing"].get("main_plot_figures", 0) for r in reps]
-    own_cpu = _median([r["timing"].get("main_plot_cpu_s", 0.0) for r in reps])
-    lines += ["", f"{reps[0]['timing']['jobs']} figure processes, and the main process drew "
-              f"{max(own)} figures itself after its last run (median {own_cpu:.2f} CPU-s); "
-              f"after the last run (and the long study) the command waited a median "
-              f"{wait:.2f} s for the figure processes; "
+    lines += ["", f"{reps[0]['timing']['jobs']} figure processes (the comparison figure drawn "
+              "by the one predicted to end first); after the last run (and the long study) "
+              f"the command waited a median {wait:.2f} s for them; "
               + (f"the long-horizon study took a median {_median(long):.2f} s (wall, two "
                  "threads, while the figure processes draw); " if long else "")
               + f"{_median([r['timing']['total_s'] for r in reps]):.2f} s from the start of "

@@ -4,9 +4,8 @@
 controllers at 10 kHz (the regime of the continuous-time proofs) and 1 kHz (the real-time loop)
 plus the hardened FV and the two baselines at 1 kHz, writes one data file per run
 (:mod:`armctl.output`), draws Figs. 3-14 in forked processes while the next runs simulate
-(:class:`FigureDrawer`; the cheapest of the last controller's figures, by
-:data:`FIGURE_CPU_S`, and the comparison figure in this process after its last run),
-optionally rules every claim again over a long horizon
+(:class:`FigureDrawer`; the comparison figure by the figure process predicted to end first,
+by :data:`FIGURE_CPU_S`), optionally rules every claim again over a long horizon
 (:mod:`armctl.longrun`), and writes ``summary.json`` with the claims and their verdicts
 (:mod:`armctl.report`) and ``manifest.json``. The command line (``armctl.cli``) only parses
 and checks the options.
@@ -100,18 +99,28 @@ def _draw_task(task) -> tuple[list[str], float]:
     return paths, time.process_time() - t0
 
 
-def _draw_tasks(tasks: list) -> list[tuple[list[str], float]]:
+def _draw_tasks(tasks: list, later=None) -> list[tuple[list[str], float]]:
     """Draws ``tasks`` in turn, each figure on a recycled one of its layout
-    (:func:`armctl.plots.reusing_figures`: the same pixels, a fifth less CPU time)."""
+    (:func:`armctl.plots.reusing_figures`: the same pixels, a fifth less CPU time); then,
+    given a connection ``later``, the tasks it sends as ``(tasks, runs)`` (``runs`` replacing
+    :data:`_FIG_RESULTS`), or nothing when it sends None."""
     with _plots().reusing_figures():
-        return [_draw_task(t) for t in tasks]
+        drawn = [_draw_task(t) for t in tasks]
+        try:
+            more = later.recv() if later is not None else None
+        except EOFError:  # the parent closed the pipe without a word: nothing more
+            more = None
+        if more is not None:
+            _FIG_RESULTS[:] = more[1]
+            drawn += [_draw_task(t) for t in more[0]]
+        return drawn
 
 
-def _draw_child(tasks: list, conn) -> None:
-    """Body of a forked figure process: draws ``tasks``, sends back the results (or the
-    error's text)."""
+def _draw_child(tasks: list, conn, later) -> None:
+    """Body of a forked figure process: draws ``tasks`` (and what ``later`` sends, see
+    :func:`_draw_tasks`), sends back the results (or the error's text)."""
     try:
-        conn.send(("ok", _draw_tasks(tasks)))
+        conn.send(("ok", _draw_tasks(tasks, later)))
     except BaseException as exc:  # noqa: BLE001 - reported by the parent, in one line
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
@@ -122,6 +131,12 @@ class FigureDrawer:
     """Draws batches of figure tasks in up to ``jobs`` forked processes while the caller goes
     on (simulating the next run); in this process when ``jobs`` is 1 or the platform has no
     fork. A forked process sees :data:`_FIG_RESULTS` as it was when the batch was submitted.
+
+    :meth:`submit_last` hands one more batch to the running figure process predicted to
+    finish first (its start plus the :data:`FIGURE_CPU_S` of its figures), with the runs it
+    needs sent through a pipe: the comparison figure, whose last runs end after every figure
+    process has forked, is drawn by a process whose figures and fonts are warm instead of by
+    a new process or by this one.
     """
 
     def __init__(self, jobs: int):
@@ -131,25 +146,64 @@ class FigureDrawer:
             "fork" in mp.get_all_start_methods() else None
         self.jobs = jobs
         self.active: list = []  # (process, connection, batch number)
+        self.later: dict[int, object] = {}  # batch number -> connection for submit_last
+        self.predicted: dict[int, float] = {}  # batch number -> predicted end (s)
+        self.tasks: dict[int, list] = {}
         self.results: dict[int, list] = {}
+        self.chosen: int | None = None  # the batch submit_last went to
         self.n = 0
 
     def submit(self, tasks: list) -> None:
         _plots()  # imported before the fork, and no import thread left running
         number, self.n = self.n, self.n + 1
+        self.tasks[number] = list(tasks)
         if self.ctx is None:
             self.results[number] = _draw_tasks(tasks)
             return
         while len(self.active) >= self.jobs:
             self._collect(self.active.pop(0))
         recv, send = self.ctx.Pipe(duplex=False)
-        proc = self.ctx.Process(target=_draw_child, args=(tasks, send), daemon=True)
+        later_recv, later_send = self.ctx.Pipe(duplex=False)
+        proc = self.ctx.Process(target=_draw_child, args=(tasks, send, later_recv),
+                                daemon=True)
         proc.start()
         send.close()
+        later_recv.close()
         self.active.append((proc, recv, number))
+        self.later[number] = later_send
+        self.predicted[number] = time.perf_counter() + sum(figure_cost(t) for t in tasks)
+
+    def submit_last(self, tasks: list, runs: list) -> None:
+        """Draws ``tasks`` (whose indices point into ``runs``) in the running figure process
+        predicted to end first, or in this process if none runs; every other running figure
+        process is told that nothing more comes."""
+        self.chosen = min(self.later, key=lambda k: self.predicted[k], default=None)
+        for k in list(self.later):
+            self._release(k, (tasks, runs) if k == self.chosen else None)
+        if self.chosen is not None:
+            self.tasks[self.chosen] += tasks
+            return
+        number, self.n = self.n, self.n + 1
+        self.tasks[number] = list(tasks)
+        saved, _FIG_RESULTS[:] = list(_FIG_RESULTS), runs
+        try:
+            self.results[number] = _draw_tasks(tasks)
+        finally:
+            _FIG_RESULTS[:] = saved
+
+    def _release(self, number: int, message) -> None:
+        conn = self.later.pop(number, None)
+        if conn is None:
+            return
+        try:
+            conn.send(message)
+        except OSError:  # that process has failed: its _collect reports why
+            pass
+        conn.close()
 
     def _collect(self, entry) -> None:
         proc, recv, number = entry
+        self._release(number, None)  # nothing more for it: it may finish
         try:
             status, payload = recv.recv()
         except EOFError:
@@ -160,21 +214,23 @@ class FigureDrawer:
         self.results[number] = payload
 
     def finish(self) -> list:
-        """Waits for every batch; returns every task's (paths, seconds) in submission order."""
+        """Waits for every batch; returns every task with its (paths, seconds), in the order
+        of submission."""
         try:
             while self.active:
                 self._collect(self.active.pop(0))
         finally:
             for proc, _, _ in self.active:
                 proc.kill()
-        return [r for k in sorted(self.results) for r in self.results[k]]
+        return [pair for k in sorted(self.results)
+                for pair in zip(self.tasks[k], self.results[k])]
 
 
 def _draw_all(tasks: list, jobs: int) -> list[tuple[list[str], float]]:
     """Draws every figure task (see :class:`FigureDrawer`)."""
     drawer = FigureDrawer(jobs)
     drawer.submit(tasks)
-    return drawer.finish()
+    return [r for _, r in drawer.finish()]
 
 
 #: CPU seconds of drawing and writing one figure (by stem without its rate) on a process that
@@ -189,32 +245,10 @@ FIGURE_CPU_S = {
 }
 #: Weight of a figure :data:`FIGURE_CPU_S` does not list (the baselines' two figures).
 DEFAULT_FIGURE_CPU_S = 0.06
-#: Share of the last controller's figure cost that ``armctl paper`` draws in its own process
-#: (besides the comparison figure) instead of the last figure process: by then the main
-#: process has only the three 1 kHz comparison runs left, and would otherwise wait idle
-#: while the figure process draws alone what two CPUs could share.
-MAIN_FIGURE_SHARE = 0.25
-
-
 def figure_cost(task) -> float:
     """The weight (:data:`FIGURE_CPU_S`) of one figure task of :func:`_figure_tasks`."""
     stem = task[2].rsplit("_", 1)[0] if task[0] == "rated" else task[2]
     return FIGURE_CPU_S.get(stem, DEFAULT_FIGURE_CPU_S)
-
-
-def split_by_cost(tasks: list, share: float) -> tuple[list, list]:
-    """Splits ``tasks`` into ``(rest, kept)``: ``kept`` the cheapest tasks (by
-    :func:`figure_cost`) whose costs add up to at most ``share`` of the total, ``rest`` the
-    others; each in the order of ``tasks`` (so figures of one layout stay neighbours)."""
-    total = sum(figure_cost(t) for t in tasks)
-    budget, chosen = share * total, set()
-    for k in sorted(range(len(tasks)), key=lambda k: (figure_cost(tasks[k]), k)):
-        if figure_cost(tasks[k]) > budget + 1e-9:  # (rounding of the running sum)
-            break
-        budget -= figure_cost(tasks[k])
-        chosen.add(k)
-    return ([t for k, t in enumerate(tasks) if k not in chosen],
-            [t for k, t in enumerate(tasks) if k in chosen])
 
 
 def _figure_tasks(results: list, fig_dir: Path, formats, rated: bool) -> list:
@@ -415,7 +449,6 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
     drawer = FigureDrawer(jobs)
     tasks: list = []
     batch: list = []  # figure tasks not submitted yet
-    own: list = []  # figure tasks this process draws after its last run
     long = None
     try:
         for i, (kw, dt) in enumerate(plan, 1):
@@ -447,28 +480,22 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
                 batch += [(k, i - 1, *rest) for k, _, *rest in
                           _figure_tasks([result], fig_dir, formats, rated=True)]
             # one figure process per controller (its figures at every rate share layouts,
-            # which a process reuses), drawing while the next runs simulate; of the last
-            # controller's figures this process keeps the cheapest MAIN_FIGURE_SHARE, drawn
-            # with the comparison after its last run, while the figure processes draw
-            if i == n_paper:
-                batch, own = split_by_cost(batch, MAIN_FIGURE_SHARE)
-            if i == n_paper or (i < n_paper and plan[i][0] != kw):
+            # which a process reuses), drawing while the next runs simulate; after the last
+            # run, the comparison figure goes to the one predicted to end first, with what
+            # it draws of every run (plots.comparison_stand_in) sent through a pipe
+            if i < n_paper and plan[i][0] != kw or i == n_paper:
                 drawer.submit(batch)
-                tasks += batch
                 batch = []
             if i == len(plan):
-                own.append(("comparison", tuple(range(len(results))),
-                            "fig14_error_comparison", str(fig_dir), formats))
+                drawer.submit_last([("comparison", tuple(range(len(results))),
+                                     "fig14_error_comparison", str(fig_dir), formats)],
+                                   [_plots().comparison_stand_in(r) for r in results])
             del result
-        cpu_own = time.process_time()
-        drawn_own = _draw_tasks(own)
-        cpu_own = time.process_time() - cpu_own
-        tasks += own
-        # every figure process is forked (they hold their copies of the runs) and this one
-        # has drawn its figures: the worker threads of the long study may start, and the
-        # 20 s arrays are no longer needed here
+        # every figure process is forked (they hold their copies of the runs): the worker
+        # threads of the long study may start, and the 20 s arrays are no longer needed here
         results.clear()
         _FIG_RESULTS.clear()
+        tasks = [t for k in sorted(drawer.tasks) for t in drawer.tasks[k]]
         output.progress(f"drawing {len(tasks)} figures ({jobs} "
                         f"process{'es' if jobs > 1 else ''}) ...")
         if long_horizon:
@@ -479,13 +506,13 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
             long_s = time.perf_counter() - t_long
             long_cpu = time.process_time() - cpu_long  # its two threads and this one
         t_plot = time.perf_counter()
-        drawn = drawer.finish() + drawn_own
+        drawn = drawer.finish()
     finally:
         _FIG_RESULTS.clear()
     plot_wait = time.perf_counter() - t_plot
     names = list(times)
     files["comparison"] = {"figures": []}
-    for task, (paths, secs) in zip(tasks, drawn):
+    for task, (paths, secs) in drawn:
         key = "comparison" if task[0] == "comparison" else names[task[1]]
         files[key]["figures"] += [output.rel(Path(p), out) for p in paths]
         if key != "comparison":
@@ -505,7 +532,7 @@ def _run_paper(out, duration, pdf, implementation, report_docs, data, csv_every,
         "timing": timing,
         "files": files,
         "output_timing_s": {"runs": times, "plot_wait_s": plot_wait, "jobs": jobs,
-                            "main_plot_cpu_s": cpu_own, "main_plot_figures": len(own),
+                            "comparison_drawn_by": drawer.chosen,
                             "data": data, "data_rate_hz": data_rate or None},
     }
     if long is not None:

@@ -429,6 +429,24 @@ def _comparison_key(r) -> str:
     return f"{r.controller}_hardened" if hardened else r.controller
 
 
+#: Size (inches) of the comparison figure.
+COMPARISON_FIGSIZE = (8.4, 6.2)
+
+
+def comparison_stand_in(r):
+    """What :func:`error_comparison` draws of the run ``r``, small enough to send to another
+    process: its controller and config, and ``t`` and ``error`` at only the samples the
+    figure's envelope of ‖e‖ keeps. :func:`error_comparison` draws the stand-in with exactly
+    the points (and pixels) of the run itself."""
+    from types import SimpleNamespace
+
+    norm = np.maximum(np.linalg.norm(r.error, axis=1), LOG_FLOOR)
+    td, _ = minmax_envelope(r.t, norm, int(COMPARISON_FIGSIZE[0] * DPI))
+    idx = np.searchsorted(r.t, td)  # the kept samples (t increases strictly)
+    return SimpleNamespace(t=np.asarray(r.t)[idx], error=np.asarray(r.error)[idx],
+                           controller=r.controller, config=dict(r.config))
+
+
 def error_comparison(results: Iterable) -> Figure:
     """‖e‖ = ‖q − x_d‖ of every run on log axes (the figure the paper lacks).
 
@@ -438,7 +456,7 @@ def error_comparison(results: Iterable) -> Figure:
     including the hardened FV and the baselines when given.
     """
     results = list(results)
-    fig, axes = _new(2, 1, figsize=(8.4, 6.2))
+    fig, axes = _new(2, 1, figsize=COMPARISON_FIGSIZE)
     paper = [r for r in results if r.controller in PAPER_CONTROLLERS
              and not r.config.get("hardened")]
     slow_dt = max(r.config["dt"] for r in results) if results else 1e-3

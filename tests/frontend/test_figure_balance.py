@@ -1,13 +1,16 @@
-"""How ``armctl paper`` shares its figures out: the split by measured cost
-(``paper.split_by_cost``), the cost table covering every figure it draws, and the main
-process drawing its share and the comparison figure (every figure still written once)."""
+"""How ``armctl paper`` shares its figures out: one figure process per controller, and the
+comparison figure (whose last runs end after both have forked) sent to the one predicted to
+end first by the cost table ``paper.FIGURE_CPU_S``, with stand-ins of the runs that draw
+exactly the figure of the runs themselves; every figure is still written once."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 try:
@@ -18,31 +21,6 @@ except ImportError:  # a bare checkout: the package lives in python/
 from armctl import paper, plots, simulate
 
 
-def _tasks(stems):
-    return [("rated", 0, f"{s}_1kHz", "d", ("png",)) for s in stems]
-
-
-def test_split_keeps_the_cheapest_within_the_share_in_order():
-    stems = list(paper.FIGURE_CPU_S)[:12]  # the two controllers' figures
-    tasks = _tasks(stems)
-    total = sum(paper.figure_cost(t) for t in tasks)
-    for share in (0.0, 0.1, 0.25, 0.5, 1.0):
-        rest, kept = paper.split_by_cost(tasks, share)
-        assert sorted(rest + kept) == sorted(tasks)  # every task once
-        assert [t for t in tasks if t in rest] == rest  # each part in the given order
-        assert [t for t in tasks if t in kept] == kept
-        cost_kept = sum(paper.figure_cost(t) for t in kept)
-        assert cost_kept <= share * total + 1e-9, share
-        if rest:  # the cheapest left out would not have fitted
-            cheapest = min(paper.figure_cost(t) for t in rest)
-            assert cost_kept + cheapest > share * total or \
-                cheapest >= max((paper.figure_cost(t) for t in kept), default=0.0), share
-            assert all(paper.figure_cost(k) <= paper.figure_cost(r) for k in kept
-                       for r in rest), share
-    assert paper.split_by_cost(tasks, 1.0) == ([], tasks)
-    assert paper.split_by_cost([], 0.25) == ([], [])
-
-
 def test_the_cost_table_covers_every_figure_of_the_paper():
     for controller in paper.PAPER_CONTROLLERS:
         r = simulate(controller, dt=1e-3, duration=0.05)
@@ -50,24 +28,50 @@ def test_the_cost_table_covers_every_figure_of_the_paper():
             assert stem in paper.FIGURE_CPU_S, stem
     assert "fig14_error_comparison" in paper.FIGURE_CPU_S
     assert all(v > 0 for v in paper.FIGURE_CPU_S.values())
+    task = ("rated", 0, "fig09_fv_states_10kHz", "d", ("png",))
+    assert paper.figure_cost(task) == paper.FIGURE_CPU_S["fig09_fv_states"]
+    assert paper.figure_cost(("plain", 0, "pd_states", "d", ("png",))) == \
+        paper.DEFAULT_FIGURE_CPU_S
+
+
+def test_comparison_stand_ins_draw_the_figure_of_the_runs(tmp_path):
+    """The stand-ins keep only the samples the figure's envelope keeps, and the comparison
+    figure drawn from them is byte for byte the one drawn from the runs."""
+    runs = [simulate("backstepping", dt=1e-4, duration=2.0),
+            simulate("fv", dt=1e-3, duration=2.0),
+            simulate("fv", dt=1e-3, duration=2.0, hardened=True)]
+    stand = [plots.comparison_stand_in(r) for r in runs]
+    assert len(stand[0].t) < len(runs[0].t) / 5  # 20,001 samples: really thinned
+    for s, r in zip(stand, runs):
+        assert s.controller == r.controller and s.config == r.config
+        assert set(np.asarray(s.t)) <= set(np.asarray(r.t))
+        assert s.error.shape == (len(s.t), 2)
+        norm = np.linalg.norm(r.error, axis=1)
+        assert np.max(np.linalg.norm(s.error, axis=1)) == np.max(norm)  # the peak is kept
+
+    def digest(fig, name):
+        path = plots.save(fig, tmp_path, name)[0]
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+
+    assert digest(plots.error_comparison(stand), "stand") == \
+        digest(plots.error_comparison(runs), "runs")
 
 
 @pytest.mark.parametrize("jobs", [2, 1])
-def test_main_process_draws_its_share_and_every_figure_is_written_once(tmp_path, jobs):
+def test_every_figure_is_written_once_and_the_comparison_by_a_figure_process(tmp_path, jobs):
     out = tmp_path / "p"
     summary = paper.run_paper(out, duration=1.0, data="none", jobs=jobs)
     timing = summary["output_timing_s"]
-    fv = [t for t in paper._figure_tasks([simulate("fv", dt=1e-3, duration=0.05)], "d",
-                                         ("png",), rated=True)] * len(paper.PAPER_DTS)
-    kept = paper.split_by_cost(fv, paper.MAIN_FIGURE_SHARE)[1]
-    assert timing["main_plot_figures"] == len(kept) + 1 >= 2  # its share and fig14
-    assert timing["main_plot_cpu_s"] > 0
+    # two figure processes: the backstepping one was forked first with the cheaper figures
+    # (FIGURE_CPU_S), so it is predicted to end first; without fork, this process draws it
+    assert timing["comparison_drawn_by"] == (0 if jobs == 2 else None)
     figures = [f for v in summary["files"].values() for f in v["figures"]]
     assert len(figures) == len(set(figures)) == 25
     assert all((out / f).is_file() and (out / f).stat().st_size > 10000 for f in figures)
     assert summary["files"]["comparison"]["figures"] == ["figures/fig14_error_comparison.png"]
     assert timing["runs"]["comparison"]["plot_s"] > 0
-    for name in summary["runs"]:  # each run's figures were drawn (somewhere) and timed
+    for name in summary["runs"]:  # each run's figures were drawn and timed
         assert timing["runs"][name]["plot_s"] > 0, name
+        assert len(summary["files"][name]["figures"]) == 6, name
     assert json.loads((out / "summary.json").read_text())["output_timing_s"][
-        "main_plot_figures"] == timing["main_plot_figures"]
+        "comparison_drawn_by"] == timing["comparison_drawn_by"]
