@@ -457,6 +457,7 @@ def error_comparison(results: Iterable) -> Figure:
     """
     results = list(results)
     fig, axes = _new(2, 1, figsize=COMPARISON_FIGSIZE)
+    fig.subplots_adjust(right=0.78)  # room for its longest labels ("computed torque, 1 kHz")
     paper = [r for r in results if r.controller in PAPER_CONTROLLERS
              and not r.config.get("hardened")]
     slow_dt = max(r.config["dt"] for r in results) if results else 1e-3

@@ -54,3 +54,26 @@ def test_only_the_last_row_labels_the_time_axis():
         for ax in rows:
             last = ax.get_subplotspec().is_last_row()
             assert (ax.get_xlabel() == "t (s)") == last, stem
+
+
+def test_every_legend_fits_in_its_figure():
+    """A legend outside the data must still be inside the figure: no label cut off at the
+    right edge (the comparison figure's longest labels, e.g. 'computed torque, 1 kHz')."""
+    runs = [simulate(c, dt=dt, duration=0.5) for c in ("backstepping", "fv")
+            for dt in (1e-4, 1e-3)]
+    runs += [simulate("fv", dt=1e-3, duration=0.5, hardened=True),
+             simulate("pd", dt=1e-3, duration=0.5),
+             simulate("computed_torque", dt=1e-3, duration=0.5)]
+    figs = [(stem, fig) for r in runs[:4] for stem, fig in plots.figures_for(r)]
+    figs.append(("fig14", plots.error_comparison(runs)))
+    for stem, fig in figs:
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        width, height = fig.canvas.get_width_height()
+        for ax in fig.axes:
+            legend = ax.get_legend()
+            if legend is None:
+                continue
+            box = legend.get_window_extent(renderer)
+            assert 0 <= box.x0 and box.x1 <= width and 0 <= box.y0 and box.y1 <= height, \
+                (stem, box, width)
