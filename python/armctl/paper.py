@@ -226,13 +226,6 @@ class FigureDrawer:
                 for pair in zip(self.tasks[k], self.results[k])]
 
 
-def _draw_all(tasks: list, jobs: int) -> list[tuple[list[str], float]]:
-    """Draws every figure task (see :class:`FigureDrawer`)."""
-    drawer = FigureDrawer(jobs)
-    drawer.submit(tasks)
-    return [r for _, r in drawer.finish()]
-
-
 #: CPU seconds of drawing and writing one figure (by stem without its rate) on a process that
 #: has drawn a figure of its layout before: the weights by which :func:`split_by_cost` shares
 #: the figures out. Measured on the 20 s runs (both rates within 0.02 s of each other):
