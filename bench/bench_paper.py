@@ -52,12 +52,14 @@ def _cpu_children() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def run_once(out: Path, extra: list[str]) -> dict:
+def run_once(out: Path, extra: list[str], env: dict | None = None) -> dict:
+    """One ``armctl paper`` in a fresh process (``env``: its environment, default this
+    one's): wall and CPU seconds (with its figure processes), load before, bytes, timings."""
     load = os.getloadavg()[0]
     cpu0 = _cpu_children()
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, "-m", "armctl.cli", "paper", "--out", str(out), *extra],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         raise SystemExit(f"armctl paper failed:\n{p.stderr}")
@@ -122,8 +124,9 @@ def _variant_lines(name: str, extra: list[str], reps: list[dict]) -> list[str]:
     long = [r["timing"]["runs"]["long_horizon"]["total_s"] for r in reps
             if "long_horizon" in r["timing"]["runs"]]
     wait = _median([r["timing"]["plot_wait_s"] for r in reps])
-    lines += ["", f"{reps[0]['timing']['jobs']} figure processes; after the last run (and the "
-              f"long study) the command waited a median {wait:.2f} s for them; "
+    lines += ["", f"{reps[0]['timing']['jobs']} figure processes (the comparison figure drawn "
+              "by the one predicted to end first); after the last run (and the long study) "
+              f"the command waited a median {wait:.2f} s for them; "
               + (f"the long-horizon study took a median {_median(long):.2f} s (wall, two "
                  "threads, while the figure processes draw); " if long else "")
               + f"{_median([r['timing']['total_s'] for r in reps]):.2f} s from the start of "
