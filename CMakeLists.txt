@@ -47,7 +47,8 @@ if(ARMCTL_BUILD_PYTHON)
     python/src/bind_longrun.cpp python/src/bind_trajectory.cpp)
   target_link_libraries(armctl_core PRIVATE armctl::armctl)
   if(ARMCTL_HAVE_PINOCCHIO)  # armctl_core.PinocchioModel; the pin wheel's libraries at run time
-    target_sources(armctl_core PRIVATE python/src/bind_pinocchio.cpp python/src/bind_arm_n.cpp)
+    target_sources(armctl_core PRIVATE python/src/bind_pinocchio.cpp python/src/bind_arm_n.cpp
+      python/src/bind_arm_6.cpp)
     target_link_libraries(armctl_core PRIVATE armctl::pinocchio)
     set_target_properties(armctl_core PROPERTIES INSTALL_RPATH "$ORIGIN/cmeel.prefix/lib")
   endif()
@@ -56,6 +57,14 @@ if(ARMCTL_BUILD_PYTHON)
   set(ARMCTL_PY_NODE_COUNTS "3,5,7,9,11,16,32,64,128" CACHE STRING
     "RBF node counts N bound to Python (comma-separated; must include 7)")
   target_compile_definitions(armctl_core PRIVATE "ARMCTL_PY_NODE_COUNTS=${ARMCTL_PY_NODE_COUNTS}")
+  # The node counts of the n-joint networked laws (FVController7_, FVController6_, ...): 7 (the
+  # paper's) and 28 (= 4 n at n = 7, as many Gaussians as backstepping has network inputs there,
+  # for the Panda study's centre placement). Each count adds two laws per joint count to
+  # bind_arm_6.cpp and bind_arm_n.cpp (build time, memory and module size: docs/ROBOTS.md).
+  set(ARMCTL_PY_ARM_NODE_COUNTS "7,28" CACHE STRING
+    "RBF node counts N of the n-joint (Pinocchio) controllers bound to Python (comma-separated; must include 7)")
+  target_compile_definitions(armctl_core PRIVATE
+    "ARMCTL_PY_ARM_NODE_COUNTS=${ARMCTL_PY_ARM_NODE_COUNTS}")
   install(TARGETS armctl_core LIBRARY DESTINATION .)
   # armctl_mujoco (python/src/bind_mujoco.cpp): the closed loop around MuJoCo in C++, a module
   # of its own so that armctl_core never needs libmujoco. Built when the mujoco wheel (its C

@@ -167,7 +167,8 @@ def cmd_simulate(args) -> int:
     if str(args.out).strip() == "":
         raise CliError("--out: an empty path")
     sc = scenario_from_args(args)
-    if sc["implementation"] == "core" and REGISTRY[sc["controller"]].has_network:
+    if (sc["implementation"] == "core" and REGISTRY[sc["controller"]].has_network
+            and not sc.get("robot")):  # robot runs: robot_sim names the n-joint counts
         import armctl_core
 
         if sc["nodes"] not in armctl_core.NODE_COUNTS:

@@ -5,9 +5,12 @@ or ``{"urdf": path, "locked_joints": [...], "joints": [...]}``) is the plant; th
 knows ``known_fraction`` of every inertial of the same URDF without the payload
 (``PinocchioModel.scaled``, sec. 4's 60 %) or of another robot (``nominal=``). The plant is
 armctl's own simulator on the Pinocchio model (``plant="armctl"``: RK4, the disturbance of
-sec. 4 repeated over the joints, ``armctl_core.simulate``) or MuJoCo built from the same URDF
-with the same armature (``plant="mujoco"``, :mod:`armctl.mujoco_plant`). The result is the
-same :class:`armctl.simulation.SimulationResult` as the paper's 2-link runs, arrays (steps+1, n).
+sec. 4 repeated over the joints, ``armctl_core.simulate`` with the sinusoid, a quintic or a
+spline) or MuJoCo built from the same URDF with the same armature (``plant="mujoco"``,
+:mod:`armctl.mujoco_plant`). ``implementation="reference"`` runs the same configuration on the
+NumPy reference instead (:mod:`armctl.robot_reference`: Python Pinocchio models, any
+trajectory incl. callables). The result is the same
+:class:`armctl.simulation.SimulationResult` as the paper's 2-link runs, arrays (steps+1, n).
 
 docs/ROBOTS.md, "From Python, the CLI, TOML and sweeps".
 """
@@ -25,6 +28,7 @@ from armctl import overrides, schema
 from armctl.registry import REGISTRY
 
 PLANTS = ("armctl", "mujoco")
+IMPLEMENTATIONS = ("core", "reference")
 TRAJECTORY_KINDS = ("sinusoid", "quintic", "spline")
 #: The default reference about the middle of the joint range: x_d,i = q_mid,i + A_i sin(t +
 #: phase_i) (the paper's x_d = [sin t, cos t] pattern, phase pi/2 on odd joints) with
@@ -115,15 +119,24 @@ def core_classes(controller: str, n: int, n_nodes: int = 7):
                          f"(robot runs take {', '.join(robot_controllers())})")
     names = (f"{spec.core_params}{n}", f"{spec.core_controller}{n}")
     if not all(hasattr(core, x) for x in names):
-        raise ValueError(f"robot: armctl_core's controllers are bound for 7 joints, this robot "
-                         f"has {n} (implementation='reference' runs any joint count)")
+        bound = ", ".join(str(k) for k in bound_joint_counts())
+        raise ValueError(f"robot: armctl_core's n-joint controllers are bound for {bound} "
+                         f"joints, this robot has {n}")
     if spec.has_network:
         table = getattr(core, names[0] + "_")
         if n_nodes not in table:
-            raise ValueError(f"n_nodes: the n-joint core is built for N in {tuple(table)}, got "
-                             f"{n_nodes}")
+            raise ValueError(f"n_nodes: the n-joint core is built for N in {tuple(table)} "
+                             f"(the CMake list ARMCTL_PY_ARM_NODE_COUNTS), got {n_nodes}")
         return table[n_nodes], getattr(core, names[1] + "_")[n_nodes]
     return getattr(core, names[0]), getattr(core, names[1])
+
+
+def bound_joint_counts() -> tuple:
+    """The joint counts n whose controllers armctl_core binds (``PDController6``,
+    ``PDController7``: 6 and 7)."""
+    import armctl_core as core
+
+    return tuple(n for n in range(3, 65) if hasattr(core, f"PDController{n}"))
 
 
 def robot_controllers() -> tuple:
@@ -151,14 +164,17 @@ def group_fields(group: str, n: int = 7) -> dict:
 
 
 def trajectory_of(trajectory, robot, duration: float, n: int):
-    """``(core sinusoid or None, sampler)`` of a ``trajectory=`` argument (module doc of
-    :func:`simulate_robot`): the core's SinusoidReference<n> when it is the sinusoid (armctl's
-    own simulator takes only that one), and an object with ``sample(t)`` for MuJoCo."""
+    """``(core reference or None, sampler)`` of a ``trajectory=`` argument (module doc of
+    :func:`simulate_robot`): the core's SinusoidReference<n>, QuinticTrajectory<n> or
+    SplineTrajectory<n> (what ``armctl_core.simulate`` takes for n joints; None for a
+    callable or a trajectory of another kind), and an object with ``sample(t)`` for MuJoCo."""
     import armctl_core as core
 
     from armctl import trajectories as tr
 
     sin_cls = getattr(core, f"SinusoidReference{n}")
+    core_kinds = tuple(getattr(core, f"{k}Trajectory_").get(n) for k in ("Quintic", "Spline"))
+    core_kinds = tuple(c for c in core_kinds if c is not None)
     if trajectory is None or isinstance(trajectory, Mapping):
         table = dict(trajectory or {})
         kind = table.pop("kind", "sinusoid")
@@ -193,7 +209,9 @@ def trajectory_of(trajectory, robot, duration: float, n: int):
     else:
         obj = trajectory
     checked = tr.as_trajectory(obj, n)
-    return None, (obj if callable(getattr(obj, "sample", None)) else checked)
+    impl = getattr(obj, "_impl", obj)  # an armctl.trajectories object runs its C++ class
+    ref = impl if core_kinds and isinstance(impl, core_kinds) else None
+    return ref, (obj if callable(getattr(obj, "sample", None)) else checked)
 
 
 def _only(table: Mapping, keys, where: str) -> None:
@@ -265,7 +283,8 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
                    gains: dict | None = None, initial: dict | None = None,
                    hardened: bool = False, dt: float = 1e-3, substeps: int = 4,
                    duration: float = 20.0, q0=None, qd0=None, disturbance=None,
-                   n_nodes: int = 7, memory_budget=None, record=None):
+                   n_nodes: int = 7, memory_budget=None, record=None,
+                   implementation: str = "core"):
     """One closed loop of ``controller`` on a robot; arguments as :func:`armctl.simulate`
     (which calls this when ``robot`` is given), plus:
 
@@ -282,8 +301,9 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
             (n,) each), ``{"kind": "quintic", "goal": (n,), "start": q_mid, "t0": 0, "t1":
             duration/2}``, ``{"kind": "spline", "times": (K+1,), "positions": (K+1, n),
             "boundary": "clamped"}``, an armctl.trajectories object, a core trajectory or a
-            callable t -> (xd, xd_dot, xd_ddot). armctl's own simulator takes the sinusoid
-            only; the others run on ``plant="mujoco"``.
+            callable t -> (xd, xd_dot, xd_ddot). armctl's own simulator in the core takes
+            every one but the callable (which runs on ``plant="mujoco"`` or with
+            ``implementation="reference"``).
         nominal: None (the robot itself without payload) or another robot (same forms as
             ``robot``, same joint count): the controller's model is ``known_fraction`` of it.
         gains: any field of the n-joint params (``FVParams7`` ...), nested or dotted;
@@ -293,15 +313,27 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
             ``DisturbanceParams<n>`` fields, or ``"none"``.
         q0, qd0: (n,); default the trajectory's start x_d(0) and rest.
         record: the signals kept (``armctl_core.simulate``'s ``record=``; None: all).
+        implementation: ``"core"`` (the compiled controllers) or ``"reference"`` (the NumPy
+            reference on Python Pinocchio models of the same URDFs, payload and armature,
+            plant="armctl" only: :func:`armctl.robot_reference.simulate_reference`).
     """
     from armctl import robots as rb
     from armctl.simulation import SIGNALS, SimulationResult, _jsonable
 
+    if implementation not in IMPLEMENTATIONS:
+        raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}, got "
+                         f"{implementation!r}")
     o = robot_objects(controller, robot=robot, plant=plant, payload=payload, armature=armature,
                       trajectory=trajectory, nominal=nominal, known_fraction=known_fraction,
                       gains=gains, initial=initial, hardened=hardened, dt=dt,
                       substeps=substeps, duration=duration, q0=q0, qd0=qd0,
-                      disturbance=disturbance, n_nodes=n_nodes)
+                      disturbance=disturbance, n_nodes=n_nodes, implementation=implementation)
+    if implementation == "reference":
+        from armctl.robot_reference import simulate_reference
+
+        if record is not None:
+            raise ValueError("record: the reference implementation records every signal")
+        return simulate_reference(controller, o, trajectory, memory_budget=memory_budget)
     ctrl, config, loaded, dist = o["controller"], o["config"], o["loaded"], o["disturbance"]
     q0, qd0, n = o["q0"], o["qd0"], o["robot"].n
     t0 = time.perf_counter()
@@ -345,11 +377,12 @@ def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: flo
                   armature=None, trajectory=None, nominal=None, known_fraction: float = 0.6,
                   gains=None, initial=None, hardened: bool = False, dt: float = 1e-3,
                   substeps: int = 4, duration: float = 20.0, q0=None, qd0=None,
-                  disturbance=None, n_nodes: int = 7) -> dict:
+                  disturbance=None, n_nodes: int = 7, implementation: str = "core") -> dict:
     """Everything :func:`simulate_robot` builds before it runs, checked (arguments as
     there): ``{"robot": Robot, "loaded": Robot with the payload, "nominal_robot",
-    "plant_model", "nominal_model", "controller", "params", "reference" (core sinusoid or
-    None), "sampler", "disturbance", "q0", "qd0", "config"}``."""
+    "plant_model", "nominal_model", "controller", "params", "reference" (core reference or
+    None), "sampler", "disturbance", "q0", "qd0", "gains", "initial", "config"}`` (the core's
+    objects also for ``implementation="reference"``: they validate the configuration)."""
     from armctl import robots as rb
 
     if plant not in PLANTS:
@@ -368,11 +401,14 @@ def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: flo
         nominal_robot = resolve_robot(nominal)
         if nominal_robot.n != n:
             raise ValueError(f"nominal: has {nominal_robot.n} joints, the robot {n}")
+    if implementation == "reference" and plant != "armctl":
+        raise ValueError("plant: implementation='reference' runs on armctl's own simulator "
+                         f"(plant='armctl'), got {plant!r}")
     ref, sampler = trajectory_of(trajectory, rob, duration, n)
-    if plant == "armctl" and ref is None:
-        raise ValueError("trajectory: armctl's own simulator (plant='armctl') runs the "
-                         "sinusoid only; a quintic, spline or callable trajectory runs on "
-                         "plant='mujoco'")
+    if plant == "armctl" and ref is None and implementation == "core":
+        raise ValueError("trajectory: the core's simulator (plant='armctl') runs the "
+                         f"sinusoid, QuinticTrajectory{n} and SplineTrajectory{n}; a callable "
+                         "trajectory runs on plant='mujoco' or with implementation='reference'")
     start = sampler.sample(0.0)
     xd0 = np.asarray(start.xd if hasattr(start, "xd") else start[0], dtype=float)
     q0 = xd0.copy() if q0 is None else _vector("q0", q0, n)
@@ -405,13 +441,13 @@ def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: flo
     return {"robot": rob, "loaded": loaded, "nominal_robot": nominal_robot,
             "plant_model": plant_model, "nominal_model": nominal_model, "controller": ctrl,
             "params": params, "reference": ref, "sampler": sampler, "disturbance": dist,
-            "q0": q0, "qd0": qd0, "config": config}
+            "q0": q0, "qd0": qd0, "gains": gains_v, "initial": init_v, "config": config}
 
 
 def _describe(trajectory, ref):
     if trajectory is None or isinstance(trajectory, Mapping):
         out = {"kind": "sinusoid", **dict(trajectory or {})}
-        if ref is not None:
+        if ref is not None and out["kind"] == "sinusoid":
             out.update({k: np.asarray(getattr(ref, k)).tolist()
                         for k in ("amplitude", "frequency", "phase", "offset")})
         return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in out.items()}

@@ -314,8 +314,6 @@ def _robot_scenario(raw: dict, out: dict) -> dict:
     if ("name" in table) == ("urdf" in table):
         raise ScenarioError("robot: give either name (one of " + ", ".join(ROBOTS) +
                             ") or urdf (a path), not both or neither")
-    if out["implementation"] != "core":
-        raise ScenarioError("implementation: robot runs use the compiled core (\"core\")")
     for key in ("arm", "nominal", "reference", "omega0"):
         if raw.get(key) is not None:
             raise ScenarioError(f"{key}: does not apply to a [robot] scenario (the plant is the "
@@ -453,7 +451,8 @@ def to_simulate_kwargs(sc: dict[str, Any]) -> dict[str, Any]:
     """Maps a validated scenario onto the keyword arguments of :func:`armctl.simulate`."""
     if sc.get("robot"):
         rob = sc["robot"]
-        kw = {"controller": sc["controller"], "robot": rob["robot"], "plant": rob["plant"],
+        kw = {"controller": sc["controller"], "implementation": sc["implementation"],
+              "robot": rob["robot"], "plant": rob["plant"],
               "payload": rob["payload"], "armature": rob["armature"],
               "n_nodes": sc["nodes"], "gains": dict(sc["gains"]),
               "known_fraction": sc["known_fraction"],

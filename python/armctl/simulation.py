@@ -429,8 +429,6 @@ def _simulate_robot(args: dict) -> SimulationResult:
     """:func:`simulate` with ``robot`` given: :func:`armctl.robot_sim.simulate_robot`."""
     from armctl import robot_sim
 
-    if args["implementation"] != "core":
-        raise ValueError("implementation: robot runs use the compiled core ('core')")
     for name in ("arm", "reference", "centres", "widths"):
         if args[name] is not None:
             raise ValueError(f"{name}: does not apply to robot runs (the plant is the robot's "
@@ -458,7 +456,7 @@ def _simulate_robot(args: dict) -> SimulationResult:
         known_fraction=kf, gains=args["gains"], initial=args["initial"],
         hardened=bool(args["hardened"]), q0=args["q0"], qd0=args["qd0"],
         disturbance=args["disturbance"], memory_budget=args["memory_budget"],
-        record=args["record"], **checked)
+        record=args["record"], implementation=args["implementation"], **checked)
 
 
 def core_objects(controller, cfg, centres, widths, init):

@@ -16,6 +16,7 @@
 #ifdef ARMCTL_WITH_PINOCCHIO
 namespace armctl_py { void bind_pinocchio(pybind11::module_& m); }  // bind_pinocchio.cpp
 namespace armctl_py { void bind_arm_n(pybind11::module_& m); }      // bind_arm_n.cpp
+namespace armctl_py { void bind_arm_6(pybind11::module_& m); }      // bind_arm_6.cpp
 #endif
 
 PYBIND11_MODULE(armctl_core, m) {
@@ -39,6 +40,7 @@ PYBIND11_MODULE(armctl_core, m) {
 #ifdef ARMCTL_WITH_PINOCCHIO
   ap::bind_pinocchio(m);     // PinocchioModel2/6/7: models from URDF
   ap::bind_arm_n(m);         // the controllers on PinocchioModel7 (FVController7, ...)
+  ap::bind_arm_6(m);         // the controllers on PinocchioModel6 (FVController6, ...)
 #endif
   ap::refuse_uninitialised_objects(m);
 }

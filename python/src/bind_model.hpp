@@ -3,10 +3,12 @@
 //
 //   bind_model_controllers<armctl::PinocchioModel<7>>(m, "7", prototype);
 //
-// binds, for that model (its Python class must be bound before) and node count N = 7:
-//   FVParams<tag>_N7, FVController<tag>_N7, BacksteppingParams<tag>_N7,
-//   BacksteppingController<tag>_N7 (and the dicts FVController<tag>_ = {7: ...} and the names
-//   without _N7), PDParams<tag>, PDController<tag>, ComputedTorqueParams<tag>,
+// binds, for that model (its Python class must be bound before) and every node count N of
+// kArmNodeCounts (the CMake cache list ARMCTL_PY_ARM_NODE_COUNTS, default 7 and 28):
+//   FVParams<tag>_N<N>, FVController<tag>_N<N>, BacksteppingParams<tag>_N<N>,
+//   BacksteppingController<tag>_N<N> (and the dicts FVController<tag>_ = {7: ..., 28: ...},
+//   the names without _N<N> for N = 7), PDParams<tag>, PDController<tag>,
+//   ComputedTorqueParams<tag>,
 //   ComputedTorqueController<tag>, their states (FVState<n>, BacksteppingState<tag>_N7,
 //   PDState<tag> = ComputedTorqueState<tag>), the n-joint value types when not bound yet
 //   (SafetyParams<n>, ReferenceSample<n>, SinusoidReference<n>, DisturbanceParams<n>,
@@ -23,7 +25,16 @@
 
 #include "bind_registry.hpp"
 
+#ifndef ARMCTL_PY_ARM_NODE_COUNTS
+#define ARMCTL_PY_ARM_NODE_COUNTS 7, 28
+#endif
+
 namespace armctl_py {
+
+/// The RBF node counts N bound for the n-joint networked laws (FV, backstepping) of every
+/// model; declared once, by the CMake cache list ARMCTL_PY_ARM_NODE_COUNTS (must include 7,
+/// the default of the names without _N<N>). Python: armctl_core.ARM_NODE_COUNTS.
+using kArmNodeCounts = std::integer_sequence<int, ARMCTL_PY_ARM_NODE_COUNTS>;
 
 namespace detail_model {
 
@@ -86,14 +97,19 @@ void bind_value_types_n(py::module_& m) {
 }  // namespace detail_model
 
 /// The controllers of the registry entries `Entries` on the nominal/plant model type `Model`,
-/// named with `tag`, for node count 7; see the top of this file.
+/// named with `tag`, for the node counts kArmNodeCounts; see the top of this file.
 template <class Model, template <class> class... Entries>
 void bind_model_entries(py::module_& m, const std::string& tag) {
   detail_model::bind_value_types_n<armctl::dof_v<Model>>(m);
   py::dict nets;
-  (bind_entry_all<Entries<Model>>(m, nets, std::integer_sequence<int, 7>{}, tag), ...);
+  (bind_entry_all<Entries<Model>>(m, nets, kArmNodeCounts{}, tag), ...);
   py::object all = m.attr("RbfNetwork_");
   for (auto item : nets) all[item.first] = item.second;
+  if (!py::hasattr(m, "ARM_NODE_COUNTS")) {
+    py::list counts;
+    for (int n : {ARMCTL_PY_ARM_NODE_COUNTS}) counts.append(n);
+    m.attr("ARM_NODE_COUNTS") = py::tuple(counts);
+  }
 }
 
 /// The one line per model: FV, backstepping, PD and computed torque on `Model` (its Python

@@ -1,5 +1,6 @@
 // bind_simulate.hpp — private to armctl_core: the memory budget of a run, its NumPy outputs
-// (SimArrays) and simulate() for every controller type.
+// (SimArrays) and simulate() for every controller type (the n-joint ones also with a quintic or
+// spline reference).
 #pragma once
 
 #include <array>
@@ -14,7 +15,8 @@
 #include "bind_busy.hpp"
 #include "bind_convert.hpp"
 #include "bind_fields.hpp"
-#include "bind_fields.hpp"
+#include "armctl/quintic_trajectory.hpp"
+#include "armctl/spline_trajectory.hpp"
 
 namespace armctl_py {
 
@@ -239,16 +241,22 @@ struct has_gain_bound<
     P, std::void_t<decltype(armctl::gain_bound_problem(std::declval<const P&>(), 1.0))>>
     : std::true_type {};
 
-template <class Ctrl, class Plant = armctl::ArmParams>
-py::dict simulate_py(Ctrl& ctrl, Plant arm, armctl::DisturbanceParamsT<Ctrl::kDof> dist,
-                     armctl::SinusoidReferenceT<Ctrl::kDof> ref,
+/// One closed-loop run of `ctrl` on `arm` following `ref`: the sinusoid (SinusoidReferenceT,
+/// checked field by field here) or, for the n-joint controllers, a QuinticTrajectory or
+/// SplineTrajectory of the same joint count (checked when it was constructed). simulate_into is
+/// generic over the reference type, so every reference runs the same loop.
+template <class Ctrl, class Plant = armctl::ArmParams,
+          class Ref = armctl::SinusoidReferenceT<Ctrl::kDof>>
+py::dict simulate_py(Ctrl& ctrl, Plant arm, armctl::DisturbanceParamsT<Ctrl::kDof> dist, Ref ref,
                      armctl::SimSettingsT<Ctrl::kDof> set, py::handle budget_arg,
                      py::handle record_arg) {
   // The arguments are copies (taken with the GIL held): another thread changing the Python
   // objects during the loop cannot change this run.
   if constexpr (armctl::fields::has_fields<Plant>::value) check_or_throw(arm, "ArmParams");
   check_or_throw(dist, bound_name_or<decltype(dist)>("DisturbanceParams"));
-  check_or_throw(ref, bound_name_or<decltype(ref)>("SinusoidReference"));
+  if constexpr (armctl::fields::has_fields<Ref>::value) {
+    check_or_throw(ref, bound_name_or<decltype(ref)>("SinusoidReference"));
+  }
   const std::array<bool, kSignals> record = parse_record(record_arg);
   check_run(set, SimArrays<Ctrl>::columns(record), budget_arg,
             bound_name_or<decltype(set)>("SimSettings"));
@@ -297,6 +305,37 @@ inline std::unordered_map<PyTypeObject*, SimulateImpl>& simulate_impls() {
 
 /// Registers the simulate implementation for controller type Ctrl, whose plant is a `Plant`
 /// (ArmParams for the 2-link controllers; the n-joint controllers' model type otherwise).
+/// The reference of an n-joint run: a QuinticTrajectory<NJ> or SplineTrajectory<NJ> object
+/// (bind_trajectory.cpp) runs with that type; anything else must be a SinusoidReferenceT<NJ>
+/// (as_bound's TypeError names simulate.reference and the expected class otherwise).
+template <class Ctrl, class Plant>
+py::dict simulate_any_reference(Ctrl& ctrl, const Plant& arm,
+                                const armctl::DisturbanceParamsT<Ctrl::kDof>& dist,
+                                py::handle ref, const armctl::SimSettingsT<Ctrl::kDof>& set,
+                                py::handle budget, py::handle record) {
+  constexpr int NJ = Ctrl::kDof;
+  using Q = armctl::QuinticTrajectory<NJ>;
+  using S = armctl::SplineTrajectory<NJ>;
+  auto is = [&](auto* tag) {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    return py::detail::get_type_info(typeid(T)) != nullptr && py::isinstance<T>(ref);
+  };
+  if (is(static_cast<Q*>(nullptr))) {
+    return simulate_py<Ctrl, Plant, Q>(ctrl, arm, dist, ref.cast<const Q&>(), set, budget,
+                                       record);
+  }
+  if (is(static_cast<S*>(nullptr))) {
+    return simulate_py<Ctrl, Plant, S>(ctrl, arm, dist, ref.cast<const S&>(), set, budget,
+                                       record);
+  }
+  return simulate_py<Ctrl, Plant>(
+      ctrl, arm, dist, as_bound<armctl::SinusoidReferenceT<NJ>>(ref, "simulate.reference"), set,
+      budget, record);
+}
+
+/// Registers the simulate implementation for controller type Ctrl, whose plant is a `Plant`
+/// (ArmParams for the 2-link controllers: the sinusoid only, unchanged; the n-joint
+/// controllers' model type otherwise: the sinusoid, a quintic or a spline of n joints).
 template <class Ctrl, class Plant = armctl::ArmParams>
 void def_simulate(py::module_&, const char* = "") {
   constexpr int NJ = Ctrl::kDof;
@@ -304,11 +343,18 @@ void def_simulate(py::module_&, const char* = "") {
   simulate_impls()[type] = [](py::handle c, py::handle arm, py::handle dist, py::handle ref,
                               py::handle set, py::handle budget, py::handle record) {
     Ctrl& ctrl = c.cast<Ctrl&>();
-    return simulate_py<Ctrl, Plant>(
-        ctrl, as_bound<Plant>(arm, "simulate.arm"),
-        as_bound<armctl::DisturbanceParamsT<NJ>>(dist, "simulate.disturbance"),
-        as_bound<armctl::SinusoidReferenceT<NJ>>(ref, "simulate.reference"),
-        as_bound<armctl::SimSettingsT<NJ>>(set, "simulate.settings"), budget, record);
+    if constexpr (std::is_same_v<Plant, armctl::ArmParams>) {
+      return simulate_py<Ctrl, Plant>(
+          ctrl, as_bound<Plant>(arm, "simulate.arm"),
+          as_bound<armctl::DisturbanceParamsT<NJ>>(dist, "simulate.disturbance"),
+          as_bound<armctl::SinusoidReferenceT<NJ>>(ref, "simulate.reference"),
+          as_bound<armctl::SimSettingsT<NJ>>(set, "simulate.settings"), budget, record);
+    } else {
+      return simulate_any_reference<Ctrl, Plant>(
+          ctrl, as_bound<Plant>(arm, "simulate.arm"),
+          as_bound<armctl::DisturbanceParamsT<NJ>>(dist, "simulate.disturbance"), ref,
+          as_bound<armctl::SimSettingsT<NJ>>(set, "simulate.settings"), budget, record);
+    }
   };
 }
 

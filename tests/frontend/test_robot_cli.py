@@ -59,7 +59,7 @@ def test_simulate_robot_writes_its_outputs(tmp_path):
     (["--robot", "panda", "--payload", "-2"], "robot.payload: must be a finite mass >= 0"),
     (["--robot", "panda", "--set", "safety.tau_max=1,2"], "gains.safety.tau_max"),
     (["--robot", "panda", "--set", "arm.m1=2"], "does not apply to robot runs"),
-    (["--robot", "ur5"], "bound for 7 joints"),
+    (["--robot", "paper2"], "bound for 6, 7 joints, this robot has 2"),
 ])
 def test_bad_robot_gives_one_line_exit_2(args, message, tmp_path):
     p = _run_cli("simulate", *args, "--duration", "0.1", "--out", str(tmp_path / "o"))

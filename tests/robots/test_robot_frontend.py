@@ -1,5 +1,6 @@
 """``armctl.simulate(..., robot=...)`` (python/armctl/robot_sim.py): every n-joint controller on
-both plants, the payload, the torque limits, the trajectories and the errors.
+both plants, the payload, the torque limits, the trajectories and the errors (6-joint robots,
+node counts and the reference path: test_six_joints.py, test_robot_reference.py).
 
 The independent truths: MuJoCo (its own URDF importer, rigid-body code and RK4) against armctl's
 simulator on the Pinocchio model, run from the same URDF — a payload, an armature or a
@@ -147,12 +148,16 @@ def test_mujoco_result_is_a_simulation_result():
     ({"robot": "panda", "gains": {"r9": 1.0}}, r"^gains.r9: unknown field"),
     ({"robot": "panda", "q0": [0.0] * 6}, r"^q0: expected shape \(7,\)"),
     ({"robot": "panda", "armature": [0.1] * 3}, r"^armature: expected a scalar or 7 values"),
-    ({"robot": "panda", "trajectory": {"kind": "quintic", "goal": [0.0] * 7}},
-     r"^trajectory: armctl's own simulator"),
+    ({"robot": "panda", "trajectory": lambda t: (np.zeros(7), np.zeros(7), np.zeros(7))},
+     r"^trajectory: the core's simulator \(plant='armctl'\)"),
     ({"robot": "panda", "trajectory": {"kind": "circle"}}, r"^trajectory.kind: expected"),
     ({"robot": "panda", "disturbance": {"F": 1.0}}, r"^disturbance.F"),
     ({"robot": "panda", "arm": {"m1": 1.0}}, r"^arm: does not apply to robot runs"),
-    ({"robot": "ur5"}, r"^robot: armctl_core's controllers are bound for 7 joints"),
+    ({"robot": "paper2"}, r"^robot: armctl_core's n-joint controllers are bound for 6, 7 "
+                          r"joints, this robot has 2"),
+    ({"robot": "ur5", "n_nodes": 16}, r"^n_nodes: the n-joint core is built for N in \(7, 28\)"),
+    ({"robot": "ur5", "implementation": "reference", "plant": "mujoco"},
+     r"^plant: implementation='reference' runs on armctl's own simulator"),
     ({"payload": 1.0}, r"^payload: applies to robot runs only"),
 ])
 def test_bad_input_is_one_error_naming_it(kwargs, match):
