@@ -18,8 +18,8 @@ from armctl.simulation import SIGNALS
 
 CONTROLLERS = ("backstepping", "fv", "pd", "computed_torque")
 SHORT = 0.2
-#: core against the reference on the same robot, a whole loop (q, rad): the two agree to
-#: ~1e-15 per step (tests/parity), a wrong law, model, payload or trajectory on one side moves
+#: core against the reference on the same robot, a whole loop (q, rad): measured 7e-16 (quintic)
+#: and 1e-16 (spline) over 0.2 s; a wrong law, model, payload or trajectory on one side moves
 #: them far more than this within 0.1 s.
 Q_TOL = 1e-9
 
@@ -141,7 +141,7 @@ def test_quintic_and_spline_on_armctl_plant_equal_the_reference(ur5, kind):
     assert c.ok and r.ok and c.implementation == "core" and r.implementation == "reference"
     np.testing.assert_allclose(c.xd, r.xd, rtol=0, atol=1e-12)
     np.testing.assert_allclose(c.q, r.q, rtol=0, atol=Q_TOL)
-    np.testing.assert_allclose(c.tau, r.tau, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(c.tau, r.tau, rtol=0, atol=1e-9)  # measured 1.6e-12 N m
     assert np.ptp(c.xd, axis=0).max() > 0.05  # the trajectory moves
 
 
@@ -184,3 +184,15 @@ def test_unbound_joint_count_names_the_bound_ones():
     with pytest.raises(ValueError, match=r"^robot: armctl_core's n-joint controllers are bound "
                                          r"for 6, 7 joints, this robot has 2"):
         armctl.simulate("fv", robot="paper2", duration=SHORT)
+
+
+def test_core_simulate_takes_trajectories_of_its_joint_count_only(ur5):
+    o = robot_sim.robot_objects("pd", robot="ur5", duration=SHORT)
+    settings = core.SimSettings6(dt=1e-3, duration=SHORT, q0=ur5.q_mid, qd0=np.zeros(6))
+    wrong = core.QuinticTrajectory7(np.zeros(7), np.ones(7), 0.0, 1.0)
+    with pytest.raises(TypeError, match=r"simulate.reference"):
+        core.simulate(o["controller"], o["plant_model"], o["disturbance"], wrong, settings)
+    right = core.SplineTrajectory6([0.0, 0.1], [ur5.q_mid, ur5.q_mid + 0.1])
+    out = core.simulate(o["controller"], o["plant_model"], o["disturbance"], right, settings)
+    assert out["status"] == "ok"
+    np.testing.assert_array_equal(out["xd"][-1], ur5.q_mid + 0.1)
