@@ -62,29 +62,46 @@ def test_ur5_from_python_on_both_plants(ur5, controller):
     assert np.abs(own.error).max() > 1e-3  # the comparison is not of zeros
 
 
-def test_ur5_from_the_cli_and_toml_equals_python(tmp_path):
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_ur5_from_the_cli_and_toml_equals_python(controller, tmp_path):
+    import json
+
     from armctl import cli, scenario
     from armctl.simulation import SimulationResult
 
+    nodes = 28 if controller in ("backstepping", "fv") else 7
     out = tmp_path / "run"
-    assert cli.main(["simulate", "--robot", "ur5", "--controller", "backstepping",
-                     "--duration", "0.2", "--nodes", "28", "--no-figures",
+    assert cli.main(["simulate", "--robot", "ur5", "--controller", controller,
+                     "--duration", "0.2", "--nodes", str(nodes), "--no-figures",
                      "--out", str(out)]) == 0
-    import json
-
     summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["metrics"]["max_abs_e"]) == 6
     run = SimulationResult.load_npz(out / summary["files"]["data"])
-    direct = armctl.simulate("backstepping", robot="ur5", duration=0.2, n_nodes=28)
-    assert run.q.shape == (201, 6) and run.config["n_nodes"] == 28
+    direct = armctl.simulate(controller, robot="ur5", duration=0.2, n_nodes=nodes)
+    assert run.q.shape == (201, 6) and run.config["n_nodes"] == nodes
     np.testing.assert_array_equal(run.q, direct.q)
     path = tmp_path / "ur5.toml"
-    path.write_text('controller = "computed_torque"\nduration = 0.2\n[robot]\nname = "ur5"\n'
-                    'payload = 0.5\n')
+    path.write_text(f'controller = "{controller}"\nduration = 0.2\nnodes = {nodes}\n'
+                    '[robot]\nname = "ur5"\npayload = 0.5\n')
     sc = scenario.validate(scenario.load(path))
     r = armctl.simulate(**scenario.to_simulate_kwargs(sc))
-    again = armctl.simulate("computed_torque", robot="ur5", payload=0.5, duration=0.2)
-    assert r.ok and r.q.shape == (201, 6)
+    again = armctl.simulate(controller, robot="ur5", payload=0.5, duration=0.2, n_nodes=nodes)
+    assert r.ok and r.q.shape == (201, 6) and r.config["robot"] == "ur5"
     np.testing.assert_array_equal(r.q, again.q)
+    assert np.abs(r.q - direct.q).max() > 0  # the payload reached the TOML run's plant
+
+
+def test_reference_from_toml(tmp_path):
+    from armctl import scenario
+
+    path = tmp_path / "ur5_ref.toml"
+    path.write_text('controller = "pd"\nimplementation = "reference"\nduration = 0.1\n'
+                    '[robot]\nname = "ur5"\n')
+    sc = scenario.validate(scenario.load(path))
+    r = armctl.simulate(**scenario.to_simulate_kwargs(sc))
+    core_run = armctl.simulate("pd", robot="ur5", duration=0.1)
+    assert r.implementation == "reference" and r.ok
+    np.testing.assert_allclose(r.q, core_run.q, rtol=0, atol=Q_TOL)
 
 
 def test_ur5_in_a_sweep(tmp_path):
