@@ -60,8 +60,9 @@ if(ARMCTL_BUILD_PYTHON)
   # armctl_mujoco (python/src/bind_mujoco.cpp): the closed loop around MuJoCo in C++, a module
   # of its own so that armctl_core never needs libmujoco. Built when the mujoco wheel (its C
   # headers and libmujoco) is importable by the build's Python; it loads libmujoco from the
-  # installed wheel ($ORIGIN/mujoco). Not in sanitizer builds (like the stubs); off with
-  # -DARMCTL_MUJOCO=OFF.
+  # installed wheel ($ORIGIN/mujoco). With Pinocchio it also runs the n-joint controllers on
+  # PinocchioModel<n>; without it the 2-link ones only. Not in sanitizer builds (like the
+  # stubs); off with -DARMCTL_MUJOCO=OFF.
   option(ARMCTL_MUJOCO "Build armctl_mujoco when the mujoco wheel is importable" ON)
   execute_process(COMMAND ${Python_EXECUTABLE} -c
                   "import mujoco, os; print(os.path.dirname(mujoco.__file__))"
@@ -78,7 +79,12 @@ if(ARMCTL_BUILD_PYTHON)
     target_include_directories(armctl_mujoco SYSTEM PRIVATE ${_armctl_mj_dir}/include)
     target_link_libraries(armctl_mujoco PRIVATE armctl::armctl ${_armctl_mj_lib})
     target_compile_options(armctl_mujoco PRIVATE ${ARMCTL_OPT_FLAGS})
-    set_target_properties(armctl_mujoco PROPERTIES INSTALL_RPATH "$ORIGIN/mujoco"
+    set(_armctl_mj_rpath "$ORIGIN/mujoco")
+    if(ARMCTL_HAVE_PINOCCHIO)  # the n-joint loops of the controllers on PinocchioModel<n>
+      target_link_libraries(armctl_mujoco PRIVATE armctl::pinocchio)
+      list(APPEND _armctl_mj_rpath "$ORIGIN/cmeel.prefix/lib")
+    endif()
+    set_target_properties(armctl_mujoco PROPERTIES INSTALL_RPATH "${_armctl_mj_rpath}"
                           BUILD_RPATH "${_armctl_mj_dir}")
     install(TARGETS armctl_mujoco LIBRARY DESTINATION .)
   else()

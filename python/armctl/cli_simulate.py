@@ -3,6 +3,7 @@ figures, data, ``summary.json`` and ``manifest.json`` (registered by :mod:`armct
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 from pathlib import Path
@@ -62,9 +63,19 @@ def scenario_from_args(args) -> dict:
         raise scenario.ScenarioError(f"{where}{exc}") from None
 
 
+def _joint_values(text: str):
+    """``--damping``/``--frictionloss``: one number or comma-separated numbers (one a joint)."""
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or numbers separated by commas, "
+                                         f"got {text!r}") from None
+    return values[0] if len(values) == 1 else values
+
+
 def _robot_options(raw: dict, args) -> None:
-    """``--robot NAME|URDF``, ``--plant``, ``--payload`` into the raw scenario's ``[robot]``
-    table (on top of the file's)."""
+    """``--robot NAME|URDF``, ``--plant``, ``--payload``, ``--damping``, ``--frictionloss``
+    into the raw scenario's ``[robot]`` table (on top of the file's)."""
     robot = getattr(args, "robot", None)
     table = raw.get("robot")
     if robot is not None:
@@ -77,7 +88,7 @@ def _robot_options(raw: dict, args) -> None:
         else:
             raise CliError(f"--robot: unknown robot {robot!r}; known: {', '.join(ROBOTS)} "
                            "(or a path to a .urdf file)")
-    for key in ("plant", "payload"):
+    for key in ("plant", "payload", "damping", "frictionloss"):
         value = getattr(args, key, None)
         if value is None:
             continue
@@ -290,6 +301,11 @@ def add_simulate(sub) -> None:
     p.add_argument("--payload", type=float, metavar="KG",
                    help="robot runs: a point mass at the last link, in the plant only "
                    "(default: 0)")
+    for key, unit in (("damping", "N m s/rad"), ("frictionloss", "N m")):
+        p.add_argument(f"--{key}", type=_joint_values, metavar="X|X1,...,Xn",
+                       help=f"robot runs on --plant mujoco: joint {key} ({unit}) of MuJoCo's "
+                       "plant, one value or one per joint, unknown to the controller "
+                       "(default: 0)")
     p.add_argument("--gain", action="append", metavar="NAME=VALUE",
                    help="override one controller gain (repeatable) (default: the gains of "
                    "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")

@@ -313,13 +313,19 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
         disturbance: "paper" (the default DisturbanceParams of sec. 4), a DisturbanceParams
             (compiled or reference), or None for none.
         loop: "python" (any controller and reference), "cpp" (the module armctl_mujoco: the
-            same loop in C++ with the GIL released, for armctl_core's 2-link controllers —
-            FVController and BacksteppingController with N = 7, the baselines — and the
-            compiled SinusoidReference / QuinticTrajectory2 / SplineTrajectory2; it runs on
-            its own MjData, leaving ``plant.data`` as it was), or "auto" (default): "cpp"
-            where it applies, else "python". ``result.config["loop"]`` says which ran.
-        record_internals: the Python loop also records the controller's ``internals`` (a
-            dict of arrays read after every step) into ``result.internals``.
+            same loop in C++ with the GIL released, for armctl_core's controllers of n joints
+            — on the 2-link arm FVController and BacksteppingController with N = 7, the
+            baselines and ZeroController; on a PinocchioModel<n> (a robot) FVController<n>,
+            BacksteppingController<n> (N = 7), PDController<n>, ComputedTorqueController<n> —
+            with the compiled SinusoidReference<n> / QuinticTrajectory<n> /
+            SplineTrajectory<n> (or armctl.trajectories' wrappers of them) and no disturbance,
+            the paper's (2 joints) or a DisturbanceParams<n> (n joints); it runs on its own
+            MjData, leaving ``plant.data`` as it was), or "auto" (default): "cpp" where it
+            applies, else "python" (a callable controller or reference, a Python-only
+            disturbance, armctl_mujoco not built). ``result.config["loop"]`` says which ran.
+        record_internals: also record the controller's ``internals`` (a dict of arrays, one
+            row per period, as the controller's ``internals`` property names them) into
+            ``result.internals`` (both loops).
 
     Returns:
         MujocoResult; the loop stops at the first failure, keeping the rows before it.
@@ -362,11 +368,13 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
               "integrator": int(m.opt.integrator)}
     if loop != "python":
         cpp = _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0, qd0,
-                        dist, required=loop == "cpp")
+                        dist, required=loop == "cpp", record_internals=record_internals)
         if cpp is not None:
             raw, wall = cpp
-            return _result(controller, raw, {}, str(raw["status"]), int(raw["failed_step"]),
-                           wall, len(raw["t"]), {**config, "loop": "cpp"})
+            internals = {k: np.asarray(v) for k, v in raw["internals"].items()}
+            return _result(controller, raw, internals, str(raw["status"]),
+                           int(raw["failed_step"]), wall, len(raw["t"]),
+                           {**config, "loop": "cpp"})
     step_fn = getattr(controller, "try_step", None)
     rows = steps + 1
     out = {k: np.full((rows, n), np.nan) for k in ("q", "qd", "xd", "xd_dot", "xd_ddot", "tau",
@@ -422,11 +430,32 @@ def simulate_mujoco(controller, plant: MujocoPlant, reference, *, dt: float = 1e
                    {**config, "loop": "python"})
 
 
+def _core_disturbance(disturbance, dist, n: int):
+    """(armctl_core disturbance, Φ) for the C++ loop, or None when it takes no such
+    disturbance: the paper's 2-joint one (compiled or reference) on 2 joints, a compiled
+    DisturbanceParams<n> on n joints. (None, None) for no disturbance."""
+    import armctl_core as core
+
+    if disturbance is None:
+        return None, None
+    if n == 2 and not dist.general:
+        core_dist = disturbance if isinstance(disturbance, core.DisturbanceParams) else \
+            core.DisturbanceParams(**{k: np.asarray(getattr(disturbance, k), dtype=float)
+                                      if k != "fd_frequency" else float(disturbance.fd_frequency)
+                                      for k in ("F", "Mexo", "omega0", "fd_amplitude",
+                                                "fd_frequency")})
+        return core_dist, np.array(dist.phi, dtype=float).reshape(2, 2)
+    cls = getattr(core, f"DisturbanceParams{n}", None)
+    if dist.general and cls is not None and isinstance(disturbance, cls):
+        return disturbance, np.asarray(dist.phin, dtype=float)
+    return None
+
+
 def _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0, qd0, dist,
-              required: bool):
+              required: bool, record_internals: bool = False):
     """(raw result dict, wall time) of the C++ loop, or None when it does not apply and is
-    not required (the module is missing, the plant is not 2-joint, or the controller or the
-    reference is not one of the compiled types it takes)."""
+    not required (the module is missing, or the controller, the reference or the disturbance
+    is not one of the compiled types it takes)."""
     try:
         import armctl_mujoco
     except ImportError as exc:
@@ -434,26 +463,28 @@ def _cpp_loop(controller, plant, reference, disturbance, dt, substeps, steps, q0
             raise ImportError(f"loop='cpp': the module armctl_mujoco is not built ({exc}); "
                               f"rebuild armctl with the mujoco wheel installed") from None
         return None
-    if plant.dof != 2:
+    n = plant.dof
+    if n != 2 and not getattr(armctl_mujoco, "WITH_PINOCCHIO", False):
         if required:
-            raise ValueError(f"loop='cpp': the C++ loop takes the 2-joint arm, the plant has "
-                             f"{plant.dof} joints")
+            raise ValueError(f"loop='cpp': armctl_mujoco was built without Pinocchio: it takes "
+                             f"the 2-joint arm, the plant has {n} joints")
         return None
-    core_dist, phi = None, None
-    if disturbance is not None:
-        import armctl_core as core
-
-        core_dist = disturbance if isinstance(disturbance, core.DisturbanceParams) else \
-            core.DisturbanceParams(**{k: np.asarray(getattr(disturbance, k), dtype=float)
-                                      if k != "fd_frequency" else float(disturbance.fd_frequency)
-                                      for k in ("F", "Mexo", "omega0", "fd_amplitude",
-                                                "fd_frequency")})
-        phi = np.array(dist.phi, dtype=float).reshape(2, 2)
+    both = _core_disturbance(disturbance, dist, n)
+    if both is None:
+        if required:
+            raise TypeError(f"disturbance: the C++ loop of {n} joints takes "
+                            + ("the paper's DisturbanceParams" if n == 2 else
+                               f"armctl_core.DisturbanceParams{n} (n entries of omega); the "
+                               f"paper's 2-joint pattern on {n} joints runs in the Python loop")
+                            + " or None")
+        return None
+    core_dist, phi = both
     ref = getattr(reference, "_impl", reference)  # armctl.trajectories' wrappers: the C++ one
     start = time.perf_counter()
     try:
         raw = armctl_mujoco.run_loop(controller, plant.model._address, ref, float(dt),
-                                     int(substeps), int(steps), q0, qd0, core_dist, phi)
+                                     int(substeps), int(steps), q0, qd0, core_dist, phi,
+                                     record_internals=bool(record_internals))
     except TypeError:
         if required:
             raise

@@ -6,7 +6,9 @@ knows ``known_fraction`` of every inertial of the same URDF without the payload
 (``PinocchioModel.scaled``, sec. 4's 60 %) or of another robot (``nominal=``). The plant is
 armctl's own simulator on the Pinocchio model (``plant="armctl"``: RK4, the disturbance of
 sec. 4 repeated over the joints, ``armctl_core.simulate``) or MuJoCo built from the same URDF
-with the same armature (``plant="mujoco"``, :mod:`armctl.mujoco_plant`). The result is the
+with the same armature (``plant="mujoco"``, :mod:`armctl.mujoco_plant`; its C++ loop when the
+controller and trajectory are compiled ones), where joint damping and friction loss the
+controller does not know can be added (``damping=``, ``frictionloss=``). The result is the
 same :class:`armctl.simulation.SimulationResult` as the paper's 2-link runs, arrays (steps+1, n).
 
 docs/ROBOTS.md, "From Python, the CLI, TOML and sweeps".
@@ -214,6 +216,39 @@ def _vector(name: str, value, n: int) -> np.ndarray:
     return arr
 
 
+#: The MuJoCo-only joint properties a robot run takes (``damping=``, ``frictionloss=``), with
+#: their units: plant properties the controller's nominal model does not know.
+PLANT_ONLY = {"damping": "N m s/rad", "frictionloss": "N m"}
+
+
+def plant_joint_values(name: str, value, n: int, plant: str) -> np.ndarray:
+    """The per-joint ``damping`` (N m s/rad, viscous, τ_d = -b q̇) or ``frictionloss`` (N m,
+    MuJoCo's Coulomb friction loss) of a robot run: a scalar (every joint) or shape (n,),
+    finite and >= 0. MuJoCo's plant only: nonzero values on ``plant="armctl"`` (whose
+    Pinocchio plant has neither) are refused. Errors name ``name``."""
+    if isinstance(value, (bool, np.bool_, str)) or value is None:
+        raise TypeError(f"{name}: expected a real number >= 0 or {n} of them, got {value!r}")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a real number >= 0 or {n} of them, got "
+                        f"{value!r}") from None
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name}: expected a scalar or shape ({n},) (the robot's joints), got "
+                         f"shape {arr.shape}")
+    what = name.rsplit(".", 1)[-1]  # "robot.damping" (a scenario) -> "damping"
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"{name}: must be finite and >= 0 {PLANT_ONLY[what]}, got "
+                         f"{arr.tolist()}")
+    if plant != "mujoco" and np.any(arr != 0):
+        raise ValueError(f"{name}: applies to plant='mujoco' only (armctl's own plant, the "
+                         f"Pinocchio model, has no joint {what}); got {arr.tolist()} with "
+                         f"plant={plant!r}")
+    return arr
+
+
 #: The default disturbance of a robot run bounds |f_i(t)| by this fraction of joint i's
 #: effort limit (see :func:`default_disturbance`).
 DISTURBANCE_FRACTION = 0.1
@@ -265,7 +300,8 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
                    gains: dict | None = None, initial: dict | None = None,
                    hardened: bool = False, dt: float = 1e-3, substeps: int = 4,
                    duration: float = 20.0, q0=None, qd0=None, disturbance=None,
-                   n_nodes: int = 7, memory_budget=None, record=None):
+                   n_nodes: int = 7, memory_budget=None, record=None, damping=0.0,
+                   frictionloss=0.0):
     """One closed loop of ``controller`` on a robot; arguments as :func:`armctl.simulate`
     (which calls this when ``robot`` is given), plus:
 
@@ -293,6 +329,9 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
             ``DisturbanceParams<n>`` fields, or ``"none"``.
         q0, qd0: (n,); default the trajectory's start x_d(0) and rest.
         record: the signals kept (``armctl_core.simulate``'s ``record=``; None: all).
+        damping, frictionloss: ``plant="mujoco"`` only: joint damping (N m s/rad) and
+            Coulomb friction loss (N m) of MuJoCo's plant, scalar or (n,), finite, >= 0
+            (:func:`plant_joint_values`); the controller does not know them (default 0).
     """
     from armctl import robots as rb
     from armctl.simulation import SIGNALS, SimulationResult, _jsonable
@@ -301,7 +340,8 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
                       trajectory=trajectory, nominal=nominal, known_fraction=known_fraction,
                       gains=gains, initial=initial, hardened=hardened, dt=dt,
                       substeps=substeps, duration=duration, q0=q0, qd0=qd0,
-                      disturbance=disturbance, n_nodes=n_nodes)
+                      disturbance=disturbance, n_nodes=n_nodes, damping=damping,
+                      frictionloss=frictionloss)
     ctrl, config, loaded, dist = o["controller"], o["config"], o["loaded"], o["disturbance"]
     q0, qd0, n = o["q0"], o["qd0"], o["robot"].n
     t0 = time.perf_counter()
@@ -320,7 +360,11 @@ def simulate_robot(controller: str, *, robot, plant: str = "armctl", payload: fl
     else:
         from armctl.mujoco_plant import MujocoPlant, simulate_mujoco
 
+        # the C++ loop (armctl_mujoco) for the compiled controllers and trajectories, else
+        # the Python loop; config["loop"] says which ran
         mj = MujocoPlant(rb.mujoco_model_from_urdf(loaded.urdf, armature=loaded.armature,
+                                                    damping=o["damping"],
+                                                    frictionloss=o["frictionloss"],
                                                     gravity=loaded.gravity,
                                                     timestep=dt / substeps))
         run = simulate_mujoco(ctrl, mj, o["sampler"], dt=dt, substeps=substeps,
@@ -345,11 +389,13 @@ def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: flo
                   armature=None, trajectory=None, nominal=None, known_fraction: float = 0.6,
                   gains=None, initial=None, hardened: bool = False, dt: float = 1e-3,
                   substeps: int = 4, duration: float = 20.0, q0=None, qd0=None,
-                  disturbance=None, n_nodes: int = 7) -> dict:
+                  disturbance=None, n_nodes: int = 7, damping=0.0,
+                  frictionloss=0.0) -> dict:
     """Everything :func:`simulate_robot` builds before it runs, checked (arguments as
     there): ``{"robot": Robot, "loaded": Robot with the payload, "nominal_robot",
     "plant_model", "nominal_model", "controller", "params", "reference" (core sinusoid or
-    None), "sampler", "disturbance", "q0", "qd0", "config"}``."""
+    None), "sampler", "disturbance", "q0", "qd0", "damping", "frictionloss" ((n,) each),
+    "config"}``."""
     from armctl import robots as rb
 
     if plant not in PLANTS:
@@ -360,6 +406,8 @@ def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: flo
             f"hardened: only the FV controller has a hardened preset, not {controller!r}")
     rob = resolve_robot(robot, armature)
     n = rob.n
+    friction = {name: plant_joint_values(name, value, n, plant)
+                for name, value in (("damping", damping), ("frictionloss", frictionloss))}
     params_cls, ctrl_cls = core_classes(controller, n, n_nodes)
     loaded = rb.with_payload(rob, payload)
     if nominal is None:
@@ -402,7 +450,9 @@ def robot_objects(controller: str, *, robot, plant: str = "armctl", payload: flo
               "n_nodes": int(n_nodes), "dt": float(dt), "substeps": int(substeps),
               "duration": float(duration), "q0": q0.tolist(), "qd0": qd0.tolist(),
               "trajectory": _describe(trajectory, ref), "disturbance": str(dist)}
-    return {"robot": rob, "loaded": loaded, "nominal_robot": nominal_robot,
+    if plant == "mujoco":
+        config.update({k: v.tolist() for k, v in friction.items()})
+    return {**friction, "robot": rob, "loaded": loaded, "nominal_robot": nominal_robot,
             "plant_model": plant_model, "nominal_model": nominal_model, "controller": ctrl,
             "params": params, "reference": ref, "sampler": sampler, "disturbance": dist,
             "q0": q0, "qd0": qd0, "config": config}

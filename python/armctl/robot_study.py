@@ -107,8 +107,9 @@ def run_one(name: str, plant: str, payload: float, duration: float = DURATION, r
     """One closed-loop run through armctl's robot front end (``armctl.simulate(robot=...)``'s
     objects: nominal model, payload in the plant only, torque limits, disturbance): arrays t
     (K,), q, xd, tau, f (K, 7), the controller's internals, status; on armctl's plant also mu
-    (lumped uncertainty). MuJoCo gets the joint damping and friction loss of MUJOCO_DAMPING and
-    MUJOCO_FRICTIONLOSS (the front end has none)."""
+    (lumped uncertainty). The MuJoCo runs are ``armctl.simulate(..., plant="mujoco",
+    damping=MUJOCO_DAMPING, frictionloss=MUJOCO_FRICTIONLOSS)`` (its C++ loop); ``network``
+    (a replaced RBF network) applies to armctl's plant only."""
     import armctl_core as core
 
     from armctl.robots import load_robot
@@ -126,20 +127,19 @@ def run_one(name: str, plant: str, payload: float, duration: float = DURATION, r
         run = {k: np.asarray(v) for k, v in out.items() if isinstance(v, np.ndarray)}
         run["status"] = str(out["status"])
     elif plant == "mujoco":
-        from armctl.mujoco_plant import MujocoPlant, simulate_mujoco
-        from armctl.robots import mujoco_model_from_urdf
+        import armctl
 
-        loaded = o["loaded"]
-        mj = MujocoPlant(mujoco_model_from_urdf(loaded.urdf, armature=loaded.armature,
-                                                gravity=loaded.gravity,
-                                                timestep=DT / SUBSTEPS),
-                         damping=MUJOCO_DAMPING, frictionloss=MUJOCO_FRICTIONLOSS)
-        res = simulate_mujoco(ctrl, mj, o["sampler"], dt=DT, substeps=SUBSTEPS,
-                              duration=duration, q0=o["q0"], qd0=o["qd0"],
-                              disturbance=o["disturbance"], record_internals=True)
+        if network is not None:
+            raise ValueError("network: a replaced network applies to plant='armctl' runs only")
+        base, hardened = ("fv", True) if name == "fv_hardened" else (name, False)
+        res = armctl.simulate(base, robot=robot, plant="mujoco", payload=payload,
+                              hardened=hardened, known_fraction=KNOWN_FRACTION, dt=DT,
+                              substeps=SUBSTEPS, duration=duration, damping=MUJOCO_DAMPING,
+                              frictionloss=MUJOCO_FRICTIONLOSS)
         run = {k: np.asarray(getattr(res, k)) for k in ("t", "q", "qd", "xd", "tau", "f")}
         run.update({k: np.asarray(v) for k, v in res.internals.items()})
         run["status"] = res.status
+        run["loop"] = res.config["loop"]
     else:
         raise ValueError(f"plant: expected one of {', '.join(PLANTS)}, got {plant!r}")
     run["wall_s"] = time.perf_counter() - start

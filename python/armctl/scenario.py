@@ -161,8 +161,10 @@ DESCRIPTIONS: dict[str, str] = {
 GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
 KEYS = (*DEFAULTS, "dt", *GROUPS, "settings", "robot")
 #: The keys of a ``[robot]`` table: ``name`` (a packaged robot) or ``urdf`` (a file, relative to
-#: the scenario file), and ``locked_joints``, ``joints``, ``armature``, ``payload``, ``plant``.
-ROBOT_KEYS = ("name", "urdf", "locked_joints", "joints", "armature", "payload", "plant")
+#: the scenario file), and ``locked_joints``, ``joints``, ``armature``, ``payload``, ``plant``,
+#: ``damping``, ``frictionloss`` (MuJoCo's plant only).
+ROBOT_KEYS = ("name", "urdf", "locked_joints", "joints", "armature", "payload", "plant",
+              "damping", "frictionloss")
 
 #: Upper limits of the integer fields and of the run length, checked here so a bad value is
 #: refused before anything is allocated: the same caps as the compiled core and the reference
@@ -347,8 +349,16 @@ def _robot_scenario(raw: dict, out: dict) -> dict:
         robot_sim.core_classes(out["controller"], n, out["nodes"])
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
+    friction = {}
+    for key in robot_sim.PLANT_ONLY:
+        try:
+            friction[key] = robot_sim.plant_joint_values(f"robot.{key}", table.get(key, 0.0),
+                                                         n, plant)
+        except (TypeError, ValueError) as exc:
+            raise ScenarioError(str(exc)) from None
     out["robot"] = {"robot": spec, "name": rob.name, "n": n, "plant": plant,
                     "payload": float(payload),
+                    **{k: (None if k not in table else v.tolist()) for k, v in friction.items()},
                     "armature": None if table.get("armature") is None else
                     rob.armature.tolist()}
     from armctl import overrides
@@ -455,6 +465,7 @@ def to_simulate_kwargs(sc: dict[str, Any]) -> dict[str, Any]:
         rob = sc["robot"]
         kw = {"controller": sc["controller"], "robot": rob["robot"], "plant": rob["plant"],
               "payload": rob["payload"], "armature": rob["armature"],
+              **{k: rob[k] for k in ("damping", "frictionloss") if rob.get(k) is not None},
               "n_nodes": sc["nodes"], "gains": dict(sc["gains"]),
               "known_fraction": sc["known_fraction"],
               "disturbance": dict(sc["disturbance"]), "dt": sc["dt"],

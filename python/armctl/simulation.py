@@ -262,6 +262,8 @@ def simulate(
     armature=None,
     trajectory=None,
     record=None,
+    damping=0.0,
+    frictionloss=0.0,
 ) -> SimulationResult:
     """Runs one closed loop of the paper's scenario (sec. 4) or a variation of it.
 
@@ -299,6 +301,9 @@ def simulate(
             ``armature``, ``trajectory``, ``nominal`` (another robot) and ``record``; ``arm``,
             ``reference``, ``width``, ``centres`` and ``widths`` do not apply to it.
         record: core only: the signals to keep (``armctl_core.simulate``'s ``record=``).
+        damping, frictionloss: robot runs on ``plant="mujoco"`` only: joint damping (N m s/rad)
+            and friction loss (N m) of MuJoCo's plant, scalar or (n,), finite, >= 0; the
+            controller does not know them (default 0; nonzero on ``plant="armctl"`` raises).
 
     Every argument is checked before anything runs, with the same rules for both
     implementations: int fields (``n_nodes``, ``substeps``) take ints only, ``hardened`` a
@@ -311,7 +316,9 @@ def simulate(
         return _simulate_robot(locals())
     given = {"plant": not (isinstance(plant, str) and plant == "armctl"),
              "payload": not (isinstance(payload, (int, float)) and payload == 0),
-             "armature": armature is not None, "trajectory": trajectory is not None}
+             "armature": armature is not None, "trajectory": trajectory is not None,
+             "damping": not (isinstance(damping, (int, float)) and damping == 0),
+             "frictionloss": not (isinstance(frictionloss, (int, float)) and frictionloss == 0)}
     for name, is_given in given.items():
         if is_given:
             raise ValueError(f"{name}: applies to robot runs only (give robot=...)")
@@ -458,7 +465,8 @@ def _simulate_robot(args: dict) -> SimulationResult:
         known_fraction=kf, gains=args["gains"], initial=args["initial"],
         hardened=bool(args["hardened"]), q0=args["q0"], qd0=args["qd0"],
         disturbance=args["disturbance"], memory_budget=args["memory_budget"],
-        record=args["record"], **checked)
+        record=args["record"], damping=args["damping"], frictionloss=args["frictionloss"],
+        **checked)
 
 
 def core_objects(controller, cfg, centres, widths, init):
