@@ -139,3 +139,17 @@ def test_the_study_runs_mujoco_through_armctl_simulate_as_it_did_itself():
     m_new, m_old = rs.metrics(new), rs.metrics({**new, "q": old.q, "tau": old.tau})
     for key in ("max_e", "rms_e", "max_tau_ratio"):
         np.testing.assert_allclose(m_new[key], m_old[key], rtol=1e-9, atol=1e-12)
+
+
+def test_the_cost_measurement_runs_both_loops():
+    # python -m armctl.mujoco_costs on a tiny run: both loops ran as asked (it raises
+    # otherwise) and every figure is a positive CPU time; no speed is asserted (bench/ and
+    # docs/ROBOTS.md hold the measurement)
+    from armctl.mujoco_costs import robot_loop_costs
+
+    out = robot_loop_costs(duration=0.02, rounds=2)
+    assert out["periods"] == 21 and set(out["controllers"]) == {"fv", "backstepping"}
+    for row in out["controllers"].values():
+        for key in ("python_cpu_us", "cpp_cpu_us", "python_wall_us", "cpp_wall_us"):
+            assert np.isfinite(row[key]) and row[key] > 0, key
+        assert row["cpu_ratio"] == pytest.approx(row["python_cpu_us"] / row["cpp_cpu_us"])
