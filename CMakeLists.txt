@@ -87,6 +87,8 @@ if(ARMCTL_BUILD_PYTHON)
     pybind11_add_module(armctl_mujoco python/src/bind_mujoco.cpp)
     target_include_directories(armctl_mujoco SYSTEM PRIVATE ${_armctl_mj_dir}/include)
     target_link_libraries(armctl_mujoco PRIVATE armctl::armctl ${_armctl_mj_lib})
+    target_compile_definitions(armctl_mujoco PRIVATE
+      "ARMCTL_PY_ARM_NODE_COUNTS=${ARMCTL_PY_ARM_NODE_COUNTS}")
     target_compile_options(armctl_mujoco PRIVATE ${ARMCTL_OPT_FLAGS})
     set(_armctl_mj_rpath "$ORIGIN/mujoco")
     if(ARMCTL_HAVE_PINOCCHIO)  # the n-joint loops of the controllers on PinocchioModel<n>

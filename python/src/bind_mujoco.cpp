@@ -283,11 +283,16 @@ using ModelLaws =
          armctl::PDControllerT<Model>, armctl::ComputedTorqueControllerT<Model>>;
 
 // One line per (model, node counts): a type armctl_core does not bind never matches, so a
-// line may name more than is bound (the 2-link arm binds every N; C++ loops are kept to N = 7).
+// line may name more than is bound (the 2-link arm binds every N; its C++ loop is kept to
+// N = 7). The n-joint laws take armctl_core's own list of n-joint node counts (the CMake list
+// ARMCTL_PY_ARM_NODE_COUNTS, passed to both modules).
+#ifndef ARMCTL_PY_ARM_NODE_COUNTS
+#define ARMCTL_PY_ARM_NODE_COUNTS 7
+#endif
 using kLoops = decltype(ModelLaws<armctl::ArmParams, 7>{} + List<armctl::ZeroController>{}
 #ifdef ARMCTL_WITH_PINOCCHIO
-                        + ModelLaws<armctl::PinocchioModel<7>, 7>{}
-                        + ModelLaws<armctl::PinocchioModel<6>, 7>{}
+                        + ModelLaws<armctl::PinocchioModel<7>, ARMCTL_PY_ARM_NODE_COUNTS>{}
+                        + ModelLaws<armctl::PinocchioModel<6>, ARMCTL_PY_ARM_NODE_COUNTS>{}
 #endif
                         );
 
