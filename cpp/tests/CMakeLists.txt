@@ -67,3 +67,11 @@ armctl_add_test(test_simd)
 # test_exosystem (doctest): the exosystem advanced exactly (e^{𝓜 s} against closed forms) and
 # the RK4 step built on it against the stages written out and against RK4 on the whole state.
 armctl_add_test(test_exosystem NO_MALLOC)
+
+# test_mcw_laws (doctest): the laws on the one-pass M a + C w + G (one_pass.hpp) on the Panda:
+# mcw_g against Pinocchio's matrices at 1,000 random states, FV (observer off/on, hardened) and
+# backstepping (observer off/on) against the matrix path to 1e-12 per step, allocation-free.
+if(TARGET armctl::pinocchio AND ARMCTL_PANDA_URDF)
+  armctl_add_test(test_mcw_laws NO_MALLOC LINK armctl::pinocchio
+                  DEFINES "ARMCTL_PANDA_URDF=\"${ARMCTL_PANDA_URDF}\"")
+endif()

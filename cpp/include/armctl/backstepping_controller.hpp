@@ -28,6 +28,7 @@
 #include "armctl/controller.hpp"
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/model.hpp"
+#include "armctl/one_pass.hpp"
 #include "armctl/rbf_network.hpp"
 #include "armctl/safety.hpp"
 #include "armctl/trajectory.hpp"
@@ -213,13 +214,18 @@ struct BacksteppingLaw {
       {{"z1", kDof}, {"z2", kDof}, {"alpha", kDof}, {"alpha_dot", kDof}, {"nn_output", kDof},
        {"theta_hat", 1}, {"W_norm", 1}}};
 
-  /// What the torque computed: the errors of (7), S(Z) (dim N), Ŵᵀ S (dim n), and the nominal
-  /// M̄, C̄, Ḡ at (q, q̇) (C̄, Ḡ for (9); M̄ for the observer).
+  /// Whether the nominal model gives M̄ a + C̄ w + Ḡ in one pass (one_pass.hpp): then C̄ α + Ḡ
+  /// of (9) is that pass with a = 0, w = α, without the matrices.
+  static constexpr bool kOnePass = has_mcw_g_v<Model>;
+
+  /// What the torque computed: the errors of (7), S(Z) (dim N), Ŵᵀ S (dim n), and what the
+  /// observer reads of the nominal model at (q, q̇): M̄, C̄, Ḡ on the matrix path (C̄, Ḡ also
+  /// for (9)), M̄ q̇ and C̄ᵀ q̇ − Ḡ on the one-pass path (filled only while the observer is on).
   struct Terms {
     BacksteppingErrorsT<kDof> b;
     typename Params::Network::Output S;
     V nn;
-    DynamicsTerms<kDof> nom;
+    ObserverTermsOf<Model> nom;
   };
   /// The candidate estimates Ŵ (N×n), θ̂, and ‖Ŵ‖² (set by finite()).
   struct Estimates {
@@ -241,9 +247,16 @@ struct BacksteppingLaw {
     Z << q, qd, k.b.alpha, k.b.alpha_dot;
     k.S = p.network.evaluate(Z);
     k.nn = state.W_hat.transpose() * k.S;
-    k.nom = dynamics_terms(p.nominal, q, qd);
-    return -k2.cwiseProduct(z2) + k.nom.C * k.b.alpha + k.nom.G - k.nn -
-           2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
+    if constexpr (kOnePass) {
+      // C̄ α + Ḡ of (9) = M̄ 0 + C̄(q, q̇) α + Ḡ in one recursive pass
+      const V cg = passivity_terms(p.nominal, q, qd, V::Zero().eval(), k.b.alpha,
+                                   p.observer.enabled, k.nom);
+      return -k2.cwiseProduct(z2) + cg - k.nn - 2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
+    } else {
+      k.nom = dynamics_terms(p.nominal, q, qd);
+      return -k2.cwiseProduct(z2) + k.nom.C * k.b.alpha + k.nom.G - k.nn -
+             2.0 * p.kappa * (state.theta_hat + 0.5) * z2;
+    }
   }
 
   /// One forward-Euler step over dt of the adaptive laws (9), Ŵ̇ = S z2ᵀ − σ1 Ŵ and

@@ -27,7 +27,8 @@
 //              State (with member `last_tau`, and `observer` when kObserver), Output (with
 //              members tau, saturated, d_hat and `static constexpr int kInternals`), Terms
 //              (what the torque hook computed and the output records; with `nom`, the
-//              nominal model's DynamicsTerms at q, q̇, when kObserver), Estimates (the
+//              nominal model's DynamicsTerms, or MomentumTerms (one_pass.hpp), at q, q̇,
+//              for observer_update, when kObserver), Estimates (the
 //              candidate adaptive estimates);
 //   constants  kDof (the joint count n; every vector of the step has n entries), kObserver,
 //              kNodes (RBF nodes N, 0 without a network), kAdaptiveParameters,

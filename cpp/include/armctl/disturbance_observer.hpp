@@ -62,17 +62,14 @@ struct DisturbanceObserverStateT {
 /// The 2-link arm's observer state.
 using DisturbanceObserverState = DisturbanceObserverStateT<2>;
 
-/// One observer update at sample k (not yet committed): from the committed state `s`, the
-/// nominal model's M̄, C̄, Ḡ at (q_k, q̇_k) (`nom`, from dynamics_terms), q̇_k (NJ) and dt,
-/// writes the candidate next state into `next` (its tau_prev is left for the caller to set to
-/// the applied torque).
+/// One observer update at sample k (not yet committed) from the model's momentum
+/// pk = M̄(q_k) q̇_k and gk = C̄ᵀ q̇_k − Ḡ (NJ each, however computed) and dt: writes the
+/// candidate next state into `next` (its tau_prev is left for the caller to set).
 template <int NJ>
-inline void observer_update(const DisturbanceObserverParams& p,
-                            const DisturbanceObserverStateT<NJ>& s, const DynamicsTerms<NJ>& nom,
-                            const Vec<NJ>& qd, double dt,
-                            DisturbanceObserverStateT<NJ>& next) noexcept {
-  const Vec<NJ> pk = nom.M * qd;
-  const Vec<NJ> gk = nom.C.transpose() * qd - nom.G;
+inline void observer_update_pg(const DisturbanceObserverParams& p,
+                               const DisturbanceObserverStateT<NJ>& s, const Vec<NJ>& pk,
+                               const Vec<NJ>& gk, double dt,
+                               DisturbanceObserverStateT<NJ>& next) noexcept {
   next = s;
   if (s.primed) {
     const Vec<NJ> d_bar = s.tau_prev + 0.5 * (s.g_prev + gk) - (pk - s.p_prev) / dt;
@@ -84,6 +81,20 @@ inline void observer_update(const DisturbanceObserverParams& p,
   next.p_prev = pk;
   next.g_prev = gk;
   next.primed = true;
+}
+
+/// One observer update at sample k (not yet committed): from the committed state `s`, the
+/// nominal model's M̄, C̄, Ḡ at (q_k, q̇_k) (`nom`, from dynamics_terms), q̇_k (NJ) and dt,
+/// writes the candidate next state into `next` (its tau_prev is left for the caller to set to
+/// the applied torque).
+template <int NJ>
+inline void observer_update(const DisturbanceObserverParams& p,
+                            const DisturbanceObserverStateT<NJ>& s, const DynamicsTerms<NJ>& nom,
+                            const Vec<NJ>& qd, double dt,
+                            DisturbanceObserverStateT<NJ>& next) noexcept {
+  const Vec<NJ> pk = nom.M * qd;
+  const Vec<NJ> gk = nom.C.transpose() * qd - nom.G;
+  observer_update_pg(p, s, pk, gk, dt, next);
 }
 
 /// The same update for the 2-link arm from its trig terms (the nominal arm at q_k).

@@ -37,6 +37,7 @@
 #include "armctl/controller.hpp"
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/model.hpp"
+#include "armctl/one_pass.hpp"
 #include "armctl/rbf_network.hpp"
 #include "armctl/safety.hpp"
 #include "armctl/trajectory.hpp"
@@ -291,12 +292,17 @@ struct FVLaw {
       {{"e", kDof}, {"edot", kDof}, {"s", kDof}, {"phi", 1}, {"a_phi", 1}, {"a_hat", 1},
        {"theta_hat", 1}, {"o", 1}}};
 
-  /// What the torque computed: e, ė, s (dim n each), φ, â φ, o as used, ‖s‖, and the nominal
-  /// M̄, C̄, Ḡ at (q, q̇) (reused by the observer).
+  /// Whether the nominal model gives M̄ a + C̄ w + Ḡ in one pass (one_pass.hpp): then (19) is
+  /// evaluated as −R1 s + [M̄ (−L) + C̄ (q̇ − s) + Ḡ] + robust terms, without the matrices.
+  static constexpr bool kOnePass = has_mcw_g_v<Model>;
+
+  /// What the torque computed: e, ė, s (dim n each), φ, â φ, o as used, ‖s‖, and what the
+  /// observer reads of the nominal model at (q, q̇): M̄, C̄, Ḡ on the matrix path, M̄ q̇ and
+  /// C̄ᵀ q̇ − Ḡ on the one-pass path (filled only while the observer is on).
   struct Terms {
     V e, edot, s;
     double phi, a_phi, o, ns;
-    DynamicsTerms<kDof> nom;
+    ObserverTermsOf<Model> nom;
   };
   /// The candidate estimates.
   struct Estimates {
@@ -331,14 +337,24 @@ struct FVLaw {
     const double a_phi = state.a_hat * phi;
     const double ap2 = a_phi * a_phi;
     const double o2 = o * o;
-    k = Terms{e, edot, s, phi, a_phi, o, ns, dynamics_terms(p.nominal, q, qd)};
-    const Mat<kDof>& Cn = k.nom.C;
-    // The terms of (19) in its printed order and grouping, as armctl.reference computes them
-    // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
-    // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
-    // −R1 s elementwise: −(r1_i s_i) rounds like the scalar (−r1) s_i (negation is exact).
-    return -p.r1.cwiseProduct(s) + Cn * qd + k.nom.G - Cn * s - k.nom.M * L -
-           2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) - s * ap2 / std::sqrt(ns2 * ap2 + o2);
+    if constexpr (kOnePass) {
+      // (19) with C̄ q̇ − C̄ s − M̄ L + Ḡ = M̄ (−L) + C̄ (q̇ − s) + Ḡ in one recursive pass
+      k.e = e, k.edot = edot, k.s = s;
+      k.phi = phi, k.a_phi = a_phi, k.o = o, k.ns = ns;
+      const V mcw = passivity_terms(p.nominal, q, qd, (-L).eval(), (qd - s).eval(),
+                                    p.observer.enabled, k.nom);
+      return -p.r1.cwiseProduct(s) + mcw - 2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) -
+             s * ap2 / std::sqrt(ns2 * ap2 + o2);
+    } else {
+      k = Terms{e, edot, s, phi, a_phi, o, ns, dynamics_terms(p.nominal, q, qd)};
+      const Mat<kDof>& Cn = k.nom.C;
+      // The terms of (19) in its printed order and grouping, as armctl.reference computes them
+      // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round
+      // alike: the sampled FV loop amplifies ulp-level differences (tests/test_core_vs_reference.py).
+      // −R1 s elementwise: −(r1_i s_i) rounds like the scalar (−r1) s_i (negation is exact).
+      return -p.r1.cwiseProduct(s) + Cn * qd + k.nom.G - Cn * s - k.nom.M * L -
+             2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) - s * ap2 / std::sqrt(ns2 * ap2 + o2);
+    }
   }
 
   /// One forward-Euler step over dt of the adaptive laws (19) (consistent or printed form),

@@ -198,16 +198,52 @@ class PinocchioModel {
   /// Niemeyer & Slotine): RNEA with every velocity product symmetrised in (q̇, w). C(q, q̇) w of
   /// the Christoffel form is symmetric in q̇ and w, so it is the polar form of C(q, v) v, which
   /// RNEA computes; a, w: any two joint vectors (NJ), e.g. q̈_r and q̇_r of a passivity-based
-  /// law. Uses the workspace's v, ov, a_gf and f as scratch.
+  /// law (FV (19): a = −L, w = q̇ − s; backstepping (9): a = 0, w = α). Uses the workspace's
+  /// v, ov, a_gf and f as scratch.
   VecN mcw_g(const VecN& q, const VecN& qd, const VecN& a, const VecN& w) const noexcept {
+    return pass<false>(q, qd, a, w, nullptr, nullptr);
+  }
+  /// The same M a + C w + G (NJ), and in the same pass what the momentum observer
+  /// (disturbance_observer.hpp) needs of the model: the generalized momentum
+  /// `momentum` = M(q) q̇ and `drift` = C(q, q̇)ᵀ q̇ − G(q) (NJ each), so that ṗ = τ + drift − d
+  /// (Lemma 2: Ṁ = C + Cᵀ). Per body i, with H_i the spatial momentum of the subtree of body i
+  /// and S_i its joint axis (frame i): p_i = S_i·H_i + armature_i q̇_i and, since
+  /// d/dt S_i = v_i × S_i and d/dt H_i = joint wrench + gravity on the subtree,
+  /// (Cᵀ q̇)_i = (v_i × S_i)·H_i and G_i = S_i·(gravity's RNEA force of the subtree).
+  /// Uses v, ov, a_gf, f, a, h and of of the workspace as scratch.
+  VecN mcw_g(const VecN& q, const VecN& qd, const VecN& a, const VecN& w, VecN& momentum,
+             VecN& drift) const noexcept {
+    return pass<true>(q, qd, a, w, &momentum, &drift);
+  }
+  /// (1): q̈ = M⁻¹(τ − f − C q̇ − G) by the articulated-body algorithm (armature included).
+  VecN forward_dynamics(const VecN& q, const VecN& qd, const VecN& tau,
+                        const VecN& f) const noexcept {
+    const VecN u = tau - f;
+    return pinocchio::aba(model_, data_, Ref(q), Ref(qd), Ref(u));
+  }
+
+ private:
+  using Ref = Eigen::Ref<const Eigen::VectorXd>;
+
+  // The one pass of mcw_g: forward over the bodies (velocities with q̇ and with w, the
+  // acceleration with a and the symmetrised velocity products, the body forces), backward
+  // (joint torques, forces carried to the parent). With kMomentum also the subtree momenta
+  // H_i = Σ I_j v_j and the gravity-only forces for `momentum` and `drift` (see mcw_g).
+  template <bool kMomentum>
+  VecN pass(const VecN& q, const VecN& qd, const VecN& a, const VecN& w, VecN* momentum,
+            VecN* drift) const noexcept {
     pinocchio::forwardKinematics(model_, data_, Ref(q));  // data_.liMi: joint placements at q
     auto& v = data_.v;
     auto& vw = data_.ov;
     auto& acc = data_.a_gf;
     auto& f = data_.f;
+    auto& ag = data_.a;   // kMomentum: the acceleration of gravity alone, frame i
+    auto& h = data_.h;    // kMomentum: I_i v_i, then the subtree momentum H_i
+    auto& fg = data_.of;  // kMomentum: I_i ag_i, then summed over the subtree
     v[0].setZero();
     vw[0].setZero();
     acc[0] = -model_.gravity;
+    if constexpr (kMomentum) ag[0] = -model_.gravity;
     const auto nj = static_cast<pinocchio::JointIndex>(model_.njoints);
     for (pinocchio::JointIndex i = 1; i < nj; ++i) {
       const pinocchio::JointIndex p = model_.parents[i];
@@ -218,27 +254,29 @@ class PinocchioModel {
       vw[i] = X.actInv(vw[p]) + S * w(k);
       acc[i] = X.actInv(acc[p]) + S * a(k) + (v[i].cross(S * w(k)) + vw[i].cross(S * qd(k))) * 0.5;
       const pinocchio::Inertia& I = model_.inertias[i];
-      f[i] = I * acc[i] + (v[i].cross(I * vw[i]) + vw[i].cross(I * v[i])) * 0.5;
+      const pinocchio::Force Iv = I * v[i];
+      f[i] = I * acc[i] + (v[i].cross(I * vw[i]) + vw[i].cross(Iv)) * 0.5;
+      if constexpr (kMomentum) {
+        ag[i] = X.actInv(ag[p]);
+        h[i] = Iv;
+        fg[i] = I * ag[i];
+      }
     }
     VecN tau;
     for (pinocchio::JointIndex i = nj - 1; i >= 1; --i) {
       const int k = model_.joints[i].idx_v();
-      tau(k) = axes_[i - 1].dot(f[i]) + model_.armature(k) * a(k);
+      const pinocchio::Motion& S = axes_[i - 1];
+      tau(k) = S.dot(f[i]) + model_.armature(k) * a(k);
       const pinocchio::JointIndex p = model_.parents[i];
+      if constexpr (kMomentum) {
+        (*momentum)(k) = S.dot(h[i]) + model_.armature(k) * qd(k);
+        (*drift)(k) = v[i].cross(S).dot(h[i]) - S.dot(fg[i]);
+        if (p > 0) h[p] += data_.liMi[i].act(h[i]), fg[p] += data_.liMi[i].act(fg[i]);
+      }
       if (p > 0) f[p] += data_.liMi[i].act(f[i]);
     }
     return tau;
   }
-
-  /// (1): q̈ = M⁻¹(τ − f − C q̇ − G) by the articulated-body algorithm (armature included).
-  VecN forward_dynamics(const VecN& q, const VecN& qd, const VecN& tau,
-                        const VecN& f) const noexcept {
-    const VecN u = tau - f;
-    return pinocchio::aba(model_, data_, Ref(q), Ref(qd), Ref(u));
-  }
-
- private:
-  using Ref = Eigen::Ref<const Eigen::VectorXd>;
 
   void check_structure() const {
     std::string joints;
@@ -342,6 +380,18 @@ inline Eigen::Matrix<double, NJ, 1> mcw_g(const PinocchioModel<NJ>& m,
                                          const typename PinocchioModel<NJ>::VecN& a,
                                          const typename PinocchioModel<NJ>::VecN& w) noexcept {
   return m.mcw_g(q, qd, a, w);
+}
+/// M(q) a + C(q, q̇) w + G(q) (NJ), and the observer's M(q) q̇ (`momentum`) and
+/// C(q, q̇)ᵀ q̇ − G(q) (`drift`), all in one pass (see the member).
+template <int NJ>
+inline Eigen::Matrix<double, NJ, 1> mcw_g(const PinocchioModel<NJ>& m,
+                                         const typename PinocchioModel<NJ>::VecN& q,
+                                         const typename PinocchioModel<NJ>::VecN& qd,
+                                         const typename PinocchioModel<NJ>::VecN& a,
+                                         const typename PinocchioModel<NJ>::VecN& w,
+                                         typename PinocchioModel<NJ>::VecN& momentum,
+                                         typename PinocchioModel<NJ>::VecN& drift) noexcept {
+  return m.mcw_g(q, qd, a, w, momentum, drift);
 }
 /// λmin of M over the joint range (sampled at configure time, armature included).
 template <int NJ>
