@@ -4,8 +4,8 @@
 //     Pinocchio's own matrices (crba + computeCoriolisMatrix + computeGeneralizedGravity, called
 //     here directly) at 1,000 random states, and its observer outputs M q̇ and Cᵀ q̇ − G;
 //   * the FV law (19) and the backstepping law (9) on the one pass against the same laws on the
-//     matrix path (the Panda behind a wrapper without mcw_g, so the laws fall back to
-//     dynamics_terms), step by step over 1,000 random states, observer off and on, and the
+//     matrix path (the Panda behind MatrixPath, matrix_path.hpp, so the laws fall back
+//     to dynamics_terms), step by step over 1,000 random states, observer off and on, and the
 //     hardened FV preset: τ, the estimates and the observer's d̂ agree to 1e-12 relative;
 //   * the traits: ArmParams (closed form, must stay bit-identical) and the wrapper take the
 //     matrix path, PinocchioModel the one pass;
@@ -19,6 +19,7 @@
 #include <random>
 
 #include "armctl/armctl.hpp"
+#include "armctl/matrix_path.hpp"
 #include "armctl/pinocchio_urdf.hpp"
 
 #ifndef ARMCTL_PANDA_URDF
@@ -61,24 +62,8 @@ Panda load_panda() {
   return armctl::load_pinocchio_model<7>(spec, V7::Constant(0.1));
 }
 
-/// The Panda with the matrix interface only (no mcw_g): the laws take the matrix path.
-struct MatrixOnly {
-  static constexpr int kDof = 7;
-  Panda m;
-};
-M7 inertia(const MatrixOnly& w, const V7& q) noexcept { return inertia(w.m, q); }
-M7 coriolis(const MatrixOnly& w, const V7& q, const V7& qd) noexcept {
-  return coriolis(w.m, q, qd);
-}
-V7 gravity(const MatrixOnly& w, const V7& q) noexcept { return gravity(w.m, q); }
-armctl::DynamicsTerms<7> dynamics_terms(const MatrixOnly& w, const V7& q, const V7& qd) noexcept {
-  return dynamics_terms(w.m, q, qd);
-}
-V7 forward_dynamics(const MatrixOnly& w, const V7& q, const V7& qd, const V7& tau,
-                    const V7& f) noexcept {
-  return forward_dynamics(w.m, q, qd, tau, f);
-}
-double min_inertia_eigenvalue(const MatrixOnly& w) noexcept { return min_inertia_eigenvalue(w.m); }
+/// The Panda with the matrix interface only (matrix_path.hpp): the laws take the matrix path.
+using MatrixOnly = armctl::MatrixPath<Panda>;
 
 /// |x − y|∞ / max(1, |y|∞): relative to the size of the truth, absolute below 1.
 double rel(const V7& x, const V7& y) {

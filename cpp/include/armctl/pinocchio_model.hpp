@@ -210,7 +210,7 @@ class PinocchioModel {
   /// and S_i its joint axis (frame i): p_i = S_i·H_i + armature_i q̇_i and, since
   /// d/dt S_i = v_i × S_i and d/dt H_i = joint wrench + gravity on the subtree,
   /// (Cᵀ q̇)_i = (v_i × S_i)·H_i and G_i = S_i·(gravity's RNEA force of the subtree).
-  /// Uses v, ov, a_gf, f, a, h and of of the workspace as scratch.
+  /// Uses v, ov, a_gf, f, h and of of the workspace as scratch.
   VecN mcw_g(const VecN& q, const VecN& qd, const VecN& a, const VecN& w, VecN& momentum,
              VecN& drift) const noexcept {
     return pass<true>(q, qd, a, w, &momentum, &drift);
@@ -237,13 +237,14 @@ class PinocchioModel {
     auto& vw = data_.ov;
     auto& acc = data_.a_gf;
     auto& f = data_.f;
-    auto& ag = data_.a;   // kMomentum: the acceleration of gravity alone, frame i
     auto& h = data_.h;    // kMomentum: I_i v_i, then the subtree momentum H_i
-    auto& fg = data_.of;  // kMomentum: I_i ag_i, then summed over the subtree
+    auto& fg = data_.of;  // kMomentum: gravity's force on body i, then summed over the subtree
     v[0].setZero();
     vw[0].setZero();
     acc[0] = -model_.gravity;
-    if constexpr (kMomentum) ag[0] = -model_.gravity;
+    // kMomentum: −g in frame i (a pure linear acceleration: carried by the rotation alone)
+    Eigen::Vector3d ag[NJ + 1];
+    if constexpr (kMomentum) ag[0] = -model_.gravity.linear();
     const auto nj = static_cast<pinocchio::JointIndex>(model_.njoints);
     for (pinocchio::JointIndex i = 1; i < nj; ++i) {
       const pinocchio::JointIndex p = model_.parents[i];
@@ -257,9 +258,12 @@ class PinocchioModel {
       const pinocchio::Force Iv = I * v[i];
       f[i] = I * acc[i] + (v[i].cross(I * vw[i]) + vw[i].cross(Iv)) * 0.5;
       if constexpr (kMomentum) {
-        ag[i] = X.actInv(ag[p]);
+        // I_i (0, ag) = (m ag, c × m ag): the RNEA force of gravity alone (G = S·Σ of these)
+        ag[i].noalias() = X.rotation().transpose() * ag[p];
+        const Eigen::Vector3d mg = I.mass() * ag[i];
         h[i] = Iv;
-        fg[i] = I * ag[i];
+        fg[i].linear(mg);
+        fg[i].angular(I.lever().cross(mg));
       }
     }
     VecN tau;
