@@ -46,7 +46,8 @@ def _pair(cn, law: str, variant: str, nominal, cnominal, rng):
     if law == "fv":
         gains = {"r1": rng.uniform(1, 20), "beta": rng.uniform(1, 20), "o0": rng.uniform(0.1, 2)}
         if variant == "hardened":
-            rp = ref.FVParams.hardened(dt, nominal=nominal, network=network, **gains)
+            rp = ref.FVParams.hardened(dt, nominal=nominal, network=network,
+                                       safety=ref.SafetyParams.for_joints(7), **gains)
         else:
             rp = ref.FVParams.for_model(nominal, network=network, **gains)
         c_ref = ref.FVController

@@ -211,8 +211,8 @@ class PinocchioModel {
   /// d/dt S_i = v_i × S_i and d/dt H_i = joint wrench + gravity on the subtree,
   /// (Cᵀ q̇)_i = (v_i × S_i)·H_i and G_i = S_i·(gravity's RNEA force of the subtree).
   /// Uses v, ov, a_gf, f, h and of of the workspace as scratch.
-  VecN mcw_g(const VecN& q, const VecN& qd, const VecN& a, const VecN& w, VecN& momentum,
-             VecN& drift) const noexcept {
+  VecN mcw_g_momentum(const VecN& q, const VecN& qd, const VecN& a, const VecN& w,
+                      VecN& momentum, VecN& drift) const noexcept {
     return pass<true>(q, qd, a, w, &momentum, &drift);
   }
   /// (1): q̈ = M⁻¹(τ − f − C q̇ − G) by the articulated-body algorithm (armature included).
@@ -395,7 +395,7 @@ inline Eigen::Matrix<double, NJ, 1> mcw_g(const PinocchioModel<NJ>& m,
                                          const typename PinocchioModel<NJ>::VecN& w,
                                          typename PinocchioModel<NJ>::VecN& momentum,
                                          typename PinocchioModel<NJ>::VecN& drift) noexcept {
-  return m.mcw_g(q, qd, a, w, momentum, drift);
+  return m.mcw_g_momentum(q, qd, a, w, momentum, drift);
 }
 /// λmin of M over the joint range (sampled at configure time, armature included).
 template <int NJ>
