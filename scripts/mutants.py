@@ -75,7 +75,7 @@ class Judge:
             return "fail", m.group(1)
         return "error", out[-2000:]
 
-    def ctest(self) -> tuple[str, str]:
+    def ctest(self, targets: tuple[str, ...] = CTEST_TARGETS) -> tuple[str, str]:
         if not self.cmake_ready:
             gen = ["-G", "Ninja"] if shutil.which("ninja") else []
             rc, out = run(["cmake", "-S", str(self.scratch), "-B", str(self.build), *gen,
@@ -86,20 +86,24 @@ class Judge:
                 return "error", out[-2000:]
             self.cmake_ready = True
         rc, out = run(["cmake", "--build", str(self.build), "--parallel", "2", "--target",
-                       *CTEST_TARGETS], self.scratch)
+                       *targets], self.scratch)
         if rc != 0:
             return "error", "build failed: " + out[-1500:]
-        regex = "^(" + "|".join(CTEST_TARGETS) + ")$"
+        regex = "^(" + "|".join(targets) + ")$"
         rc, out = run(["ctest", "--test-dir", str(self.build), "--output-on-failure", "-R",
                        regex], self.scratch)
         if rc == 0:
             return "pass", ""
         m = re.search(r"TEST CASE:\s+(.+)", out)
-        return "fail", "ctest " + "/".join(CTEST_TARGETS) + (f": {m.group(1).strip()}" if m
-                                                            else "")
+        return "fail", "ctest " + "/".join(targets) + (f": {m.group(1).strip()}" if m
+                                                      else "")
 
     def judge(self, spec: str) -> tuple[str, str]:
-        return self.ctest() if spec == "ctest" else self.pytest(spec)
+        if spec == "ctest":
+            return self.ctest()
+        if spec.startswith("ctest:"):  # named CTest entries, e.g. "ctest:test_mcw_laws"
+            return self.ctest(tuple(spec[len("ctest:"):].split(",")))
+        return self.pytest(spec)
 
 
 def table(rows, stats) -> str:

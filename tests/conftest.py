@@ -134,3 +134,14 @@ def rel_diff(a, b) -> float:
     scale = float(np.max(np.abs(b))) if b.size else 0.0
     diff = float(np.max(np.abs(a - b))) if b.size else 0.0
     return diff / scale if scale > 0 else diff
+
+
+def load_test_module(relpath: str, alias: str):
+    """A helper module of the test tree by its path below tests/ (e.g.
+    ``"parity/test_n_joint_parity.py"``), loaded under ``alias`` so that a test file can use
+    another's models and calls without making tests/ a package."""
+    path = Path(__file__).resolve().parent / relpath
+    spec = importlib.util.spec_from_file_location(alias, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod

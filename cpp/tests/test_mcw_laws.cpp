@@ -21,46 +21,16 @@
 #include "armctl/armctl.hpp"
 #include "armctl/matrix_path.hpp"
 #include "armctl/pinocchio_urdf.hpp"
-
-#ifndef ARMCTL_PANDA_URDF
-#error "test_mcw_laws needs ARMCTL_PANDA_URDF (the Panda URDF of example-robot-data)"
-#endif
-
-// Every malloc of the process, also inside Pinocchio's shared libraries (as test_pinocchio).
-static std::atomic<long> g_mallocs{0};
-#if !defined(__SANITIZE_ADDRESS__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  ++g_mallocs;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t k, std::size_t n) {
-  ++g_mallocs;
-  return __libc_calloc(k, n);
-}
-void* realloc(void* p, std::size_t n) {
-  ++g_mallocs;
-  return __libc_realloc(p, n);
-}
-}
-#endif
+#include "panda.hpp"
+#include "counting_malloc.hpp"  // g_mallocs: every malloc, Pinocchio's libraries included
 
 namespace {
 
-using Panda = armctl::PinocchioModel<7>;
+using armctl_test::load_panda;
+using armctl_test::Panda;
 using V7 = armctl::Vec<7>;
 using M7 = armctl::Mat<7>;
 using Ref = Eigen::Ref<const Eigen::VectorXd>;
-
-Panda load_panda() {
-  armctl::UrdfSpec spec;
-  spec.urdf = ARMCTL_PANDA_URDF;
-  spec.locked_joints = {"panda_finger_joint1", "panda_finger_joint2"};
-  return armctl::load_pinocchio_model<7>(spec, V7::Constant(0.1));
-}
 
 /// The Panda with the matrix interface only (matrix_path.hpp): the laws take the matrix path.
 using MatrixOnly = armctl::MatrixPath<Panda>;

@@ -11,24 +11,15 @@
 
 #include "armctl/armctl.hpp"
 #include "armctl/pinocchio_urdf.hpp"
+#include "panda.hpp"
 #include "counting_new.hpp"
 #include "observed_loop.hpp"
 
-#ifndef ARMCTL_PANDA_URDF
-#error "test_n_joint_panda needs ARMCTL_PANDA_URDF (the Panda URDF of example-robot-data)"
-#endif
-
 namespace {
 
-using Panda = armctl::PinocchioModel<7>;
+using armctl_test::load_panda;
+using armctl_test::Panda;
 using V7 = armctl::Vec<7>;
-
-Panda load_panda() {
-  armctl::UrdfSpec spec;
-  spec.urdf = ARMCTL_PANDA_URDF;
-  spec.locked_joints = {"panda_finger_joint1", "panda_finger_joint2"};
-  return armctl::load_pinocchio_model<7>(spec, V7::Constant(0.1));
-}
 
 /// The mid configuration of the joint limits and a sinusoid of 0.2 rad around it.
 armctl::SinusoidReferenceT<7> panda_reference(const Panda& m) {

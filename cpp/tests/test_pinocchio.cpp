@@ -19,41 +19,9 @@
 #include <string>
 
 #include "armctl/pinocchio_urdf.hpp"
+#include "counting_malloc.hpp"  // g_mallocs: every malloc, Pinocchio's libraries included
 #include "counting_new.hpp"
 
-// Every malloc of the process, also those made inside Pinocchio's shared libraries (Eigen's
-// dynamic matrices allocate with malloc, not operator new). Not under AddressSanitizer, which
-// owns malloc itself (the operator new count stays).
-static std::atomic<long> g_mallocs{0};
-#if !defined(__SANITIZE_ADDRESS__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void* malloc(std::size_t n) {
-  ++g_mallocs;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t k, std::size_t n) {
-  ++g_mallocs;
-  return __libc_calloc(k, n);
-}
-void* realloc(void* p, std::size_t n) {
-  ++g_mallocs;
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  ++g_mallocs;
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  ++g_mallocs;
-  return __libc_memalign(a, n);
-}
-}
-#endif
 
 namespace {
 

@@ -77,7 +77,7 @@ def check_trajectory(robot) -> float:
     return float(min(np.min(robot.q_mid - amp - lo), np.min(hi - robot.q_mid - amp)))
 
 
-def _objects(name: str, plant: str, payload: float, duration: float, robot):
+def _objects(name: str, plant: str, payload: float, duration: float, robot, n_nodes: int = 7):
     from armctl.robot_sim import robot_objects
 
     base, hardened = ("fv", True) if name == "fv_hardened" else (name, False)
@@ -85,16 +85,17 @@ def _objects(name: str, plant: str, payload: float, duration: float, robot):
         raise ValueError(f"controller: expected one of {', '.join(CONTROLLERS)}, got {name!r}")
     return robot_objects(base, robot=robot, plant=plant, payload=payload, hardened=hardened,
                          known_fraction=KNOWN_FRACTION, dt=DT, substeps=SUBSTEPS,
-                         duration=duration)
+                         duration=duration,
+                         n_nodes=n_nodes if base in ("fv", "backstepping") else 7)
 
 
-def make_controller(name: str, robot=None, network=None):
+def make_controller(name: str, robot=None, network=None, n_nodes: int = 7):
     """The compiled 7-joint controller ``name`` of the study (armctl.robot_sim.robot_objects:
-    60 % nominal model, the Panda's torque limits), its RBF network replaced by ``network``
-    (FV, backstepping) when given."""
+    60 % nominal model, the Panda's torque limits) with ``n_nodes`` RBF nodes (FV,
+    backstepping), its network replaced by ``network`` (of that node count) when given."""
     from armctl.robots import load_robot
 
-    o = _objects(name, "armctl", 0.0, DURATION, robot or load_robot("panda"))
+    o = _objects(name, "armctl", 0.0, DURATION, robot or load_robot("panda"), n_nodes)
     if network is None:
         return o["controller"]
     params = o["params"]
@@ -103,7 +104,7 @@ def make_controller(name: str, robot=None, network=None):
 
 
 def run_one(name: str, plant: str, payload: float, duration: float = DURATION, robot=None,
-            network=None) -> dict:
+            network=None, n_nodes: int = 7) -> dict:
     """One closed-loop run through armctl's robot front end (``armctl.simulate(robot=...)``'s
     objects: nominal model, payload in the plant only, torque limits, disturbance): arrays t
     (K,), q, xd, tau, f (K, 7), the controller's internals, status; on armctl's plant also mu
@@ -115,10 +116,10 @@ def run_one(name: str, plant: str, payload: float, duration: float = DURATION, r
     from armctl.robots import load_robot
 
     robot = robot or load_robot("panda")
-    o = _objects(name, plant, payload, duration, robot)
+    o = _objects(name, plant, payload, duration, robot, n_nodes)
     ctrl = o["controller"]
     if network is not None:
-        ctrl = make_controller(name, robot, network)
+        ctrl = make_controller(name, robot, network, n_nodes)
     start = time.perf_counter()
     if plant == "armctl":
         settings = core.SimSettings7(dt=DT, substeps=SUBSTEPS, duration=duration, q0=o["q0"],
@@ -245,8 +246,9 @@ def spread_centres(robot, n_inputs: int, n_nodes: int) -> np.ndarray:
 
 
 def centre_check(duration: float = DURATION, log=print) -> list[dict]:
-    """Backstepping and FV (N = 7, the only node count bound for 7 joints) on armctl's plant,
-    nominal case, with the default centres and with :func:`spread_centres` (same widths)."""
+    """Backstepping and FV on armctl's plant, nominal case, for every node count the core binds
+    for 7 joints (``armctl_core.ARM_NODE_COUNTS``: 7 and 28), with the default centres and with
+    :func:`spread_centres` (same widths)."""
     import armctl_core as core
 
     from armctl.robots import load_robot
@@ -254,18 +256,21 @@ def centre_check(duration: float = DURATION, log=print) -> list[dict]:
     robot = load_robot("panda")
     rows = []
     for name, n_in in (("backstepping", 4 * robot.n), ("fv", 2 * robot.n)):
-        default = core.RbfNetwork_[(7, n_in)]
-        for placement in ("default", "spread"):
-            net = None
-            if placement == "spread":
-                base = make_controller(name, robot).params.network
-                net = default(spread_centres(robot, n_in, 7), np.asarray(base.widths))
-            run = run_one(name, "armctl", 0.0, duration, robot, net)
-            m, nt = metrics(run), network_terms(name, run)
-            rows.append({"controller": name, "inputs": n_in, "nodes": 7, "centres": placement,
-                         "max_e": max(m["max_e"]), "status": m["status"], **nt})
-            log(f"centres {name:13s} {placement:8s} max|e| {max(m['max_e']):.3e} rad  "
-                f"net rms {nt['net_rms']:.3g}  |mu| rms {nt['mu_rms']:.3g}")
+        for nodes in core.ARM_NODE_COUNTS:
+            network_cls = core.RbfNetwork_[(nodes, n_in)]
+            for placement in ("default", "spread"):
+                net = None
+                if placement == "spread":
+                    base = make_controller(name, robot, n_nodes=nodes).params.network
+                    net = network_cls(spread_centres(robot, n_in, nodes), np.asarray(base.widths))
+                run = run_one(name, "armctl", 0.0, duration, robot, net, nodes)
+                m, nt = metrics(run), network_terms(name, run)
+                rows.append({"controller": name, "inputs": n_in, "nodes": nodes,
+                             "centres": placement, "max_e": max(m["max_e"]),
+                             "status": m["status"], **nt})
+                log(f"centres {name:13s} N={nodes:<3d} {placement:8s} max|e| "
+                    f"{max(m['max_e']):.3e} rad  net rms {nt['net_rms']:.3g}  "
+                    f"|mu| rms {nt['mu_rms']:.3g}")
     return rows
 
 
@@ -398,11 +403,12 @@ def tables(results: dict) -> str:
                      + " | " + " ".join(f"{x:g}" for x in lim)
                      + f" | {r['asked']['check']:.1e} |")
     if results.get("centres"):
-        L += ["", "Centre placement (N = 7, armctl's plant, nominal case):", "",
-              "| controller | inputs | centres | status | max \\|e\\| (rad) | network term RMS "
-              "(N m) | ‖μ‖ RMS (N m) |", "|---|---|---|---|---|---|---|"]
+        L += ["", "Node count and centre placement (armctl's plant, nominal case):", "",
+              "| controller | inputs | nodes N | centres | status | max \\|e\\| (rad) | network "
+              "term RMS (N m) | ‖μ‖ RMS (N m) |", "|---|---|---|---|---|---|---|---|"]
         for c in results["centres"]:
-            L.append(f"| {LABELS[c['controller']]} | {c['inputs']} | {c['centres']} | "
+            L.append(f"| {LABELS[c['controller']]} | {c['inputs']} | {c['nodes']} | "
+                     f"{c['centres']} | "
                      f"{c['status']} | {_e(c['max_e'])} | {_e(c['net_rms'])} | "
                      f"{_e(c['mu_rms'])} |")
     if results.get("remark2"):

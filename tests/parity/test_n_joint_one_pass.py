@@ -13,28 +13,17 @@ at every step (the estimates and the observer carried on from step to step, as i
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ref, rel_diff
+from conftest import load_test_module, ref, rel_diff
 
 RTOL_STEP = 1e-12
 STEPS = 300
 
 
-def _parity_module():
-    """tests/parity/test_n_joint_parity.py: the Panda models and the core's 7-joint calls."""
-    path = Path(__file__).resolve().parent / "test_n_joint_parity.py"
-    spec = importlib.util.spec_from_file_location("n_joint_parity_helpers", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-P = _parity_module()
+P = load_test_module("parity/test_n_joint_parity.py", "n_joint_parity_helpers")
 
 
 def _pair(cn, law: str, variant: str, nominal, cnominal, rng):

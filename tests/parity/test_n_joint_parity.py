@@ -18,12 +18,9 @@ exactly (0), lambda_min to 4e-16, the laws' steps to 4e-16, the 5 s loop to 2.2e
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
-from conftest import ref, rel_diff
+from conftest import load_test_module, ref, rel_diff
 
 RTOL_STEP = 1e-12  # per step
 ATOL_LOOP = 1e-9  # whole loop, q [rad]
@@ -31,16 +28,7 @@ N_NODES = 7
 KNOWN = 0.6  # the nominal model: 60 % of the plant (sec. 4)
 
 
-def _models_helper():
-    """tests/reference/n_joint_models.py (the Panda URDF of example-robot-data)."""
-    path = Path(__file__).resolve().parents[1] / "reference" / "n_joint_models.py"
-    spec = importlib.util.spec_from_file_location("n_joint_models_parity", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-NJM = _models_helper()
+NJM = load_test_module("reference/n_joint_models.py", "n_joint_models_parity")
 
 
 class CoreN7:

@@ -14,28 +14,16 @@ law written out joint by joint (docs/DESIGN.md, "Per-joint gains").
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import armctl_core as core  # required: never skipped (conftest.py)
 import numpy as np
 import pytest
-from conftest import ref, rel_diff
+from conftest import load_test_module, ref, rel_diff
 
 RTOL_STEP = 1e-12
 KNOWN = 0.6
 
 
-def _n_joint_parity():
-    """tests/parity/test_n_joint_parity.py: the Panda models and the core's 7-joint calls."""
-    path = Path(__file__).resolve().parent / "test_n_joint_parity.py"
-    spec = importlib.util.spec_from_file_location("n_joint_parity_for_gains", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-NJP = _n_joint_parity()
+NJP = load_test_module("parity/test_n_joint_parity.py", "n_joint_parity_for_gains")
 
 
 # --- n = 2: the paper's arm ----------------------------------------------------------------
