@@ -142,12 +142,20 @@ double compare_laws(Fast& fast, Slow& slow, Sampler& smp, Compare&& compare_stat
   return worst;
 }
 
+/// The Panda plant, its 60 % nominal model, and the same nominal seen through its matrices only.
+struct Models {
+  Panda plant = load_panda();
+  Panda nominal = plant.scaled(0.6);
+  MatrixOnly nominal_m{nominal};
+};
+
 }  // namespace
 
 TEST_CASE("FV (19) on the one pass equals the matrix path: observer off, on, hardened") {
-  const Panda plant = load_panda();
-  const Panda nominal = plant.scaled(0.6);
-  const MatrixOnly nominal_m{nominal};
+  const Models models;
+  const Panda& plant = models.plant;
+  const Panda& nominal = models.nominal;
+  const MatrixOnly& nominal_m = models.nominal_m;
   for (int variant = 0; variant < 3; ++variant) {
     armctl::FVParams<7, Panda> pf(nominal);
     armctl::FVParams<7, MatrixOnly> ps(nominal_m);
@@ -173,16 +181,14 @@ TEST_CASE("FV (19) on the one pass equals the matrix path: observer off, on, har
 }
 
 TEST_CASE("backstepping (9) on the one pass equals the matrix path: observer off and on") {
-  const Panda plant = load_panda();
-  const Panda nominal = plant.scaled(0.6);
-  const MatrixOnly nominal_m{nominal};
+  const Models m;
   for (int variant = 0; variant < 2; ++variant) {
-    armctl::BacksteppingParams<7, Panda> pf(nominal);
-    armctl::BacksteppingParams<7, MatrixOnly> ps(nominal_m);
+    armctl::BacksteppingParams<7, Panda> pf(m.nominal);
+    armctl::BacksteppingParams<7, MatrixOnly> ps(m.nominal_m);
     pf.observer.enabled = ps.observer.enabled = (variant == 1);
     armctl::BacksteppingController<7, Panda> fast(pf);
     armctl::BacksteppingController<7, MatrixOnly> slow(ps);
-    Sampler smp(plant);
+    Sampler smp(m.plant);
     const double worst = compare_laws(fast, slow, smp, [](const auto& a, const auto& b) {
       const double dW = (a.W_hat - b.W_hat).cwiseAbs().maxCoeff() /
                         std::max(1.0, b.W_hat.cwiseAbs().maxCoeff());
