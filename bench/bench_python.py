@@ -138,10 +138,8 @@ class NumbaClosedLoop:
     """
 
     def __init__(self, kind: str, n: int = 7, dt: float = DT, substeps: int = 0):
-        from armctl._limits import substeps_for_rate
-
         self.case = NumbaCase(kind, n)
-        substeps = substeps if substeps > 0 else substeps_for_rate(dt)
+        substeps = resolve_substeps(dt, substeps)
         self.kind, self.dt, self.substeps = kind, dt, substeps
         arm, dist, rf = ref.ArmParams(), ref.DisturbanceParams(), ref.SinusoidReference()
         self.plant = _nominal_vector(arm)  # the true arm (the laws use case.arm, 0.6 of it)

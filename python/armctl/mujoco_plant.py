@@ -440,10 +440,8 @@ def _core_disturbance(disturbance, dist, n: int):
         return None, None
     if n == 2 and not dist.general:
         core_dist = disturbance if isinstance(disturbance, core.DisturbanceParams) else \
-            core.DisturbanceParams(**{k: np.asarray(getattr(disturbance, k), dtype=float)
-                                      if k != "fd_frequency" else float(disturbance.fd_frequency)
-                                      for k in ("F", "Mexo", "omega0", "fd_amplitude",
-                                                "fd_frequency")})
+            core.DisturbanceParams(**{f["name"]: getattr(disturbance, f["name"])
+                                      for f in core.DisturbanceParams.__fields__})
         return core_dist, np.array(dist.phi, dtype=float).reshape(2, 2)
     cls = getattr(core, f"DisturbanceParams{n}", None)
     if dist.general and cls is not None and isinstance(disturbance, cls):

@@ -28,9 +28,6 @@ import numpy as np
 from armctl import overrides
 from armctl.registry import REGISTRY
 
-#: The fields of the sec. 4 disturbance, the same in the core and the reference.
-DISTURBANCE_FIELDS = ("F", "Mexo", "omega0", "fd_amplitude", "fd_frequency")
-
 
 def reference_models(o: dict):
     """``(plant, nominal)`` PinModels of :func:`armctl.robot_sim.robot_objects`' output ``o``:
@@ -63,12 +60,12 @@ def reference_controller(controller: str, o: dict, nominal):
 
 
 def reference_disturbance(core_dist):
-    """The reference DisturbanceParams with the values of the core's DisturbanceParams<n>."""
+    """The reference DisturbanceParams with the values of the core's DisturbanceParams<n>
+    (field by field over the reference's own field list, which converts and checks them)."""
     from armctl import reference as R
 
-    return R.DisturbanceParams(**{k: np.array(getattr(core_dist, k), dtype=float)
-                                  if k != "fd_frequency" else float(getattr(core_dist, k))
-                                  for k in DISTURBANCE_FIELDS})
+    return R.DisturbanceParams(**{f.name: getattr(core_dist, f.name)
+                                  for f in dataclasses.fields(R.DisturbanceParams)})
 
 
 def reference_trajectory(trajectory, o: dict):

@@ -77,16 +77,22 @@ def check_trajectory(robot) -> float:
     return float(min(np.min(robot.q_mid - amp - lo), np.min(hi - robot.q_mid - amp)))
 
 
-def _objects(name: str, plant: str, payload: float, duration: float, robot, n_nodes: int = 7):
-    from armctl.robot_sim import robot_objects
-
+def _base(name: str) -> tuple[str, bool]:
+    """(registry controller, hardened) of a study controller name (``fv_hardened``: FV's
+    hardened preset); ValueError for a name the study does not run."""
     base, hardened = ("fv", True) if name == "fv_hardened" else (name, False)
     if base not in ("backstepping", "fv", "pd", "computed_torque"):
         raise ValueError(f"controller: expected one of {', '.join(CONTROLLERS)}, got {name!r}")
+    return base, hardened
+
+
+def _objects(name: str, plant: str, payload: float, duration: float, robot, n_nodes: int = 7):
+    from armctl.robot_sim import robot_objects
+
+    base, hardened = _base(name)
     return robot_objects(base, robot=robot, plant=plant, payload=payload, hardened=hardened,
                          known_fraction=KNOWN_FRACTION, dt=DT, substeps=SUBSTEPS,
-                         duration=duration,
-                         n_nodes=n_nodes if base in ("fv", "backstepping") else 7)
+                         duration=duration, n_nodes=n_nodes)
 
 
 def make_controller(name: str, robot=None, network=None, n_nodes: int = 7):
@@ -132,7 +138,7 @@ def run_one(name: str, plant: str, payload: float, duration: float = DURATION, r
 
         if network is not None:
             raise ValueError("network: a replaced network applies to plant='armctl' runs only")
-        base, hardened = ("fv", True) if name == "fv_hardened" else (name, False)
+        base, hardened = _base(name)
         res = armctl.simulate(base, robot=robot, plant="mujoco", payload=payload,
                               hardened=hardened, known_fraction=KNOWN_FRACTION, dt=DT,
                               substeps=SUBSTEPS, duration=duration, damping=MUJOCO_DAMPING,
