@@ -43,6 +43,10 @@ armctl_add_test(test_fields)
 # allocation-free steps and loop, per-joint safety, the disturbance pattern, the gain bound.
 armctl_add_test(test_n_joint NO_MALLOC)
 
+# test_step_bits (doctest): the cheaper step against the step of before (kept in the test),
+# bit for bit, every preset, N = 7 and 64, both SIMD paths.
+armctl_add_test(test_step_bits)
+
 # test_per_joint_gains (doctest): the per-joint (diagonal) gains of joint_gains.hpp: equal
 # entries are the scalar gain bit for bit, a joint's gain acts on that joint only, the field kind.
 add_executable(test_per_joint_gains test_per_joint_gains.cpp)

@@ -31,6 +31,7 @@
 #include "armctl/one_pass.hpp"
 #include "armctl/rbf_network.hpp"
 #include "armctl/safety.hpp"
+#include "armctl/simd_weights.hpp"
 #include "armctl/trajectory.hpp"
 
 namespace armctl {
@@ -245,7 +246,7 @@ struct BacksteppingLaw {
     const V& z2 = k.b.z2;
     Eigen::Matrix<double, 4 * kDof, 1> Z;
     Z << q, qd, k.b.alpha, k.b.alpha_dot;
-    k.S = p.network.evaluate(Z);
+    p.network.evaluate_into(Z, k.S);  // S(Z) straight into the terms (no copy)
     k.nn = state.W_hat.transpose() * k.S;
     if constexpr (kOnePass) {
       // C̄ α + Ḡ of (9) = M̄ 0 + C̄(q, q̇) α + Ḡ in one recursive pass
@@ -265,7 +266,20 @@ struct BacksteppingLaw {
                     Estimates& next) noexcept {
     const typename Params::Network::Output& S = k.S;
     const V& z2 = k.b.z2;
-    Weights W_new = state.W_hat + dt * (S * z2.transpose() - p.sigma1 * state.W_hat);
+    // Ŵ_new = Ŵ + dt (S z2ᵀ − σ1 Ŵ), entry by entry Ŵ_ij + dt (S_i z2_j − σ1 Ŵ_ij): one column
+    // (joint) at a time, written straight into the candidate (no N×n temporary for the outer
+    // product S z2ᵀ, none for Ŵ_new); the same operations in the same order as the matrix
+    // expression, so the same bits.
+    // From 8 nodes on, the AVX2 kernel of simd_weights.hpp (four lanes) when the CPU has it.
+    Weights& W_new = next.W;
+    for (int j = 0; j < kDof; ++j) {
+      if constexpr (N >= 8) {
+        if (detail::weight_column_update(state.W_hat.col(j).data(), S.data(), z2(j), p.sigma1,
+                                         dt, W_new.col(j).data(), N))
+          continue;
+      }
+      W_new.col(j) = state.W_hat.col(j) + dt * (S * z2(j) - p.sigma1 * state.W_hat.col(j));
+    }
     double theta_new =
         state.theta_hat + dt * (2.0 * p.kappa * z2.squaredNorm() - p.sigma2 * state.theta_hat);
     next.theta_hat = project(theta_new, p.theta_min, p.theta_max);
@@ -275,7 +289,6 @@ struct BacksteppingLaw {
       const double nrm = W_new.norm();
       if (nrm > p.W_bound) W_new *= p.W_bound / nrm;
     }
-    next.W = W_new;
   }
   /// The estimates kept while a joint saturates.
   static void hold(const State& state, Estimates& next) noexcept {
@@ -313,20 +326,12 @@ struct BacksteppingLaw {
   }
 };
 
-/// One control step of the backstepping controller (controller_step with BacksteppingLaw):
-/// the checks, τ (9), + d̂, saturation, adaptive laws (frozen while saturated, if so set) and
-/// projection, commit only when everything is finite. Arguments: t (s), q, q̇ (n, rad, rad/s),
-/// the reference sample, the control period dt (s, > 0); `out` receives τ and the internals.
-/// Returns Status::ok, or a failure status with out.tau = the fault torque (zero by default)
-/// and `state` unchanged.
+/// The law of BacksteppingParams: the generic free `step(params, state, t, q, qd, ref, dt, out)` of
+/// controller.hpp runs controller_step with it.
 template <int N, class Model>
-inline Status step(const BacksteppingParams<N, Model>& p,
-                   BacksteppingState<N, dof_v<Model>>& state, double t,
-                   const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
-                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
-                   BacksteppingOutputT<dof_v<Model>>& out) noexcept {
-  return controller_step<BacksteppingLaw<N, Model>>(p, state, t, q, qd, ref, dt, out);
-}
+struct LawOf<BacksteppingParams<N, Model>> {
+  using type = BacksteppingLaw<N, Model>;
+};
 
 /// The backstepping controller (N nodes; nominal model type Model, the 2-link arm by
 /// default): constant parameters, adaptive state and the last output.

@@ -43,6 +43,7 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
 
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/joint_gains.hpp"
@@ -184,17 +185,29 @@ inline Status controller_step(const typename Law::Params& p, typename Law::State
 }
 
 /// The law run by a params type of a law without adaptive estimates (the baselines): each
-/// baseline specialises it beside its law (`using type = ...`); empty for every other type, so
-/// that the one `step` below is only a candidate for those params.
+/// baseline specialises it beside its law (`using type = ...`); empty for every other type.
 template <class Params>
 struct NonAdaptiveLawOf {};
 
-/// One control step of a baseline (PD, computed torque): controller_step with the law of its
-/// params. Arguments as the adaptive controllers' step (t unused: the laws are time-invariant;
-/// dt checked for the common interface, unused otherwise). Returns Status::ok, or a failure
-/// status with out.tau = the fault torque (zero by default) and `state` unchanged.
-template <class Params, class Law = typename NonAdaptiveLawOf<Params>::type>
-inline Status step(const Params& p, NonAdaptiveState<Law::kDof>& state, double t,
+/// The law run by a params type: the adaptive laws specialise it beside their law
+/// (fv_controller.hpp, backstepping_controller.hpp); a baseline's params take theirs from
+/// NonAdaptiveLawOf; empty for every other type, so that the one `step` below is only a
+/// candidate for a controller's params.
+template <class Params, class = void>
+struct LawOf {};
+template <class Params>
+struct LawOf<Params, std::void_t<typename NonAdaptiveLawOf<Params>::type>> {
+  using type = typename NonAdaptiveLawOf<Params>::type;
+};
+
+/// One control step of the controller whose params `p` are (controller_step with the law of
+/// its params: FV, backstepping, PD, computed torque). Arguments: t (s; unused by the
+/// time-invariant baselines), q, q̇ (dim n, rad, rad/s), the reference sample, the control
+/// period dt (s, finite, > 0 and ≤ kMaxDt); `out` receives τ (dim n, N m) and the internals.
+/// Returns Status::ok, or a failure status with out.tau = the fault torque (zero by default)
+/// and `state` unchanged.
+template <class Params, class Law = typename LawOf<Params>::type>
+inline Status step(const Params& p, typename Law::State& state, double t,
                    const Vec<Law::kDof>& q, const Vec<Law::kDof>& qd,
                    const ReferenceSampleT<Law::kDof>& ref, double dt,
                    typename Law::Output& out) noexcept {

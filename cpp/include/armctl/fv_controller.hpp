@@ -321,7 +321,9 @@ struct FVLaw {
     const V L = p.beta * edot - ref.xd_ddot;
     Eigen::Matrix<double, 2 * kDof, 1> x;
     x << q, qd;
-    const double phi = p.network.evaluate(x).norm() + 1.0;
+    typename Params::Network::Output S;
+    p.network.evaluate_into(x, S);  // S(x) without the copy out of evaluate()
+    const double phi = S.norm() + 1.0;
     double o = p.o0 * std::exp(-p.o_rate * t);
     if (o < p.o_min) o = p.o_min;  // floor (off: o_min = 0)
     if (p.robust_gain_max < std::numeric_limits<double>::infinity()) {
@@ -410,18 +412,12 @@ struct FVLaw {
   }
 };
 
-/// One control step of the FV controller (controller_step with FVLaw): the checks, τ of (19)
-/// with the current estimates (o floored/capped), + d̂ of the observer, per-joint saturation,
-/// then the adaptive laws (frozen while saturated, if so set), leakage and projection;
-/// everything is committed only when τ and every new estimate are finite. Arguments and
-/// statuses as controller_step: on failure out.tau = the fault torque and `state` unchanged.
+/// The law of FVParams: the generic free `step(params, state, t, q, qd, ref, dt, out)` of
+/// controller.hpp runs controller_step with it.
 template <int N, class Model>
-inline Status step(const FVParams<N, Model>& p, FVStateT<dof_v<Model>>& state, double t,
-                   const Vec<dof_v<Model>>& q, const Vec<dof_v<Model>>& qd,
-                   const ReferenceSampleT<dof_v<Model>>& ref, double dt,
-                   FVOutputT<dof_v<Model>>& out) noexcept {
-  return controller_step<FVLaw<N, Model>>(p, state, t, q, qd, ref, dt, out);
-}
+struct LawOf<FVParams<N, Model>> {
+  using type = FVLaw<N, Model>;
+};
 
 /// The FV controller (N nodes; nominal model type Model, the 2-link arm by default): constant
 /// parameters, adaptive state and the last output.

@@ -94,18 +94,45 @@ class RbfNetwork {
   /// tests/test_core_vs_reference.py); negative round-off is clamped so S_j ≤ 1.
   template <typename Derived>
   Output evaluate(const Eigen::MatrixBase<Derived>& x) const noexcept {
+    Output s;
+    evaluate_into(x, s);
+    return s;
+  }
+
+  /// S(x) (N) for the input x (In), written into `s` (the same values as evaluate(x)): when N
+  /// is a whole number of kLanes the exponentials are written into `s` directly, otherwise
+  /// through the padded block and its first N entries copied.
+  template <typename Derived>
+  void evaluate_into(const Eigen::MatrixBase<Derived>& x, Output& s) const noexcept {
     Padded d2;
     if (uniform_) {
       const double xx = x.squaredNorm(), sx2 = 2.0 * x.sum();
+      // The AVX2 path: the exponents and their exp in one pass (simd_exp.hpp), the same bits.
+      if constexpr (NP == N) {
+        if (detail::gaussian_uniform_block(v_.data(), in_v_.data(), nib_.data(), sx2, xx,
+                                           d2.data(), s.data(), NP))
+          return;
+      } else {
+        Padded e;
+        if (detail::gaussian_uniform_block(v_.data(), in_v_.data(), nib_.data(), sx2, xx,
+                                           d2.data(), e.data(), NP)) {
+          s = e.template head<N>().matrix();
+          return;
+        }
+      }
       d2 = (v_ * (in_v_ - sx2) + xx).max(0.0);
     } else {
       d2 = (ct_.col(0).array() - x(0)).square();
       for (int i = 1; i < In; ++i) d2 += (ct_.col(i).array() - x(i)).square();
     }
     const Padded arg = d2 * nib_;
-    Padded e;
-    detail::exp_block(arg.data(), e.data(), NP);
-    return e.template head<N>().matrix();
+    if constexpr (NP == N) {
+      detail::exp_block(arg.data(), s.data(), NP);
+    } else {
+      Padded e;
+      detail::exp_block(arg.data(), e.data(), NP);
+      s = e.template head<N>().matrix();
+    }
   }
 
  private:

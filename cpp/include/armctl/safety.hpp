@@ -94,21 +94,13 @@ inline bool within_abs(const Eigen::MatrixBase<A>& x, const Eigen::MatrixBase<B>
 }
 }  // namespace detail
 
-/// Checks one measurement before anything is updated. Returns nullptr when it is usable;
-/// otherwise the name of the first bad field ("t", "q", "qd", "reference.xd",
-/// "reference.xd_dot", "reference.xd_ddot") with `status` set to non_finite_input (NaN/Inf
-/// anywhere takes precedence) or out_of_range_input.
+/// The range half of measurement_fault, for a measurement already known to be finite:
+/// nullptr (status ok) when t, q, q̇ and the reference sample are inside the ranges of `p`,
+/// else the name of the first field outside (status out_of_range_input).
 template <int NJ>
-inline const char* measurement_fault(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
-                                     const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref,
-                                     Status& status) noexcept {
-  status = Status::non_finite_input;
-  if (!std::isfinite(t)) return "t";
-  if (!all_finite(q)) return "q";
-  if (!all_finite(qd)) return "qd";
-  if (!all_finite(ref.xd)) return "reference.xd";
-  if (!all_finite(ref.xd_dot)) return "reference.xd_dot";
-  if (!all_finite(ref.xd_ddot)) return "reference.xd_ddot";
+inline const char* range_fault(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
+                               const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref,
+                               Status& status) noexcept {
   status = Status::out_of_range_input;
   if (!(t >= p.t_min && t <= p.t_max)) return "t";
   for (int i = 0; i < NJ; ++i)
@@ -119,6 +111,31 @@ inline const char* measurement_fault(const SafetyParamsT<NJ>& p, double t, const
   if (!detail::within_abs(ref.xd_ddot, p.xd_ddot_max)) return "reference.xd_ddot";
   status = Status::ok;
   return nullptr;
+}
+
+/// Checks one measurement before anything is updated. Returns nullptr when it is usable;
+/// otherwise the name of the first bad field ("t", "q", "qd", "reference.xd",
+/// "reference.xd_dot", "reference.xd_ddot") with `status` set to non_finite_input (NaN/Inf
+/// anywhere takes precedence) or out_of_range_input.
+template <int NJ>
+inline const char* measurement_fault(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
+                                     const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref,
+                                     Status& status) noexcept {
+  // One pass first: x − x is 0 for a finite x and NaN for NaN or ±Inf, and a NaN survives the
+  // sums, so one comparison per joint tells whether all 4n + 1 numbers are finite (the common
+  // case); only a non-finite measurement needs the field-by-field search for the name.
+  const Vec<NJ> fin = (q - q) + (qd - qd) + (ref.xd - ref.xd) + (ref.xd_dot - ref.xd_dot) +
+                      (ref.xd_ddot - ref.xd_ddot);
+  if (!(std::isfinite(t) && (fin.array() == 0.0).all())) {
+    status = Status::non_finite_input;
+    if (!std::isfinite(t)) return "t";
+    if (!all_finite(q)) return "q";
+    if (!all_finite(qd)) return "qd";
+    if (!all_finite(ref.xd)) return "reference.xd";
+    if (!all_finite(ref.xd_dot)) return "reference.xd_dot";
+    if (!all_finite(ref.xd_ddot)) return "reference.xd_ddot";
+  }
+  return range_fault(p, t, q, qd, ref, status);
 }
 
 /// Clamps τ to ±tau_max per joint in place; true when any joint was clamped. With the default

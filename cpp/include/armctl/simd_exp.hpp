@@ -47,49 +47,93 @@ inline void exp_block_sse2(const double* x, double* y, int n) noexcept {
 }
 
 #if ARMCTL_SIMD_DISPATCH
+/// The constants of the AVX2 kernel (fast_math.hpp's exp_in_range, four lanes).
+struct Exp4Constants {
+  __m256d inv_ln2_64, ln2_hi_64, ln2_lo_64, shift, c2, c3, c4, c5, lo, hi;
+  __m256i mask63, bias;
+  __attribute__((target("avx2"))) Exp4Constants() noexcept
+      : inv_ln2_64(_mm256_set1_pd(64.0 * 1.44269504088896338700e+00)),
+        ln2_hi_64(_mm256_set1_pd(6.93147180369123816490e-01 / 64.0)),
+        ln2_lo_64(_mm256_set1_pd(1.90821492927058770002e-10 / 64.0)),
+        shift(_mm256_set1_pd(6755399441055744.0)),  // 1.5·2^52
+        c2(_mm256_set1_pd(0.5)),
+        c3(_mm256_set1_pd(1.0 / 6.0)),
+        c4(_mm256_set1_pd(1.0 / 24.0)),
+        c5(_mm256_set1_pd(1.0 / 120.0)),
+        lo(_mm256_set1_pd(-708.0)),
+        hi(_mm256_set1_pd(709.0)),
+        mask63(_mm256_set1_epi64x(63)),
+        bias(_mm256_set1_epi64x(1023)) {}
+};
+
+/// exp of four lanes: fast_math.hpp's exp_in_range, line for line; `in_range` is and-ed with
+/// the lanes' range test (ordered compares: false for NaN).
+__attribute__((target("avx2"))) inline __m256d exp4_avx2(const Exp4Constants& c, __m256d xi,
+                                                         __m256d& in_range) noexcept {
+  in_range = _mm256_and_pd(in_range, _mm256_and_pd(_mm256_cmp_pd(xi, c.lo, _CMP_GE_OQ),
+                                                    _mm256_cmp_pd(xi, c.hi, _CMP_LE_OQ)));
+  const __m256d shifted = _mm256_add_pd(_mm256_mul_pd(xi, c.inv_ln2_64), c.shift);
+  const __m256d kd = _mm256_sub_pd(shifted, c.shift);
+  const __m256d r = _mm256_sub_pd(_mm256_sub_pd(xi, _mm256_mul_pd(kd, c.ln2_hi_64)),
+                                  _mm256_mul_pd(kd, c.ln2_lo_64));
+  const __m256d r2 = _mm256_mul_pd(r, r);
+  const __m256d inner =
+      _mm256_add_pd(_mm256_add_pd(c.c2, _mm256_mul_pd(r, c.c3)),
+                    _mm256_mul_pd(r2, _mm256_add_pd(c.c4, _mm256_mul_pd(r, c.c5))));
+  const __m256d em1 = _mm256_add_pd(r, _mm256_mul_pd(r2, inner));
+  const __m256i k = _mm256_sub_epi64(_mm256_castpd_si256(shifted), _mm256_castpd_si256(c.shift));
+  // The table read: four scalar loads (as fast as vgatherqpd here, BENCHMARKS.md, and
+  // cheaper on CPUs whose microcode slows gathers down).
+  alignas(32) std::int64_t j[4];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(j), _mm256_and_si256(k, c.mask63));
+  const __m256d t = _mm256_set_pd(kExp2Table64[j[3]], kExp2Table64[j[2]], kExp2Table64[j[1]],
+                                  kExp2Table64[j[0]]);
+  const __m256d two_m = _mm256_castsi256_pd(
+      _mm256_slli_epi64(_mm256_add_epi64(_mm256_srli_epi64(k, 6), c.bias), 52));
+  return _mm256_mul_pd(_mm256_add_pd(t, _mm256_mul_pd(t, em1)), two_m);
+}
+
 /// The AVX2 kernel: fast_math.hpp's exp_in_range on four lanes, the same operations in the
 /// same order (see there for the method); n a multiple of 4.
 __attribute__((target("avx2"))) inline void exp_block_avx2(const double* x, double* y,
                                                            int n) noexcept {
-  const __m256d inv_ln2_64 = _mm256_set1_pd(64.0 * 1.44269504088896338700e+00);
-  const __m256d ln2_hi_64 = _mm256_set1_pd(6.93147180369123816490e-01 / 64.0);
-  const __m256d ln2_lo_64 = _mm256_set1_pd(1.90821492927058770002e-10 / 64.0);
-  const __m256d shift = _mm256_set1_pd(6755399441055744.0);  // 1.5·2^52
-  const __m256d c2 = _mm256_set1_pd(0.5), c3 = _mm256_set1_pd(1.0 / 6.0),
-                c4 = _mm256_set1_pd(1.0 / 24.0), c5 = _mm256_set1_pd(1.0 / 120.0);
-  const __m256d lo = _mm256_set1_pd(-708.0), hi = _mm256_set1_pd(709.0);
-  const __m256i mask63 = _mm256_set1_epi64x(63), bias = _mm256_set1_epi64x(1023);
-  // The range test rides along (ordered compares: false for NaN); a block with any lane
-  // outside [−708, 709] is recomputed with std::exp below, as exp_block_sse2 does.
+  const Exp4Constants c;
+  // The range test rides along; a block with any lane outside [−708, 709] is recomputed with
+  // std::exp below, as exp_block_sse2 does.
   __m256d in_range = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (int i = 0; i < n; i += 4) {
     // Two 16-byte loads, not one 32-byte load: the arguments were just written by SSE2 code in
     // 16-byte stores, and only a load within one store is forwarded from the store buffer.
     const __m256d xi = _mm256_loadu2_m128d(x + i + 2, x + i);
-    in_range = _mm256_and_pd(in_range, _mm256_and_pd(_mm256_cmp_pd(xi, lo, _CMP_GE_OQ),
-                                                      _mm256_cmp_pd(xi, hi, _CMP_LE_OQ)));
-    // fast_math.hpp's exp_in_range, line for line.
-    const __m256d shifted = _mm256_add_pd(_mm256_mul_pd(xi, inv_ln2_64), shift);
-    const __m256d kd = _mm256_sub_pd(shifted, shift);
-    const __m256d r = _mm256_sub_pd(_mm256_sub_pd(xi, _mm256_mul_pd(kd, ln2_hi_64)),
-                                    _mm256_mul_pd(kd, ln2_lo_64));
-    const __m256d r2 = _mm256_mul_pd(r, r);
-    const __m256d inner = _mm256_add_pd(_mm256_add_pd(c2, _mm256_mul_pd(r, c3)),
-                                        _mm256_mul_pd(r2, _mm256_add_pd(c4, _mm256_mul_pd(r, c5))));
-    const __m256d em1 = _mm256_add_pd(r, _mm256_mul_pd(r2, inner));
-    const __m256i k = _mm256_sub_epi64(_mm256_castpd_si256(shifted), _mm256_castpd_si256(shift));
-    // The table read: four scalar loads (as fast as vgatherqpd here, BENCHMARKS.md, and
-    // cheaper on CPUs whose microcode slows gathers down).
-    alignas(32) std::int64_t j[4];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(j), _mm256_and_si256(k, mask63));
-    const __m256d t = _mm256_set_pd(kExp2Table64[j[3]], kExp2Table64[j[2]], kExp2Table64[j[1]],
-                                    kExp2Table64[j[0]]);
-    const __m256d two_m = _mm256_castsi256_pd(
-        _mm256_slli_epi64(_mm256_add_epi64(_mm256_srli_epi64(k, 6), bias), 52));
-    _mm256_storeu_pd(y + i, _mm256_mul_pd(_mm256_add_pd(t, _mm256_mul_pd(t, em1)), two_m));
+    _mm256_storeu_pd(y + i, exp4_avx2(c, xi, in_range));
   }
   if (_mm256_movemask_pd(in_range) != 0xF) {
     for (int i = 0; i < n; ++i) y[i] = std::exp(x[i]);
+  }
+}
+
+/// The Gaussian nodes of uniform-coordinate centres (rbf_network.hpp) on four lanes: the
+/// exponent arg_i = max(v_i (in_v_i − sx2) + xx, 0) · nib_i (the operations, operand order and
+/// NaN rule of the SSE2 expression there: max(0, NaN) is NaN, as Eigen's pmax) written to
+/// `arg`, and y_i = exp(arg_i) as exp_block_avx2 computes it, in one pass (the exponents stay in
+/// registers). n a multiple of 4; arg and y must not overlap the inputs or each other.
+__attribute__((target("avx2"))) inline void gaussian_uniform_avx2(
+    const double* v, const double* in_v, const double* nib, double sx2, double xx, double* arg,
+    double* y, int n) noexcept {
+  const Exp4Constants c;
+  const __m256d vsx2 = _mm256_set1_pd(sx2), vxx = _mm256_set1_pd(xx);
+  const __m256d zero = _mm256_setzero_pd();
+  __m256d in_range = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  for (int i = 0; i < n; i += 4) {
+    const __m256d d = _mm256_add_pd(
+        _mm256_mul_pd(_mm256_loadu_pd(v + i), _mm256_sub_pd(_mm256_loadu_pd(in_v + i), vsx2)),
+        vxx);
+    const __m256d a = _mm256_mul_pd(_mm256_max_pd(zero, d), _mm256_loadu_pd(nib + i));
+    _mm256_storeu_pd(arg + i, a);
+    _mm256_storeu_pd(y + i, exp4_avx2(c, a, in_range));
+  }
+  if (_mm256_movemask_pd(in_range) != 0xF) {
+    for (int i = 0; i < n; ++i) y[i] = std::exp(arg[i]);
   }
 }
 #endif
@@ -107,6 +151,22 @@ inline void exp_block(const double* x, double* y, int n) noexcept {
 #else
   exp_block_sse2(x, y, n);
 #endif
+}
+
+/// The one-pass AVX2 Gaussian kernel above when this build and CPU run the AVX2 path (true:
+/// arg and y written), else false (nothing written: the caller computes the exponents and
+/// calls exp_block). Arguments as gaussian_uniform_avx2.
+inline bool gaussian_uniform_block(const double* v, const double* in_v, const double* nib,
+                                   double sx2, double xx, double* arg, double* y,
+                                   int n) noexcept {
+#if !defined(ARMCTL_LIBM_EXP) && ARMCTL_SIMD_DISPATCH
+  if (use_avx2()) {
+    gaussian_uniform_avx2(v, in_v, nib, sx2, xx, arg, y, n);
+    return true;
+  }
+#endif
+  (void)v, (void)in_v, (void)nib, (void)sx2, (void)xx, (void)arg, (void)y, (void)n;
+  return false;
 }
 
 }  // namespace detail
