@@ -228,11 +228,13 @@ struct BacksteppingLaw {
     V nn;
     ObserverTermsOf<Model> nom;
   };
-  /// The candidate estimates Ŵ (N×n), θ̂, and ‖Ŵ‖² (set by finite()).
+  /// The candidate estimates Ŵ (N×n), θ̂, and ‖Ŵ‖² (set by adapt() when its kernel summed it
+  /// in Eigen's order, W_sq_known; else by finite()).
   struct Estimates {
     Weights W;
     double theta_hat;
     double W_sq;
+    bool W_sq_known = false;
   };
 
   static State initial_state(const Params& p) noexcept { return armctl::initial_state(p); }
@@ -270,9 +272,15 @@ struct BacksteppingLaw {
     // (joint) at a time, written straight into the candidate (no N×n temporary for the outer
     // product S z2ᵀ, none for Ŵ_new); the same operations in the same order as the matrix
     // expression, so the same bits.
-    // From 8 nodes on, the AVX2 kernel of simd_weights.hpp (four lanes) when the CPU has it.
+    // From 8 nodes on, the AVX2 kernels of simd_weights.hpp (four lanes) when the CPU has them;
+    // for a weight type whose ‖Ŵ‖² Eigen sums in four-lane order, ‖Ŵ_new‖² comes along.
     Weights& W_new = next.W;
-    for (int j = 0; j < kDof; ++j) {
+    next.W_sq_known = false;
+    if constexpr (detail::SquaredNormIsFourLane<Weights>::value) {
+      next.W_sq_known = detail::weight_update_sq(state.W_hat, S.data(), z2.data(), p.sigma1, dt,
+                                                 W_new, &next.W_sq);
+    }
+    for (int j = 0; j < kDof && !next.W_sq_known; ++j) {
       if constexpr (N >= 8) {
         if (detail::weight_column_update(state.W_hat.col(j).data(), S.data(), z2(j), p.sigma1,
                                          dt, W_new.col(j).data(), N))
@@ -285,21 +293,27 @@ struct BacksteppingLaw {
     next.theta_hat = project(theta_new, p.theta_min, p.theta_max);
     if (p.W_projection == WeightProjection::box) {
       W_new = W_new.cwiseMax(-p.W_bound).cwiseMin(p.W_bound);
+      next.W_sq_known = false;
     } else if (p.W_projection == WeightProjection::ball) {
-      const double nrm = W_new.norm();
-      if (nrm > p.W_bound) W_new *= p.W_bound / nrm;
+      // Eigen's norm() is sqrt(squaredNorm()): the sum of the kernel when it ran.
+      const double nrm = next.W_sq_known ? std::sqrt(next.W_sq) : W_new.norm();
+      if (nrm > p.W_bound) {
+        W_new *= p.W_bound / nrm;
+        next.W_sq_known = false;
+      }
     }
   }
   /// The estimates kept while a joint saturates.
   static void hold(const State& state, Estimates& next) noexcept {
     next.W = state.W_hat;
     next.theta_hat = state.theta_hat;
+    next.W_sq_known = false;
   }
   /// A NaN or ±Inf entry makes the sum of squares non-finite, so a finite ‖Ŵ‖² proves every
   /// entry finite; only a non-finite one (or an overflow of finite entries) needs the entrywise
   /// check. ‖Ŵ‖² is kept for the W_norm output (Eigen's norm() is sqrt(squaredNorm())).
   static bool finite(Estimates& next) noexcept {
-    next.W_sq = next.W.squaredNorm();
+    if (!next.W_sq_known) next.W_sq = next.W.squaredNorm();
     return (std::isfinite(next.W_sq) || all_finite(next.W)) && std::isfinite(next.theta_hat);
   }
   /// Writes the new estimates into `state` and the law's quantities into `out`.
