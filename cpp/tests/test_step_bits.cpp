@@ -1,17 +1,20 @@
 // test_step_bits.cpp (doctest) — the cheaper step gives the bits of the step before it.
 //
-// The step was made cheaper without changing one operation (docs/REALTIME.md, "The step's
-// cost"): S(x) written straight into the terms, the exponents computed inside the AVX2 exp
-// kernel, the backstepping weight update (9) written column by column into the candidate (AVX2
-// from 8 nodes on), the input finiteness checks in one pass. This test keeps the code path of
-// before callable (reference_step_before: the laws' torque and adapt hooks and the network's
-// evaluation as they were, copied here verbatim, run through the same skeleton) and compares
-// the two bit for bit (memcmp: −0.0 and 0.0 differ) over 2,000 steps of the benchmark inputs,
-// for every preset (FV, FV hardened, FV + observer, backstepping, backstepping + observer, the
-// weight projections, a torque limit that freezes the adaptation), N = 7 and N = 64, the
-// 2-link arm and the 3-joint test model, with both SIMD paths: τ, every internal of the output
-// and every entry of the state after every step. The input check's statuses and field names
-// are compared with the check of before for a NaN / ±Inf in each input entry.
+// The step was made cheaper without changing one operation (bench/step_profile.md): S(x)
+// written straight into the terms, the exponents computed inside the AVX2 exp kernel, the
+// backstepping weight update (9) written straight into the candidate (AVX2 from 8 nodes on,
+// with ‖Ŵ‖² in the same pass where Eigen's summation order allows), the input finiteness
+// checks in one pass. This test keeps the code path of before callable (FVLawBefore,
+// BacksteppingLawBefore, evaluate_before, measurement_fault_before: the laws' torque and adapt
+// hooks, the network's evaluation and the input check as they were, copied here verbatim; the
+// laws run through the same skeleton) and compares the two bit for bit (memcmp: −0.0 and 0.0
+// differ) over 2,000 steps of the benchmark inputs, for every preset (FV, FV hardened,
+// FV + observer, backstepping, backstepping + observer, the weight projections, a torque
+// limit that freezes the adaptation, non-uniform centres, a non-zero Ŵ(0)), N = 7 and N = 64,
+// the 2-link arm and the 3-joint test model, with both SIMD paths: status, τ, every internal of
+// the output and every entry of the state after every step. The input check's statuses and
+// field names are compared with the check of before for a NaN / ±Inf / huge value in each
+// input entry, with and without limits.
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
