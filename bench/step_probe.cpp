@@ -1,6 +1,7 @@
 // step_probe.cpp — a controller step in a loop, for instruction counts (callgrind) at any node
-// count; bench/step_profile.py builds and runs it. Not part of the CMake build: it is compiled
-// by hand against any checkout's headers (the old core and the new one, same flags), e.g.
+// count; bench/step_profile.py builds (--build-probe) and runs (--probe) it. Not part of the
+// CMake build: it is compiled by hand against any checkout's headers (the old core and the new
+// one, same flags), e.g.
 //   g++ -std=c++17 -O3 -DNDEBUG -g -Icpp/include -I/usr/include/eigen3 bench/step_probe.cpp
 //       -o build/step_probe   (one line)
 //   valgrind --tool=callgrind build/step_probe backstepping 64 2000

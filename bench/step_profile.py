@@ -13,6 +13,15 @@ are exact and repeatable on a loaded machine (unlike times); they are instructio
 With several ``--bench`` binaries (e.g. before and after a change) the table has one column each;
 ``--fast-math FILE`` per binary names the fast_math.hpp it was built from when the tree has moved
 on (``git show REV:cpp/include/armctl/fast_math.hpp > FILE``).
+
+    python bench/step_profile.py --probe OLD_PROBE --probe NEW_PROBE [--label before --label after]
+        [--presets fv backstepping ...] [--nodes 7 64] [--calls 2000] [--md FILE]
+
+The node-count table instead: total instructions per step of each preset at each node count,
+from ``bench/step_probe.cpp`` (compiled by hand against each checkout's headers with the same
+flags, see its header; ``--build-probe INCLUDE_DIR OUT`` compiles one), the difference of a
+run of CALLS and one of 2*CALLS steps (the loop's own few instructions included), and the
+slope per node between the first and the last node count.
 """
 
 from __future__ import annotations
@@ -111,9 +120,53 @@ def profile(bench: str, preset: str, calls: int,
     return collections.Counter({k: step[k] - empty[k] for k in set(step) | set(empty)})
 
 
+_PROBE_SRC = Path(__file__).resolve().parent / "step_probe.cpp"
+
+
+def build_probe(include_dir: str, out: str) -> None:
+    """Compiles bench/step_probe.cpp against the armctl headers in `include_dir` (-O3 -g, the
+    default build's flags otherwise)."""
+    subprocess.run(["g++", "-std=c++17", "-O3", "-DNDEBUG", "-g", f"-I{include_dir}",
+                    "-I/usr/include/eigen3", str(_PROBE_SRC), "-o", out], check=True)
+
+
+def probe_total(probe: str, preset: str, nodes: int, calls: int) -> float:
+    """Instructions per step of `preset` with `nodes` RBF nodes (step_probe, callgrind)."""
+    totals = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in (calls, 2 * calls):
+            out = Path(tmp) / f"cg.{n}"
+            subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                            probe, preset, str(nodes), str(n)], check=True, capture_output=True)
+            totals.append(sum(line_costs(out).values()))
+    return (totals[1] - totals[0]) / calls
+
+
+def node_table(probes: list[str], labels: list[str], presets: list[str], nodes: list[int],
+               calls: int) -> list[str]:
+    """Markdown rows: instructions per step per preset and node count, one column per probe,
+    and the slope per node from the first to the last node count."""
+    lines = ["| preset | N | " + " | ".join(labels) + " |", "|---|---|" + "---|" * len(labels)]
+    for preset in presets:
+        rows = {n: [probe_total(p, preset, n, calls) for p in probes] for n in nodes}
+        for n in nodes:
+            lines.append(f"| {preset} | {n} | " + " | ".join(f"{v:.0f}" for v in rows[n]) + " |")
+        if len(nodes) > 1:
+            lo, hi = nodes[0], nodes[-1]
+            slopes = [(rows[hi][i] - rows[lo][i]) / (hi - lo) for i in range(len(probes))]
+            lines.append(f"| {preset} | per node, {lo} to {hi} | "
+                         + " | ".join(f"{v:.1f}" for v in slopes) + " |")
+    return lines
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--bench", action="append", required=True, help="armctl_bench binary (-g)")
+    ap.add_argument("--bench", action="append", help="armctl_bench binary (-g)")
+    ap.add_argument("--probe", action="append", help="step_probe binary (-g), one per column")
+    ap.add_argument("--build-probe", nargs=2, metavar=("INCLUDE_DIR", "OUT"),
+                    help="compile bench/step_probe.cpp against INCLUDE_DIR into OUT and exit")
+    ap.add_argument("--nodes", nargs="+", type=int, default=[7, 64],
+                    help="node counts of the --probe table (step_probe: 7, 64)")
     ap.add_argument("--label", action="append", help="column label per --bench")
     ap.add_argument("--fast-math", action="append",
                     help="per --bench: the fast_math.hpp it was built from ('-': the one in its "
@@ -122,6 +175,18 @@ def main(argv=None) -> int:
     ap.add_argument("--calls", type=int, default=2000)
     ap.add_argument("--md", help="also write the table to this file")
     a = ap.parse_args(argv)
+    if a.build_probe:
+        build_probe(*a.build_probe)
+        return 0
+    if a.probe:
+        labels = a.label or [Path(b).name for b in a.probe]
+        text = "\n".join(node_table(a.probe, labels, a.presets, a.nodes, a.calls))
+        print(text)
+        if a.md:
+            Path(a.md).write_text(text + "\n")
+        return 0
+    if not a.bench:
+        ap.error("--bench or --probe is required")
     labels = a.label or [Path(b).parent.parent.name for b in a.bench]
     lines = []
     for preset in a.presets:
