@@ -431,4 +431,12 @@ TEST_CASE("the generic free step deduces the law from the params type") {
   }
   CHECK(armctl::step(fp, fs, 0.0, in[0].q, in[0].qd, in[0].ref, -1.0, fo) ==
         Status::invalid_dt);
+  // A baseline's params (NonAdaptiveLawOf) through the same free step.
+  armctl::PDParams pp;
+  armctl::PDState ps, ps2;
+  armctl::PDOutput po, po2;
+  CHECK(armctl::step(pp, ps, in[1].t, in[1].q, in[1].qd, in[1].ref, 1e-3, po) == Status::ok);
+  armctl::controller_step<armctl::PDLaw>(pp, ps2, in[1].t, in[1].q, in[1].qd, in[1].ref, 1e-3,
+                                         po2);
+  CHECK(same(po.tau, po2.tau));
 }
