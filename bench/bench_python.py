@@ -14,9 +14,11 @@ For each controller (backstepping, FV) and node count N it times, per control st
 * ``reference``  the NumPy reference ``armctl.reference`` step (the specification in code);
 
 and, per controller at N = 7, the whole 20 s closed loop inside ``armctl_core.simulate``
-(per control period), and the same closed loop three ways in interleaved rounds: written in
-Numba (``_closed_loop``: the plant, the disturbance and exosystem, RK4 with the same substeps,
-logging q and tau), through ``armctl.simulate`` and through ``armctl_core.simulate``.
+(per control period), and the same closed loop four ways in interleaved rounds
+(``closed_loop_rows``: backstepping, FV and the hardened FV, at the default integrator and at
+one substep): written in Numba (``_closed_loop``: the plant, the disturbance and exosystem, RK4
+with the same substeps, logging q and tau; the paper's laws only), through ``armctl.simulate``,
+through ``armctl_core.simulate`` (everything) and ``armctl_core.simulate(record=['q', 'tau'])``.
 Every timing is a median over repeats; ratios are to ``cpp`` measured in the same run.
 ``--closed-loop-substeps 1 4`` runs only that closed-loop comparison, at 1 kHz with each
 substep count (0: the default rule's count), timed in wall and in CPU seconds of the calling
@@ -172,22 +174,50 @@ def agreement_horizon(q_a: np.ndarray, q_b: np.ndarray, tol: float) -> float:
     return (len(q_a) - 1 if bad.size == 0 else int(bad[0]) - 1) * DT
 
 
-def closed_loop_comparison(kind: str, duration: float, rounds: int, substeps: int = 0) -> dict:
+#: The closed loops of the report (bench/report_loop.py): (controller, hardened), each at the
+#: default integrator (substeps 0: the rule's count, 4 at 1 kHz) and at one substep.
+CLOSED_LOOP_CASES = (("backstepping", False), ("fv", False), ("fv", True))
+CLOSED_LOOP_SUBSTEPS = (0, 1)
+
+
+def closed_loop_core_controller(kind: str, hardened: bool = False):
+    """A fresh compiled controller of the closed-loop comparison (N = 7, paper gains; the FV
+    controller's ``FVParams.hardened(dt)`` preset when ``hardened``)."""
+    if not hardened:
+        return core_controller(kind, 7)
+    params_cls = core.FVParams_[7]
+    return core.FVController_[7](params_cls.hardened(DT, params_cls()))
+
+
+def closed_loop_comparison(kind: str, duration: float, rounds: int, substeps: int = 0,
+                           hardened: bool = False) -> dict:
     """The same closed loop four ways, timed in interleaved rounds (medians over the rounds):
     the Numba loop above, ``armctl.simulate`` (the front end), ``armctl_core.simulate`` (every
     signal) and ``armctl_core.simulate(record=["q", "tau"])`` (the signals the Numba loop logs);
-    plus the largest |q| and |tau| differences of the Numba loop to ``armctl.simulate``. Every
-    one at 1 kHz with ``substeps`` RK4 steps a period (0: the rule's count, 4 at 1 kHz). Each
-    is timed in wall ns (``*_ms``) and in CPU seconds of this thread (``*_cpu_ms``:
+    plus the agreement checks: the largest |q| and |tau| differences of the Numba loop to
+    ``armctl.simulate``, and whether the core's q and tau (everything recorded, and q, tau
+    only) equal the front end's bit for bit. Every one at 1 kHz with ``substeps`` RK4 steps a
+    period (0: the rule's count, 4 at 1 kHz). The hardened FV preset (``hardened``) has no
+    Numba loop (the Numba kernels write the paper's laws only): its Numba entries are None.
+    Each is timed in wall ms (``*_ms``) and in CPU ms of this thread (``*_cpu_ms``:
     ``time.thread_time``; every loop runs on it), which a loaded machine moves less."""
     import armctl
 
-    loop = NumbaClosedLoop(kind, substeps=substeps)
-    loop.run(0.01)  # compilation
-    q_nb, tau_nb = loop.run(duration)
-    res = armctl.simulate(kind, duration=duration, substeps=substeps)
+    if hardened and kind != "fv":
+        raise ValueError(f"hardened: only the FV controller has a hardened preset, not {kind!r}")
+    loop = None if hardened or numba is None else NumbaClosedLoop(kind, substeps=substeps)
+    resolved = resolve_substeps(DT, substeps)
+    res = armctl.simulate(kind, duration=duration, substeps=substeps, hardened=hardened)
     settings = core.SimSettings(duration=duration, substeps=substeps)
-    samples: dict = {"numba_ms": [], "simulate_ms": [], "core_ms": [], "core_q_tau_ms": []}
+    everything = core.simulate(closed_loop_core_controller(kind, hardened), settings=settings)
+    q_tau = core.simulate(closed_loop_core_controller(kind, hardened), settings=settings,
+                          record=["q", "tau"])
+    keys = ["simulate_ms", "core_ms", "core_q_tau_ms"]
+    if loop is not None:
+        loop.run(0.01)  # compilation
+        q_nb, tau_nb = loop.run(duration)
+        keys.insert(0, "numba_ms")
+    samples: dict = {k: [] for k in keys}
     cpu: dict = {k.replace("_ms", "_cpu_ms"): [] for k in samples}
 
     def timed(key, fn, *args, **kw):
@@ -197,28 +227,64 @@ def closed_loop_comparison(kind: str, duration: float, rounds: int, substeps: in
         cpu[key.replace("_ms", "_cpu_ms")].append((time.thread_time_ns() - c0) * 1e-6)
 
     for _ in range(rounds):
-        timed("numba_ms", loop.run, duration)
-        timed("simulate_ms", armctl.simulate, kind, duration=duration, substeps=substeps)
-        timed("core_ms", core.simulate, core_controller(kind, 7), settings=settings)
-        timed("core_q_tau_ms", core.simulate, core_controller(kind, 7), settings=settings,
-              record=["q", "tau"])
+        if loop is not None:
+            timed("numba_ms", loop.run, duration)
+        timed("simulate_ms", armctl.simulate, kind, duration=duration, substeps=substeps,
+              hardened=hardened)
+        timed("core_ms", core.simulate, closed_loop_core_controller(kind, hardened),
+              settings=settings)
+        timed("core_q_tau_ms", core.simulate, closed_loop_core_controller(kind, hardened),
+              settings=settings, record=["q", "tau"])
     samples.update(cpu)
     periods = int(round(duration / DT))
-    row = {"controller": kind, "nodes": 7, "duration_s": duration, "periods": periods,
-           "substeps": loop.substeps, "rounds": rounds, "samples_ms": samples,
-           "max_abs_diff_q_rad": float(np.max(np.abs(q_nb - res.q))),
-           "max_abs_diff_tau": float(np.max(np.abs(tau_nb - res.tau))),
+    row = {"controller": kind, "hardened": bool(hardened),
+           "label": "fv (hardened)" if hardened else kind, "nodes": 7, "duration_s": duration,
+           "periods": periods, "substeps": resolved, "default_substeps": substeps == 0,
+           "rounds": rounds, "samples_ms": samples,
+           "status": str(res.status),
            "max_abs_q_rad": float(np.max(np.abs(res.q))),
-           "agree_1e12_until_s": agreement_horizon(q_nb, res.q, 1e-12)}
-    for key, v in samples.items():
-        med = statistics.median(v)
-        row[key] = med
-        row[key.replace("_ms", "_per_period_ns")] = med * 1e6 / periods
-    row["ratio_numba_to_simulate"] = row["numba_ms"] / row["simulate_ms"]
-    row["cpu_ratio_numba_to_simulate"] = row["numba_cpu_ms"] / row["simulate_cpu_ms"]
-    row["ratio_numba_to_core"] = row["numba_ms"] / row["core_ms"]
-    row["ratio_numba_to_core_q_tau"] = row["numba_ms"] / row["core_q_tau_ms"]
+           "core_equals_simulate": bool(np.array_equal(everything["q"], res.q)
+                                        and np.array_equal(everything["tau"], res.tau)),
+           "core_q_tau_equals_simulate": bool(np.array_equal(q_tau["q"], res.q)
+                                              and np.array_equal(q_tau["tau"], res.tau))}
+    for key in ("numba_ms", "simulate_ms", "core_ms", "core_q_tau_ms"):
+        for k in (key, key.replace("_ms", "_cpu_ms")):
+            v = samples.get(k)
+            row[k] = statistics.median(v) if v else None
+            pp = k.replace("_ms", "_per_period_ns")
+            row[pp] = row[k] * 1e6 / periods if v else None
+    if loop is not None:
+        row.update({
+            "max_abs_diff_q_rad": float(np.max(np.abs(q_nb - res.q))),
+            "max_abs_diff_tau": float(np.max(np.abs(tau_nb - res.tau))),
+            "agree_1e12_until_s": agreement_horizon(q_nb, res.q, 1e-12),
+            "ratio_numba_to_simulate": row["numba_ms"] / row["simulate_ms"],
+            "cpu_ratio_numba_to_simulate": row["numba_cpu_ms"] / row["simulate_cpu_ms"],
+            "ratio_numba_to_core": row["numba_ms"] / row["core_ms"],
+            "ratio_numba_to_core_q_tau": row["numba_ms"] / row["core_q_tau_ms"]})
+    else:
+        row.update(dict.fromkeys(
+            ("max_abs_diff_q_rad", "max_abs_diff_tau", "agree_1e12_until_s",
+             "ratio_numba_to_simulate", "cpu_ratio_numba_to_simulate", "ratio_numba_to_core",
+             "ratio_numba_to_core_q_tau")))
     return row
+
+
+def closed_loop_rows(duration: float, rounds: int, cases=CLOSED_LOOP_CASES,
+                     substeps=CLOSED_LOOP_SUBSTEPS) -> list[dict]:
+    """closed_loop_comparison for every (controller, hardened) case at every substep count:
+    the rows of BENCHMARKS.md's closed-loop section (bench/report_loop.py)."""
+    rows = []
+    for s in substeps:
+        for kind, hardened in cases:
+            r = closed_loop_comparison(kind, duration, rounds, s, hardened)
+            rows.append(r)
+            nb = r["numba_ms"]
+            print(f"{r['label']:14s} substeps {r['substeps']}: numba "
+                  f"{'–' if nb is None else f'{nb:.2f} ms'}, armctl.simulate "
+                  f"{r['simulate_ms']:.2f} ms, core.simulate {r['core_ms']:.2f} ms, core q,tau "
+                  f"{r['core_q_tau_ms']:.2f} ms", file=sys.stderr)
+    return rows
 
 
 def reference_controller(kind: str, n: int):
@@ -381,27 +447,18 @@ def run(quick: bool) -> dict:
             "per_period_ns": med / periods,
             "samples_ms": [s * 1e-6 for s in samples], "status": status,
         })
-        if numba is not None:
-            row = closed_loop_comparison(kind, 2.0 if quick else 20.0, 3 if quick else 15)
-            out["closed_loops"].append(row)
-            print(f"{kind:12s} closed loop: numba {row['numba_ms']:.2f} ms, armctl.simulate "
-                  f"{row['simulate_ms']:.2f} ms, core.simulate {row['core_ms']:.2f} ms, "
-                  f"max |dq| {row['max_abs_diff_q_rad']:.1e}", file=sys.stderr)
+    # The closed loop four ways (Numba, armctl.simulate, core.simulate everything and q, tau)
+    # for every case at the default integrator and at one substep: the report's closed-loop
+    # section (bench/report_loop.py), all from this one run.
+    out["closed_loops"] = closed_loop_rows(2.0 if quick else 20.0, 3 if quick else 15)
     out["loadavg"] = list(os.getloadavg())
     return out
 
 
 def substep_comparison(substeps=(1, 4), duration: float = 20.0, rounds: int = 7) -> dict:
-    """Only the closed-loop comparison, for each controller at each substep count (1 kHz):
+    """Only the closed-loop comparison, for each case at each substep count (1 kHz):
     ``--closed-loop-substeps 1 4``."""
-    rows = [closed_loop_comparison(kind, duration, rounds, s)
-            for s in substeps for kind in ("backstepping", "fv")]
-    for r in rows:
-        print(f"{r['controller']:12s} substeps {r['substeps']}: CPU per period numba "
-              f"{r['numba_cpu_ms'] * 1e6 / r['periods']:.0f} ns, armctl.simulate "
-              f"{r['simulate_cpu_ms'] * 1e6 / r['periods']:.0f} ns, core q,tau "
-              f"{r['core_q_tau_cpu_ms'] * 1e6 / r['periods']:.0f} ns, max |dq| "
-              f"{r['max_abs_diff_q_rad']:.1e}", file=sys.stderr)
+    rows = closed_loop_rows(duration, rounds, substeps=tuple(substeps))
     return {"closed_loops": rows, "loadavg": list(os.getloadavg())}
 
 

@@ -30,6 +30,11 @@ PAPER_MD = ROOT / "bench" / "paper_timing.md"
 NODES = (7, 16, 32, 64, 128)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # report_sections beside this file
+from report_loop import (  # noqa: E402
+    closed_loop_only_main,
+    closed_loop_section,
+    run_closed_loop_callgrind,
+)
 from report_sections import (  # noqa: E402
     _short_path,
     fmt,
@@ -273,6 +278,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       "other processes on this shared machine; they bound the step's own tail from above.")
     w("")
     round_targets(w, cpp, py, rt, extra or {})
+    closed_loop_section(w, py, extra or {})  # from this run's closed_loops rows (report_loop.py)
     closed_loop_notes(w)
     if rt and rt.get("measurements"):  # (a --rt-presets-only run has presets only)
         rbs, rfv = step_table(rt, "backstepping"), step_table(rt, "fv")
@@ -366,21 +372,6 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
                            f"{fmt(parts[(kind, 'all')] - parts[(kind, 'q,tau')])}")
         w("Where a period goes (medians of the rows above): " + "; ".join(txt) + ".")
         w("")
-    if "backstepping" in loops and 7 in bs:
-        lp = loops["backstepping"]
-        per_period = lp["median_ms"] * 1e6 / lp["periods"]
-        per_stage = (per_period - bs[7]["batch"]["median_ns"]) / 16.0
-        fd = model.get("forward_dynamics", {}).get("batch", {}).get("median_ns")
-        w(f"Per control period that is {fmt(per_period)} ns; without the step, "
-          f"{fmt(per_stage)} ns per RK4 stage (the forward dynamics alone, timed back to back "
-          f"on independent inputs: {fmt(fd)} ns). The 16 stages of a period form one chain of "
-          "dependent computations (stage i + 1 needs stage i's result, and each stage runs "
-          "sin/cos → M, C, G → a 2×2 solve with a division), so the loop is bound by latency, "
-          "not throughput: the 3 ms target would need ~9 ns per stage, less than the latency "
-          "of one sin/cos evaluation plus one division on this CPU. Reaching it would take a "
-          "different integrator (fewer stages), not a faster step.")
-        w("")
-
     if native:
         nbs, nfv = step_table(native, "backstepping"), step_table(native, "fv")
         nloops = {lp["controller"]: lp for lp in native["loops"]
@@ -493,7 +484,9 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     w("- Python call path: float64 contiguous arrays and Python floats are read directly.")
     w("")
     simd_section(w, extra or {})
-    preset_sections(w, cpp, py, rt, native, extra or {})
+    # the closed loop against Numba is closed_loop_section's (above), not the presets' table
+    preset_sections(w, cpp, {k: v for k, v in py.items() if k != "closed_loops"}, rt, native,
+                    extra or {})
     return "\n".join(L) + "\n"
 
 
@@ -520,6 +513,17 @@ def main(argv=None) -> int:
                     help="run bench/codegen_probe.cpp in the default and native builds")
     ap.add_argument("--exp-kernels", action="store_true",
                     help="run bench/exp_kernels.cpp (the exp kernels beside SLEEF)")
+    ap.add_argument("--closed-loop-callgrind", action="store_true",
+                    help="count the instructions a control period of bench/closed_loop_bench.cpp"
+                         " with valgrind --tool=callgrind (skipped when valgrind is missing)")
+    ap.add_argument("--closed-loop-callgrind-against", metavar="INCLUDE_DIR",
+                    help="with --closed-loop-callgrind: also count them against another "
+                         "checkout's cpp/include (a before/after column)")
+    ap.add_argument("--closed-loop-only", action="store_true",
+                    help="only the closed-loop section (bench_python.closed_loop_rows and, "
+                         "with --closed-loop-callgrind, callgrind), written to --out")
+    ap.add_argument("--closed-loop-rounds", type=int, default=None,
+                    help="rounds of --closed-loop-only (default 3 with --quick, else 15)")
     ap.add_argument("--extra-json", help="read the cachegrind / rt_loop / probe results here")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
@@ -527,6 +531,8 @@ def main(argv=None) -> int:
     ap.add_argument("--note", action="append", default=[],
                     help="a line added under Machine (repeatable), e.g. what other runs showed")
     args = ap.parse_args(argv)
+    if args.closed_loop_only:  # the closed-loop section alone (bench/report_loop.py)
+        return closed_loop_only_main(args)
     load_before = os.getloadavg()
     build = Path(args.build_dir)
     cpp = json.loads(Path(args.cpp_json).read_text()) if args.cpp_json else run_cpp(
@@ -556,6 +562,10 @@ def main(argv=None) -> int:
             extra["codegen"] = run_codegen_probes(build, nd)
         if args.exp_kernels:
             extra["exp_kernels"] = run_exp_kernels(build)
+        if args.closed_loop_callgrind:
+            against = args.closed_loop_callgrind_against
+            extra["closed_loop_callgrind"] = run_closed_loop_callgrind(
+                Path(against) if against else None)
         if extra and build.exists():
             (build / "bench_extra.json").write_text(json.dumps(extra, indent=2) + "\n")
     load_after = os.getloadavg()
@@ -570,7 +580,8 @@ def main(argv=None) -> int:
     if args.rt_presets_only:
         cmd += " --rt-presets-only"
     for flag, key in (("--cachegrind", "cachegrind"), ("--rt-loop", "rt_loop"),
-                      ("--codegen-probe", "codegen"), ("--exp-kernels", "exp_kernels")):
+                      ("--codegen-probe", "codegen"), ("--exp-kernels", "exp_kernels"),
+                      ("--closed-loop-callgrind", "closed_loop_callgrind")):
         if extra.get(key):
             cmd += " " + flag
     text = report(cpp, py, load_before, load_after, cmd, native, rt, Path(args.out),

@@ -1,8 +1,8 @@
 """Parts of BENCHMARKS.md on the node layer's run-time dispatched kernels, which
 bench/make_report.py assembles: this round's speed targets, the exp kernels beside SLEEF
 (bench/exp_kernels.cpp), where a step's instructions go (bench/step_profile.md, written by
-bench/step_profile.py) and the closed-loop notes measured apart from the report's run
-(bench/closed_loop_notes.md)."""
+bench/step_profile.py) and the notes measured apart from the report's run (the n-joint and
+robot-study notes; the 2-link closed loop is generated from the run, bench/report_loop.py)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,6 @@ from report_sections import fmt, ok
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE_MD = ROOT / "bench" / "step_profile.md"
-CLOSED_LOOP_MD = ROOT / "bench" / "closed_loop_notes.md"
 N_JOINT_MD = ROOT / "bench" / "n_joint_notes.md"
 ROBOT_STUDY_MD = ROOT / "bench" / "robot_study_notes.md"  # python -m armctl.robot_study --docs
 
@@ -136,8 +135,9 @@ def simd_section(w, extra: dict) -> None:
 
 
 def closed_loop_notes(w) -> None:
-    """The closed-loop measurements made apart from the report's run, included as they are."""
-    for notes in (CLOSED_LOOP_MD, N_JOINT_MD, ROBOT_STUDY_MD):
+    """The n-joint and robot-study measurements made apart from the report's run, included as
+    they are."""
+    for notes in (N_JOINT_MD, ROBOT_STUDY_MD):
         if notes.is_file():
             w(notes.read_text().rstrip("\n"))
             w("")

@@ -137,12 +137,60 @@ inline Vec2 solve2(const Mat2& M, const Vec2& b) noexcept {
   return Vec2((M(1, 1) * b(0) - M(0, 1) * b(1)) / det, (M(0, 0) * b(1) - M(1, 0) * b(0)) / det);
 }
 
+/// The products of the arm's parameters that M, C and G of (1) are made of, formed once (a
+/// closed loop forms them once per run, see prepare_dynamics) instead of in every RK4 stage.
+/// Each is formed with the same operations in the same order as in inertia(), coriolis() and
+/// gravity(), so forward_dynamics() from them gives the same bits.
+struct ArmConstants {
+  static constexpr int kDof = 2;
+  double a;    ///< m2 l1 lc2: M12 = m22 + a cos q2, M11 = m11c + 2a cos q2, C's h = a sin q2
+  double m22;  ///< M22 = m2 lc2² + I2
+  double m11c; ///< m1 lc1² + m2 (l1² + lc2²) + I1 + I2 (M11 without its cos q2 term)
+  double g1;   ///< (m1 lc1 + m2 l1) g: G1 = g1 cos q1 + G2
+  double g2;   ///< m2 lc2 g: G2 = g2 cos(q1 + q2)
+};
+
+/// The constants of ArmParams `p` (kg m², N m).
+inline ArmConstants arm_constants(const ArmParams& p) noexcept {
+  return ArmConstants{p.m2 * p.l1 * p.lc2, p.m2 * p.lc2 * p.lc2 + p.I2,
+                      p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2) + p.I1 + p.I2,
+                      (p.m1 * p.lc1 + p.m2 * p.l1) * p.g, p.m2 * p.lc2 * p.g};
+}
+
+/// Forward dynamics (1) from the arm's constants: q̈ = M⁻¹(τ − f − C q̇ − G), written out
+/// without temporaries: M, C q̇ and G as in inertia(), coriolis() · q̇ and gravity() (the same
+/// operations in the same order, so the same bits), then solve2's closed form. Arguments:
+/// q, q̇ (2), τ (2), f (2).
+inline Vec2 forward_dynamics(const ArmConstants& k, const Vec2& q, const Vec2& qd,
+                             const Vec2& tau, const Vec2& f) noexcept {
+  const ArmTrig tr = arm_trig(q);
+  const double m12 = k.m22 + k.a * tr.c2;
+  const double m11 = k.m11c + 2.0 * k.a * tr.c2;
+  const double h = k.a * tr.s2;
+  // C q̇ row by row as the 2×2 product sums it (C22 = 0 kept: 0·q̇2 is what the product adds)
+  const double cqd0 = -h * qd(1) * qd(0) + -h * (qd(0) + qd(1)) * qd(1);
+  const double cqd1 = h * qd(0) * qd(0) + 0.0 * qd(1);
+  const double g2 = k.g2 * tr.c12;
+  const double b0 = tau(0) - f(0) - cqd0 - (k.g1 * tr.c1 + g2);
+  const double b1 = tau(1) - f(1) - cqd1 - g2;
+  const double det = m11 * k.m22 - m12 * m12;
+  return Vec2((k.m22 * b0 - m12 * b1) / det, (m11 * b1 - m12 * b0) / det);
+}
+
 /// Forward dynamics (1): q̈ = M⁻¹(τ − f − C q̇ − G). Arguments: q, q̇ (2), τ (2), f (2).
 inline Vec2 forward_dynamics(const ArmParams& p, const Vec2& q, const Vec2& qd, const Vec2& tau,
                              const Vec2& f) noexcept {
-  const ArmTrig tr = arm_trig(q);
-  return solve2(inertia(p, tr), tau - f - coriolis(p, tr, qd) * qd - gravity(p, tr));
+  return forward_dynamics(arm_constants(p), q, qd, tau, f);
 }
+
+/// What a closed loop integrates: for the paper's arm its constants (formed once per run, so
+/// the RK4 stages do not re-form them); any other model as it is (a reference to it).
+template <class Plant>
+inline const Plant& prepare_dynamics(const Plant& p) noexcept {
+  return p;
+}
+/// The paper's arm: arm_constants(p).
+inline ArmConstants prepare_dynamics(const ArmParams& p) noexcept { return arm_constants(p); }
 
 /// Other headers may test this to know DynamicsTerms is defined here.
 #define ARMCTL_HAS_DYNAMICS_TERMS 1

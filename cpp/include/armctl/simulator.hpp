@@ -280,6 +280,9 @@ inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dis
   const int m = set.steps_per_period();  // substeps, or the rule's count (h ≤ kMaxStep)
   const double h = set.dt / m;
   const ExoPropagatorT<NJ> exo = exo_propagator(dist, h);  // once per run (segment)
+  // The plant as the RK4 stages use it: the paper's arm's constant products formed once here
+  // (model.hpp, ArmConstants: the same bits), any other model as it is.
+  decltype(auto) plant = prepare_dynamics(arm);
   std::int64_t work = 0;  // RK4 steps since the last poll
   finished = false;
   for (k = k0; k <= k_last; ++k) {
@@ -314,7 +317,7 @@ inline SimStatus sample_loop(const Plant& arm, const DisturbanceParamsT<NJ>& dis
       return st;
     }
     for (int i = 0; i < m; ++i) {
-      rk4_step(arm, dist, exo, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
+      rk4_step(plant, dist, exo, t + i * h, h, tau, q, qd, omega);  // zero-order hold of τ_k
       if (++work == kPollInterval) {
         work = 0;
         if (!poll()) {
