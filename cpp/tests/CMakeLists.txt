@@ -71,6 +71,10 @@ armctl_add_test(test_exosystem NO_MALLOC)
 # test_substep_rule (doctest): the default substep count from the rate (h <= 0.25 ms).
 armctl_add_test(test_substep_rule)
 
+# test_arm_constants (doctest): the arm's forward dynamics from its constants (ArmConstants) is
+# the matrix form's bits, and so is a whole closed loop on it.
+armctl_add_test(test_arm_constants)
+
 # test_mcw_laws (doctest): the laws on the one-pass M a + C w + G (one_pass.hpp) on the Panda:
 # mcw_g against Pinocchio's matrices at 1,000 random states, FV (observer off/on, hardened) and
 # backstepping (observer off/on) against the matrix path to 1e-12 per step, allocation-free.

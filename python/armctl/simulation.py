@@ -215,7 +215,23 @@ def group_fields(group: str, controller: str = "fv", n_nodes: int = 7) -> dict:
     """The schema's fields of one argument group of :func:`simulate` (``{path: Field}``):
     ``arm`` and ``nominal`` (ArmParams), ``disturbance``, ``reference``, ``settings``, or
     ``gains`` (the controller's params, without what other arguments set: ``nominal``,
-    ``network`` and the initial estimates)."""
+    ``network`` and the initial estimates).
+
+    A map depends on the bound classes' field lists only (fixed when the core is built), so
+    it is walked once per (group, controller, node count) and kept: a run of :func:`simulate`
+    checks five groups, and walking them again each time cost more than a 1 s run of the
+    compiled loop. Each call returns a new dict (of frozen :class:`armctl.schema.Field`)."""
+    key = (group, controller, n_nodes) if group == "gains" else (group,)
+    fm = _FIELD_MAPS.get(key)
+    if fm is None:
+        fm = _FIELD_MAPS[key] = _group_fields(group, controller, n_nodes)
+    return dict(fm)
+
+
+_FIELD_MAPS: dict[tuple, dict] = {}  # group_fields() by (group, controller, n_nodes)
+
+
+def _group_fields(group: str, controller: str, n_nodes: int) -> dict:
     import armctl_core as core
 
     if group == "gains":
@@ -353,17 +369,17 @@ def simulate(
         raise ValueError(
             f"hardened: only the FV controller has a hardened preset, not {controller!r}")
     n_fields = n_nodes if not spec.has_network or n_nodes in _node_counts() else 7
-    gains_v = overrides.check("gains", gains, group_fields("gains", controller, n_fields))
+    gains_v = _check_group("gains", gains, controller, n_fields)
     init_fields = dict(DEFAULT_INITIAL[controller])
     init_fields.update(dict.fromkeys(spec.initial_arrays))
     init_v = _merge("initial", init_fields, initial)
-    arm_v = overrides.check("arm", arm, group_fields("arm"))
+    arm_v = _check_group("arm", arm)
     for i in ("1", "2"):  # the centre of mass in the middle of a link given alone (Table 1)
         if f"l{i}" in arm_v and f"lc{i}" not in arm_v:
             arm_v[f"lc{i}"] = arm_v[f"l{i}"] / 2
-    nominal_v = overrides.check("nominal", nominal, group_fields("nominal"))
-    dist_v = overrides.check("disturbance", disturbance, group_fields("disturbance"))
-    ref_v = overrides.check("reference", reference, group_fields("reference"))
+    nominal_v = _check_group("nominal", nominal)
+    dist_v = _check_group("disturbance", disturbance)
+    ref_v = _check_group("reference", reference)
     config: dict[str, Any] = {
         "controller": controller, "n_nodes": int(n_nodes), "gains": gains_v,
         "initial": {k: v for k, v in init_v.items() if v is not None},
@@ -394,6 +410,14 @@ def simulate(
     )
 
 
+def _check_group(group: str, values, controller: str = "fv", n_nodes: int = 7) -> dict:
+    """overrides.check of one argument group against its fields; None (nothing overridden,
+    the common case) is {} without walking the field list."""
+    if values is None:
+        return {}
+    return overrides.check(group, values, group_fields(group, controller, n_nodes))
+
+
 def _jsonable(x):
     if isinstance(x, dict):
         return {k: _jsonable(v) for k, v in x.items()}
@@ -414,6 +438,10 @@ def _real_arg(name: str, value) -> float:
 
 
 def _vec_arg(name: str, value) -> list:
+    if type(value) in (tuple, list) and len(value) == 2 and all(
+            (type(v) is float and math.isfinite(v)) or (type(v) is int and abs(v) < 2**53)
+            for v in value):
+        return [float(v) for v in value]  # two finite Python numbers: what the checks accept
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{name}: expected 2 real numbers, got {type(value).__name__} {value!r}")
     if isinstance(value, (list, tuple)) and any(isinstance(v, (bool, np.bool_)) for v in value):
