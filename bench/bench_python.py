@@ -208,7 +208,7 @@ def closed_loop_comparison(kind: str, duration: float, rounds: int, substeps: in
     loop = None if hardened or numba is None else NumbaClosedLoop(kind, substeps=substeps)
     resolved = resolve_substeps(DT, substeps)
     res = armctl.simulate(kind, duration=duration, substeps=substeps, hardened=hardened)
-    settings = core.SimSettings(duration=duration, substeps=substeps)
+    settings = core.SimSettings(duration=duration, substeps=resolved)  # the rule's count
     everything = core.simulate(closed_loop_core_controller(kind, hardened), settings=settings)
     q_tau = core.simulate(closed_loop_core_controller(kind, hardened), settings=settings,
                           record=["q", "tau"])

@@ -49,6 +49,10 @@ def _ms(x) -> str:
     return "–" if x is None else f"{x:.2f} ms"
 
 
+def _ns(x) -> str:
+    return "–" if x is None else f"{x:,.0f} ns"
+
+
 def _x(x) -> str:
     return "–" if x is None else f"{x:.2f}×"
 
@@ -113,9 +117,8 @@ def _row_cells(r: dict) -> list[str]:
     sub = f"{r['substeps']}" + (" (default)" if r.get("default_substeps") else "")
     until = r.get("agree_1e12_until_s")
     return [r["label"], sub, _ms(r.get("numba_ms")), _ms(r["simulate_ms"]), _ms(r["core_ms"]),
-            _ms(r["core_q_tau_ms"]), f"{_f(r.get('numba_per_period_ns'), 0)} ns",
-            f"{_f(r['simulate_per_period_ns'], 0)} ns",
-            f"{_f(r['core_q_tau_per_period_ns'], 0)} ns",
+            _ms(r["core_q_tau_ms"]), _ns(r.get("numba_per_period_ns")),
+            _ns(r["simulate_per_period_ns"]), _ns(r["core_q_tau_per_period_ns"]),
             _x(r.get("ratio_numba_to_simulate")), _x(r.get("ratio_numba_to_core_q_tau")),
             "–" if r.get("max_abs_diff_q_rad") is None else f"{r['max_abs_diff_q_rad']:.1e} rad",
             "–" if until is None else f"{until:.2f} s",
@@ -203,7 +206,8 @@ def closed_loop_section(w, py: dict, extra: dict | None = None) -> None:
     short = [r for r in rows if r.get("agree_1e12_until_s") is not None
              and r["agree_1e12_until_s"] < r["duration_s"]]
     if short:
-        w(" " + "; ".join(f"{r['label']} at {r['substeps']} substeps agrees with the Numba loop "
+        w(" " + "; ".join(f"{r['label']} at {r['substeps']} substep"
+                          f"{'s' if r['substeps'] != 1 else ''} agrees with the Numba loop "
                           f"to 1e-12 rad until {r['agree_1e12_until_s']:.2f} s "
                           f"(max {r['max_abs_diff_q_rad']:.1e} rad over the run)" for r in short)
         + ": the paper's FV loop at 1 kHz amplifies any rounding difference (about 1.35× a "
@@ -301,7 +305,7 @@ def what_it_would_take(rows: list[dict], got: dict | None = None) -> str:
                      f"{_f(r['numba_per_period_ns'] / T_NUMBA_X, 0)} ns a period or less, "
                      f"{need:.1f}× faster than now: both compute the same RK4 stages a period "
                      "(agreeing to rounding, the columns above), so each period's work would "
-                     f"have to take one {T_NUMBA_X:.0f}-th of the Numba loop's time for the same "
+                     f"have to take 1/{T_NUMBA_X:.0f} of the Numba loop's time for the same "
                      "computation")
         if s:
             out.append(f"{v['label']}: " + "; ".join(s) + ".")

@@ -185,8 +185,14 @@ def test_report_generates_from_both_harnesses(cpp_bench, py_bench, tmp_path):
         assert section in text
     assert "| 64 | 129 | 2 |" in text  # 2N + 1 against 2 adaptive parameters
     for section in ("## Every controller and preset, hot and cold, against the floor",
-                    "## The whole closed loop against the same loop written in Numba"):
+                    "## The whole closed loop: where a period goes, against the same loop in "
+                    "Numba"):
         assert section in text
+    # the closed loop comes from this run only (bench/report_loop.py): one generated section,
+    # no hand-kept notes beside it
+    assert text.count("closed loop: where a period goes") == 1
+    assert "measured apart from the run above" not in text
+    assert "≤ 0.35 µs a period through `armctl.simulate`" in text
     assert "| FV hardened (`FVParams::hardened(dt)`) | " in text
     for png in ("step_vs_nodes.png", "implementations_vs_nodes.png"):
         assert (figs / png).stat().st_size > 1000
@@ -212,15 +218,25 @@ def test_python_bench_quick(py_bench):
     for lp in d["loops"]:
         assert lp["status"] == "ok"
         assert _finite_pos(lp["median_ms"]) and lp["periods"] == round(lp["duration_s"] / 1e-3)
-    if have_numba:  # the closed loop three ways, timed in the same run
-        assert {r["controller"] for r in d["closed_loops"]} == {"backstepping", "fv"}
+    if have_numba:  # the closed loop four ways, timed in the same run (bench/report_loop.py)
+        # every case at the default integrator (4 substeps at 1 kHz) and at one substep
+        assert sorted((r["label"], r["substeps"]) for r in d["closed_loops"]) == sorted(
+            (label, s) for label in ("backstepping", "fv", "fv (hardened)") for s in (4, 1))
         for r in d["closed_loops"]:
-            for k in ("numba_ms", "simulate_ms", "core_ms", "core_q_tau_ms", "numba_per_period_ns"):
+            for k in ("simulate_ms", "core_ms", "core_q_tau_ms", "simulate_per_period_ns"):
+                assert _finite_pos(r[k]), (k, r)
+            assert r["core_equals_simulate"] and r["core_q_tau_equals_simulate"], r
+            assert r["default_substeps"] == (r["substeps"] == 4)
+            if r["hardened"]:  # no Numba loop of the hardened preset
+                assert r["numba_ms"] is None and r["ratio_numba_to_simulate"] is None
+                continue
+            for k in ("numba_ms", "numba_per_period_ns"):
                 assert _finite_pos(r[k]), (k, r)
             assert r["ratio_numba_to_core"] == pytest.approx(r["numba_ms"] / r["core_ms"])
             assert len(r["samples_ms"]["numba_ms"]) == r["rounds"]
-        bs = next(r for r in d["closed_loops"] if r["controller"] == "backstepping")
-        assert bs["max_abs_diff_q_rad"] <= 1e-12 and bs["agree_1e12_until_s"] == bs["duration_s"]
+        for bs in (r for r in d["closed_loops"] if r["controller"] == "backstepping"):
+            assert bs["max_abs_diff_q_rad"] <= 1e-12, bs
+            assert bs["agree_1e12_until_s"] == bs["duration_s"], bs
 
 
 # ---------------------------------------------------------------------------------------------
