@@ -12,7 +12,10 @@
 // each recording every signal or only q and τ, at 4 substeps (what the default rule,
 // SimSettings.substeps = 0, gives at 1 kHz: h ≤ 0.25 ms) and 1 substep.
 // Compiling the same file against another checkout's cpp/include times that core's loop on
-// the same machine in the same way (how BENCHMARKS.md compares before and after a change).
+// the same machine in the same way. `bench/make_report.py --closed-loop-callgrind` builds it
+// and counts every case's instructions a period under callgrind (2 rounds minus 1 round, over
+// 20,000 periods) for BENCHMARKS.md's closed-loop section; `--closed-loop-callgrind-against
+// OTHER/cpp/include` adds the other checkout's counts beside them (before/after a change).
 // Output: one line per case, ns a period (median, min, max over rounds) and the last run's
 // final q, so two builds can also be compared for their results.
 #include <algorithm>
