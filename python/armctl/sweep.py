@@ -52,6 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armctl import _limits
 from armctl.metrics import (  # the reproduction's metrics, so the tables agree
     is_bounded,
     max_abs_error,
@@ -156,12 +157,14 @@ def run_one(run: dict, study: dict) -> dict:
     row = {k: run.get(k, d) for k, d in zip(_ID_COLUMNS, (None,) * 4 + ("", 2))}
     row.update({k: run.get(k, PARAMETERS[k]) for k in PARAMETERS})
     row["fields"] = run.get("fields", "{}")  # a run made by hand may have no field parameters
+    row["substeps"] = int(study["substeps"])  # resolved below once the run's dt is known
     row.update(status="ok", failed_step=-1, failed_time=math.nan, message="")
     row.update({m: math.nan for m in METRICS})
     row["bounded"] = False
     row["tracks"] = False
     try:
         kw = _simulate_kwargs(run, study)
+        row["substeps"] = _limits.resolve_substeps(kw["dt"], kw["substeps"])  # as simulate's
         with np.errstate(all="ignore"):
             result = simulate(split_preset(run["controller"])[0], **kw)
     except Exception as exc:  # noqa: BLE001 - a bad run is a row, not a crash of the sweep

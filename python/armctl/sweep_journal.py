@@ -30,8 +30,8 @@ def _dtypes() -> dict:
     d = {c: "float64" for c in PARAMETERS}
     d.update({c: "float64" for c in METRICS})
     d.update(run_id="int64", draw="int64", seed="int64", n_nodes="int64", failed_step="int64",
-             failed_time="float64", controller="str", status="str", message="str", fields="str",
-             bounded="bool", tracks="bool")
+             substeps="int64", failed_time="float64", controller="str", status="str",
+             message="str", fields="str", bounded="bool", tracks="bool")
     return d
 
 

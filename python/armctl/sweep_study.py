@@ -56,8 +56,10 @@ _STATUS_COLUMNS = ("status", "failed_step", "failed_time", "message")
 #: arguments of :func:`armctl.simulate` of the same name (docs/PARAMETERS.md). Their values
 #: are the row's ``fields`` column (JSON), in the order of their names.
 FIELD_GROUPS = ("gains", "arm", "nominal", "disturbance", "reference")
-COLUMNS = (_ID_COLUMNS + tuple(PARAMETERS) + ("fields",) + _STATUS_COLUMNS + METRICS
-           + ("bounded", "tracks"))
+#: ``substeps``: the RK4 steps per control period the run took (the study's ``substeps``, or
+#: with 0 the count the rule gives at the run's rate, :func:`armctl._limits.resolve_substeps`).
+COLUMNS = (_ID_COLUMNS + tuple(PARAMETERS) + ("fields", "substeps") + _STATUS_COLUMNS
+           + METRICS + ("bounded", "tracks"))
 
 JOURNAL = "journal.csv"
 STUDY_FILE = "study.json"
@@ -87,6 +89,11 @@ class Study:
     random: a uniform choice among them) or ``{"low": a, "high": b}`` (random: uniform on
     [a, b]; grid: needs ``"num"`` and means ``linspace(a, b, num)``). Parameters not given keep
     their sec. 4 value (:data:`PARAMETERS`).
+
+    ``substeps`` is the RK4 steps of the plant per control period of every run; 0 (the
+    default) takes the rule of :func:`armctl.simulate` and the core (docs/INTEGRATOR.md): the
+    fewest with h = dt/substeps <= 0.25 ms at the run's rate (4 at 1 kHz, 1 at 10 kHz). The
+    count each run took is its row's ``substeps`` column.
     """
 
     controllers: tuple = DEFAULT_CONTROLLERS
@@ -96,7 +103,7 @@ class Study:
     parameters: dict = None  # type: ignore[assignment]
     gains: dict = None  # type: ignore[assignment]
     duration: float = 20.0
-    substeps: int = 4
+    substeps: int = 0
     implementation: str = "core"
     t_from: float | None = None
     bound: float = 1e6
@@ -164,7 +171,7 @@ class Study:
                              f"{self.t_from:g}: the metrics window t >= t_from would be empty")
         from armctl.scenario import MAX_SUBSTEPS, check_gains
 
-        self.substeps = _integer("substeps", self.substeps, 1, MAX_SUBSTEPS)
+        self.substeps = _integer("substeps", self.substeps, 0, MAX_SUBSTEPS)
         if not isinstance(self.implementation, str) \
                 or self.implementation not in IMPLEMENTATIONS:
             raise ValueError(f"implementation: expected one of {', '.join(IMPLEMENTATIONS)}, "

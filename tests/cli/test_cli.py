@@ -7,8 +7,6 @@ The CLI is called through ``armctl.cli.main([...])`` (same process) or ``python 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -24,13 +22,10 @@ except ImportError:  # a bare checkout: the package lives in python/
 import armctl_core as core  # noqa: E402  (required: never skipped, see conftest.py)
 from armctl import SimulationResult
 from armctl import paper as paper_pipeline
+from conftest import load_test_module  # noqa: E402
 
-
-def _run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
-    return subprocess.run([sys.executable, "-m", "armctl.cli", *args], capture_output=True,
-                          text=True, cwd=cwd, env=env, timeout=600)
+_helpers = load_test_module("cli/cli_helpers.py", "cli_helpers_for_test_cli")
+_run_cli = _helpers.run_cli
 
 
 @pytest.fixture(scope="module")
@@ -222,14 +217,8 @@ def test_bad_options_give_one_line_and_nonzero_exit(args, reason, tmp_path):
     ("rate = 1000.0\ndt = 1e-3\n", "either dt or rate"),
 ])
 def test_bad_toml_gives_one_line_and_nonzero_exit(text, reason, tmp_path):
-    toml = tmp_path / "bad.toml"
-    toml.write_text(text)
-    p = _run_cli("simulate", "--scenario", str(toml), "--out", str(tmp_path / "o"))
-    assert p.returncode != 0
-    assert "Traceback" not in p.stderr
-    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and reason in lines[0] and str(toml) in lines[0], p.stderr
-    assert not (tmp_path / "o").exists()  # nothing written before the scenario is checked
+    _, line = _helpers.scenario_refusal(tmp_path, text)
+    assert reason in line
 
 
 def test_unwritable_output_folder(tmp_path):

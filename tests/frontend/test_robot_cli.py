@@ -4,9 +4,6 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import armctl
@@ -16,15 +13,11 @@ import pytest
 from armctl import cli, scenario
 from armctl.robots import load_robot
 from armctl.simulation import SimulationResult
+from conftest import load_test_module
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _run_cli(*args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
-    return subprocess.run([sys.executable, "-m", "armctl.cli", *args], capture_output=True,
-                          text=True, env=env, timeout=600)
+_helpers = load_test_module("cli/cli_helpers.py", "cli_helpers_for_test_robot_cli")
+_run_cli = _helpers.run_cli
 
 
 def test_simulate_robot_writes_its_outputs(tmp_path):
@@ -101,12 +94,9 @@ def test_robot_table_by_urdf_relative_to_the_file(tmp_path):
     ('urdf = "missing.urdf"', "robot.urdf: no such URDF file"),
 ])
 def test_bad_robot_table_names_the_field_and_the_file(table, message, tmp_path):
-    path = tmp_path / "bad.toml"
-    path.write_text(f"[robot]\n{table}\n")
-    p = _run_cli("simulate", "--scenario", str(path), "--out", str(tmp_path / "o"))
+    p, line = _helpers.scenario_refusal(tmp_path, f"[robot]\n{table}\n")
     assert p.returncode == 2, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and message in lines[0] and str(path) in lines[0], p.stderr
+    assert message in line
 
 
 def test_one_row_sweep_over_two_robots(tmp_path):

@@ -83,42 +83,40 @@ struct BacksteppingParams {
   /// The field list (fields.hpp); the defaults are the member initializers above.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using fields::group;
-    using P = BacksteppingParams;
-    v(field("r1", &P::r1, fields::positive(), "1/s",
-            "gain of the virtual control alpha, per joint (diagonal)", "(7)"));
-    v(field("r2", &P::r2, fields::positive(), "N m s/rad", "gain on z2, per joint (diagonal)",
-            "(9)"));
-    v(field("kappa", &P::kappa, fields::positive(), "s/rad",
-            "robust gain, the paper's l1 (renamed: not a link length)", "(9)"));
-    v(field("sigma1", &P::sigma1, fields::non_negative(), "1/s", "sigma-modification of W_hat",
-            "(9)"));
-    v(field("sigma2", &P::sigma2, fields::non_negative(), "1/s",
-            "sigma-modification of theta_hat", "(9)"));
-    v(group("nominal", &P::nominal, "the known (nominal) model for C_bar, G_bar", "sec. 4"));
-    v(group("network", &P::network,
+    auto f = fields::of<BacksteppingParams>(v);
+    f("r1", &BacksteppingParams::r1, fields::positive(), "1/s",
+      "gain of the virtual control alpha, per joint (diagonal)", "(7)");
+    f("r2", &BacksteppingParams::r2, fields::positive(), "N m s/rad",
+      "gain on z2, per joint (diagonal)", "(9)");
+    f("kappa", &BacksteppingParams::kappa, fields::positive(), "s/rad",
+      "robust gain, the paper's l1 (renamed: not a link length)", "(9)");
+    f("sigma1", &BacksteppingParams::sigma1, fields::non_negative(), "1/s",
+      "sigma-modification of W_hat", "(9)");
+    f("sigma2", &BacksteppingParams::sigma2, fields::non_negative(), "1/s",
+      "sigma-modification of theta_hat", "(9)");
+    f.group("nominal", &BacksteppingParams::nominal, "the known (nominal) model for C_bar, G_bar",
+            "sec. 4");
+    f.group("network", &BacksteppingParams::network,
             kDof == 2 ? "the RBF network on Z = [q, qd, alpha, alpha_dot] (8 inputs)"
                       : "the RBF network on Z = [q, qd, alpha, alpha_dot] (4n inputs)",
-            "sec. 2.2"));
-    v(field("W_hat0", &P::W_hat0, fields::finite(), "N m",
-            kDof == 2 ? "initial W_hat (N, 2)" : "initial W_hat (N, n)", "sec. 4.1"));
-    v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
-            "sec. 4.1"));
-    v(field("theta_min", &P::theta_min, fields::lower_end(), "N m",
-            "projection of theta_hat: lower end (not in the paper)", ""));
-    v(field("theta_max", &P::theta_max,
-            fields::upper_end("theta_min", ">= theta_min and not -inf (+inf allowed)"), "N m",
-            "projection of theta_hat: upper end (not in the paper)", ""));
-    v(field("W_projection", &P::W_projection,
-            fields::one_of("one of the WeightProjection values"), "",
-            "projection of W_hat: none, box (|W_ij| <= W_bound) or ball (|W|_F <= W_bound) (not "
-            "in the paper)", ""));
-    v(field("W_bound", &P::W_bound, fields::positive_or_inf(), "N m",
-            "half-width of the box or radius of the ball for W_hat (not in the paper)", ""));
-    v(group("observer", &P::observer, "the lumped-disturbance observer (not in the paper)", ""));
-    v(group("safety", &P::safety, "torque limits and accepted measurement ranges (not in the "
-            "paper)", ""));
+            "sec. 2.2");
+    f("W_hat0", &BacksteppingParams::W_hat0, fields::finite(), "N m",
+      kDof == 2 ? "initial W_hat (N, 2)" : "initial W_hat (N, n)", "sec. 4.1");
+    f("theta_hat0", &BacksteppingParams::theta_hat0, fields::finite(), "N m", "initial theta_hat",
+      "sec. 4.1");
+    f("theta_min", &BacksteppingParams::theta_min, fields::lower_end(), "N m",
+      "projection of theta_hat: lower end (not in the paper)", "");
+    f("theta_max", &BacksteppingParams::theta_max,
+      fields::upper_end("theta_min", ">= theta_min and not -inf (+inf allowed)"), "N m",
+      "projection of theta_hat: upper end (not in the paper)", "");
+    f("W_projection", &BacksteppingParams::W_projection,
+      fields::one_of("one of the WeightProjection values"), "",
+      "projection of W_hat: none, box (|W_ij| <= W_bound) or ball (|W|_F <= W_bound) (not in the "
+      "paper)", "");
+    f("W_bound", &BacksteppingParams::W_bound, fields::positive_or_inf(), "N m",
+      "half-width of the box or radius of the ball for W_hat (not in the paper)", "");
+    f.group("observer", &BacksteppingParams::observer, fields::kObserverDoc, "");
+    f.group("safety", &BacksteppingParams::safety, fields::kSafetyDoc, "");
   }
 };
 

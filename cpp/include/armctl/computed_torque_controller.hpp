@@ -22,6 +22,7 @@
 // no adaptive law to freeze on saturation.
 #pragma once
 
+#include "armctl/baseline_law.hpp"
 #include "armctl/controller.hpp"
 #include "armctl/model.hpp"
 #include "armctl/trajectory.hpp"
@@ -64,6 +65,36 @@ using ComputedTorqueState = NonAdaptiveState<2>;
 /// What one step computed: τ, e, ė and the commanded acceleration v = ẍ_d − Kd ė − Kp e.
 using ComputedTorqueOutput = NonAdaptiveOutput<2, 3>;
 
+/// The computed-torque formula of the baseline law (baseline_law.hpp).
+template <class Model>
+struct ComputedTorqueFormula {
+  static constexpr int kDof = dof_v<Model>;
+  static constexpr int kGroups = 3;  ///< internals e, ė, v
+  using Params = ComputedTorqueParamsT<Model>;
+  using V = Vec<kDof>;
+  /// The commanded acceleration v = ẍ_d − Kd ė − Kp e (dim n) from the errors e, ė.
+  static V commanded_acceleration(const Params& p, const V& e, const V& edot,
+                                  const ReferenceSampleT<kDof>& ref) noexcept {
+    return ref.xd_ddot - p.kd.cwiseProduct(edot) - p.kp.cwiseProduct(e);
+  }
+  /// τ = M̄(q) v + C̄(q, q̇) q̇ + Ḡ(q) from the errors k.e, k.edot; writes v into k.v.
+  template <class Terms>
+  static V torque(const Params& p, const V& q, const V& qd, const ReferenceSampleT<kDof>& ref,
+                  Terms& k) noexcept {
+    k.v = commanded_acceleration(p, k.e, k.edot, ref);
+    const V& v = k.v;
+    const DynamicsTerms<kDof> nom = dynamics_terms(p.nominal, q, qd);
+    return nom.M * v + nom.C * qd + nom.G;
+  }
+};
+
+/// The computed-torque law for the controller skeleton (controller.hpp); it adapts nothing and
+/// has no observer (internals e, ė, v).
+template <class Model = ArmParams>
+using ComputedTorqueLawT = BaselineLaw<ComputedTorqueFormula<Model>>;
+/// The 2-link arm's computed-torque law.
+using ComputedTorqueLaw = ComputedTorqueLawT<ArmParams>;
+
 /// The model error μ = −ΔM v − ΔC q̇ − ΔG at (q, q̇, reference) for the true model `plant`
 /// (n joints).
 template <class Model, class Plant>
@@ -72,8 +103,8 @@ inline Vec<dof_v<Model>> lumped_uncertainty(const ComputedTorqueParamsT<Model>& 
                                             const Vec<dof_v<Model>>& qd,
                                             const ReferenceSampleT<dof_v<Model>>& ref) noexcept {
   constexpr int NJ = dof_v<Model>;
-  const Vec<NJ> v =
-      ref.xd_ddot - p.kd.cwiseProduct(qd - ref.xd_dot) - p.kp.cwiseProduct(q - ref.xd);
+  const Vec<NJ> v = ComputedTorqueFormula<Model>::commanded_acceleration(p, q - ref.xd,
+                                                                        qd - ref.xd_dot, ref);
   const DynamicsTerms<NJ> tru = dynamics_terms(plant, q, qd);
   const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
   const Mat<NJ> dM = tru.M - nom.M;
@@ -81,46 +112,6 @@ inline Vec<dof_v<Model>> lumped_uncertainty(const ComputedTorqueParamsT<Model>& 
   const Vec<NJ> dG = tru.G - nom.G;
   return -dM * v - dC * qd - dG;
 }
-
-/// The computed-torque law for the controller skeleton (controller.hpp); it adapts nothing and
-/// has no observer (NonAdaptiveLaw: internals e, ė, v).
-template <class Model = ArmParams>
-struct ComputedTorqueLawT : NonAdaptiveLaw<dof_v<Model>, 3> {
-  static constexpr int NJ = dof_v<Model>;
-  using Base = NonAdaptiveLaw<NJ, 3>;
-  using Params = ComputedTorqueParamsT<Model>;
-  using State = typename Base::State;
-  using Output = typename Base::Output;
-  using Estimates = typename Base::Estimates;
-  using V = Vec<NJ>;
-  static constexpr std::array<InternalGroup, 3> kInternalLayout = {
-      {{"e", NJ}, {"edot", NJ}, {"v", NJ}}};
-
-  /// What the torque computed: e, ė and the commanded acceleration v (dim n each).
-  struct Terms {
-    V e, edot, v;
-  };
-
-  /// τ = M̄(q) v + C̄(q, q̇) q̇ + Ḡ(q), v = ẍ_d − Kd ė − Kp e, at (q, q̇, reference sample);
-  /// t unused (time-invariant law).
-  static V torque(const Params& p, const State&, double /*t*/, const V& q, const V& qd,
-                  const ReferenceSampleT<NJ>& ref, Terms& k) noexcept {
-    k.e = q - ref.xd;
-    k.edot = qd - ref.xd_dot;
-    k.v = ref.xd_ddot - p.kd.cwiseProduct(k.edot) - p.kp.cwiseProduct(k.e);
-    const V& v = k.v;
-    const DynamicsTerms<NJ> nom = dynamics_terms(p.nominal, q, qd);
-    return nom.M * v + nom.C * qd + nom.G;
-  }
-  /// Writes e, ė, v into `out` (there is no state to update).
-  static void commit(const Terms& k, const Estimates&, State&, Output& out) noexcept {
-    out.e = k.e;
-    out.edot = k.edot;
-    out.v = k.v;
-  }
-};
-/// The 2-link arm's computed-torque law.
-using ComputedTorqueLaw = ComputedTorqueLawT<ArmParams>;
 
 /// step(ComputedTorqueParamsT, ...) is the baselines' step of controller.hpp, with this law.
 template <class Model>

@@ -50,18 +50,17 @@ struct DisturbanceParamsT {
   /// The field list (fields.hpp): every entry finite.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using P = DisturbanceParamsT;
-    v(field("F", &P::F, fields::finite(), "N m", "exosystem output matrix F of f_s = F omega",
-            "sec. 4"));
-    v(field("Mexo", &P::Mexo, fields::finite(), "1/s",
-            "exosystem matrix (the paper's script M) of omega_dot = Mexo omega", "sec. 4"));
-    v(field("omega0", &P::omega0, fields::finite(), "1",
-            "exosystem state omega(0) (not in the paper: it is silent on omega(0))", ""));
-    v(field("fd_amplitude", &P::fd_amplitude, fields::finite(), "N m",
-            "amplitudes A_i of f_d = [A1 sin(w t), A2 cos(w t)]", "sec. 4"));
-    v(field("fd_frequency", &P::fd_frequency, fields::finite(), "rad/s", "frequency w of f_d",
-            "sec. 4"));
+    auto f = fields::of<DisturbanceParamsT>(v);
+    f("F", &DisturbanceParamsT::F, fields::finite(), "N m",
+      "exosystem output matrix F of f_s = F omega", "sec. 4");
+    f("Mexo", &DisturbanceParamsT::Mexo, fields::finite(), "1/s",
+      "exosystem matrix (the paper's script M) of omega_dot = Mexo omega", "sec. 4");
+    f("omega0", &DisturbanceParamsT::omega0, fields::finite(), "1",
+      "exosystem state omega(0) (not in the paper: it is silent on omega(0))", "");
+    f("fd_amplitude", &DisturbanceParamsT::fd_amplitude, fields::finite(), "N m",
+      "amplitudes A_i of f_d = [A1 sin(w t), A2 cos(w t)]", "sec. 4");
+    f("fd_frequency", &DisturbanceParamsT::fd_frequency, fields::finite(), "rad/s",
+      "frequency w of f_d", "sec. 4");
   }
 };
 /// The paper's disturbance of the 2-link arm (sec. 4).

@@ -39,14 +39,13 @@ struct DisturbanceObserverParams {
   /// The field list (fields.hpp). Not in the paper.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using O = DisturbanceObserverParams;
-    v(field("enabled", &O::enabled, fields::any_bool(), "",
-            "add the estimate d_hat to the torque (not in the paper)", ""));
-    v(field("bandwidth", &O::bandwidth, fields::positive(), "rad/s",
-            "first-order bandwidth of d_hat (not in the paper)", ""));
-    v(field("d_max", &O::d_max, fields::positive_or_inf(), "N m",
-            "clamp |d_hat_i| <= d_max (not in the paper)", ""));
+    auto f = fields::of<DisturbanceObserverParams>(v);
+    f("enabled", &DisturbanceObserverParams::enabled, fields::any_bool(), "",
+      "add the estimate d_hat to the torque (not in the paper)", "");
+    f("bandwidth", &DisturbanceObserverParams::bandwidth, fields::positive(), "rad/s",
+      "first-order bandwidth of d_hat (not in the paper)", "");
+    f("d_max", &DisturbanceObserverParams::d_max, fields::positive_or_inf(), "N m",
+      "clamp |d_hat_i| <= d_max (not in the paper)", "");
   }
 };
 

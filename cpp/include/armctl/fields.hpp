@@ -5,9 +5,12 @@
 // function template visited by a visitor (the style of Drake's Serialize(Archive*)):
 //
 //   template <class V> static void visit_fields(V&& v) {
-//     v(fields::field("r1", &FVParams::r1, fields::positive(), "N m s/rad", "gain on s", "(19)"));
-//     v(fields::group("safety", &FVParams::safety, "safety layer", ""));
+//     auto f = fields::of<FVParams>(v);
+//     f("r1", &FVParams::r1, fields::positive(), "N m s/rad", "gain on s", "(19)");
+//     f.group("safety", &FVParams::safety, "safety layer", "");
 //   }
+//
+// (one row per field: name, member, rule, unit, meaning, equation; fields::of and Rows below).
 //
 // The default of a field is its member initializer. From the list come invalid_field() (the
 // first invalid top-level field, or nullptr), first_problem() (the full dotted path, the rule
@@ -185,6 +188,35 @@ template <class T, class M>
 constexpr Group<T, M> group(const char* name, M T::*member, const char* doc,
                             const char* equation) {
   return Group<T, M>{name, member, doc, equation};
+}
+
+/// The rows of the field list of T, each handed to the visitor `v` as it is written:
+///   f("m1", &ArmParams::m1, fields::positive(), "kg", "mass of link 1", "Table 1");
+/// visits a leaf field (name, member, rule, unit, meaning, equation; an optional last argument
+/// is the whole-object condition `extra` of Field), and
+///   f.group("safety", &FVParams::safety, "safety layer", "");
+/// a nested struct (name, member, meaning, equation). Made by of<T>(v).
+template <class T, class V>
+class Rows {
+ public:
+  explicit constexpr Rows(V& v) noexcept : v_(v) {}
+  template <class M>
+  void operator()(const char* name, M T::*member, Rule rule, const char* unit, const char* doc,
+                  const char* equation, bool (*extra)(const T&) = nullptr) const {
+    v_(Field<T, M>{name, member, rule, unit, doc, equation, extra});
+  }
+  template <class M>
+  void group(const char* name, M T::*member, const char* doc, const char* equation) const {
+    v_(Group<T, M>{name, member, doc, equation});
+  }
+
+ private:
+  V& v_;
+};
+/// The rows of T's field list for the visitor `v`: `auto f = fields::of<T>(v);` opens a list.
+template <class T, class V>
+constexpr Rows<T, V> of(V& v) noexcept {
+  return Rows<T, V>(v);
 }
 
 // --- traits ------------------------------------------------------------------------------------
@@ -447,16 +479,22 @@ inline int describe(const Problem& p, const char* root, char* buf, std::size_t n
   return static_cast<int>(len);
 }
 
+/// The meaning of the `safety` group (safety.hpp) in every controller's field list.
+inline constexpr const char* kSafetyDoc =
+    "torque limits and accepted measurement ranges (not in the paper)";
+/// The meaning of the `observer` group (disturbance_observer.hpp) in the adaptive controllers'.
+inline constexpr const char* kObserverDoc = "the lumped-disturbance observer (not in the paper)";
+
 /// The field list of a baseline's params (PDParams, ComputedTorqueParams: gains kp > 0 and
 /// kd >= 0, the nominal model, the safety layer), with the units and meanings of its gains.
 template <class P, class V>
 void baseline_fields(V&& v, const char* kp_unit, const char* kp_doc, const char* kd_unit,
                      const char* kd_doc, const char* nominal_doc) {
-  v(field("kp", &P::kp, positive(), kp_unit, kp_doc, ""));
-  v(field("kd", &P::kd, non_negative(), kd_unit, kd_doc, ""));
-  v(group("nominal", &P::nominal, nominal_doc, "sec. 4"));
-  v(group("safety", &P::safety, "torque limits and accepted measurement ranges (not in the paper)",
-          ""));
+  auto f = of<P>(v);
+  f("kp", &P::kp, positive(), kp_unit, kp_doc, "");
+  f("kd", &P::kd, non_negative(), kd_unit, kd_doc, "");
+  f.group("nominal", &P::nominal, nominal_doc, "sec. 4");
+  f.group("safety", &P::safety, kSafetyDoc, "");
 }
 
 }  // namespace fields

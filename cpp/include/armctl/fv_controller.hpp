@@ -117,62 +117,57 @@ struct FVParams {
   /// The field list (fields.hpp); the defaults are the member initializers above.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using fields::group;
-    using P = FVParams;
-    v(field("r1", &P::r1, fields::positive(), "N m s/rad",
-            "gain on the filtered variable s, per joint (diagonal)", "(19)"));
-    v(field("beta", &P::beta, fields::positive(), "1/s", "beta1 of s = beta1 e + e_dot",
-            "sec. 3.2, sec. 4.2"));
-    v(field("o0", &P::o0, fields::positive(), "N m rad/s", "o(0) of o(t) = o0 exp(-o_rate t)",
-            "(19), sec. 4.2"));
-    v(field("o_rate", &P::o_rate, fields::non_negative(), "1/s", "decay rate of o(t)",
-            "(19), sec. 4.2"));
-    v(field("adaptive_law", &P::adaptive_law, fields::one_of("one of the AdaptiveLaw values"),
-            "", "form of the adaptive laws: consistent with the proof of Theorem 2, or as printed",
-            "(19)"));
-    v(group("nominal", &P::nominal, "the known (nominal) model for M_bar, C_bar, G_bar",
-            "sec. 4"));
-    v(group("network", &P::network,
+    auto f = fields::of<FVParams>(v);
+    f("r1", &FVParams::r1, fields::positive(), "N m s/rad",
+      "gain on the filtered variable s, per joint (diagonal)", "(19)");
+    f("beta", &FVParams::beta, fields::positive(), "1/s", "beta1 of s = beta1 e + e_dot",
+      "sec. 3.2, sec. 4.2");
+    f("o0", &FVParams::o0, fields::positive(), "N m rad/s", "o(0) of o(t) = o0 exp(-o_rate t)",
+      "(19), sec. 4.2");
+    f("o_rate", &FVParams::o_rate, fields::non_negative(), "1/s", "decay rate of o(t)",
+      "(19), sec. 4.2");
+    f("adaptive_law", &FVParams::adaptive_law, fields::one_of("one of the AdaptiveLaw values"), "",
+      "form of the adaptive laws: consistent with the proof of Theorem 2, or as printed", "(19)");
+    f.group("nominal", &FVParams::nominal, "the known (nominal) model for M_bar, C_bar, G_bar",
+            "sec. 4");
+    f.group("network", &FVParams::network,
             kDof == 2 ? "the RBF network on x = [q, qd] (4 inputs)"
                       : "the RBF network on x = [q, qd] (2n inputs)",
-            "sec. 2.2"));
-    v(field("a_hat0", &P::a_hat0, fields::finite(), "N m", "initial a_hat", "sec. 4.2"));
-    v(field("theta_hat0", &P::theta_hat0, fields::finite(), "N m", "initial theta_hat",
-            "sec. 4.2"));
-    v(field("a_min", &P::a_min, fields::lower_end(), "N m",
-            "projection of a_hat: lower end (not in the paper)", ""));
-    v(field("a_max", &P::a_max, fields::upper_end("a_min", ">= a_min and not -inf (+inf allowed)"),
-            "N m", "projection of a_hat: upper end (not in the paper)", ""));
-    v(field("theta_min", &P::theta_min, fields::lower_end(), "N m",
-            "projection of theta_hat: lower end (not in the paper)", ""));
-    v(field("theta_max", &P::theta_max,
-            fields::upper_end("theta_min", ">= theta_min and not -inf (+inf allowed)"), "N m",
-            "projection of theta_hat: upper end (not in the paper)", ""));
-    v(field("sigma_a", &P::sigma_a, fields::non_negative(), "1/s",
-            "leakage of a_hat: a_hat_dot = |s| phi - sigma_a a_hat (not in the paper)", ""));
-    v(field("sigma_theta", &P::sigma_theta, fields::non_negative(), "1/s",
-            "leakage of theta_hat: theta_hat_dot = 2|s| - sigma_theta theta_hat (not in the "
-            "paper)", ""));
-    v(field("o_min", &P::o_min, fields::non_negative(), "N m rad/s",
-            "floor on o(t) (not in the paper)", ""));
-    v(field("robust_gain_max", &P::robust_gain_max,
-            fields::positive_or_inf().with_text(
-                "> 0 (inf allowed) and, on hardened params (hardened_dt > 0), at most the "
-                "preset's cap max(lambda_min(M_bar)/hardened_dt - max(r1), 0.1) for the current "
-                "nominal and r1 (call hardened(dt, params) again after changing them in place)"),
-            "N m s/rad",
-            "cap on the small-|s| gain (2 theta_hat^2 + a_hat^2 phi^2)/o, enforced by raising o "
-            "(not in the paper)", "")
-          .also(&P::hardened_cap_ok));
-    v(group("observer", &P::observer, "the lumped-disturbance observer (not in the paper)", ""));
-    v(group("safety", &P::safety, "torque limits and accepted measurement ranges (not in the "
-            "paper)", ""));
-    v(field("hardened_dt", &P::hardened_dt,
-            fields::range(0.0, true, kMaxDt, true,
-                          "finite, >= 0 and <= 3600 s (0: not the hardened preset)"),
-            "s", "the control period the hardened preset computed robust_gain_max for; 0: not "
-            "the preset (not in the paper)", ""));
+            "sec. 2.2");
+    f("a_hat0", &FVParams::a_hat0, fields::finite(), "N m", "initial a_hat", "sec. 4.2");
+    f("theta_hat0", &FVParams::theta_hat0, fields::finite(), "N m", "initial theta_hat",
+      "sec. 4.2");
+    f("a_min", &FVParams::a_min, fields::lower_end(), "N m",
+      "projection of a_hat: lower end (not in the paper)", "");
+    f("a_max", &FVParams::a_max, fields::upper_end("a_min", ">= a_min and not -inf (+inf allowed)"),
+      "N m", "projection of a_hat: upper end (not in the paper)", "");
+    f("theta_min", &FVParams::theta_min, fields::lower_end(), "N m",
+      "projection of theta_hat: lower end (not in the paper)", "");
+    f("theta_max", &FVParams::theta_max,
+      fields::upper_end("theta_min", ">= theta_min and not -inf (+inf allowed)"), "N m",
+      "projection of theta_hat: upper end (not in the paper)", "");
+    f("sigma_a", &FVParams::sigma_a, fields::non_negative(), "1/s",
+      "leakage of a_hat: a_hat_dot = |s| phi - sigma_a a_hat (not in the paper)", "");
+    f("sigma_theta", &FVParams::sigma_theta, fields::non_negative(), "1/s",
+      "leakage of theta_hat: theta_hat_dot = 2|s| - sigma_theta theta_hat (not in the paper)", "");
+    f("o_min", &FVParams::o_min, fields::non_negative(), "N m rad/s",
+      "floor on o(t) (not in the paper)", "");
+    f("robust_gain_max", &FVParams::robust_gain_max,
+      fields::positive_or_inf().with_text(
+          "> 0 (inf allowed) and, on hardened params (hardened_dt > 0), at most the "
+          "preset's cap max(lambda_min(M_bar)/hardened_dt - max(r1), 0.1) for the current "
+          "nominal and r1 (call hardened(dt, params) again after changing them in place)"),
+      "N m s/rad",
+      "cap on the small-|s| gain (2 theta_hat^2 + a_hat^2 phi^2)/o, enforced by raising o "
+      "(not in the paper)",
+      "", &FVParams::hardened_cap_ok);
+    f.group("observer", &FVParams::observer, fields::kObserverDoc, "");
+    f.group("safety", &FVParams::safety, fields::kSafetyDoc, "");
+    f("hardened_dt", &FVParams::hardened_dt,
+      fields::range(0.0, true, kMaxDt, true,
+                    "finite, >= 0 and <= 3600 s (0: not the hardened preset)"),
+      "s", "the control period the hardened preset computed robust_gain_max for; 0: not "
+      "the preset (not in the paper)", "");
   }
 };
 

@@ -39,21 +39,20 @@ struct ArmParams {
   /// zero (g = 0: an arm moving in a horizontal plane).
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    v(field("m1", &ArmParams::m1, fields::positive(), "kg", "mass of link 1", "Table 1"));
-    v(field("m2", &ArmParams::m2, fields::positive(), "kg", "mass of link 2", "Table 1"));
-    v(field("l1", &ArmParams::l1, fields::positive(), "m", "length of link 1", "Table 1"));
-    v(field("l2", &ArmParams::l2, fields::positive(), "m", "length of link 2", "Table 1"));
-    v(field("lc1", &ArmParams::lc1, fields::non_negative(), "m",
-            "joint 1 to the centre of mass of link 1 (l1/2; not in the paper)", ""));
-    v(field("lc2", &ArmParams::lc2, fields::non_negative(), "m",
-            "joint 2 to the centre of mass of link 2 (l2/2; not in the paper)", ""));
-    v(field("I1", &ArmParams::I1, fields::positive(), "kg m^2",
-            "inertia of link 1 about its centre of mass", "Table 1"));
-    v(field("I2", &ArmParams::I2, fields::positive(), "kg m^2",
-            "inertia of link 2 about its centre of mass", "Table 1"));
-    v(field("g", &ArmParams::g, fields::non_negative(), "m/s^2", "gravitational acceleration",
-            "Table 1"));
+    auto f = fields::of<ArmParams>(v);
+    f("m1", &ArmParams::m1, fields::positive(), "kg", "mass of link 1", "Table 1");
+    f("m2", &ArmParams::m2, fields::positive(), "kg", "mass of link 2", "Table 1");
+    f("l1", &ArmParams::l1, fields::positive(), "m", "length of link 1", "Table 1");
+    f("l2", &ArmParams::l2, fields::positive(), "m", "length of link 2", "Table 1");
+    f("lc1", &ArmParams::lc1, fields::non_negative(), "m",
+      "joint 1 to the centre of mass of link 1 (l1/2; not in the paper)", "");
+    f("lc2", &ArmParams::lc2, fields::non_negative(), "m",
+      "joint 2 to the centre of mass of link 2 (l2/2; not in the paper)", "");
+    f("I1", &ArmParams::I1, fields::positive(), "kg m^2",
+      "inertia of link 1 about its centre of mass", "Table 1");
+    f("I2", &ArmParams::I2, fields::positive(), "kg m^2",
+      "inertia of link 2 about its centre of mass", "Table 1");
+    f("g", &ArmParams::g, fields::non_negative(), "m/s^2", "gravitational acceleration", "Table 1");
   }
 };
 

@@ -23,6 +23,7 @@
 // no adaptive law to freeze on saturation.
 #pragma once
 
+#include "armctl/baseline_law.hpp"
 #include "armctl/controller.hpp"
 #include "armctl/model.hpp"
 #include "armctl/trajectory.hpp"
@@ -80,38 +81,25 @@ inline Vec<dof_v<Model>> lumped_uncertainty(const PDParamsT<Model>& p, const Pla
   return lumped_uncertainty(p, plant, q);
 }
 
-/// The PD + gravity-compensation law for the controller skeleton (controller.hpp); it adapts
-/// nothing and has no observer (NonAdaptiveLaw: internals e, ė).
-template <class Model = ArmParams>
-struct PDLawT : NonAdaptiveLaw<dof_v<Model>, 2> {
-  static constexpr int NJ = dof_v<Model>;
-  using Base = NonAdaptiveLaw<NJ, 2>;
+/// The PD + gravity-compensation formula of the baseline law (baseline_law.hpp).
+template <class Model>
+struct PDFormula {
+  static constexpr int kDof = dof_v<Model>;
+  static constexpr int kGroups = 2;  ///< internals e, ė
   using Params = PDParamsT<Model>;
-  using State = typename Base::State;
-  using Output = typename Base::Output;
-  using Estimates = typename Base::Estimates;
-  using V = Vec<NJ>;
-  static constexpr std::array<InternalGroup, 2> kInternalLayout = {{{"e", NJ}, {"edot", NJ}}};
-
-  /// What the torque computed: e = q − x_d, ė = q̇ − ẋ_d (dim n each).
-  struct Terms {
-    V e, edot;
-  };
-
-  /// τ = −Kp e − Kd ė + Ḡ(q) at (q, q̇, reference sample); t unused (time-invariant law).
-  static V torque(const Params& p, const State&, double /*t*/, const V& q, const V& qd,
-                  const ReferenceSampleT<NJ>& ref, Terms& k) noexcept {
-    k.e = q - ref.xd;
-    k.edot = qd - ref.xd_dot;
+  /// τ = −Kp e − Kd ė + Ḡ(q) from the errors k.e, k.edot (dim n each).
+  template <class Terms>
+  static Vec<kDof> torque(const Params& p, const Vec<kDof>& q, const Vec<kDof>& /*qd*/,
+                          const ReferenceSampleT<kDof>& /*ref*/, const Terms& k) noexcept {
     // Elementwise: −(kp_i e_i) rounds like the scalar (−kp) e_i (negation is exact).
     return -p.kp.cwiseProduct(k.e) - p.kd.cwiseProduct(k.edot) + gravity(p.nominal, q);
   }
-  /// Writes e, ė into `out` (there is no state to update).
-  static void commit(const Terms& k, const Estimates&, State&, Output& out) noexcept {
-    out.e = k.e;
-    out.edot = k.edot;
-  }
 };
+
+/// The PD + gravity-compensation law for the controller skeleton (controller.hpp); it adapts
+/// nothing and has no observer (internals e, ė).
+template <class Model = ArmParams>
+using PDLawT = BaselineLaw<PDFormula<Model>>;
 /// The 2-link arm's PD law.
 using PDLaw = PDLawT<ArmParams>;
 

@@ -54,32 +54,32 @@ struct SafetyParamsT {
   /// step fail and is refused too. None of it is in the paper.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using S = SafetyParamsT;
-    v(field("tau_max", &S::tau_max, fields::positive_or_inf(), "N m",
-            "per-joint torque limit |tau_i| <= tau_max_i (not in the paper)", ""));
-    v(field("freeze_on_saturation", &S::freeze_on_saturation, fields::any_bool(), "",
-            "freeze the adaptive laws while any joint saturates (not in the paper)", ""));
-    v(field("fault_torque", &S::fault_torque, fields::one_of("one of the FaultTorque values"), "",
-            "torque a failed step returns: zero or the last good torque (not in the paper)",
-            ""));
-    v(field("q_min", &S::q_min, fields::lower_end(), "rad",
-            "accepted q_i >= q_min_i (not in the paper)", ""));
-    v(field("q_max", &S::q_max,
-            fields::upper_end("q_min", ">= q_min and not -inf (+inf allowed)"), "rad",
-            "accepted q_i <= q_max_i (not in the paper)", ""));
-    v(field("qd_max", &S::qd_max, fields::non_negative_or_inf(), "rad/s",
-            "accepted |qd_i| <= qd_max_i (not in the paper)", ""));
-    v(field("t_min", &S::t_min, fields::lower_end(), "s", "accepted t >= t_min (not in the paper)",
-            ""));
-    v(field("t_max", &S::t_max, fields::upper_end("t_min", ">= t_min and not -inf (+inf allowed)"),
-            "s", "accepted t <= t_max (not in the paper)", ""));
-    v(field("xd_max", &S::xd_max, fields::non_negative_or_inf(), "rad",
-            "accepted |xd_i| <= xd_max_i (not in the paper)", ""));
-    v(field("xd_dot_max", &S::xd_dot_max, fields::non_negative_or_inf(), "rad/s",
-            "accepted |xd_dot_i| <= xd_dot_max_i (not in the paper)", ""));
-    v(field("xd_ddot_max", &S::xd_ddot_max, fields::non_negative_or_inf(), "rad/s^2",
-            "accepted |xd_ddot_i| <= xd_ddot_max_i (not in the paper)", ""));
+    auto f = fields::of<SafetyParamsT>(v);
+    f("tau_max", &SafetyParamsT::tau_max, fields::positive_or_inf(), "N m",
+      "per-joint torque limit |tau_i| <= tau_max_i (not in the paper)", "");
+    f("freeze_on_saturation", &SafetyParamsT::freeze_on_saturation, fields::any_bool(), "",
+      "freeze the adaptive laws while any joint saturates (not in the paper)", "");
+    f("fault_torque", &SafetyParamsT::fault_torque,
+      fields::one_of("one of the FaultTorque values"), "",
+      "torque a failed step returns: zero or the last good torque (not in the paper)", "");
+    f("q_min", &SafetyParamsT::q_min, fields::lower_end(), "rad",
+      "accepted q_i >= q_min_i (not in the paper)", "");
+    f("q_max", &SafetyParamsT::q_max,
+      fields::upper_end("q_min", ">= q_min and not -inf (+inf allowed)"), "rad",
+      "accepted q_i <= q_max_i (not in the paper)", "");
+    f("qd_max", &SafetyParamsT::qd_max, fields::non_negative_or_inf(), "rad/s",
+      "accepted |qd_i| <= qd_max_i (not in the paper)", "");
+    f("t_min", &SafetyParamsT::t_min, fields::lower_end(), "s",
+      "accepted t >= t_min (not in the paper)", "");
+    f("t_max", &SafetyParamsT::t_max,
+      fields::upper_end("t_min", ">= t_min and not -inf (+inf allowed)"), "s",
+      "accepted t <= t_max (not in the paper)", "");
+    f("xd_max", &SafetyParamsT::xd_max, fields::non_negative_or_inf(), "rad",
+      "accepted |xd_i| <= xd_max_i (not in the paper)", "");
+    f("xd_dot_max", &SafetyParamsT::xd_dot_max, fields::non_negative_or_inf(), "rad/s",
+      "accepted |xd_dot_i| <= xd_dot_max_i (not in the paper)", "");
+    f("xd_ddot_max", &SafetyParamsT::xd_ddot_max, fields::non_negative_or_inf(), "rad/s^2",
+      "accepted |xd_ddot_i| <= xd_ddot_max_i (not in the paper)", "");
   }
 };
 /// The 2-link arm's safety layer (the paper's n = 2).

@@ -83,26 +83,24 @@ struct SimSettingsT {
   /// fields were assigned does not matter.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using S = SimSettingsT;
-    v(field("dt", &S::dt, fields::range(0.0, false, kMaxDt, true,
-                                        "finite, > 0 and <= 3600 s (kMaxDt)"),
-            "s", "control period (not in the paper: it simulates continuous time)", ""));
+    auto f = fields::of<SimSettingsT>(v);
+    f("dt", &SimSettingsT::dt,
+      fields::range(0.0, false, kMaxDt, true, "finite, > 0 and <= 3600 s (kMaxDt)"), "s",
+      "control period (not in the paper: it simulates continuous time)", "");
     static_assert(kMaxSubsteps == 1000000, "the rule text below states kMaxSubsteps");
     static_assert(kMaxStep == 0.25e-3, "the meaning text below states kMaxStep");
-    v(field("substeps", &S::substeps, fields::int_range(0, kMaxSubsteps, "an int in [0, 1000000]"),
-            "1",
-            "RK4 steps of the plant per control period; 0: from the rate, the fewest with "
-            "dt/substeps <= 0.25 ms (kMaxStep; not in the paper)",
-            ""));
-    v(field("duration", &S::duration,
-            fields::at_least("dt", "finite, >= dt and at most 1e9 control periods "
-                                   "(duration/dt <= 1e9)"),
-            "s", "simulated time", "sec. 4")
-          .also(&S::periods_ok));
-    v(field("q0", &S::q0, fields::finite(), "rad", "initial joint angles q(0)", "sec. 4.1"));
-    v(field("qd0", &S::qd0, fields::finite(), "rad/s", "initial joint velocities qd(0)",
-            "sec. 4.1"));
+    f("substeps", &SimSettingsT::substeps,
+      fields::int_range(0, kMaxSubsteps, "an int in [0, 1000000]"), "1",
+      "RK4 steps of the plant per control period; 0: from the rate, the fewest with "
+      "dt/substeps <= 0.25 ms (kMaxStep; not in the paper)",
+      "");
+    f("duration", &SimSettingsT::duration,
+      fields::at_least("dt", "finite, >= dt and at most 1e9 control periods "
+                             "(duration/dt <= 1e9)"),
+      "s", "simulated time", "sec. 4", &SimSettingsT::periods_ok);
+    f("q0", &SimSettingsT::q0, fields::finite(), "rad", "initial joint angles q(0)", "sec. 4.1");
+    f("qd0", &SimSettingsT::qd0, fields::finite(), "rad/s", "initial joint velocities qd(0)",
+      "sec. 4.1");
   }
 };
 /// The paper's 2-link run.

@@ -23,13 +23,12 @@ struct ReferenceSampleT {
   /// The field list (fields.hpp): every entry finite.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using R = ReferenceSampleT;
-    v(field("xd", &R::xd, fields::finite(), "rad", "desired position x_d", "sec. 4"));
-    v(field("xd_dot", &R::xd_dot, fields::finite(), "rad/s", "desired velocity of x_d",
-            "sec. 4"));
-    v(field("xd_ddot", &R::xd_ddot, fields::finite(), "rad/s^2", "desired acceleration of x_d",
-            "sec. 4"));
+    auto f = fields::of<ReferenceSampleT>(v);
+    f("xd", &ReferenceSampleT::xd, fields::finite(), "rad", "desired position x_d", "sec. 4");
+    f("xd_dot", &ReferenceSampleT::xd_dot, fields::finite(), "rad/s", "desired velocity of x_d",
+      "sec. 4");
+    f("xd_ddot", &ReferenceSampleT::xd_ddot, fields::finite(), "rad/s^2",
+      "desired acceleration of x_d", "sec. 4");
   }
 };
 /// The paper's 2-link sample.
@@ -70,14 +69,14 @@ struct SinusoidReferenceT {
   /// The field list (fields.hpp): every entry finite.
   template <class V>
   static void visit_fields(V&& v) {
-    using fields::field;
-    using R = SinusoidReferenceT;
-    v(field("amplitude", &R::amplitude, fields::finite(), "rad", "amplitudes of x_d", "sec. 4"));
-    v(field("frequency", &R::frequency, fields::finite(), "rad/s", "frequencies of x_d",
-            "sec. 4"));
-    v(field("phase", &R::phase, fields::finite(), "rad", "phases of x_d ([0, pi/2]: x_d = "
-            "[sin t, cos t])", "sec. 4"));
-    v(field("offset", &R::offset, fields::finite(), "rad", "offsets of x_d", "sec. 4"));
+    auto f = fields::of<SinusoidReferenceT>(v);
+    f("amplitude", &SinusoidReferenceT::amplitude, fields::finite(), "rad", "amplitudes of x_d",
+      "sec. 4");
+    f("frequency", &SinusoidReferenceT::frequency, fields::finite(), "rad/s",
+      "frequencies of x_d", "sec. 4");
+    f("phase", &SinusoidReferenceT::phase, fields::finite(), "rad",
+      "phases of x_d ([0, pi/2]: x_d = [sin t, cos t])", "sec. 4");
+    f("offset", &SinusoidReferenceT::offset, fields::finite(), "rad", "offsets of x_d", "sec. 4");
   }
 };
 /// The paper's x_d = [sin t, cos t] (sec. 4).

@@ -21,8 +21,9 @@ struct ZeroParamsT {
   /// The field list (fields.hpp): the safety group only.
   template <class V>
   static void visit_fields(V&& v) {
-    v(fields::group("safety", &ZeroParamsT::safety,
-                    "accepted measurement ranges (defaults: finiteness only; not in the paper)", ""));
+    fields::of<ZeroParamsT>(v).group(
+        "safety", &ZeroParamsT::safety,
+        "accepted measurement ranges (defaults: finiteness only; not in the paper)", "");
   }
 };
 /// The 2-link arm's.

@@ -14,12 +14,12 @@ import numpy as np
 
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
-from armctl.reference.disturbance_observer import DisturbanceObserverParams
-from armctl.reference.dynamics import Model, coriolis, gravity, inertia, joint_vector
+from armctl.reference.disturbance_observer import DisturbanceObserverParams, observer_group
+from armctl.reference.dynamics import Model, coriolis, gravity, inertia
 from armctl.reference.fields import _as_array
 from armctl.reference.model import ArmParams, default_nominal
 from armctl.reference.rbf_network import RbfNetwork
-from armctl.reference.safety import JOINTS_MATCH, SafetyParams
+from armctl.reference.safety import SafetyParams, safety_group
 from armctl.reference.trajectory import ReferenceSample
 
 _INF = math.inf
@@ -70,12 +70,8 @@ class BacksteppingParams(fl.Validated):
                                 "projection of W_hat (not in the paper)")
     W_bound: float = fl.real(_INF, "1", "box half-width / ball radius of W_hat", _OFF,
                              allow_inf=True, min=0.0, min_inclusive=False)
-    observer: DisturbanceObserverParams = fl.group(
-        DisturbanceObserverParams, DisturbanceObserverParams,
-        "lumped-disturbance observer (off by default; not in the paper)")
-    safety: SafetyParams = fl.group(SafetyParams, SafetyParams,
-                                    "torque limits and measurement ranges (not in the paper)",
-                                    extra=JOINTS_MATCH)
+    observer: DisturbanceObserverParams = observer_group()
+    safety: SafetyParams = safety_group()
 
     def _prepare(self) -> None:
         if self.W_hat0 is None and isinstance(self.network, RbfNetwork):
@@ -204,10 +200,6 @@ class BacksteppingController(Controller):
         ``true_arm``: the plant, any model with the nominal model's joint count.
         Returns mu, shape (n,) (t unused).
         """
-        q = joint_vector("q", q, self.n)
-        qd = joint_vector("qd", qd, self.n)
-        nom = self.params.nominal
+        q, qd, d = self._model_error(true_arm, q, qd, with_inertia=False)
         _, _, alpha, alpha_dot = self._errors(q, qd, ref)
-        delta_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)
-        delta_g = gravity(true_arm, q) - gravity(nom, q)
-        return -delta_c @ alpha - delta_g - inertia(true_arm, q) @ alpha_dot
+        return -d.C @ alpha - d.G - inertia(true_arm, q) @ alpha_dot

@@ -10,7 +10,7 @@ import numpy as np
 
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
-from armctl.reference.dynamics import coriolis, gravity, inertia, joint_vector
+from armctl.reference.dynamics import coriolis, gravity, inertia
 from armctl.reference.model import ArmParams
 from armctl.reference.pd_controller import ForModel, baseline_fields
 from armctl.reference.safety import SafetyParams
@@ -61,11 +61,6 @@ class ComputedTorqueController(Controller):
     ):
         """The model error ``mu = -dM v - dC qd - dG`` (``dX = X(true) - X(nominal)``), so
         that ``M (e_ddot + kd e_dot + kp e) = mu - f``; shape (n,)."""
-        q = joint_vector("q", q, self.n)
-        qd = joint_vector("qd", qd, self.n)
-        nom = self.params.nominal
+        q, qd, d = self._model_error(true_arm, q, qd)
         _, _, v = self._command(q, qd, ref)
-        d_m = inertia(true_arm, q) - inertia(nom, q)
-        d_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)
-        d_g = gravity(true_arm, q) - gravity(nom, q)
-        return -d_m @ v - d_c @ qd - d_g
+        return -d.M @ v - d.C @ qd - d.G

@@ -25,7 +25,7 @@ import numpy as np
 
 from armctl import _limits
 from armctl.reference.disturbance_observer import observer_initial, observer_update
-from armctl.reference.dynamics import joint_vector
+from armctl.reference.dynamics import joint_vector, model_error
 from armctl.reference.fields import _scalar
 from armctl.reference.trajectory import ReferenceSample, _raw_sample
 
@@ -126,6 +126,15 @@ class Controller:
         self.saturated = saturated
         self._internals = self._internals_of(ctx)
         return "ok", tau
+
+    def _model_error(self, true_arm, q, qd, *, with_inertia: bool = True):
+        """``(q, qd, d)``: q and qd checked as joint vectors (n,) and ``d`` the model error
+        dM, dC, dG of the plant ``true_arm`` against ``params.nominal`` at (q, qd)
+        (:func:`armctl.reference.dynamics.model_error`), for ``lumped_uncertainty``."""
+        q = joint_vector("q", q, self.n)
+        qd = joint_vector("qd", qd, self.n)
+        return q, qd, model_error(true_arm, self.params.nominal, q, qd,
+                                  with_inertia=with_inertia)
 
     def _torque(self, t, q, qd, ref: ReferenceSample):
         """The law's torque with the current estimates, and what ``_adapt`` and

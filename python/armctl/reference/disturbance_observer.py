@@ -57,3 +57,9 @@ def observer_update(p: DisturbanceObserverParams, obs: dict, nom, q, qd,
         nxt["d_hat"] = np.clip(obs["d_hat"] + gamma * (d_bar - obs["d_hat"]), -p.d_max, p.d_max)
     nxt["p_prev"], nxt["g_prev"], nxt["primed"] = p_k, g_k, True
     return nxt
+
+
+def observer_group():
+    """The ``observer`` field of an adaptive controller's params (FV and backstepping)."""
+    return fl.group(DisturbanceObserverParams, DisturbanceObserverParams,
+                    "lumped-disturbance observer (off by default; not in the paper)")

@@ -95,6 +95,16 @@ def dynamics_terms(model, q, qd) -> DynamicsTerms:
     return model.dynamics_terms(q, qd)
 
 
+def model_error(true_arm, nominal, q, qd, *, with_inertia: bool = True) -> DynamicsTerms:
+    """``dX = X(true_arm) - X(nominal)`` for X = M(q), C(q, qd), G(q): what the lumped
+    uncertainties of (5), (17) and of the computed-torque baseline are made of (shapes as in
+    :class:`DynamicsTerms`; ``M`` is None with ``with_inertia=False``, for a caller that needs
+    only dC and dG). q [rad], qd [rad/s], shape (n,)."""
+    d_m = inertia(true_arm, q) - inertia(nominal, q) if with_inertia else None
+    return DynamicsTerms(d_m, coriolis(true_arm, q, qd) - coriolis(nominal, q, qd),
+                         gravity(true_arm, q) - gravity(nominal, q))
+
+
 def min_inertia_eigenvalue(model) -> float:
     """lambda_min of M over the joint range (closed form: exact; PinModel: sampled)."""
     return float(model.min_inertia_eigenvalue())

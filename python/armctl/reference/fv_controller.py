@@ -16,20 +16,19 @@ import numpy as np
 from armctl import _limits
 from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
-from armctl.reference.disturbance_observer import DisturbanceObserverParams
+from armctl.reference.disturbance_observer import DisturbanceObserverParams, observer_group
 from armctl.reference.dynamics import (
     Model,
     coriolis,
     gravity,
     inertia,
     is_model,
-    joint_vector,
     min_inertia_eigenvalue,
 )
 from armctl.reference.fields import _require_positive
 from armctl.reference.model import ArmParams, default_nominal
 from armctl.reference.rbf_network import RbfNetwork
-from armctl.reference.safety import JOINTS_MATCH, SafetyParams
+from armctl.reference.safety import SafetyParams, safety_group
 from armctl.reference.trajectory import ReferenceSample
 
 _INF = math.inf
@@ -133,12 +132,8 @@ class FVParams(fl.Validated):
         _INF, "N m s/rad", "cap on the small-||s|| gain (2 theta^2 + a^2 phi^2)/o", _OFF,
         min=0.0, min_inclusive=False, allow_inf=True,
         extra=("<= the hardened cap while hardened_dt > 0", _cap_not_stale))
-    observer: DisturbanceObserverParams = fl.group(
-        DisturbanceObserverParams, DisturbanceObserverParams,
-        "lumped-disturbance observer (off by default; not in the paper)")
-    safety: SafetyParams = fl.group(SafetyParams, SafetyParams,
-                                    "torque limits and measurement ranges (not in the paper)",
-                                    extra=JOINTS_MATCH)
+    observer: DisturbanceObserverParams = observer_group()
+    safety: SafetyParams = safety_group()
     hardened_dt: float = fl.real(0.0, "s", "the control period of the hardened preset (0: not "
                                  "the preset; not in the paper)", _OFF, min=0.0,
                                  max=_limits.MAX_DT)
@@ -286,11 +281,6 @@ class FVController(Controller):
         ``true_arm``: the plant, any model with the nominal model's joint count.
         Returns mu_bar, shape (n,) (t unused).
         """
-        q = joint_vector("q", q, self.n)
-        qd = joint_vector("qd", qd, self.n)
-        nom = self.params.nominal
+        q, qd, d = self._model_error(true_arm, q, qd)
         _, _, s, L = self._filtered(q, qd, ref)
-        delta_m = inertia(true_arm, q) - inertia(nom, q)
-        delta_c = coriolis(true_arm, q, qd) - coriolis(nom, q, qd)
-        delta_g = gravity(true_arm, q) - gravity(nom, q)
-        return -delta_c @ qd - delta_g + delta_c @ s + delta_m @ L
+        return -d.C @ qd - d.G + d.C @ s + d.M @ L

@@ -12,7 +12,7 @@ from armctl.reference import fields as fl
 from armctl.reference.controller import Controller
 from armctl.reference.dynamics import Model, gravity, joint_vector
 from armctl.reference.model import ArmParams, default_nominal
-from armctl.reference.safety import JOINTS_MATCH, SafetyParams
+from armctl.reference.safety import SafetyParams, safety_group
 from armctl.reference.trajectory import ReferenceSample
 
 
@@ -25,8 +25,7 @@ def baseline_fields(kp: float, kp_unit: str, kd: float, kd_unit: str, model: str
         fl.per_joint(kd, kd_unit, "derivative gain, per joint (not in the paper)", "", min=0.0),
         fl.group(default_nominal, ArmParams, f"the known model ({model}; 60 %)", "sec. 4",
                  accepts=Model),
-        fl.group(SafetyParams, SafetyParams,
-                 "torque limits and measurement ranges (not in the paper)", extra=JOINTS_MATCH),
+        safety_group(),
     )
 
 

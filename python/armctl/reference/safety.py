@@ -114,3 +114,10 @@ class SafetyParams(fl.Validated):
 #: The extra rule of a controller's safety group: one limit per joint of its nominal model.
 JOINTS_MATCH = ("with limits of shape (n,), n the nominal model's joint count",
                 lambda v, p: v.n == int(getattr(p.nominal, "dof", 2)))
+
+
+def safety_group():
+    """The ``safety`` field of a controller's params (every controller's, C++ ``safety`` of
+    its visit_fields): the safety layer, its limits one per joint of the nominal model."""
+    return fl.group(SafetyParams, SafetyParams,
+                    "torque limits and measurement ranges (not in the paper)", extra=JOINTS_MATCH)
