@@ -79,7 +79,7 @@ STUDY_BAD = {
     "runs": BAD_INT + [0, -1, 1e20, S.MAX_RUNS + 1, HUGE_INT],
     "seed": BAD_INT + [-1, 2**129],
     "duration": BAD_POSITIVE + [1e308],
-    "substeps": BAD_INT + [0, -2, 2_000_000],
+    "substeps": BAD_INT + [-1, -2, 2_000_000],  # 0: from the rate, as armctl.simulate
     "implementation": BAD_CHOICE[:-1],
     "t_from": BAD_NUMBER + [-1.0, 1e9],
     "bound": BAD_NUMBER + [-1.0],
@@ -381,7 +381,7 @@ _SWEEP_OPTS = {
     "--runs": ("runs", ["0", "-1", "2.5", "1e20", "1000000000"]),
     "--seed": ("seed", ["-1", "x", "1.5"]),
     "--workers": ("workers", ["0", "-1", "x", "100000"]),
-    "--substeps": ("substeps", ["0", "-3", "2.5", "2000000"]),
+    "--substeps": ("substeps", ["-1", "-3", "2.5", "2000000"]),  # 0: from the rate
     "--duration": ("duration", ["0", "-1", "nan", "inf", "1e9"]),
     "--t-from": ("t_from", ["-1", "nan", "100"]),
     "--controllers": ("controllers", ["nope", "pd,pd", ",", "pd,nope"]),

@@ -308,7 +308,7 @@ def test_journal_row_of_a_foreign_run_is_refused(capsys, tmp_path):
     (["--workers", "0"], ("--workers",)),
     (["--known-fraction", "0"], ("parameters.known_fraction", "(0, 1]")),
     (["--known-fraction", "0:1:3"], ("parameters.known_fraction",)),
-    (["--substeps", "0"], ("substeps",)),
+    (["--substeps", "-1"], ("substeps",)),  # 0 is the rate rule, accepted
     (["--runs", "0", "--mode", "random"], ("runs",)),
     (["--runs", "1000000000", "--mode", "random"], ("runs", str(S.MAX_RUNS))),
     (["--duration", "inf"], ("duration",)),
