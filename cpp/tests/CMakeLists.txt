@@ -78,3 +78,7 @@ if(TARGET armctl::pinocchio AND ARMCTL_PANDA_URDF)
   armctl_add_test(test_mcw_laws NO_MALLOC LINK armctl::pinocchio
                   DEFINES "ARMCTL_PANDA_URDF=\"${ARMCTL_PANDA_URDF}\"")
 endif()
+
+# test_warm_up (doctest): armctl::warm_up (warm_up.hpp) leaves the live controller bit for bit
+# untouched, really steps the scratch, and allocates nothing (every malloc counted).
+armctl_add_test(test_warm_up)
