@@ -41,7 +41,7 @@ namespace armctl {
 /// sleeping, e.g. spinning on the clock: a sleep would idle the CPU again). The warm-up does
 /// not make the step cheaper; it moves the cold misses out of the measurement → torque latency
 /// into the slack before the deadline. W must cover the warm-up's own cold cost plus the
-/// wake-up jitter of the sleep (examples/rt_loop: --warm-up-us, default 50).
+/// wake-up jitter of the sleep (examples/rt_loop: --warm-up-us, default 100).
 template <class Ctrl, class Vector, class Reference>
 inline Status warm_up(const Ctrl& live, Ctrl& scratch, double t, const Vector& q,
                       const Vector& qd, const Reference& ref, double dt) noexcept {
