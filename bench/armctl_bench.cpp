@@ -10,8 +10,10 @@
 //   presets    every controller and preset at N = 7 (backstepping, FV, FV + observer, hardened
 //              FV with and without its observer, backstepping + observer, PD, computed torque)
 //              and an empty function through the same harness (the floor), each timed per call
-//              hot (back to back) and cold (after a 1 ms sleep as in examples/rt_loop, or after
-//              evicting L1 and L2); --presets-only runs this group alone
+//              hot (back to back, alternating with a busy loop of the step's median duration:
+//              the matched floor) and cold (after a 1 ms sleep as in examples/rt_loop, after
+//              the same sleep with a warm-up in the slack, or after evicting L1 and L2);
+//              --presets-only runs this group alone
 // and counts heap allocations (a replaced global operator new) inside every timed region.
 //
 // Method. A steady_clock read costs ~15-30 ns, comparable to what is timed, so two estimators:
@@ -354,18 +356,15 @@ int main(int argc, char** argv) {
   {  // every preset, every mode; modes interleaved per preset, presets in a fixed order
     std::size_t idx = 0;
     for_each_preset([&](const auto& proto, const char* name) {
-      for (Mode mode : {Mode::hot, Mode::sleep, Mode::evict}) {
+      for (Mode mode : {Mode::hot, Mode::sleep, Mode::sleep_warm, Mode::evict}) {
         const std::size_t n = mode == Mode::hot     ? cfg.preset_hot
-                              : mode == Mode::sleep ? cfg.preset_sleep
-                                                    : cfg.preset_evict;
+                              : mode == Mode::evict ? cfg.preset_evict
+                                                    : cfg.preset_sleep;
         PresetResult r = bench_preset(in, proto, name, mode, n);
         if (round == 0) {
           presets.push_back(std::move(r));
         } else {
-          PresetResult& acc = presets[idx];
-          acc.raw.insert(acc.raw.end(), r.raw.begin(), r.raw.end());
-          acc.allocations += r.allocations;
-          acc.calls += r.calls;
+          pool_preset(presets[idx], std::move(r));
         }
         ++idx;
       }
@@ -430,10 +429,7 @@ int main(int argc, char** argv) {
   }  // rounds
   for (Measurement& m : all) finalize(m);
   for (LoopResult& l : loops) l.ms = stats(l.ms_raw);
-  for (PresetResult& r : presets) {
-    r.s = stats(r.raw);
-    std::vector<double>().swap(r.raw);
-  }
+  for (PresetResult& r : presets) finalize_preset(r);
   std::vector<Measurement>& ms = all;
 
   std::ostringstream js;
