@@ -6,6 +6,7 @@ build."""
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -60,7 +61,12 @@ TABLE_SECTIONS = {
         "`examples/rt_loop` beside the floor",
         "Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
         "step, 4 RK4 substeps of the plant) with the empty function for the same time, then "
-        "with the controller; µs. Setup: {setup}.",
+        "with the controller; µs. In both runs blocks of 250 periods alternate between the "
+        "plain loop and the warm-up mode (`--warm-up-us`, default 100: sleep to the deadline "
+        "− 100 µs, `armctl::warm_up` on a scratch copy of the controller with the last sample, "
+        "spin on the clock to the deadline, then the timed step), so both modes see the same "
+        "machine for the same time; the warm-up mode's wake-up jitter is measured after the "
+        "spin. Setup: {setup}.",
         ["controller", "what", "p50", "p99", "p99.9", "max"]),
 }
 
@@ -96,19 +102,28 @@ def _closed_loop_rows(cls: list[dict]) -> list[list[str]]:
 
 
 def _rt_loop_rows(rtl: list[dict]) -> list[list[str]]:
-    """The cells of the rt_loop table: per controller its jitter, step and floor quantiles."""
+    """The cells of the rt_loop table: per controller its jitter, step and floor quantiles, in
+    the plain mode and (when run) in the warm-up mode, and the warm-up's own cost."""
     what = (("jitter", "wake-up jitter (wake − deadline)"),
             ("floor_jitter", "wake-up jitter, floor run"), ("step", "step time"),
             ("floor_step", "empty step time (floor)"), ("step_minus_floor", "step − floor"))
     rows = []
     for r in rtl:
         name = "FV, hardened preset" if r["controller"] == "fv" else r["controller"]
-        for key, label in what:
-            q = r.get(key)
-            if q:
-                nd = 2 if "jitter" in key else 3
-                rows.append([name, label, *(fmt(q.get(k), nd)
-                                            for k in ("p50", "p99", "p99.9", "max"))])
+        for prefix, mode in (("", "plain: "), ("warm_", "warm-up: ")):
+            for key, label in what:
+                q = r.get(prefix + key)
+                if q:
+                    nd = 2 if "jitter" in key else 3
+                    rows.append([name, mode + label, *(fmt(q.get(k), nd)
+                                                       for k in ("p50", "p99", "p99.9", "max"))])
+        q = r.get("warm_up_cost")
+        if q:
+            late = r.get("warm_late")
+            rows.append([name, "warm-up: the warm-up's own cost"
+                         + (f" (ended after the deadline in {late[0]} of {late[1]} periods)"
+                            if late else ""),
+                         *(fmt(q.get(k), 3) for k in ("p50", "p99", "p99.9", "max"))])
     return rows
 
 
@@ -128,7 +143,8 @@ PRESET_LABELS = {
     "pd": "PD",
     "computed_torque": "computed torque",
 }
-MODE_LABELS = {"hot": "hot", "sleep": "cold: 1 ms sleep", "evict": "cold: L1+L2 evicted"}
+MODE_LABELS = {"hot": "hot", "sleep": "cold: 1 ms sleep",
+               "sleep_warm": "cold: 1 ms sleep + warm-up", "evict": "cold: L1+L2 evicted"}
 
 
 def run_cachegrind(build_dir: Path, presets=("backstepping", "fv", "fv_hardened", "pd",
@@ -186,10 +202,17 @@ def run_rt_loop(build_dir: Path, seconds: float = 3.0) -> list[dict]:
 
 
 def parse_rt_loop(text: str, ctrl: str, returncode: int = 0) -> dict:
+    """rt_loop's output as a dict: per quantile line a dict p50/p99/p99.9/max (µs) under its
+    key; the warm-up mode's lines under the same keys prefixed `warm_`, the warm-up's cost
+    under `warm_up_cost`, and how often it ended after the deadline as `warm_late` = [late,
+    periods]."""
     row: dict = {"controller": ctrl, "returncode": returncode, "setup": []}
     keys = {"period jitter (wake-up - deadline)": "jitter", "step time": "step",
             "floor: period jitter with the empty step": "floor_jitter",
             "floor: empty step time": "floor_step", "step time minus floor": "step_minus_floor"}
+    keys.update({"warm-up mode: " + k: "warm_" + v for k, v in list(keys.items())})
+    keys["warm-up mode: warm-up cost"] = "warm_up_cost"
+    late = re.compile(r"warm-up mode: warm-up ended after the deadline in (\d+) of (\d+)")
     for line in text.splitlines():
         if line.startswith(("mlockall", "SCHED_FIFO", "real-time", "vector kernels")):
             row["setup"].append(line.strip())
@@ -197,6 +220,9 @@ def parse_rt_loop(text: str, ctrl: str, returncode: int = 0) -> dict:
             if line.startswith(prefix + " us:"):
                 parts = line.split("us:", 1)[1].split()
                 row[key] = {parts[i]: float(parts[i + 1]) for i in range(0, len(parts) - 1, 2)}
+        m = late.match(line)
+        if m:
+            row["warm_late"] = [int(m.group(1)), int(m.group(2))]
         if line.startswith("result:"):
             row["result"] = line.split(":", 1)[1].strip()
     return row
@@ -225,8 +251,9 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
         w(f"#### {title}")
         w("")
         w("| controller | bytes | mode | calls | p50 | p99 | p99.99 | max | p50 − floor "
-          "| p99 − floor | p99.99 − floor | allocations |")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| p99 − floor | p99.99 − floor | matched floor p50 | p99 − matched | "
+          "p99.99 − matched | allocations |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for ctrl in PRESET_LABELS:
             for mode in MODE_LABELS:
                 p = got.get((ctrl, mode))
@@ -235,11 +262,23 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
                 s, f = p["single"], got[("empty", mode)]["single"]
                 diff = ("–", "–", "–") if ctrl == "empty" else tuple(
                     fmt(s[k] - f[k]) for k in ("median_ns", "p99_ns", "p9999_ns"))
+                mf = p.get("matched_floor")
+                md = ("–", "–", "–") if not mf or ctrl == "empty" else (
+                    fmt(mf["median_ns"]), fmt(s["p99_ns"] - mf["p99_ns"]),
+                    fmt(s["p9999_ns"] - mf["p9999_ns"]))
                 w(f"| {PRESET_LABELS[ctrl]} | {p['object_bytes']} | {MODE_LABELS[mode]} | "
                   f"{p['calls']:,} | {fmt(s['median_ns'])} | {fmt(s['p99_ns'])} | "
                   f"{fmt(s['p9999_ns'])} | {fmt(s['max_ns'])} | {diff[0]} | {diff[1]} | "
-                  f"{diff[2]} | {p['allocations']} |")
+                  f"{diff[2]} | {md[0]} | {md[1]} | {md[2]} | {p['allocations']} |")
         w("")
+        warm = [(c, got[(c, "sleep_warm")]) for c in PRESET_LABELS
+                if c != "empty" and "warm_up" in got.get((c, "sleep_warm"), {})]
+        if warm:
+            w(f"The warm-up's own cost in the `{MODE_LABELS['sleep_warm']}` rows (timed apart, "
+              "in the slack, ns; it replaces the step's cold misses there): "
+              + "; ".join(f"{PRESET_LABELS[c]} p50 {fmt(p['warm_up']['median_ns'])}, p99 "
+                          f"{fmt(p['warm_up']['p99_ns'])}" for c, p in warm) + ".")
+            w("")
 
     if not cpp.get("presets"):
         return
@@ -254,9 +293,24 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
       "by line (the L3 this VM reports, 480 MiB, is too large to evict per call). The **floor** "
       "is an empty function (same signature, not inlined) through the same harness, mode and "
       "scheduling in the same run; `− floor` columns subtract the floor's quantile from the "
-      "step's. `bytes` = `sizeof` the controller object (parameters, state, last output). With "
-      "a few thousand cold samples the p99.99 is close to the maximum: read it as an upper "
-      "figure.")
+      "step's. **cold: 1 ms sleep + warm-up** = the same 1 ms deadlines, but the thread "
+      "sleeps to the deadline − 100 µs, runs `armctl::warm_up` (`armctl/warm_up.hpp`: a "
+      "scratch copy of the controller stepped on the last sample, result discarded; the live "
+      "controller is only read), spins on the clock to the deadline and only then times the "
+      "step — what `examples/rt_loop --warm-up-us` does. The warm-up does not make the step "
+      "cheaper: it moves the cold misses out of the measurement → torque latency into the "
+      "slack before the deadline, at the cost stated under each table. **Matched floor** "
+      "(hot rows): a busy loop of dependent integer multiply-adds (no memory traffic, not "
+      "inlined), calibrated in the same run to the step's median, called right after every "
+      "step (A B A B) so both see the same interruptions. The empty floor (~20 ns) answers "
+      "\"what does the harness cost\"; an interrupt lands inside a call with a probability "
+      "that grows with the call's duration, so a 100 ns step collects interruptions a 20 ns "
+      "call mostly escapes, and its `− floor` tail counts them as the step's. The matched "
+      "floor collects the same share, so `− matched` is what the step adds beyond any call of "
+      "its length (cache or TLB misses, branch mispredictions, its own data); a negative value "
+      "means the busy loop's tail was the larger. `bytes` = `sizeof` the controller object "
+      "(parameters, state, last output). With a few thousand cold samples the p99.99 is close "
+      "to the maximum: read it as an upper figure.")
     w("")
     table(cpp, "Default scheduler (CFS), shared machine")
     if rt:
@@ -266,14 +320,27 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
             worst = max(((p["single"]["p9999_ns"] - got[("empty", m)]["single"]["p9999_ns"], c, m)
                          for (c, m), p in got.items() if c != "empty" and m == "hot"),
                         default=None)
+            worst_m = max(((p["single"]["p9999_ns"] - p["matched_floor"]["p9999_ns"], c)
+                           for (c, m), p in got.items()
+                           if c != "empty" and m == "hot" and p.get("matched_floor")),
+                          default=None)
             fv_cold = got.get(("fv_hardened", "sleep"))
+            fv_warm = got.get(("fv_hardened", "sleep_warm"))
             if worst:
                 w(f"Under SCHED_FIFO, hot, the largest p99.99 − floor is {fmt(worst[0])} ns "
                   f"({PRESET_LABELS[worst[1]]}; the issue's bound: ≤ 200 ns "
                   f"{'— met' if worst[0] <= 200 else '— **not met**'}). "
+                  + (f"Against each step's matched floor the largest p99.99 difference is "
+                     f"{fmt(worst_m[0])} ns ({PRESET_LABELS[worst_m[1]]}; "
+                     f"{'≤' if worst_m[0] <= 200 else '>'} 200 ns). " if worst_m else "")
                   + (f"The hardened FV's cold (sleep) p50 here is "
-                     f"{fmt(fv_cold['single']['median_ns'])} ns (bound for rt_loop: ≤ 300 ns)."
-                     if fv_cold else ""))
+                     f"{fmt(fv_cold['single']['median_ns'])} ns (bound for rt_loop: ≤ 300 ns)"
+                     if fv_cold else "")
+                  + (f"; after a warm-up in the slack it is "
+                     f"{fmt(fv_warm['single']['median_ns'])} ns "
+                     f"({'met' if fv_warm['single']['median_ns'] <= 300 else 'not met'}), the "
+                     f"warm-up itself costing {fmt(fv_warm['warm_up']['median_ns'])} ns before "
+                     "the deadline." if fv_warm and fv_warm.get("warm_up") else "."))
                 w("")
 
     cg = extra.get("cachegrind")
@@ -320,7 +387,15 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
       "as well. Sleep-mode p50 minus hot p50 (floor subtracted in both), ns: "
       + ", ".join(f"{PRESET_LABELS[c]} {fmt(dd(c, 'sleep') - dd(c, 'hot'))}"
                   for c in PRESET_LABELS if c != "empty" and (c, "sleep") in got)
-      + ". The baselines, with about a third of the adaptive laws' code, lose a fraction of "
+      + (". After the same sleep with a warm-up in the slack (`cold: 1 ms sleep + warm-up`), "
+         "p50 minus hot p50 (floor subtracted in both), ns: "
+         + ", ".join(f"{PRESET_LABELS[c]} {fmt(dd(c, 'sleep_warm') - dd(c, 'hot'))}"
+                     for c in PRESET_LABELS if c != "empty" and (c, "sleep_warm") in got)
+         + " — the part of the cold loss that a step on a copy, 100 µs earlier, brings back "
+         "(code, iTLB, predictors and the object's data); what remains is what the spin to "
+         "the deadline and the new sample's input lines cost."
+         if any(m == "sleep_warm" for _, m in got) else ".")
+      + " The baselines, with about a third of the adaptive laws' code, lose a fraction of "
       "what the adaptive laws lose; among the adaptive presets the loss does not follow the "
       "footprint closely and moves between runs. Shrinking the cold step therefore means less "
       "code on the step's path (fewer separate checks, the observer fused into the step) more "

@@ -242,14 +242,18 @@ int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt,
   const LoopStats r = run_loop(ctrl, seconds, rate, warm_ns);
   std::printf("controller: %s, rate %.0f Hz, %ld periods\n", name, rate,
               std::lround(seconds * rate));
-  if (warm_ns > 0) {
+  const bool warm = warm_ns > 0 && r.periods[1] > 0;  // (runs under 250 periods: plain only)
+  if (warm) {
     std::printf("warm-up: %.1f us before the deadline, then spin to it; plain and warm-up "
                 "blocks of %ld periods alternate (%ld plain, %ld warm-up periods)\n",
                 double(warm_ns) * 1e-3, kBlock, r.periods[0], r.periods[1]);
+  } else if (warm_ns > 0) {
+    std::printf("warm-up: %.1f us, but the run is shorter than two blocks of %ld periods: "
+                "plain mode only\n", double(warm_ns) * 1e-3, kBlock);
   } else {
     std::printf("warm-up: off\n");
   }
-  for (int m = 0; m < (warm_ns > 0 ? 2 : 1); ++m) {
+  for (int m = 0; m < (warm ? 2 : 1); ++m) {
     const std::string p = m ? "warm-up mode: " : "";
     print_quantiles((p + "period jitter (wake-up - deadline)").c_str(), r.jitter[m], 2);
     print_quantiles((p + "step time").c_str(), r.step[m], 3);
@@ -259,7 +263,7 @@ int run(Ctrl& ctrl, const char* name, double seconds, double rate, bool want_rt,
       print_quantiles((p + "step time minus floor").c_str(), minus(r.step[m], f.step[m]), 3);
     }
   }
-  if (warm_ns > 0) {
+  if (warm) {
     print_quantiles("warm-up mode: warm-up cost", r.warm, 3);
     std::printf("warm-up mode: warm-up ended after the deadline in %ld of %ld periods\n",
                 r.warm_late, r.periods[1]);

@@ -348,13 +348,26 @@ PRESETS = ("empty", "backstepping", "fv", "fv_observer", "fv_hardened", "fv_hard
 
 def test_cpp_bench_times_every_preset_hot_and_cold_beside_the_floor(cpp_bench):
     got = {(p["controller"], p["mode"]): p for p in cpp_bench["presets"]}
-    assert set(got) == {(c, m) for c in PRESETS for m in ("hot", "sleep", "evict")}
+    assert set(got) == {(c, m) for c in PRESETS for m in ("hot", "sleep", "sleep_warm", "evict")}
     for p in got.values():
         s = p["single"]
         assert 0 < s["min_ns"] <= s["median_ns"] <= s["p99_ns"] <= s["p9999_ns"] <= s["max_ns"]
         assert s["samples"] == p["calls"] > 0
         assert p["allocations"] == 0, p
         assert p["object_bytes"] > 0
+        # the matched floor exists for the hot rows only, the warm-up's cost for sleep_warm only
+        assert ("matched_floor" in p) == (p["mode"] == "hot"), p
+        assert ("warm_up" in p) == (p["mode"] == "sleep_warm"), p
+    for c in PRESETS:
+        h, sw = got[(c, "hot")], got[(c, "sleep_warm")]
+        _check_stats(h["matched_floor"])
+        assert h["matched_floor"]["samples"] == h["calls"]  # one busy-loop call per step (A B)
+        assert len(h["matched_floor_iterations"]) == cpp_bench["rounds"]
+        # a step does work, so its matched busy loop has iterations; the empty step needs none
+        assert all(k > 0 for k in h["matched_floor_iterations"]) or c == "empty", h
+        _check_stats(sw["warm_up"])
+        assert sw["warm_up"]["samples"] == sw["calls"]
+        assert sw["warm_up_lead_ns"] > 0
     assert cpp_bench["evict_bytes"] > 0
     assert got[("fv", "hot")]["nodes"] == 7 and got[("pd", "hot")]["nodes"] == 0
 
@@ -365,14 +378,27 @@ def test_rt_loop_prints_the_floor_beside_the_step(cpp_bench):
     mr = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mr)
     exe = Path(cpp_bench["_build_dir"]) / "bench" / "armctl_rt_loop"
-    p = subprocess.run([str(exe), "--seconds", "0.2", "--no-rt", "--controller", "fv"],
+    # 600 periods: plain blocks 0-249 and 500-599, warm-up block 250-499
+    p = subprocess.run([str(exe), "--seconds", "0.6", "--no-rt", "--controller", "fv"],
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stdout + p.stderr
     row = mr.parse_rt_loop(p.stdout, "fv", p.returncode)
     assert row["result"] == "ok"
     for key in ("jitter", "step", "floor_jitter", "floor_step", "step_minus_floor"):
-        q = row[key]
-        assert set(q) == {"p50", "p99", "p99.9", "max"}, (key, q)
+        for k in (key, "warm_" + key):
+            q = row[k]
+            assert set(q) == {"p50", "p99", "p99.9", "max"}, (k, q)
+    assert set(row["warm_up_cost"]) == {"p50", "p99", "p99.9", "max"}
+    assert row["warm_late"][1] == 250 and 0 <= row["warm_late"][0] <= 250
+    assert "(350 plain, 250 warm-up periods)" in p.stdout
+    # the warm-up only reads the live controller: the tracking error is the same without it
+    q = subprocess.run([str(exe), "--seconds", "0.6", "--no-rt", "--controller", "fv",
+                        "--warm-up-us", "0", "--no-floor"], capture_output=True, text=True,
+                       timeout=60)
+    assert q.returncode == 0 and "warm-up: off" in q.stdout, q.stdout
+    assert "warm-up mode" not in q.stdout
+    err = [ln for ln in p.stdout.splitlines() if ln.startswith("max |e|")]
+    assert err and err == [ln for ln in q.stdout.splitlines() if ln.startswith("max |e|")]
     assert row["step"]["p50"] - row["floor_step"]["p50"] == pytest.approx(
         row["step_minus_floor"]["p50"], abs=2e-3)
     assert 0 < row["floor_step"]["p50"] <= row["floor_step"]["max"]
