@@ -391,9 +391,11 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
          "p50 minus hot p50 (floor subtracted in both), ns: "
          + ", ".join(f"{PRESET_LABELS[c]} {fmt(dd(c, 'sleep_warm') - dd(c, 'hot'))}"
                      for c in PRESET_LABELS if c != "empty" and (c, "sleep_warm") in got)
-         + " — the part of the cold loss that a step on a copy, 100 µs earlier, brings back "
-         "(code, iTLB, predictors and the object's data); what remains is what the spin to "
-         "the deadline and the new sample's input lines cost."
+         + " — a step on a copy 100 µs earlier brings back most of the cold loss (code, "
+         "iTLB, predictors and the object's data). What remains was not traced: part of it is "
+         "the new sample's input lines, read inside the timed region here (a quick run that "
+         "copied the input before the timed region removed about 50 ns of it); the rest may "
+         "be the spin's own code and whatever the hypervisor does right after a wake-up."
          if any(m == "sleep_warm" for _, m in got) else ".")
       + " The baselines, with about a third of the adaptive laws' code, lose a fraction of "
       "what the adaptive laws lose; among the adaptive presets the loss does not follow the "
@@ -424,6 +426,18 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
         title, intro, header = TABLE_SECTIONS["rt_loop"]
         setup = "; ".join(rtl[0].get("setup", []))
         table_section(w, title, intro.format(setup=setup), header, _rt_loop_rows(rtl))
+        fv = next((r for r in rtl if r["controller"] == "fv"), {})
+        if fv.get("step") and fv.get("warm_step"):
+            p50, warm = fv["step"]["p50"], fv["warm_step"]["p50"]
+            w(f"The hardened FV's cold step p50 in `rt_loop` (target ≤ 0.3 µs): {fmt(p50, 3)} µs "
+              f"plain ({ok(p50 <= 0.3)}), {fmt(warm, 3)} µs after the warm-up in the slack "
+              f"({ok(warm <= 0.3)}); the warm-up itself costs "
+              f"{fmt(fv['warm_up_cost']['p50'], 3)} µs (p50) before the deadline. The warm-up "
+              "does not make the step cheaper: it moves the cold misses out of the measurement "
+              "→ torque latency into the slack. The warm-up mode's wake-up jitter is measured "
+              "after the spin to the deadline, which absorbs the sleep's lateness (a gain of "
+              "waking early, separate from the warm step).")
+            w("")
 
     # ------------------------------------------------ native
     probes = extra.get("codegen") or []
