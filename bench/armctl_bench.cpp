@@ -12,7 +12,8 @@
 //              and an empty function through the same harness (the floor), each timed per call
 //              hot (back to back, alternating with a busy loop of the step's median duration:
 //              the matched floor) and cold (after a 1 ms sleep as in examples/rt_loop, after
-//              the same sleep with a warm-up in the slack, or after evicting L1 and L2);
+//              the same sleep with a warm-up in the slack or with its copy alone, or after
+//              evicting L1 and L2);
 //              --presets-only runs this group alone
 // and counts heap allocations (a replaced global operator new) inside every timed region.
 //
@@ -356,7 +357,8 @@ int main(int argc, char** argv) {
   {  // every preset, every mode; modes interleaved per preset, presets in a fixed order
     std::size_t idx = 0;
     for_each_preset([&](const auto& proto, const char* name) {
-      for (Mode mode : {Mode::hot, Mode::sleep, Mode::sleep_warm, Mode::evict}) {
+      for (Mode mode :
+           {Mode::hot, Mode::sleep, Mode::sleep_warm, Mode::sleep_data, Mode::evict}) {
         const std::size_t n = mode == Mode::hot     ? cfg.preset_hot
                               : mode == Mode::evict ? cfg.preset_evict
                                                     : cfg.preset_sleep;

@@ -46,15 +46,21 @@ using armctl::timing::EmptyController;
 // sleep_warm: the same deadlines, but the thread sleeps to deadline − kWarmUpNs, runs
 //        armctl::warm_up (a scratch copy stepped on the last sample; timed apart), spins on the
 //        clock to the deadline and then times the step (examples/rt_loop's warm-up mode);
+// sleep_data: as sleep_warm, but the warm-up only copies the live controller into the scratch
+//        (its data lines come back, its code and the predictors stay cold): sleep − sleep_data
+//        is what the data costs the cold step, sleep_data − sleep_warm what code, iTLB and
+//        predictors cost;
 // evict: before each call a buffer of twice the L2 size is written line by line, which
 //        evicts L1 and L2 (this VM reports a 480 MB L3, too big to evict per call).
-enum class Mode { hot, sleep, sleep_warm, evict };
+enum class Mode { hot, sleep, sleep_warm, sleep_data, evict };
 inline const char* mode_name(Mode m) {
   return m == Mode::hot          ? "hot"
          : m == Mode::sleep      ? "sleep"
          : m == Mode::sleep_warm ? "sleep_warm"
+         : m == Mode::sleep_data ? "sleep_data"
                                  : "evict";
 }
+inline bool warms(Mode m) { return m == Mode::sleep_warm || m == Mode::sleep_data; }
 
 /// How long before the deadline the sleep_warm mode wakes up to warm up (examples/rt_loop's
 /// default --warm-up-us).
@@ -158,7 +164,7 @@ PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, c
     iters = calibrate_busy(util::stats(std::move(cal)).median);
   }
   std::vector<double> v(calls), mv(mode == Mode::hot ? calls : 0),
-      wv(mode == Mode::sleep_warm ? calls : 0);
+      wv(warms(mode) ? calls : 0);
   Ctrl scratch = proto;  // the warm-up's scratch controller (configure time)
   std::size_t j_last = j;
   std::uint64_t bx = 1;
@@ -171,7 +177,7 @@ PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, c
       add_ns(next, 1000000L);
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
       }
-    } else if (mode == Mode::sleep_warm) {
+    } else if (warms(mode)) {
       add_ns(next, 1000000L - kWarmUpNs);
       early = next;
       add_ns(next, kWarmUpNs);
@@ -179,7 +185,12 @@ PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, c
       }
       const StepInput& p = in[j_last];
       const auto w0 = Clock::now();
-      (void)armctl::warm_up(c, scratch, p.t, p.q, p.qd, p.ref, dt);
+      if (mode == Mode::sleep_warm) {
+        (void)armctl::warm_up(c, scratch, p.t, p.q, p.qd, p.ref, dt);
+      } else {
+        scratch = c;  // the data only
+        do_not_optimize(scratch);
+      }
       const auto w1 = Clock::now();
       wv[s] = ns_between(w0, w1);
       do {

@@ -144,7 +144,8 @@ PRESET_LABELS = {
     "computed_torque": "computed torque",
 }
 MODE_LABELS = {"hot": "hot", "sleep": "cold: 1 ms sleep",
-               "sleep_warm": "cold: 1 ms sleep + warm-up", "evict": "cold: L1+L2 evicted"}
+               "sleep_warm": "cold: 1 ms sleep + warm-up",
+               "sleep_data": "cold: 1 ms sleep + copy only", "evict": "cold: L1+L2 evicted"}
 
 
 def run_cachegrind(build_dir: Path, presets=("backstepping", "fv", "fv_hardened", "pd",
@@ -299,7 +300,10 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
       "controller is only read), spins on the clock to the deadline and only then times the "
       "step — what `examples/rt_loop --warm-up-us` does. The warm-up does not make the step "
       "cheaper: it moves the cold misses out of the measurement → torque latency into the "
-      "slack before the deadline, at the cost stated under each table. **Matched floor** "
+      "slack before the deadline, at the cost stated under each table. **cold: 1 ms sleep + "
+      "copy only** = the same, but the warm-up only copies the live controller into the "
+      "scratch (the object's data lines come back; its code, the iTLB and the predictors stay "
+      "cold), which splits the cold loss into data and the rest. **Matched floor** "
       "(hot rows): a busy loop of dependent integer multiply-adds (no memory traffic, not "
       "inlined), calibrated in the same run to the step's median, called right after every "
       "step (A B A B) so both see the same interruptions. The empty floor (~20 ns) answers "
@@ -396,6 +400,14 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
          "the new sample's input lines, read inside the timed region here (a quick run that "
          "copied the input before the timed region removed about 50 ns of it); the rest may "
          "be the spin's own code and whatever the hypervisor does right after a wake-up."
+         + (" With the copy alone (`cold: 1 ms sleep + copy only`: the object's data lines "
+            "back, the code cold) the p50 minus hot p50 is, ns: "
+            + ", ".join(f"{PRESET_LABELS[c]} {fmt(dd(c, 'sleep_data') - dd(c, 'hot'))}"
+                        for c in PRESET_LABELS if c != "empty" and (c, "sleep_data") in got)
+            + ": bringing the data back alone recovers little or nothing of the sleep's loss, "
+            "running the step's code recovers most of it — the cold step after a sleep waits "
+            "for its code, the instruction TLB and the predictors, not for its data."
+            if any(m == "sleep_data" for _, m in got) else "")
          if any(m == "sleep_warm" for _, m in got) else ".")
       + " The baselines, with about a third of the adaptive laws' code, lose a fraction of "
       "what the adaptive laws lose; among the adaptive presets the loss does not follow the "

@@ -348,26 +348,28 @@ PRESETS = ("empty", "backstepping", "fv", "fv_observer", "fv_hardened", "fv_hard
 
 def test_cpp_bench_times_every_preset_hot_and_cold_beside_the_floor(cpp_bench):
     got = {(p["controller"], p["mode"]): p for p in cpp_bench["presets"]}
-    assert set(got) == {(c, m) for c in PRESETS for m in ("hot", "sleep", "sleep_warm", "evict")}
+    modes = ("hot", "sleep", "sleep_warm", "sleep_data", "evict")
+    assert set(got) == {(c, m) for c in PRESETS for m in modes}
     for p in got.values():
         s = p["single"]
         assert 0 < s["min_ns"] <= s["median_ns"] <= s["p99_ns"] <= s["p9999_ns"] <= s["max_ns"]
         assert s["samples"] == p["calls"] > 0
         assert p["allocations"] == 0, p
         assert p["object_bytes"] > 0
-        # the matched floor exists for the hot rows only, the warm-up's cost for sleep_warm only
+        # the matched floor exists for the hot rows only, the warm-up's cost for the warm-up modes
         assert ("matched_floor" in p) == (p["mode"] == "hot"), p
-        assert ("warm_up" in p) == (p["mode"] == "sleep_warm"), p
+        assert ("warm_up" in p) == (p["mode"] in ("sleep_warm", "sleep_data")), p
     for c in PRESETS:
-        h, sw = got[(c, "hot")], got[(c, "sleep_warm")]
+        h = got[(c, "hot")]
         _check_stats(h["matched_floor"])
         assert h["matched_floor"]["samples"] == h["calls"]  # one busy-loop call per step (A B)
         assert len(h["matched_floor_iterations"]) == cpp_bench["rounds"]
         # a step does work, so its matched busy loop has iterations; the empty step needs none
         assert all(k > 0 for k in h["matched_floor_iterations"]) or c == "empty", h
-        _check_stats(sw["warm_up"])
-        assert sw["warm_up"]["samples"] == sw["calls"]
-        assert sw["warm_up_lead_ns"] > 0
+        for sw in (got[(c, "sleep_warm")], got[(c, "sleep_data")]):
+            _check_stats(sw["warm_up"])
+            assert sw["warm_up"]["samples"] == sw["calls"]
+            assert sw["warm_up_lead_ns"] > 0
     assert cpp_bench["evict_bytes"] > 0
     assert got[("fv", "hot")]["nodes"] == 7 and got[("pd", "hot")]["nodes"] == 0
 
