@@ -484,9 +484,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     w("- Python call path: float64 contiguous arrays and Python floats are read directly.")
     w("")
     simd_section(w, extra or {})
-    # the closed loop against Numba is closed_loop_section's (above), not the presets' table
-    preset_sections(w, cpp, {k: v for k, v in py.items() if k != "closed_loops"}, rt, native,
-                    extra or {})
+    preset_sections(w, cpp, py, rt, native, extra or {})
     return "\n".join(L) + "\n"
 
 

@@ -43,20 +43,6 @@ def ok(cond: bool) -> str:
 
 #: Heading, introduction and table header of the sections written by table_section.
 TABLE_SECTIONS = {
-    "closed_loop": (
-        "The whole closed loop against the same loop written in Numba",
-        "`bench/bench_python.py`: the paper's 20 s run at 1 kHz (4 RK4 substeps, N = 7, paper "
-        "gains) four ways, timed in the same interleaved rounds (median over rounds): "
-        "written directly in Numba (both laws, the closed-form 2-link plant, F ω + f_d(t), the "
-        "exosystem, RK4 with τ held, the reference; logging q and τ only — about a hundred "
-        "lines), through `armctl.simulate` (the front end, result assembly included), "
-        "through `armctl_core.simulate` (which records every signal, μ, f and the "
-        "internals) and through `armctl_core.simulate(record=['q', 'tau'])` (the signals the "
-        "Numba loop logs).",
-        ["controller", "rounds", "Numba", "armctl.simulate", "core.simulate",
-         "core, q,τ only", "Numba per period", "core q,τ per period", "simulate / Numba",
-         "core / Numba", "core q,τ / Numba", "max abs q − q_simulate",
-         "agree to 1e-12 rad until"]),
     "rt_loop": (
         "`examples/rt_loop` beside the floor",
         "Each run first drives the same loop (sleep to an absolute deadline, reference, timed "
@@ -83,22 +69,6 @@ def table_section(w, title: str, intro: str, header: list[str], rows: list[list[
     for r in rows:
         w("| " + " | ".join(r) + " |")
     w("")
-
-
-def _closed_loop_rows(cls: list[dict]) -> list[list[str]]:
-    """The cells of the closed-loop-against-Numba table, one list per controller."""
-    rows = []
-    for r in cls:
-        qt = r.get("core_q_tau_ms", float("nan"))
-        rows.append([
-            r["controller"], str(r["rounds"]), f"{fmt(r['numba_ms'], 2)} ms",
-            f"{fmt(r['simulate_ms'], 2)} ms", f"{fmt(r['core_ms'], 2)} ms",
-            f"{fmt(qt, 2)} ms", f"{fmt(r['numba_per_period_ns'])} ns",
-            f"{fmt(r.get('core_q_tau_per_period_ns', float('nan')))} ns",
-            f"{fmt(r['simulate_ms'] / r['numba_ms'], 2)}×",
-            f"{fmt(r['core_ms'] / r['numba_ms'], 2)}×", f"{fmt(qt / r['numba_ms'], 2)}×",
-            f"{r['max_abs_diff_q_rad']:.1e} rad", f"{fmt(r['agree_1e12_until_s'], 2)} s"])
-    return rows
 
 
 def _rt_loop_rows(rtl: list[dict]) -> list[list[str]]:
@@ -417,20 +387,6 @@ def preset_sections(w, cpp: dict, py: dict, rt: dict | None, native: dict | None
       "instruction TLB and the predictors, which needs hardware counters. A negative "
       "`− floor` tail means the floor's own tail was the larger (a preemption landed in it).")
     w("")
-
-    # ------------------------------------------------ closed loop vs Numba
-    cls = py.get("closed_loops") or []
-    if cls:
-        table_section(w, *TABLE_SECTIONS["closed_loop"], _closed_loop_rows(cls))
-        w("A ratio above 1× means the core is slower than the Numba script. The backstepping "
-          "trajectories agree to 1e-12 rad over the whole run (checked in "
-          "tests/core/test_bench.py). "
-          "The paper's FV loop at 1 kHz amplifies any rounding difference by about 1.35× per "
-          "period from t ≈ 1.13 s on (its robust gain grows past the one-period bound as o(t) "
-          "decays; the core and the NumPy reference part there in the same way), so two "
-          "implementations that differ by one ulp in a sin or exp agree to 1e-12 rad only until "
-          "then; the test checks FV over the first 1.1 s.")
-        w("")
 
     # ------------------------------------------------ rt_loop
     rtl = extra.get("rt_loop") or []

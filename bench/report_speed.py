@@ -58,6 +58,12 @@ def round_targets(w, cpp: dict, py: dict, rt: dict | None, extra: dict) -> None:
           f"{fmt(fv_rt['p50'], 3)} µs (step − floor: "
           f"{fmt(rtl['fv'].get('step_minus_floor', {}).get('p50'), 3)} µs) | "
           f"{ok(fv_rt['p50'] <= T_COLD_P50_US)} |")
+    fv_warm = (rtl.get("fv") or {}).get("warm_step")
+    if fv_warm:
+        cost = (rtl["fv"].get("warm_up_cost") or {}).get("p50")
+        w(f"| the same, after `armctl::warm_up` in the slack before the deadline | "
+          f"{fmt(fv_warm['p50'], 3)} µs (the warm-up itself: {fmt(cost, 3)} µs before the "
+          f"deadline) | {ok(fv_warm['p50'] <= T_COLD_P50_US)} |")
     got = {(p["controller"], p["mode"]): p["single"] for p in (rt or {}).get("presets", [])}
     if got:
         floor = got[("empty", "hot")]["p9999_ns"]
