@@ -355,9 +355,16 @@ TEST_CASE("FV: the step gives the bits of the step before (2-link arm, N = 7 and
   });
 }
 
-TEST_CASE("backstepping: the step gives the bits of the step before (2-link, N = 7, 64)") {
+// N = 7: the Eigen column expression; N = 16: the AVX2 column kernel (N ≥ 8, but Eigen does not
+// sum ‖Ŵ‖² of a 16×2 matrix in four-lane order); N = 64: the kernel that also sums ‖Ŵ_new‖².
+TEST_CASE("backstepping: the step gives the bits of the step before (2-link, N = 7, 16, 64)") {
+  static_assert(!armctl::detail::SquaredNormIsFourLane<Eigen::Matrix<double, 16, 2>>::value,
+                "N = 16 must take the column kernel");
+  static_assert(armctl::detail::SquaredNormIsFourLane<Eigen::Matrix<double, 64, 2>>::value,
+                "N = 64 must take the kernel with the sum of squares");
   each_simd_path([] {
     check_backstepping<7>(armctl::default_nominal<armctl::ArmParams>());
+    check_backstepping<16>(armctl::default_nominal<armctl::ArmParams>());
     check_backstepping<64>(armctl::default_nominal<armctl::ArmParams>());
   });
 }
