@@ -24,6 +24,9 @@ T_NUMBA_2X, T_SLOPE, T_COLD_P50_US, T_P9999_FLOOR = 2.0, 1.5, 0.3, 200.0
 def run_exp_kernels(build_dir: Path) -> dict | None:
     """The JSON of <build>/bench/armctl_exp_kernels, or None when it was not built."""
     exe = build_dir / "bench" / "armctl_exp_kernels"
+    if not exe.exists() and (build_dir / "CMakeCache.txt").exists():  # a build dir of armctl_bench
+        subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_exp_kernels"],
+                       check=False)
     if not exe.exists():
         return None
     out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
