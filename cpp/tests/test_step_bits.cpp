@@ -438,7 +438,7 @@ TEST_CASE("the generic free step deduces the law from the params type") {
   }
   CHECK(armctl::step(fp, fs, 0.0, in[0].q, in[0].qd, in[0].ref, -1.0, fo) ==
         Status::invalid_dt);
-  // A baseline's params (NonAdaptiveLawOf) through the same free step.
+  // A baseline's params (LawOf<PDParams>) through the same free step.
   armctl::PDParams pp;
   armctl::PDState ps, ps2;
   armctl::PDOutput po, po2;

@@ -113,9 +113,10 @@ inline Vec<dof_v<Model>> lumped_uncertainty(const ComputedTorqueParamsT<Model>& 
   return -dM * v - dC * qd - dG;
 }
 
-/// step(ComputedTorqueParamsT, ...) is the baselines' step of controller.hpp, with this law.
+/// The law of ComputedTorqueParamsT: the generic free `step(params, state, t, q, qd, ref, dt, out)` of
+/// controller.hpp runs controller_step with it.
 template <class Model>
-struct NonAdaptiveLawOf<ComputedTorqueParamsT<Model>> {
+struct LawOf<ComputedTorqueParamsT<Model>> {
   using type = ComputedTorqueLawT<Model>;
 };
 

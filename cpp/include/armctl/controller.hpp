@@ -43,7 +43,6 @@
 #pragma once
 
 #include <array>
-#include <type_traits>
 
 #include "armctl/disturbance_observer.hpp"
 #include "armctl/joint_gains.hpp"
@@ -184,21 +183,12 @@ inline Status controller_step(const typename Law::Params& p, typename Law::State
   return Status::ok;
 }
 
-/// The law run by a params type of a law without adaptive estimates (the baselines): each
-/// baseline specialises it beside its law (`using type = ...`); empty for every other type.
+/// The law run by a params type: each controller specialises it beside its law
+/// (`using type = ...`: fv_controller.hpp, backstepping_controller.hpp, pd_controller.hpp,
+/// computed_torque_controller.hpp); empty for every other type, so that the one `step` below
+/// is only a candidate for a controller's params.
 template <class Params>
-struct NonAdaptiveLawOf {};
-
-/// The law run by a params type: the adaptive laws specialise it beside their law
-/// (fv_controller.hpp, backstepping_controller.hpp); a baseline's params take theirs from
-/// NonAdaptiveLawOf; empty for every other type, so that the one `step` below is only a
-/// candidate for a controller's params.
-template <class Params, class = void>
 struct LawOf {};
-template <class Params>
-struct LawOf<Params, std::void_t<typename NonAdaptiveLawOf<Params>::type>> {
-  using type = typename NonAdaptiveLawOf<Params>::type;
-};
 
 /// One control step of the controller whose params `p` are (controller_step with the law of
 /// its params: FV, backstepping, PD, computed torque). Arguments: t (s; unused by the

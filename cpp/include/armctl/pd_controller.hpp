@@ -103,9 +103,10 @@ using PDLawT = BaselineLaw<PDFormula<Model>>;
 /// The 2-link arm's PD law.
 using PDLaw = PDLawT<ArmParams>;
 
-/// step(PDParamsT, ...) is the baselines' step of controller.hpp, with this law.
+/// The law of PDParamsT: the generic free `step(params, state, t, q, qd, ref, dt, out)` of
+/// controller.hpp runs controller_step with it.
 template <class Model>
-struct NonAdaptiveLawOf<PDParamsT<Model>> {
+struct LawOf<PDParamsT<Model>> {
   using type = PDLawT<Model>;
 };
 
