@@ -169,7 +169,7 @@ PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, c
   std::size_t j_last = j;
   std::uint64_t bx = 1;
   (void)evict_buffer();  // allocated before the timed region
-  timespec next{}, early{}, now{};
+  timespec next{}, early{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   const long long a0 = g_allocs.load();
   for (std::size_t s = 0; s < calls; ++s) {
@@ -193,10 +193,7 @@ PresetResult bench_preset(const std::vector<StepInput>& in, const Ctrl& proto, c
       }
       const auto w1 = Clock::now();
       wv[s] = ns_between(w0, w1);
-      do {
-        clock_gettime(CLOCK_MONOTONIC, &now);
-      } while (now.tv_sec < next.tv_sec ||
-               (now.tv_sec == next.tv_sec && now.tv_nsec < next.tv_nsec));
+      (void)armctl::timing::spin_until(next);
     } else if (mode == Mode::evict) {
       evict_caches();
     }

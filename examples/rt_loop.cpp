@@ -142,11 +142,7 @@ LoopStats run_loop(Ctrl& ctrl, double seconds, double rate, long warm_ns) {
     if (warm) {
       // Sleep to deadline − W, warm up, spin to the deadline.
       early = next;
-      early.tv_nsec -= warm_ns;
-      while (early.tv_nsec < 0) {
-        early.tv_nsec += 1000000000L;
-        --early.tv_sec;
-      }
+      add_ns(early, -warm_ns);
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &early, nullptr) == EINTR) {
       }
       clock_gettime(CLOCK_MONOTONIC, &t0);
@@ -154,9 +150,7 @@ LoopStats run_loop(Ctrl& ctrl, double seconds, double rate, long warm_ns) {
       clock_gettime(CLOCK_MONOTONIC, &t1);
       warm_us[std::size_t(k)] = to_us(t1, t0);
       if (to_us(t1, next) > 0.0) ++warm_late;
-      do {
-        clock_gettime(CLOCK_MONOTONIC, &wake);
-      } while (to_us(wake, next) < 0.0);
+      wake = armctl::timing::spin_until(next);
     } else {
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
       }

@@ -29,13 +29,29 @@ struct EmptyController {
   }
 };
 
-/// t += ns for a CLOCK_MONOTONIC deadline (ns ≥ 0).
+/// t += ns for a CLOCK_MONOTONIC deadline (ns of either sign; tv_nsec kept in [0, 1e9)).
 inline void add_ns(timespec& t, long ns) noexcept {
   t.tv_nsec += ns;
   while (t.tv_nsec >= 1000000000L) {
     t.tv_nsec -= 1000000000L;
     ++t.tv_sec;
   }
+  while (t.tv_nsec < 0) {
+    t.tv_nsec += 1000000000L;
+    --t.tv_sec;
+  }
+}
+
+/// Busy-waits on CLOCK_MONOTONIC until `deadline` and returns the first reading at or after
+/// it (a wait that keeps the CPU busy, unlike a sleep, so its caches and predictors stay warm:
+/// the end of a warm-up in the slack, armctl/warm_up.hpp).
+inline timespec spin_until(const timespec& deadline) noexcept {
+  timespec now{};
+  do {
+    clock_gettime(CLOCK_MONOTONIC, &now);
+  } while (now.tv_sec < deadline.tv_sec ||
+           (now.tv_sec == deadline.tv_sec && now.tv_nsec < deadline.tv_nsec));
+  return now;
 }
 
 /// Summary statistics of a set of measured times (any unit; the samples' own).
