@@ -104,35 +104,25 @@ class RbfNetwork {
   /// through the padded block and its first N entries copied.
   template <typename Derived>
   void evaluate_into(const Eigen::MatrixBase<Derived>& x, Output& s) const noexcept {
+    Padded e;  // the padded exponentials; unused when N is a whole number of kLanes
+    double* const y = NP == N ? s.data() : e.data();
     Padded d2;
+    bool done = false;
     if (uniform_) {
       const double xx = x.squaredNorm(), sx2 = 2.0 * x.sum();
       // The AVX2 path: the exponents and their exp in one pass (simd_exp.hpp), the same bits.
-      if constexpr (NP == N) {
-        if (detail::gaussian_uniform_block(v_.data(), in_v_.data(), nib_.data(), sx2, xx,
-                                           d2.data(), s.data(), NP))
-          return;
-      } else {
-        Padded e;
-        if (detail::gaussian_uniform_block(v_.data(), in_v_.data(), nib_.data(), sx2, xx,
-                                           d2.data(), e.data(), NP)) {
-          s = e.template head<N>().matrix();
-          return;
-        }
-      }
-      d2 = (v_ * (in_v_ - sx2) + xx).max(0.0);
+      done = detail::gaussian_uniform_block(v_.data(), in_v_.data(), nib_.data(), sx2, xx,
+                                            d2.data(), y, NP);
+      if (!done) d2 = (v_ * (in_v_ - sx2) + xx).max(0.0);
     } else {
       d2 = (ct_.col(0).array() - x(0)).square();
       for (int i = 1; i < In; ++i) d2 += (ct_.col(i).array() - x(i)).square();
     }
-    const Padded arg = d2 * nib_;
-    if constexpr (NP == N) {
-      detail::exp_block(arg.data(), s.data(), NP);
-    } else {
-      Padded e;
-      detail::exp_block(arg.data(), e.data(), NP);
-      s = e.template head<N>().matrix();
+    if (!done) {
+      const Padded arg = d2 * nib_;
+      detail::exp_block(arg.data(), y, NP);
     }
+    if constexpr (NP != N) s = e.template head<N>().matrix();
   }
 
  private:

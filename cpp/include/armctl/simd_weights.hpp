@@ -62,8 +62,9 @@ __attribute__((target("avx2"))) inline double weight_update_sq_avx2(
                                       _mm256_mul_pd(vs, wi));
       const __m256d r = _mm256_add_pd(wi, _mm256_mul_pd(vdt, d));
       _mm256_storeu_pd(oj + i, r);
-      const __m256d r2 = _mm256_mul_pd(r, r);
-      acc = (j == 0 && i == 0) ? r2 : _mm256_add_pd(acc, r2);
+      // From acc = +0: +0 + r² is r² bit for bit (r² is never −0, a NaN stays that NaN), so
+      // the first packet starts the sum as Eigen's first packet does.
+      acc = _mm256_add_pd(acc, _mm256_mul_pd(r, r));
     }
   }
   const __m128d pair = _mm_add_pd(_mm256_castpd256_pd128(acc), _mm256_extractf128_pd(acc, 1));
