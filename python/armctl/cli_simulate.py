@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 
 from armctl import metrics, output, plots, scenario
-from armctl.cli_options import add_options
 from armctl.output import CliError
 from armctl.registry import CONTROLLERS, REGISTRY
 from armctl.robots import ROBOTS
@@ -255,9 +254,10 @@ def _gain_help() -> str:
 
 def _numbers(p, options) -> None:
     """One ``--key`` option per (scenario key, type, metavar), its help from the scenario."""
-    add_options(p, (("--" + key.replace("_", "-"),
-                     f"{scenario.DESCRIPTIONS[key]} (default: {scenario.DEFAULTS[key]:g})",
-                     {"type": typ, "metavar": metavar}) for key, typ, metavar in options))
+    for key, typ, metavar in options:
+        p.add_argument("--" + key.replace("_", "-"), type=typ, metavar=metavar,
+                       help=f"{scenario.DESCRIPTIONS[key]} "
+                       f"(default: {scenario.DEFAULTS[key]:g})")
 
 
 def add_simulate(sub) -> None:
@@ -272,62 +272,62 @@ def add_simulate(sub) -> None:
         "with '_' for '-' (and a [gains] table). The output folder gets figures/, data/, "
         "summary.json and manifest.json; a rerun into the same folder first deletes what the "
         "previous run listed in its manifest.")
-    text = scenario.DESCRIPTIONS
-    add_options(p, (
-        ("--scenario", "TOML scenario file (same keys as the options; options given here "
-         "override it) (default: none, the sec. 4 scenario)", {"metavar": "FILE.toml"}),
-        ("--controller", f"{text['controller']} (default: {d['controller']})",
-         {"choices": CONTROLLERS}),
-        ("--implementation", f"{text['implementation']} (default: {d['implementation']})",
-         {"choices": ("core", "reference")}),
-    ))
-    add_options(p.add_mutually_exclusive_group(), (
-        ("--rate", f"{text['rate']} (default: {d['rate']:g})", {"type": float, "metavar": "HZ"}),
-        ("--dt", f"{text['dt']} (default: 1/rate = {1 / d['rate']:g})",
-         {"type": float, "metavar": "S"}),
-    ))
+    p.add_argument("--scenario", metavar="FILE.toml", help="TOML scenario file (same keys as "
+                   "the options; options given here override it) (default: none, the sec. 4 "
+                   "scenario)")
+    p.add_argument("--controller", choices=CONTROLLERS,
+                   help=f"{scenario.DESCRIPTIONS['controller']} (default: {d['controller']})")
+    p.add_argument("--implementation", choices=("core", "reference"),
+                   help=f"{scenario.DESCRIPTIONS['implementation']} "
+                   f"(default: {d['implementation']})")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--rate", type=float, metavar="HZ",
+                   help=f"{scenario.DESCRIPTIONS['rate']} (default: {d['rate']:g})")
+    g.add_argument("--dt", type=float, metavar="S",
+                   help=f"{scenario.DESCRIPTIONS['dt']} (default: 1/rate = {1 / d['rate']:g})")
     _numbers(p, (("duration", float, "S"), ("known_fraction", float, "F")))
-    add_options(p, ((f"--{key}", f"{text[key]} (default: {d[key][0]:g} {d[key][1]:g})",
-                     {"type": float, "nargs": 2, "metavar": ("X1", "X2")})
-                    for key in ("omega0", "q0", "qd0")))
+    for key in ("omega0", "q0", "qd0"):
+        p.add_argument(f"--{key}", type=float, nargs=2, metavar=("X1", "X2"),
+                       help=f"{scenario.DESCRIPTIONS[key]} (default: {d[key][0]:g} "
+                       f"{d[key][1]:g})")
     _numbers(p, (("nodes", int, "N"), ("width", float, "B"), ("substeps", int, "K")))
-    add_options(p, (
-        ("--robot", f"run on a robot: a packaged one ({', '.join(ROBOTS)}) or a URDF file; the "
-         "controller knows known_fraction of its URDF, torques limited to its effort limits "
-         "(docs/ROBOTS.md) (default: the paper's 2-link arm)", {"metavar": "NAME|URDF"}),
-        ("--plant", "robot runs: armctl's simulator on the Pinocchio model, or MuJoCo from the "
-         "same URDF (default: armctl)", {"choices": ("armctl", "mujoco")}),
-        ("--payload", "robot runs: a point mass at the last link, in the plant only "
-         "(default: 0)", {"type": float, "metavar": "KG"}),
-    ))
-    add_options(p, ((f"--{key}", f"robot runs on --plant mujoco: joint {key} ({unit}) of "
-                     "MuJoCo's plant, one value or one per joint, unknown to the controller "
-                     "(default: 0)", {"type": _joint_values, "metavar": "X|X1,...,Xn"})
-                    for key, unit in (("damping", "N m s/rad"), ("frictionloss", "N m"))))
-    add_options(p, (
-        ("--gain", "override one controller gain (repeatable) (default: the gains of sec. 4.1, "
-         "4.2 and of the baselines: " + _gain_help() + ")",
-         {"action": "append", "metavar": "NAME=VALUE"}),
-        ("--set", "set any field of a group (repeatable): gains.<field> (any field of the "
-         "controller's params, e.g. gains.safety.tau_max=50,20 or safety.tau_max=50,20), "
-         "arm.<field> (the plant), nominal.<field> (the controller's model), "
-         "disturbance.<field>, reference.<field>, settings.<key>; the fields: "
-         "docs/PARAMETERS.md (default: none)",
-         {"action": "append", "metavar": "GROUP.FIELD=VALUE"}),
-        ("--adaptive-law", "FV adaptive laws: consistent with the paper's proof (the printed "
-         "(19) swaps the rates of a and theta) or as printed (default: consistent)",
-         {"choices": ("consistent", "printed")}),
-        ("--hardened", f"{text['hardened']} (default: off, the paper's FV)",
-         {"action": "store_true", "default": None}),
-        ("--out", "output folder, created if needed (default: armctl-simulate)",
-         {"default": "armctl-simulate", "metavar": "DIR"}),
-    ))
+    p.add_argument("--robot", metavar="NAME|URDF",
+                   help=f"run on a robot: a packaged one ({', '.join(ROBOTS)}) or a URDF "
+                   "file; the controller knows known_fraction of its URDF, "
+                   "torques limited to its effort limits (docs/ROBOTS.md) (default: the "
+                   "paper's 2-link arm)")
+    p.add_argument("--plant", choices=("armctl", "mujoco"),
+                   help="robot runs: armctl's simulator on the Pinocchio model, or MuJoCo from "
+                   "the same URDF (default: armctl)")
+    p.add_argument("--payload", type=float, metavar="KG",
+                   help="robot runs: a point mass at the last link, in the plant only "
+                   "(default: 0)")
+    for key, unit in (("damping", "N m s/rad"), ("frictionloss", "N m")):
+        p.add_argument(f"--{key}", type=_joint_values, metavar="X|X1,...,Xn",
+                       help=f"robot runs on --plant mujoco: joint {key} ({unit}) of MuJoCo's "
+                       "plant, one value or one per joint, unknown to the controller "
+                       "(default: 0)")
+    p.add_argument("--gain", action="append", metavar="NAME=VALUE",
+                   help="override one controller gain (repeatable) (default: the gains of "
+                   "sec. 4.1, 4.2 and of the baselines: " + _gain_help() + ")")
+    p.add_argument("--set", action="append", metavar="GROUP.FIELD=VALUE",
+                   help="set any field of a group (repeatable): gains.<field> (any field of "
+                   "the controller's params, e.g. gains.safety.tau_max=50,20 or "
+                   "safety.tau_max=50,20), arm.<field> (the plant), nominal.<field> (the "
+                   "controller's model), disturbance.<field>, reference.<field>, "
+                   "settings.<key>; the fields: docs/PARAMETERS.md (default: none)")
+    p.add_argument("--adaptive-law", choices=("consistent", "printed"),
+                   help="FV adaptive laws: consistent with the paper's proof (the printed "
+                   "(19) swaps the rates of a and theta) or as printed (default: consistent)")
+    p.add_argument("--hardened", action="store_true", default=None,
+                   help=f"{scenario.DESCRIPTIONS['hardened']} (default: off, the paper's FV)")
+    p.add_argument("--out", default="armctl-simulate", metavar="DIR",
+                   help="output folder, created if needed (default: armctl-simulate)")
     _cli._add_data_options(p)
-    add_options(p, (
-        ("--pdf", "also write every figure as PDF (default: PNG only)", {"action": "store_true"}),
-        ("--no-figures", "write data and metrics only (default: figures too)",
-         {"action": "store_true"}),
-    ))
+    p.add_argument("--pdf", action="store_true",
+                   help="also write every figure as PDF (default: PNG only)")
+    p.add_argument("--no-figures", action="store_true",
+                   help="write data and metrics only (default: figures too)")
     p.set_defaults(func=_cli.cmd_simulate)
 
 

@@ -438,10 +438,6 @@ def _real_arg(name: str, value) -> float:
 
 
 def _vec_arg(name: str, value) -> list:
-    if type(value) in (tuple, list) and len(value) == 2 and all(
-            (type(v) is float and math.isfinite(v)) or (type(v) is int and abs(v) < 2**53)
-            for v in value):
-        return [float(v) for v in value]  # two finite Python numbers: what the checks accept
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{name}: expected 2 real numbers, got {type(value).__name__} {value!r}")
     if isinstance(value, (list, tuple)) and any(isinstance(v, (bool, np.bool_)) for v in value):

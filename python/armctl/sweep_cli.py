@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 from armctl import scenario
-from armctl.cli_options import add_options
 from armctl.registry import run_names
 from armctl.simulation import IMPLEMENTATIONS
 from armctl.sweep import _sigint_once, run_sweep
@@ -48,51 +47,61 @@ def _parse_values(name: str, text: str):
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``armctl sweep``; each help gives the real default once."""
-    add_options(parser, (
-        ("--study", "TOML study file with the same keys as these options and a [parameters] "
-         "table; options given here override it (default: none)", {"metavar": "FILE.toml"}),
-        ("--controllers", f"comma-separated subset of {', '.join(run_names())} (a preset after "
-         "the colon: fv:hardened is the 1 kHz-safe FV) "
-         f"(default: {','.join(DEFAULT_CONTROLLERS)})", {"metavar": "A,B"}),
-        ("--robots", "comma-separated robots (panda, xarm7, ... or URDF files): every draw runs "
-         "on each, the table's robot column says which (docs/ROBOTS.md) (default: none, the "
-         "paper's 2-link arm)", {"metavar": "A,B"}),
-        ("--mode", "grid: every combination of the listed values; random: --runs independent "
-         "draws (default: grid)", {"choices": ("grid", "random")}),
-        ("--runs", "random mode: number of draws, required there; grid mode: not used",
-         {"type": int, "metavar": "N"}),
-        ("--seed", "root seed of numpy's SeedSequence (default: 0)", {"type": int}),
-        ("--duration", "simulated time per run in s (default: 20)",
-         {"type": float, "metavar": "S"}),
-        ("--substeps", f"{scenario.DESCRIPTIONS['substeps']} (default: 0)",
-         {"type": int, "metavar": "K"}),
-        ("--implementation", "core (compiled C++) or reference (NumPy) (default: core)",
-         {"choices": IMPLEMENTATIONS}),
-        ("--t-from", "start of the metrics window in s (default: 10, or half the duration when "
-         "shorter than 20 s)", {"type": float, "dest": "t_from", "metavar": "S"}),
-        ("--track-tol", "a run tracks only if its max |e| over t >= t-from is at most this many "
-         "rad on both joints (default: 0.2)",
-         {"type": float, "dest": "track_tol", "metavar": "RAD"}),
-        ("--track-tau", "... and its max |tau| over the whole run at most this many N·m on both "
-         "joints (default: 100)", {"type": float, "dest": "track_tau", "metavar": "NM"}),
-    ))
-    add_options(parser, ((flag, f"{PARAMETER_TEXT.get(name, name)}: v, a,b,c, lo:hi (random) "
-                          f"or lo:hi:num (grid) (default: {PARAMETERS[name]:g}, the paper's "
-                          "value)", {"dest": f"p_{name}", "metavar": "SPEC"})
-                         for name, flag in _CLI_PARAMS.items()))
-    add_options(parser, (
-        ("--field", "set or sweep any numeric field (repeatable): gains.<field> of every "
-         "controller of the study (e.g. gains.r1=5:20:4), arm.<field> (the plant), "
-         "nominal.<field>, disturbance.<field>, reference.<field>; fields: docs/PARAMETERS.md "
-         "(default: none)", {"action": "append", "metavar": "GROUP.FIELD=SPEC"}),
-        ("--out", "output folder: study.json, journal.csv, runs.csv, runs.parquet and the plots "
-         "(default: sweep_out)", {"default": "sweep_out", "metavar": "DIR"}),
-        ("--workers", "parallel workers (default: the CPU count)",
-         {"type": int, "metavar": "N"}),
-        ("--dask", "run on the Dask distributed scheduler at ADDRESS (default: on this "
-         "machine)", {"metavar": "ADDRESS"}),
-    ))
-    add_options(parser, ((flag, text, {"action": "store_true"}) for flag, text in _SWITCHES))
+    parser.add_argument("--study", metavar="FILE.toml",
+                        help="TOML study file with the same keys as these options and a "
+                        "[parameters] table; options given here override it (default: "
+                        "none)")
+    parser.add_argument("--controllers", metavar="A,B",
+                        help=f"comma-separated subset of {', '.join(run_names())} "
+                        "(a preset after the colon: fv:hardened is the 1 kHz-safe FV) "
+                        f"(default: {','.join(DEFAULT_CONTROLLERS)})")
+    parser.add_argument("--robots", metavar="A,B",
+                        help="comma-separated robots (panda, xarm7, ... or URDF files): every "
+                        "draw runs on each, the table's robot column says which "
+                        "(docs/ROBOTS.md) (default: none, the paper's 2-link arm)")
+    parser.add_argument("--mode", choices=("grid", "random"),
+                        help="grid: every combination of the listed values; random: --runs "
+                        "independent draws (default: grid)")
+    parser.add_argument("--runs", type=int, metavar="N",
+                        help="random mode: number of draws, required there; grid mode: "
+                        "not used")
+    parser.add_argument("--seed", type=int,
+                        help="root seed of numpy's SeedSequence (default: 0)")
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help="simulated time per run in s (default: 20)")
+    parser.add_argument("--substeps", type=int, metavar="K",
+                        help=f"{scenario.DESCRIPTIONS['substeps']} (default: 0)")
+    parser.add_argument("--implementation", choices=IMPLEMENTATIONS,
+                        help="core (compiled C++) or reference (NumPy) (default: core)")
+    parser.add_argument("--t-from", type=float, dest="t_from", metavar="S",
+                        help="start of the metrics window in s (default: 10, or half the "
+                        "duration when shorter than 20 s)")
+    parser.add_argument("--track-tol", type=float, dest="track_tol", metavar="RAD",
+                        help="a run tracks only if its max |e| over t >= t-from is at most "
+                        "this many rad on both joints (default: 0.2)")
+    parser.add_argument("--track-tau", type=float, dest="track_tau", metavar="NM",
+                        help="... and its max |tau| over the whole run at most this many N·m "
+                        "on both joints (default: 100)")
+    for name, flag in _CLI_PARAMS.items():
+        parser.add_argument(flag, dest=f"p_{name}", metavar="SPEC",
+                            help=f"{PARAMETER_TEXT.get(name, name)}: v, a,b,c, lo:hi "
+                            f"(random) or lo:hi:num (grid) (default: {PARAMETERS[name]:g}, "
+                            "the paper's value)")
+    parser.add_argument("--field", action="append", metavar="GROUP.FIELD=SPEC",
+                        help="set or sweep any numeric field (repeatable): gains.<field> of "
+                        "every controller of the study (e.g. gains.r1=5:20:4), arm.<field> "
+                        "(the plant), nominal.<field>, disturbance.<field>, "
+                        "reference.<field>; fields: docs/PARAMETERS.md (default: none)")
+    parser.add_argument("--out", default="sweep_out", metavar="DIR",
+                        help="output folder: study.json, journal.csv, runs.csv, "
+                        "runs.parquet and the plots (default: sweep_out)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="parallel workers (default: the CPU count)")
+    parser.add_argument("--dask", metavar="ADDRESS",
+                        help="run on the Dask distributed scheduler at ADDRESS "
+                        "(default: on this machine)")
+    for flag, text in _SWITCHES:
+        parser.add_argument(flag, action="store_true", help=text)
 
 
 #: The on/off options of ``armctl sweep`` and their help.
