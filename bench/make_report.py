@@ -4,9 +4,11 @@ One command, from the repository root, with armctl_core importable:
 
     PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>
 
-runs the C++ benchmark (``<build-dir>/bench/armctl_bench``, configured and built there with
-cmake + ninja -j2 if missing) and bench/bench_python.py, then writes BENCHMARKS.md. With
-``--cpp-json`` / ``--py-json`` it reads results saved earlier instead of running a harness.
+runs the C++ benchmark (``<build-dir>/bench/armctl_bench``, configured there with cmake +
+ninja when the build dir is new, and rebuilt from the current tree on every run, so a binary
+of an older checkout is never what gets measured) and bench/bench_python.py, then writes
+BENCHMARKS.md. With ``--cpp-json`` / ``--py-json`` it reads results saved earlier instead of
+running a harness.
 ``--quick`` runs both harnesses in quick mode (for trying the script; the report says so).
 ``--native-build-dir`` adds the opt-in ``-DARMCTL_NATIVE=ON`` build of the C++ benchmark.
 """
@@ -18,7 +20,6 @@ import datetime as _dt
 import json
 import os
 import platform
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -37,6 +38,7 @@ from report_loop import (  # noqa: E402
 )
 from report_sections import (  # noqa: E402
     _short_path,
+    build_target,
     fmt,
     ok,
     parse_rt_loop,  # noqa: F401  (re-exported: tests/core/test_bench.py reads it from here)
@@ -67,15 +69,7 @@ def cpu_model() -> str:
 
 def run_cpp(build_dir: Path, quick: bool, native: bool = False, rt: bool = False,
             presets_only: bool = False) -> dict:
-    exe = build_dir / "bench" / "armctl_bench"
-    if not exe.exists():
-        gen = ["-G", "Ninja"] if shutil.which("ninja") else []
-        subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build_dir), *gen,
-                        "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_BENCH=ON",
-                        "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF",
-                        f"-DARMCTL_NATIVE={'ON' if native else 'OFF'}"], check=True)
-        subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_bench", "-j", "2"],
-                       check=True)
+    exe = build_target(build_dir, "armctl_bench", native=native)
     out = build_dir / ("armctl_bench_rt.json" if rt else "armctl_bench.json")
     prefix = ["chrt", "-f", "10"] if rt else []
     subprocess.run([*prefix, str(exe), *(["--quick"] if quick else []),

@@ -13,6 +13,25 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
+
+def build_target(build_dir: Path, target: str, native: bool = False, check: bool = True) -> Path:
+    """``<build_dir>/bench/<target>`` built from the current tree: the build dir is configured
+    (Release, the benchmarks only; ``-DARMCTL_NATIVE=ON`` with ``native``) when it has no
+    CMakeCache.txt yet, and ``cmake --build`` runs every time, so a binary left from an older
+    checkout is rebuilt from today's headers instead of being measured (a no-op when it is up
+    to date). With ``check=False`` a failed build is not an error (the caller skips what the
+    missing binary would have measured)."""
+    if not (build_dir / "CMakeCache.txt").exists():
+        gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+        subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build_dir), *gen,
+                        "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_BENCH=ON",
+                        "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF",
+                        f"-DARMCTL_NATIVE={'ON' if native else 'OFF'}"], check=True)
+    subprocess.run(["cmake", "--build", str(build_dir), "--target", target, "-j", "2"],
+                   check=check)
+    return build_dir / "bench" / target
+
+
 def _short_path(p) -> str:
     """A path as the report may print it: relative to the repository, else the file name only
     (no absolute path of the machine that ran the benchmark)."""
@@ -122,8 +141,10 @@ def run_cachegrind(build_dir: Path, presets=("backstepping", "fv", "fv_hardened"
                                              "computed_torque"), calls: int = 200) -> dict | None:
     """Per-call instructions, D1 misses and mispredicted branches of each preset minus the empty
     function's, from two cachegrind runs (calls and 2 calls) in evict mode (set-up cancels)."""
-    exe = build_dir / "bench" / "armctl_bench"
-    if not shutil.which("valgrind") or not exe.exists():
+    if not shutil.which("valgrind"):
+        return None
+    exe = build_target(build_dir, "armctl_bench")
+    if not exe.exists():
         return None
     out_dir = build_dir / "cachegrind"
     out_dir.mkdir(exist_ok=True)
@@ -160,10 +181,7 @@ def run_cachegrind(build_dir: Path, presets=("backstepping", "fv", "fv_hardened"
 
 def run_rt_loop(build_dir: Path, seconds: float = 3.0) -> list[dict]:
     """examples/rt_loop (hardened FV, backstepping), each after its floor run; parsed output."""
-    exe = build_dir / "bench" / "armctl_rt_loop"
-    if not exe.exists():
-        subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_rt_loop",
-                        "-j", "2"], check=True)
+    exe = build_target(build_dir, "armctl_rt_loop")
     rows = []
     for ctrl in ("fv", "backstepping"):
         p = subprocess.run([str(exe), "--seconds", str(seconds), "--controller", ctrl],
@@ -205,9 +223,7 @@ def run_codegen_probes(build_dir: Path, native_dir: Path | None) -> list[dict]:
                     (native_dir, "armctl_codegen_probe_noavx512")):
         if d is None:
             continue
-        exe = d / "bench" / name
-        if not exe.exists():
-            subprocess.run(["cmake", "--build", str(d), "--target", name, "-j", "2"], check=True)
+        exe = build_target(d, name, native=d is native_dir)
         rows.append(json.loads(subprocess.run([str(exe)], capture_output=True, text=True,
                                               check=True).stdout))
     return rows

@@ -10,7 +10,7 @@ import json
 import subprocess
 from pathlib import Path
 
-from report_sections import fmt, ok
+from report_sections import build_target, fmt, ok
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE_MD = ROOT / "bench" / "step_profile.md"
@@ -23,10 +23,7 @@ T_NUMBA_2X, T_SLOPE, T_COLD_P50_US, T_P9999_FLOOR = 2.0, 1.5, 0.3, 200.0
 
 def run_exp_kernels(build_dir: Path) -> dict | None:
     """The JSON of <build>/bench/armctl_exp_kernels, or None when it was not built."""
-    exe = build_dir / "bench" / "armctl_exp_kernels"
-    if not exe.exists() and (build_dir / "CMakeCache.txt").exists():  # a build dir of armctl_bench
-        subprocess.run(["cmake", "--build", str(build_dir), "--target", "armctl_exp_kernels"],
-                       check=False)
+    exe = build_target(build_dir, "armctl_exp_kernels", check=False)
     if not exe.exists():
         return None
     out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout

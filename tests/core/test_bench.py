@@ -420,3 +420,28 @@ def test_rt_loop_prints_the_floor_beside_the_step(cpp_bench):
     assert row["step"]["p50"] - row["floor_step"]["p50"] == pytest.approx(
         row["step_minus_floor"]["p50"], abs=2e-3)
     assert 0 < row["floor_step"]["p50"] <= row["floor_step"]["max"]
+
+
+def test_report_rebuilds_a_binary_left_from_an_older_checkout(tmp_path, monkeypatch):
+    """bench/make_report.py measures today's tree: `build_target` runs `cmake --build` even when
+    the binary is already there (a stale one is rebuilt; an up-to-date one is a no-op), and
+    configures only a build dir that has no CMakeCache.txt."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    try:
+        import report_sections
+    finally:
+        sys.path.remove(str(ROOT / "bench"))
+    calls: list[list[str]] = []
+    monkeypatch.setattr(report_sections.subprocess, "run",
+                        lambda cmd, **kw: calls.append([str(c) for c in cmd]))
+    old = tmp_path / "old"
+    (old / "bench").mkdir(parents=True)
+    (old / "CMakeCache.txt").write_text("")
+    (old / "bench" / "armctl_bench").write_text("")  # the binary of an older checkout
+    assert report_sections.build_target(old, "armctl_bench") == old / "bench" / "armctl_bench"
+    assert calls == [["cmake", "--build", str(old), "--target", "armctl_bench", "-j", "2"]]
+    calls.clear()
+    new = tmp_path / "new"
+    report_sections.build_target(new, "armctl_rt_loop", native=True)
+    assert [c[:2] for c in calls] == [["cmake", "-S"], ["cmake", "--build"]]
+    assert "-DARMCTL_NATIVE=ON" in calls[0] and "armctl_rt_loop" in calls[1]
