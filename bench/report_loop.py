@@ -17,6 +17,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from report_sections import fmt, ok
+
 ROOT = Path(__file__).resolve().parents[1]
 CLOSED_LOOP_BENCH = ROOT / "bench" / "closed_loop_bench.cpp"
 
@@ -35,14 +37,6 @@ CALLGRIND_CASES = [(c, s, r) for s in (4, 1) for c in ("backstepping", "fv", "ze
                    for r in ("all", "q,tau") if not (c == "zero" and r == "all")]
 #: Control periods of one run of bench/closed_loop_bench.cpp (20 s at 1 kHz).
 CALLGRIND_PERIODS = 20000
-
-
-def _f(x, nd=1) -> str:
-    return "–" if x is None else f"{x:,.{nd}f}"
-
-
-def _ok(b: bool) -> str:
-    return "**met**" if b else "**not met**"
 
 
 def _ms(x) -> str:
@@ -222,10 +216,10 @@ def closed_loop_section(w, py: dict, extra: dict | None = None) -> None:
     for r in default:
         front = r["simulate_per_period_ns"] - r["core_per_period_ns"]
         rec = r["core_per_period_ns"] - r["core_q_tau_per_period_ns"]
-        parts.append(f"{r['label']}: {_f(r['simulate_per_period_ns'], 0)} ns = the loop "
-                     f"recording q, τ {_f(r['core_q_tau_per_period_ns'], 0)} + recording the "
-                     f"other signals, f, μ and the internals {_f(rec, 0)} + the front end "
-                     f"{_f(front, 0)}")
+        parts.append(f"{r['label']}: {fmt(r['simulate_per_period_ns'], 0)} ns = the loop "
+                     f"recording q, τ {fmt(r['core_q_tau_per_period_ns'], 0)} + recording the "
+                     f"other signals, f, μ and the internals {fmt(rec, 0)} + the front end "
+                     f"{fmt(front, 0)}")
     if parts:
         w("**Where a period goes** (wall, this run, default integrator; differences of "
           "medians, so a small negative share is noise): " + "; ".join(parts) + ".")
@@ -256,11 +250,11 @@ def closed_loop_section(w, py: dict, extra: dict | None = None) -> None:
     w("|---|---|---|")
     for v in vs:
         w(f"| {v['label']}: ≤ {T_PERIOD_NS / 1000:.2f} µs a period through `armctl.simulate` | "
-          f"{_f(v['per_period_ns'], 0)} ns | {_ok(v['period_met'])} |")
+          f"{fmt(v['per_period_ns'], 0)} ns | {ok(v['period_met'])} |")
     for v in vs:
         if v["numba_ratio"] is not None:
             w(f"| {v['label']}: ≥ {T_NUMBA_X:.0f}× faster than the Numba loop | "
-              f"{v['numba_ratio']:.2f}× | {_ok(v['numba_met'])} |")
+              f"{v['numba_ratio']:.2f}× | {ok(v['numba_met'])} |")
     w("")
     w(what_it_would_take(rows, got))
     w("")
@@ -279,16 +273,16 @@ def what_it_would_take(rows: list[dict], got: dict | None = None) -> str:
             need = r["simulate_per_period_ns"] / T_PERIOD_NS
             loop = r["core_q_tau_per_period_ns"]
             s.append(f"the 0.35 µs target needs {need:.1f}× less time a period than "
-                     f"armctl.simulate takes ({_f(r['simulate_per_period_ns'], 0)} ns); the loop "
-                     f"alone, recording q, τ, takes {_f(loop, 0)} ns, "
+                     f"armctl.simulate takes ({fmt(r['simulate_per_period_ns'], 0)} ns); the loop "
+                     f"alone, recording q, τ, takes {fmt(loop, 0)} ns, "
                      + ("so even with nothing recorded and no front end it is "
                         f"{loop / T_PERIOD_NS:.1f}× too slow" if loop > T_PERIOD_NS else
                         "within the target: the recording and the front end are what is over"))
             o = one.get(v["label"])
             if o is not None:
                 s.append(f"at one substep armctl.simulate takes "
-                         f"{_f(o['simulate_per_period_ns'], 0)} ns and the loop recording q, τ "
-                         f"{_f(o['core_q_tau_per_period_ns'], 0)} ns"
+                         f"{fmt(o['simulate_per_period_ns'], 0)} ns and the loop recording q, τ "
+                         f"{fmt(o['core_q_tau_per_period_ns'], 0)} ns"
                          + (" (the target met)" if o["simulate_per_period_ns"] <= T_PERIOD_NS
                             else " (still over)"))
             if got and loop:
@@ -302,7 +296,7 @@ def what_it_would_take(rows: list[dict], got: dict | None = None) -> str:
         if v["numba_met"] is False:
             need = T_NUMBA_X / v["numba_ratio"]
             s.append(f"≥ {T_NUMBA_X:.0f}× the Numba loop needs armctl.simulate at "
-                     f"{_f(r['numba_per_period_ns'] / T_NUMBA_X, 0)} ns a period or less, "
+                     f"{fmt(r['numba_per_period_ns'] / T_NUMBA_X, 0)} ns a period or less, "
                      f"{need:.1f}× faster than now: both compute the same RK4 stages a period "
                      "(agreeing to rounding, the columns above), so each period's work would "
                      f"have to take 1/{T_NUMBA_X:.0f} of the Numba loop's time for the same "

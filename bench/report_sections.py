@@ -44,11 +44,11 @@ def _short_path(p) -> str:
 
 
 def fmt(x, nd=1) -> str:
+    """A number of the report: "–" for a missing one, thousands separated, `nd` decimals
+    below 1e5 and none from there on."""
     if x is None:
         return "–"
-    if abs(x) >= 1e5:
-        return f"{x:,.0f}"
-    return f"{x:.{nd}f}"
+    return f"{x:,.0f}" if abs(x) >= 1e5 else f"{x:,.{nd}f}"
 
 
 def spread(m: dict) -> str:

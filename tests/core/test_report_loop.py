@@ -82,7 +82,7 @@ def test_table_has_the_columns_and_a_row_per_case():
 def test_period_verdict_follows_the_numbers(simulate_ns, met):
     lines = _section([_row("backstepping", 4, simulate_ns, numba_ns=10 * simulate_ns)])
     v = _verdict(lines, "backstepping", "a period through")
-    assert v.endswith("**met** |" if met else "**not met** |"), v
+    assert v.endswith("| met |" if met else "**not met** |"), v
     assert f"{simulate_ns:,.0f} ns" in v
 
 
@@ -90,7 +90,7 @@ def test_period_verdict_follows_the_numbers(simulate_ns, met):
 def test_numba_verdict_follows_the_numbers(numba_ns, met):
     lines = _section([_row("fv", 4, 1000.0, numba_ns=numba_ns)])
     v = _verdict(lines, "fv", "faster than the Numba loop")
-    assert v.endswith("**met** |" if met else "**not met** |"), v
+    assert v.endswith("| met |" if met else "**not met** |"), v
     assert f"{numba_ns / 1000:.2f}×" in v
 
 
@@ -160,5 +160,5 @@ def test_generator_runs_on_a_tiny_real_run(tmp_path):
     lines = text.splitlines()
     for r in rows[:2]:
         v = _verdict(lines, r["label"], "a period through")
-        assert v.endswith("**met** |" if r["simulate_per_period_ns"] <= 350 else
+        assert v.endswith("| met |" if r["simulate_per_period_ns"] <= 350 else
                           "**not met** |")
