@@ -264,7 +264,7 @@ LoopResult bench_loop(const Config& cfg, const char* label, bool record_all) {
   armctl::SimStatus st;
   long long allocs = 0;
   for (int r = -1; r < cfg.loop_repeats; ++r) {  // r = −1: warm-up run
-    Ctrl c{};
+    Ctrl c;  // the default parameters (default-initialised: Controller's constructor is explicit)
     const long long a0 = g_allocs.load();
     const auto t0 = Clock::now();
     st = armctl::simulate_into(arm, dist, ref, c, set, v);
