@@ -36,6 +36,7 @@ from report_loop import (  # noqa: E402
     closed_loop_section,
     run_closed_loop_callgrind,
 )
+from report_n_joint import n_joint_section, run_n_joint  # noqa: E402
 from report_sections import (  # noqa: E402
     _short_path,
     build_target,
@@ -273,6 +274,7 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
     w("")
     round_targets(w, cpp, py, rt, extra or {})
     closed_loop_section(w, py, extra or {})  # from this run's closed_loops rows (report_loop.py)
+    n_joint_section(w, extra.get("n_joint"))  # the Panda run of this report (report_n_joint.py)
     closed_loop_notes(w)
     if rt and rt.get("measurements"):  # (a --rt-presets-only run has presets only)
         rbs, rfv = step_table(rt, "backstepping"), step_table(rt, "fv")
@@ -511,6 +513,11 @@ def main(argv=None) -> int:
     ap.add_argument("--closed-loop-callgrind-against", metavar="INCLUDE_DIR",
                     help="with --closed-loop-callgrind: also count them against another "
                          "checkout's cpp/include (a before/after column)")
+    ap.add_argument("--n-joint", action="store_true",
+                    help="also build and run armctl_bench_pinocchio (the Panda, needs Pinocchio)"
+                         " and count its instructions (bench/report_n_joint.py)")
+    ap.add_argument("--n-joint-build-dir", default="build/bench-pin",
+                    help="with --n-joint: its build dir, configured with Pinocchio required")
     ap.add_argument("--closed-loop-only", action="store_true",
                     help="only the closed-loop section (bench_python.closed_loop_rows and, "
                          "with --closed-loop-callgrind, callgrind), written to --out")
@@ -554,6 +561,8 @@ def main(argv=None) -> int:
             extra["codegen"] = run_codegen_probes(build, nd)
         if args.exp_kernels:
             extra["exp_kernels"] = run_exp_kernels(build)
+        if args.n_joint:
+            extra["n_joint"] = run_n_joint(Path(args.n_joint_build_dir))
         if args.closed_loop_callgrind:
             against = args.closed_loop_callgrind_against
             extra["closed_loop_callgrind"] = run_closed_loop_callgrind(
@@ -573,7 +582,8 @@ def main(argv=None) -> int:
         cmd += " --rt-presets-only"
     for flag, key in (("--cachegrind", "cachegrind"), ("--rt-loop", "rt_loop"),
                       ("--codegen-probe", "codegen"), ("--exp-kernels", "exp_kernels"),
-                      ("--closed-loop-callgrind", "closed_loop_callgrind")):
+                      ("--closed-loop-callgrind", "closed_loop_callgrind"),
+                      ("--n-joint", "n_joint")):
         if extra.get(key):
             cmd += " " + flag
     text = report(cpp, py, load_before, load_after, cmd, native, rt, Path(args.out),

@@ -14,19 +14,22 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def build_target(build_dir: Path, target: str, native: bool = False, check: bool = True) -> Path:
+def build_target(build_dir: Path, target: str, native: bool = False, check: bool = True,
+                 extra: list[str] | None = None) -> Path:
     """``<build_dir>/bench/<target>`` built from the current tree: the build dir is configured
     (Release, the benchmarks only; ``-DARMCTL_NATIVE=ON`` with ``native``) when it has no
     CMakeCache.txt yet, and ``cmake --build`` runs every time, so a binary left from an older
     checkout is rebuilt from today's headers instead of being measured (a no-op when it is up
     to date). With ``check=False`` a failed build is not an error (the caller skips what the
-    missing binary would have measured)."""
+    missing binary would have measured); ``extra`` are further ``-D`` options of the
+    configure step."""
     if not (build_dir / "CMakeCache.txt").exists():
         gen = ["-G", "Ninja"] if shutil.which("ninja") else []
         subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build_dir), *gen,
                         "-DCMAKE_BUILD_TYPE=Release", "-DARMCTL_BUILD_BENCH=ON",
                         "-DARMCTL_BUILD_PYTHON=OFF", "-DARMCTL_BUILD_TESTS=OFF",
-                        f"-DARMCTL_NATIVE={'ON' if native else 'OFF'}"], check=True)
+                        f"-DARMCTL_NATIVE={'ON' if native else 'OFF'}", *(extra or [])],
+                       check=True)
     subprocess.run(["cmake", "--build", str(build_dir), "--target", target, "-j", "2"],
                    check=check)
     return build_dir / "bench" / target

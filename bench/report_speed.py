@@ -1,8 +1,9 @@
 """Parts of BENCHMARKS.md on the node layer's run-time dispatched kernels, which
 bench/make_report.py assembles: this round's speed targets, the exp kernels beside SLEEF
 (bench/exp_kernels.cpp), where a step's instructions go (bench/step_profile.md, written by
-bench/step_profile.py) and the notes measured apart from the report's run (the n-joint and
-robot-study notes; the 2-link closed loop is generated from the run, bench/report_loop.py)."""
+bench/step_profile.py) and the robot study's notes, measured apart from the report's run (the
+2-link closed loop is generated from the run, bench/report_loop.py; the Panda benchmark too,
+bench/report_n_joint.py)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,6 @@ from report_sections import build_target, fmt, ok
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE_MD = ROOT / "bench" / "step_profile.md"
-N_JOINT_MD = ROOT / "bench" / "n_joint_notes.md"
 ROBOT_STUDY_MD = ROOT / "bench" / "robot_study_notes.md"  # python -m armctl.robot_study --docs
 
 # This round's targets (benchmarks, never timed tests).
@@ -141,9 +141,8 @@ def simd_section(w, extra: dict) -> None:
 
 
 def closed_loop_notes(w) -> None:
-    """The n-joint and robot-study measurements made apart from the report's run, included as
-    they are."""
-    for notes in (N_JOINT_MD, ROBOT_STUDY_MD):
-        if notes.is_file():
-            w(notes.read_text().rstrip("\n"))
-            w("")
+    """The robot study's step times (written by `python -m armctl.robot_study --docs`, a run
+    apart from the report's), included as they are."""
+    if ROBOT_STUDY_MD.is_file():
+        w(ROBOT_STUDY_MD.read_text().rstrip("\n"))
+        w("")
