@@ -157,7 +157,8 @@ def n_joint_section(w, data: dict | None) -> None:
     w(f"- **With the observer on** (the hardened FV preset, or `observer.enabled`) the observer "
       "needs M̄ q̇ and C̄ᵀ q̇ − Ḡ (the momentum observer, Lemma 2), which the same pass gives: "
       f"FV {fmt(t(fvo), 0)} ns, backstepping {fmt(t(bso), 0)} ns a step "
-      f"({ok(max(t(fvo), t(bso)) <= T_STEP_NS)} against {T_STEP_NS / 1000:.1f} µs), "
+      f"({'within' if max(t(fvo), t(bso)) <= T_STEP_NS else 'above'} the "
+      f"{T_STEP_NS / 1000:.1f} µs of the goal, which is for the observer off), "
       f"{t(fvom) / t(fvo):.1f}× and {t(bsom) / t(bso):.1f}× faster than the matrix path.")
     if i(fv1) and i(bs1):
         pct = (i(fv1) - i(bs1)) / i(bs1) * 100
