@@ -14,13 +14,16 @@
 // the 2-link arm and the 3-joint test model, with both SIMD paths: status, τ, every internal of
 // the output and every entry of the state after every step. The input check's statuses and
 // field names are compared with the check of before for a NaN / ±Inf / huge value in each
-// input entry, with and without limits.
+// input entry, with and without limits. The kernels of simd_weights.hpp that the step uses for
+// Ŵᵀ S and the commit of Ŵ are also compared with Eigen's expressions directly, on weights
+// chosen so that any other summation order changes the bits (and with −0, NaN, ±Inf).
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "armctl/armctl.hpp"
@@ -376,6 +379,117 @@ TEST_CASE("both laws on the 3-joint test model: the bits of the step before (N =
     check_fv<64>(nominal);
     check_backstepping<7>(nominal);
     check_backstepping<64>(nominal);
+  });
+}
+
+/// Weights whose dot products with S depend on the order of the sum: magnitudes over 40
+/// binades and both signs (a reassociated sum rounds differently).
+template <int N, int NJ>
+Eigen::Matrix<double, N, NJ> order_sensitive_weights(int seed) {
+  Eigen::Matrix<double, N, NJ> W;
+  for (int j = 0; j < NJ; ++j)
+    for (int i = 0; i < N; ++i) {
+      const int k = i + N * j + 7 * seed;
+      W(i, j) = std::ldexp(std::sin(1.3 * k + 0.2), (k * 7) % 41 - 20) * ((k % 3) ? 1.0 : -1.0);
+    }
+  return W;
+}
+
+/// Ŵᵀ S summed front to back (another order than Eigen's), to show the data tells orders apart.
+template <int N, int NJ>
+armctl::Vec<NJ> sequential_product(const Eigen::Matrix<double, N, NJ>& W,
+                                   const Eigen::Matrix<double, N, 1>& S) {
+  armctl::Vec<NJ> r;
+  for (int j = 0; j < NJ; ++j) {
+    double s = W(0, j) * S(0);
+    for (int i = 1; i < N; ++i) s += W(i, j) * S(i);
+    r(j) = s;
+  }
+  return r;
+}
+
+/// weight_product against Eigen's W.transpose() * S (memcmp) for N×NJ weights: order-sensitive
+/// data, all −0 (a sum of −0 products is −0: the kernel must start from the first product, not
+/// from +0), NaN and ±Inf entries. Returns how many data sets the kernel computed (0 on the
+/// SSE2 path or for a type Eigen sums in another order); `order_seen` counts the data sets
+/// whose front-to-back sum differs from Eigen's (so a kernel in that order would fail).
+template <int N, int NJ>
+int check_weight_product(int& order_seen) {
+  using W_t = Eigen::Matrix<double, N, NJ>;
+  using S_t = Eigen::Matrix<double, N, 1>;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<W_t, S_t>> cases;
+  for (int seed = 0; seed < 8; ++seed) {
+    S_t S;
+    for (int i = 0; i < N; ++i) S(i) = std::exp(-0.01 * (i + seed) * (i + 1));  // S in (0, 1]
+    cases.push_back({order_sensitive_weights<N, NJ>(seed), S});
+  }
+  W_t W = W_t::Constant(-0.0);
+  cases.push_back({W, S_t::Constant(0.5)});
+  W = order_sensitive_weights<N, NJ>(1);
+  W(N / 2, 0) = nan;
+  W(N - 1, NJ - 1) = inf;
+  cases.push_back({W, S_t::Constant(0.25)});
+  W = order_sensitive_weights<N, NJ>(2);
+  W(3, NJ - 1) = -inf;
+  cases.push_back({W, S_t::Constant(1.0)});
+  int computed = 0;
+  order_seen = 0;
+  for (const auto& c : cases) {
+    const armctl::Vec<NJ> eigen = c.first.transpose() * c.second;
+    const armctl::Vec<NJ> untouched = armctl::Vec<NJ>::Constant(12345.0);
+    armctl::Vec<NJ> nn = untouched;
+    if (armctl::detail::weight_product(c.first, c.second.data(), nn.data())) {
+      ++computed;
+      CHECK(same(nn, eigen));
+    } else {
+      CHECK(same(nn, untouched));  // nothing written
+    }
+    if (!same(sequential_product<N, NJ>(c.first, c.second), eigen)) ++order_seen;
+  }
+  return computed;
+}
+
+// The Ŵᵀ S kernel (AVX2) runs exactly where Eigen's sum is the non-unrolled two-accumulator
+// redux it reproduces: N a multiple of 4 and large enough (N = 64: yes; N = 16: Eigen unrolls
+// the 16-term sum into a tree, so the step keeps Eigen's product; N = 7: not whole packets).
+TEST_CASE("the Ŵᵀ S kernel gives Eigen's bits (N = 64, 2 and 3 joints; N = 16 and 7 keep Eigen)") {
+  using armctl::detail::ProductIsFourLane;
+  static_assert(ProductIsFourLane<Eigen::Matrix<double, 64, 2>>::value, "N = 64: the kernel");
+  static_assert(ProductIsFourLane<Eigen::Matrix<double, 64, 3>>::value, "N = 64: the kernel");
+  static_assert(!ProductIsFourLane<Eigen::Matrix<double, 16, 2>>::value, "N = 16: Eigen");
+  static_assert(!ProductIsFourLane<Eigen::Matrix<double, 7, 2>>::value, "N = 7: Eigen");
+  each_simd_path([] {
+    const bool avx2 = armctl::simd_path() == armctl::SimdPath::avx2;
+    int order = 0;
+    CHECK(check_weight_product<64, 2>(order) == (avx2 ? 11 : 0));
+    CHECK(order >= 6);  // the data tells Eigen's order from front to back
+    CHECK(check_weight_product<64, 3>(order) == (avx2 ? 11 : 0));
+    CHECK(order >= 6);
+    CHECK(check_weight_product<16, 2>(order) == 0);
+    CHECK(check_weight_product<7, 2>(order) == 0);
+  });
+}
+
+/// copy_weights: every bit of every entry (−0, NaN payloads) on each path and size.
+template <int N, int NJ>
+void check_copy() {
+  Eigen::Matrix<double, N, NJ> from = order_sensitive_weights<N, NJ>(3), to;
+  from(0, 0) = -0.0;
+  from(N - 1, NJ - 1) = -std::numeric_limits<double>::quiet_NaN();
+  to.setConstant(7.0);
+  armctl::detail::copy_weights(from, to);
+  CHECK(std::memcmp(from.data(), to.data(), sizeof from) == 0);
+}
+
+TEST_CASE("the commit's copy of Ŵ keeps every bit (N = 7, 16, 64; 2 and 3 joints)") {
+  each_simd_path([] {
+    check_copy<7, 2>();
+    check_copy<16, 2>();
+    check_copy<64, 2>();
+    check_copy<64, 3>();
+    check_copy<9, 3>();  // 27 entries: four lanes and a remainder
   });
 }
 

@@ -247,7 +247,9 @@ struct BacksteppingLaw {
     Eigen::Matrix<double, 4 * kDof, 1> Z;
     Z << q, qd, k.b.alpha, k.b.alpha_dot;
     p.network.evaluate_into(Z, k.S);  // S(Z) straight into the terms (no copy)
-    k.nn = state.W_hat.transpose() * k.S;
+    // Ŵᵀ S: from the AVX2 kernel of simd_weights.hpp where it sums in Eigen's order, else Eigen.
+    if (!detail::weight_product(state.W_hat, k.S.data(), k.nn.data()))
+      k.nn = state.W_hat.transpose() * k.S;
     if constexpr (kOnePass) {
       // C̄ α + Ḡ of (9) = M̄ 0 + C̄(q, q̇) α + Ḡ in one recursive pass
       const V cg = passivity_terms(p.nominal, q, qd, V::Zero().eval(), k.b.alpha,
@@ -303,7 +305,7 @@ struct BacksteppingLaw {
   }
   /// The estimates kept while a joint saturates.
   static void hold(const State& state, Estimates& next) noexcept {
-    next.W = state.W_hat;
+    detail::copy_weights(state.W_hat, next.W);
     next.theta_hat = state.theta_hat;
     next.W_sq_known = false;
   }
@@ -316,7 +318,7 @@ struct BacksteppingLaw {
   }
   /// Writes the new estimates into `state` and the law's quantities into `out`.
   static void commit(const Terms& k, const Estimates& next, State& state, Output& out) noexcept {
-    state.W_hat = next.W;
+    detail::copy_weights(next.W, state.W_hat);  // four lanes on the AVX2 path
     state.theta_hat = next.theta_hat;
     out.z1 = k.b.z1;
     out.z2 = k.b.z2;
