@@ -7,7 +7,7 @@
 //   valgrind --tool=callgrind build/step_probe backstepping 64 2000
 //
 //   step_probe PRESET N COUNT
-// PRESET: fv, fv_hardened, fv_observer, backstepping, backstepping_observer; N: 7 or 64;
+// PRESET: fv, fv_hardened, fv_observer, backstepping, backstepping_observer; N: 7, 16 or 64;
 // COUNT steps on the fixed inputs of bench_inputs.hpp (the ring of armctl_bench), dt = 1 ms.
 // Prints a checksum of the last τ so the loop is not optimised away.
 #include <cstdio>
@@ -69,9 +69,10 @@ int main(int argc, char** argv) {
   double acc = 0.0;
   int rc = 1;
   if (n == 7) rc = run_preset<7>(argv[1], count, acc);
+  if (n == 16) rc = run_preset<16>(argv[1], count, acc);
   if (n == 64) rc = run_preset<64>(argv[1], count, acc);
   if (rc != 0) {
-    std::fprintf(stderr, "unknown preset or node count (N: 7 or 64)\n");
+    std::fprintf(stderr, "unknown preset or node count (N: 7, 16 or 64)\n");
     return 1;
   }
   std::printf("%.17g\n", acc);

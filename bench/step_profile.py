@@ -166,7 +166,7 @@ def main(argv=None) -> int:
     ap.add_argument("--build-probe", nargs=2, metavar=("INCLUDE_DIR", "OUT"),
                     help="compile bench/step_probe.cpp against INCLUDE_DIR into OUT and exit")
     ap.add_argument("--nodes", nargs="+", type=int, default=[7, 64],
-                    help="node counts of the --probe table (step_probe: 7, 64)")
+                    help="node counts of the --probe table (step_probe: 7, 16, 64)")
     ap.add_argument("--label", action="append", help="column label per --bench")
     ap.add_argument("--fast-math", action="append",
                     help="per --bench: the fast_math.hpp it was built from ('-': the one in its "
