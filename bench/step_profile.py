@@ -22,13 +22,24 @@ from ``bench/step_probe.cpp`` (compiled by hand against each checkout's headers 
 flags, see its header; ``--build-probe INCLUDE_DIR OUT`` compiles one), the difference of a
 run of CALLS and one of 2*CALLS steps (the loop's own few instructions included), and the
 slope per node between the first and the last node count.
+
+    python bench/step_profile.py --probe OLD_PROBE --probe NEW_PROBE --time ROUNDS
+        [--steps 1000000] [--presets backstepping] [--nodes 7 64]
+
+An interleaved A/B timing instead (no valgrind): ROUNDS rounds, each running every probe once
+per node count (the order of the probes alternating between rounds) for STEPS steps; the time
+of a run is its user CPU time (so that waiting for a shared core does not count), per step; the
+table has the median per probe, the median of the per-round ratios to the first probe, and the
+slope per node. Times move with the machine's load; compare the ratios, not the nanoseconds.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import os
 import re
+import statistics
 import subprocess
 import tempfile
 from pathlib import Path
@@ -159,6 +170,42 @@ def node_table(probes: list[str], labels: list[str], presets: list[str], nodes: 
     return lines
 
 
+def probe_user_ns(probe: str, preset: str, nodes: int, steps: int) -> float:
+    """User CPU time per step (ns) of one run of `probe` for `steps` steps."""
+    proc = subprocess.Popen([probe, preset, str(nodes), str(steps)], stdout=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    if status != 0:
+        raise RuntimeError(f"{probe} {preset} {nodes} {steps} failed (status {status})")
+    return usage.ru_utime * 1e9 / steps
+
+
+def time_table(probes: list[str], labels: list[str], presets: list[str], nodes: list[int],
+               rounds: int, steps: int) -> list[str]:
+    """Markdown rows: median ns per step per probe (interleaved rounds, user CPU time), the
+    median per-round ratio of each probe to the first, and the slope per node."""
+    lines = ["| preset | N | " + " | ".join(labels) + " | " +
+             " | ".join(f"{lb} / {labels[0]}" for lb in labels[1:]) + " |",
+             "|---|---|" + "---|" * (2 * len(labels) - 1)]
+    for preset in presets:
+        runs = {(p, n): [] for p in probes for n in nodes}
+        for r in range(rounds):
+            for n in nodes:
+                for p in (probes if r % 2 == 0 else probes[::-1]):
+                    runs[(p, n)].append(probe_user_ns(p, preset, n, steps))
+        med = {k: statistics.median(v) for k, v in runs.items()}
+        for n in nodes:
+            ratios = [statistics.median(b / a for a, b in zip(runs[(probes[0], n)], runs[(p, n)]))
+                      for p in probes[1:]]
+            lines.append(f"| {preset} | {n} | " + " | ".join(f"{med[(p, n)]:.1f}" for p in probes)
+                         + " | " + " | ".join(f"{x:.3f}" for x in ratios) + " |")
+        if len(nodes) > 1:
+            lo, hi = nodes[0], nodes[-1]
+            lines.append(f"| {preset} | ns per node, {lo} to {hi} | " + " | ".join(
+                f"{(med[(p, hi)] - med[(p, lo)]) / (hi - lo):.2f}" for p in probes) + " |"
+                + " |" * (len(probes) - 1))
+    return lines
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bench", action="append", help="armctl_bench binary (-g)")
@@ -173,6 +220,9 @@ def main(argv=None) -> int:
                          "line tables), to tell its sin/cos lines from its exp lines")
     ap.add_argument("--presets", nargs="+", default=["fv", "backstepping", "fv_hardened"])
     ap.add_argument("--calls", type=int, default=2000)
+    ap.add_argument("--time", type=int, metavar="ROUNDS",
+                    help="with --probe: interleaved user-CPU timing over ROUNDS rounds instead")
+    ap.add_argument("--steps", type=int, default=1_000_000, help="steps per timed run (--time)")
     ap.add_argument("--md", help="also write the table to this file")
     a = ap.parse_args(argv)
     if a.build_probe:
@@ -180,7 +230,9 @@ def main(argv=None) -> int:
         return 0
     if a.probe:
         labels = a.label or [Path(b).name for b in a.probe]
-        text = "\n".join(node_table(a.probe, labels, a.presets, a.nodes, a.calls))
+        rows = (time_table(a.probe, labels, a.presets, a.nodes, a.time, a.steps) if a.time
+                else node_table(a.probe, labels, a.presets, a.nodes, a.calls))
+        text = "\n".join(rows)
         print(text)
         if a.md:
             Path(a.md).write_text(text + "\n")
