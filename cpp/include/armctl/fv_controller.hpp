@@ -310,6 +310,9 @@ struct FVLaw {
   /// floored by o_min and raised by the gain cap robust_gain_max. Fills `k`; returns τ (dim n).
   static V torque(const Params& p, const State& state, double t, const V& q, const V& qd,
                   const ReferenceSampleT<kDof>& ref, Terms& k) noexcept {
+    // o(t) first: the libm call clobbers every vector register, so nothing computed before it
+    // would survive it in a register (the same operations: o depends on t and p only).
+    double o = p.o0 * std::exp(-p.o_rate * t);
     const V e = q - ref.xd;
     const V edot = qd - ref.xd_dot;
     const V s = p.beta * e + edot;
@@ -319,7 +322,6 @@ struct FVLaw {
     typename Params::Network::Output S;
     p.network.evaluate_into(x, S);  // S(x) without the copy out of evaluate()
     const double phi = S.norm() + 1.0;
-    double o = p.o0 * std::exp(-p.o_rate * t);
     if (o < p.o_min) o = p.o_min;  // floor (off: o_min = 0)
     if (p.robust_gain_max < std::numeric_limits<double>::infinity()) {
       // Gain cap (REALTIME.md): (2θ̂² + â²φ²)/o ≤ robust_gain_max.
@@ -343,7 +345,9 @@ struct FVLaw {
       return -p.r1.cwiseProduct(s) + mcw - 2.0 * s * th2 / std::sqrt(ns2 * th2 + o2) -
              s * ap2 / std::sqrt(ns2 * ap2 + o2);
     } else {
-      k = Terms{e, edot, s, phi, a_phi, o, ns, dynamics_terms(p.nominal, q, qd)};
+      k.e = e, k.edot = edot, k.s = s;
+      k.phi = phi, k.a_phi = a_phi, k.o = o, k.ns = ns;
+      k.nom = dynamics_terms(p.nominal, q, qd);
       const Mat<kDof>& Cn = k.nom.C;
       // The terms of (19) in its printed order and grouping, as armctl.reference computes them
       // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round

@@ -203,8 +203,9 @@ struct DynamicsTerms {
 };
 
 /// M(q), C(q, q̇), G(q) of the arm for q, q̇ (2) with the trigonometric terms computed once:
-/// the same expressions as inertia(), coriolis(), gravity() (bit for bit).
-inline DynamicsTerms<2> dynamics_terms(const ArmParams& p, const Vec2& q, const Vec2& qd) noexcept {
+/// the same expressions as inertia(), coriolis(), gravity() (bit for bit). Always inlined: a
+/// controller's step reads M, C, G straight from registers instead of a returned copy.
+ARMCTL_ALWAYS_INLINE DynamicsTerms<2> dynamics_terms(const ArmParams& p, const Vec2& q, const Vec2& qd) noexcept {
   const ArmTrig tr = arm_trig(q);
   return DynamicsTerms<2>{inertia(p, tr), coriolis(p, tr, qd), gravity(p, tr)};
 }

@@ -15,6 +15,10 @@
 
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "armctl/trajectory.hpp"
 
 namespace armctl {
@@ -86,6 +90,56 @@ struct SafetyParamsT {
 using SafetyParams = SafetyParamsT<2>;
 
 namespace detail {
+/// True when t, q, q̇ and the reference sample are all finite and inside the ranges of `p`:
+/// exactly when measurement_fault below finds no fault (the same predicates: x − x == 0 for
+/// finiteness, t_min ≤ t ≤ t_max, q_min ≤ q ≤ q_max, |v| ≤ limit), but decided without a branch
+/// per entry. Two joints at a time on SSE2 (ordered compares: false for NaN, like the scalar
+/// ones), a last odd joint and the scalar build with `&` instead of `&&`; the answer is one
+/// test at the end. The common case (a good sample) costs about a third of the field-by-field
+/// checks; any fault is then located (and named) by the field-by-field code unchanged.
+template <int NJ>
+inline bool measurement_ok(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
+                           const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref) noexcept {
+  bool ok = std::isfinite(t) & (t >= p.t_min) & (t <= p.t_max);
+  int i = 0;
+#if defined(__SSE2__)
+  const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  __m128d all = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+  for (; i + 2 <= NJ; i += 2) {
+    const __m128d vq = _mm_loadu_pd(q.data() + i), vqd = _mm_loadu_pd(qd.data() + i);
+    const __m128d vx = _mm_loadu_pd(ref.xd.data() + i);
+    const __m128d vxd = _mm_loadu_pd(ref.xd_dot.data() + i);
+    const __m128d vxdd = _mm_loadu_pd(ref.xd_ddot.data() + i);
+    const __m128d fin = _mm_add_pd(
+        _mm_add_pd(_mm_add_pd(_mm_add_pd(_mm_sub_pd(vq, vq), _mm_sub_pd(vqd, vqd)),
+                              _mm_sub_pd(vx, vx)),
+                   _mm_sub_pd(vxd, vxd)),
+        _mm_sub_pd(vxdd, vxdd));
+    all = _mm_and_pd(all, _mm_cmpeq_pd(fin, _mm_setzero_pd()));
+    all = _mm_and_pd(all, _mm_cmpge_pd(vq, _mm_loadu_pd(p.q_min.data() + i)));
+    all = _mm_and_pd(all, _mm_cmple_pd(vq, _mm_loadu_pd(p.q_max.data() + i)));
+    all = _mm_and_pd(all, _mm_cmple_pd(_mm_and_pd(vqd, abs_mask),
+                                       _mm_loadu_pd(p.qd_max.data() + i)));
+    all = _mm_and_pd(all, _mm_cmple_pd(_mm_and_pd(vx, abs_mask),
+                                       _mm_loadu_pd(p.xd_max.data() + i)));
+    all = _mm_and_pd(all, _mm_cmple_pd(_mm_and_pd(vxd, abs_mask),
+                                       _mm_loadu_pd(p.xd_dot_max.data() + i)));
+    all = _mm_and_pd(all, _mm_cmple_pd(_mm_and_pd(vxdd, abs_mask),
+                                       _mm_loadu_pd(p.xd_ddot_max.data() + i)));
+  }
+  ok &= _mm_movemask_pd(all) == 3;
+#endif
+  for (; i < NJ; ++i) {
+    const double fin = (q(i) - q(i)) + (qd(i) - qd(i)) + (ref.xd(i) - ref.xd(i)) +
+                       (ref.xd_dot(i) - ref.xd_dot(i)) + (ref.xd_ddot(i) - ref.xd_ddot(i));
+    ok &= (fin == 0.0) & (q(i) >= p.q_min(i)) & (q(i) <= p.q_max(i)) &
+          (std::abs(qd(i)) <= p.qd_max(i)) & (std::abs(ref.xd(i)) <= p.xd_max(i)) &
+          (std::abs(ref.xd_dot(i)) <= p.xd_dot_max(i)) &
+          (std::abs(ref.xd_ddot(i)) <= p.xd_ddot_max(i));
+  }
+  return ok;
+}
+
 template <typename A, typename B>
 inline bool within_abs(const Eigen::MatrixBase<A>& x, const Eigen::MatrixBase<B>& lim) noexcept {
   for (Eigen::Index i = 0; i < x.size(); ++i)
@@ -121,6 +175,10 @@ template <int NJ>
 inline const char* measurement_fault(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
                                      const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref,
                                      Status& status) noexcept {
+  if (detail::measurement_ok(p, t, q, qd, ref)) {  // the common case, no per-entry branch
+    status = Status::ok;
+    return nullptr;
+  }
   // One pass first: x − x is 0 for a finite x and NaN for NaN or ±Inf, and a NaN survives the
   // sums, so one comparison per joint tells whether all 4n + 1 numbers are finite (the common
   // case); only a non-finite measurement needs the field-by-field search for the name.
