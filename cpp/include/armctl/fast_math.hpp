@@ -105,17 +105,38 @@ ARMCTL_ALWAYS_INLINE void sincos_lanes(const double* x, double* s, double* c) no
 }
 
 #if ARMCTL_SIMD_DISPATCH
+/// The AVX2 kernel's way out for arguments outside its range: s[i] = std::sin, c[i] = std::cos
+/// of the first k of (x0, x1, x2, x3). Kept out of line (and its call last in the kernel, a tail
+/// call) so that the kernel itself stays a leaf function without a stack frame.
+__attribute__((noinline, cold)) inline void sincos4_libm(double x0, double x1, double x2,
+                                                         double x3, double* s, double* c,
+                                                         int k) noexcept {
+  const double x[4] = {x0, x1, x2, x3};
+  for (int i = 0; i < k; ++i) {
+    s[i] = std::sin(x[i]);
+    c[i] = std::cos(x[i]);
+  }
+}
+
 /// sincos_lanes<4> of (x0, x1, x2, x3) on one AVX2 vector: the same operations in the same order
 /// (no FMA), so the same bits (simd_path.hpp). The arguments come in registers, not through
 /// memory: the caller writes them with scalar stores, and one 32-byte load of four 8-byte
 /// stores cannot be forwarded from the store buffer (a stall of about a dozen cycles, larger
-/// than the gain, measured in BENCHMARKS.md).
+/// than the gain, measured in BENCHMARKS.md). s and c receive four lanes each. The range test
+/// of sincos_pad4 rides along (one packed compare of |x| ≤ kFastTrigMax, false for NaN): when
+/// any of the first `k` lanes fails it, those k lanes are std::sin / std::cos instead (the
+/// portable path's rule: then every lane is libm), so the caller makes no test of its own and
+/// keeps nothing live across the call.
 __attribute__((target("avx2"))) inline void sincos4_avx2(double x0, double x1, double x2,
-                                                         double x3, double* s,
-                                                         double* c) noexcept {
+                                                         double x3, double* s, double* c,
+                                                         int k) noexcept {
 #define ARMCTL_K(v) _mm256_set1_pd(trig::v)
 #define ARMCTL_PAIR(a, b) _mm256_add_pd(ARMCTL_K(a), _mm256_mul_pd(z, ARMCTL_K(b)))
   const __m256d xi = _mm256_set_pd(x3, x2, x1, x0), shift = ARMCTL_K(round_shift);
+  const __m256d abs_x = _mm256_and_pd(xi, _mm256_castsi256_pd(_mm256_set1_epi64x(
+                                              0x7fffffffffffffffLL)));
+  const int in_range = _mm256_movemask_pd(
+      _mm256_cmp_pd(abs_x, _mm256_set1_pd(kFastTrigMax), _CMP_LE_OQ));  // NaN: false
   const __m256d shifted = _mm256_add_pd(_mm256_mul_pd(xi, ARMCTL_K(two_over_pi)), shift);
   const __m256d kd = _mm256_sub_pd(shifted, shift);
   const __m256d r1 = _mm256_sub_pd(xi, _mm256_mul_pd(kd, ARMCTL_K(pio2_1)));
@@ -147,22 +168,35 @@ __attribute__((target("avx2"))) inline void sincos4_avx2(double x0, double x1, d
   const __m256i sign_c = _mm256_slli_epi64(_mm256_and_si256(_mm256_add_epi64(q, one), two), 62);
   _mm256_storeu_pd(s, _mm256_castsi256_pd(_mm256_xor_si256(us, sign_s)));
   _mm256_storeu_pd(c, _mm256_castsi256_pd(_mm256_xor_si256(uc, sign_c)));
+  const int used = (1 << k) - 1;  // the first k lanes (the padding lanes pass anyway)
+  if (__builtin_expect((in_range & used) != used, 0)) sincos4_libm(x0, x1, x2, x3, s, c, k);
 }
 #endif
 
-/// s[i] = sin(x[i]), c[i] = cos(x[i]) for i = 0..K−1.
-///
-/// K = 2..4 (the model's three angles, the RK4 disturbance's three times) run as one block of
-/// four lanes, padded with zeros: on one AVX2 vector when simd_path.hpp selects AVX2, else as
-/// two SSE2 pairs (three lanes alone would leave one lane to scalar code). Same bits either way.
+/// s[i] = sin(x[i]), c[i] = cos(x[i]) for i = 0..K−1, K = 2..4, written as four lanes: s and
+/// c hold four doubles each, lanes K..3 are those of the padding argument 0 (sin 0, cos 0) and
+/// unused. One block of four lanes: on one AVX2 vector when simd_path.hpp selects AVX2 (the range
+/// test inside the kernel), else as two SSE2 pairs (three lanes alone would leave one lane to
+/// scalar code). Any of the K lanes with |x| > kFastTrigMax or non-finite x: all K lanes are
+/// libm. Same bits either way. Writing the padded lanes straight into the caller's arrays spares
+/// the copy out of a padded block (arm_trig reads its four terms from them).
 template <int K>
-inline void sincos_n(const double* x, double* s, double* c) noexcept {
+inline void sincos_pad4(const double* x, double* s, double* c) noexcept {
+  static_assert(K >= 2 && K <= 4, "sincos_pad4: K = 2..4");
 #ifdef ARMCTL_LIBM_TRIG
   for (int i = 0; i < K; ++i) {
     s[i] = std::sin(x[i]);
     c[i] = std::cos(x[i]);
   }
-#else
+  return;
+#endif
+#if ARMCTL_SIMD_DISPATCH
+  if (use_avx2()) {
+    sincos4_avx2(x[0], x[1], K > 2 ? x[K > 2 ? 2 : 0] : 0.0, K > 3 ? x[K > 3 ? 3 : 0] : 0.0, s,
+                 c, K);
+    return;
+  }
+#endif
   bool slow = false;
   for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
   if (slow) {
@@ -172,23 +206,41 @@ inline void sincos_n(const double* x, double* s, double* c) noexcept {
     }
     return;
   }
-  if constexpr (K >= 2 && K <= 4) {
-    double xp[4] = {0.0, 0.0, 0.0, 0.0}, sp[4], cp[4];
-    for (int i = 0; i < K; ++i) xp[i] = x[i];
-#if ARMCTL_SIMD_DISPATCH
-    if (use_avx2()) {
-      sincos4_avx2(xp[0], xp[1], xp[2], xp[3], sp, cp);
-    } else {
-      sincos_lanes<4>(xp, sp, cp);
-    }
+  double xp[4] = {0.0, 0.0, 0.0, 0.0};
+  for (int i = 0; i < K; ++i) xp[i] = x[i];
+  sincos_lanes<4>(xp, s, c);
+}
+
+/// s[i] = sin(x[i]), c[i] = cos(x[i]) for i = 0..K−1.
+///
+/// K = 2..4 (the model's three angles, the RK4 disturbance's three times) run as one block of
+/// four lanes (sincos_pad4) and the first K copied out. Other K: the portable kernel lane by
+/// lane (libm for every lane when any is out of its range). Same bits either way.
+template <int K>
+inline void sincos_n(const double* x, double* s, double* c) noexcept {
+#ifdef ARMCTL_LIBM_TRIG
+  for (int i = 0; i < K; ++i) {
+    s[i] = std::sin(x[i]);
+    c[i] = std::cos(x[i]);
+  }
 #else
-    sincos_lanes<4>(xp, sp, cp);
-#endif
+  if constexpr (K >= 2 && K <= 4) {
+    double sp[4], cp[4];
+    sincos_pad4<K>(x, sp, cp);
     for (int i = 0; i < K; ++i) {
       s[i] = sp[i];
       c[i] = cp[i];
     }
   } else {
+    bool slow = false;
+    for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
+    if (slow) {
+      for (int i = 0; i < K; ++i) {
+        s[i] = std::sin(x[i]);
+        c[i] = std::cos(x[i]);
+      }
+      return;
+    }
     sincos_lanes<K>(x, s, c);
   }
 #endif

@@ -312,15 +312,18 @@ struct FVLaw {
                   const ReferenceSampleT<kDof>& ref, Terms& k) noexcept {
     // o(t) first: the libm call clobbers every vector register, so nothing computed before it
     // would survive it in a register (the same operations: o depends on t and p only).
+    // Then the other calls, the network and the nominal model's sin/cos (matrix path), before
+    // the vector algebra, for the same reason (S lives in memory across the second call).
     double o = p.o0 * std::exp(-p.o_rate * t);
-    const V e = q - ref.xd;
-    const V edot = qd - ref.xd_dot;
-    const V s = p.beta * e + edot;
-    const V L = p.beta * edot - ref.xd_ddot;
     Eigen::Matrix<double, 2 * kDof, 1> x;
     x << q, qd;
     typename Params::Network::Output S;
     p.network.evaluate_into(x, S);  // S(x) without the copy out of evaluate()
+    [[maybe_unused]] const auto& cfg = configuration_terms(p.nominal, q);
+    const V e = q - ref.xd;
+    const V edot = qd - ref.xd_dot;
+    const V s = p.beta * e + edot;
+    const V L = p.beta * edot - ref.xd_ddot;
     const double phi = S.norm() + 1.0;
     if (o < p.o_min) o = p.o_min;  // floor (off: o_min = 0)
     if (p.robust_gain_max < std::numeric_limits<double>::infinity()) {
@@ -347,7 +350,7 @@ struct FVLaw {
     } else {
       k.e = e, k.edot = edot, k.s = s;
       k.phi = phi, k.a_phi = a_phi, k.o = o, k.ns = ns;
-      k.nom = dynamics_terms(p.nominal, q, qd);
+      k.nom = dynamics_terms(p.nominal, cfg, qd);  // cfg: configuration_terms(p.nominal, q)
       const Mat<kDof>& Cn = k.nom.C;
       // The terms of (19) in its printed order and grouping, as armctl.reference computes them
       // (C̄q̇ and C̄s apart; (2 s θ̂²)/√(‖s‖²θ̂² + o²) with ‖s‖² = ‖s‖·‖s‖), so that both round

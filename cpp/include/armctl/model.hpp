@@ -79,8 +79,8 @@ struct ArmTrig {
 /// accuracy where it is small.
 inline ArmTrig arm_trig(const Vec2& q) noexcept {
   const double x[3] = {q(0), q(0) + q(1), q(1)};
-  double s[3], c[3];
-  detail::sincos_n<3>(x, s, c);
+  double s[4], c[4];  // four lanes (the last one unused): no copy out of a padded block
+  detail::sincos_pad4<3>(x, s, c);
   return ArmTrig{c[0], c[1], s[2], c[2]};
 }
 
@@ -202,13 +202,32 @@ struct DynamicsTerms {
   Vec<NJ> G;
 };
 
+/// M(q), C(q, q̇), G(q) of the arm from the trigonometric terms `tr` of q (arm_trig) and q̇ (2):
+/// dynamics_terms(p, q, qd) with arm_trig(q) formed ahead (bit for bit).
+ARMCTL_ALWAYS_INLINE DynamicsTerms<2> dynamics_terms(const ArmParams& p, const ArmTrig& tr,
+                                                     const Vec2& qd) noexcept {
+  return DynamicsTerms<2>{inertia(p, tr), coriolis(p, tr, qd), gravity(p, tr)};
+}
+
 /// M(q), C(q, q̇), G(q) of the arm for q, q̇ (2) with the trigonometric terms computed once:
 /// the same expressions as inertia(), coriolis(), gravity() (bit for bit). Always inlined: a
 /// controller's step reads M, C, G straight from registers instead of a returned copy.
-ARMCTL_ALWAYS_INLINE DynamicsTerms<2> dynamics_terms(const ArmParams& p, const Vec2& q, const Vec2& qd) noexcept {
-  const ArmTrig tr = arm_trig(q);
-  return DynamicsTerms<2>{inertia(p, tr), coriolis(p, tr, qd), gravity(p, tr)};
+ARMCTL_ALWAYS_INLINE DynamicsTerms<2> dynamics_terms(const ArmParams& p, const Vec2& q,
+                                                     const Vec2& qd) noexcept {
+  return dynamics_terms(p, arm_trig(q), qd);
 }
+
+/// What the nominal model's dynamics_terms needs of q alone, formed ahead of the rest of a step
+/// (a controller forms it before its vector algebra, so that nothing else is live across the
+/// sin/cos kernel's call): for the paper's arm arm_trig(q), then dynamics_terms(p, tr, q̇); for
+/// any other model q itself, then its dynamics_terms(model, q, q̇). Either way the same bits.
+template <class Model>
+inline const Vec<dof_v<Model>>& configuration_terms(const Model&,
+                                                    const Vec<dof_v<Model>>& q) noexcept {
+  return q;
+}
+/// The paper's arm: cos q1, cos(q1+q2), sin q2, cos q2 (arm_trig).
+inline ArmTrig configuration_terms(const ArmParams&, const Vec2& q) noexcept { return arm_trig(q); }
 
 /// The default known (nominal) model of a controller's params: for the paper's arm the arm
 /// with 60 % of its masses and inertias (sec. 4); another model type must be given to the
