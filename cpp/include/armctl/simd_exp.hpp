@@ -47,6 +47,14 @@ inline void exp_block_sse2(const double* x, double* y, int n) noexcept {
 }
 
 #if ARMCTL_SIMD_DISPATCH
+/// The AVX2 kernels' way out for a block with an argument outside [−708, 709] or NaN:
+/// y[i] = std::exp(x[i]), i = 0..n−1. Out of line (its call the kernels' last statement, a tail
+/// call), so that the kernels stay leaf functions that save no registers on the common path.
+__attribute__((noinline, cold)) inline void exp_block_libm(const double* x, double* y,
+                                                           int n) noexcept {
+  for (int i = 0; i < n; ++i) y[i] = std::exp(x[i]);
+}
+
 /// The constants of the AVX2 kernel (fast_math.hpp's exp_in_range, four lanes).
 struct Exp4Constants {
   __m256d inv_ln2_64, ln2_hi_64, ln2_lo_64, shift, c2, c3, c4, c5, lo, hi;
@@ -107,9 +115,7 @@ __attribute__((target("avx2"))) inline void exp_block_avx2(const double* x, doub
     const __m256d xi = _mm256_loadu2_m128d(x + i + 2, x + i);
     _mm256_storeu_pd(y + i, exp4_avx2(c, xi, in_range));
   }
-  if (_mm256_movemask_pd(in_range) != 0xF) {
-    for (int i = 0; i < n; ++i) y[i] = std::exp(x[i]);
-  }
+  if (__builtin_expect(_mm256_movemask_pd(in_range) != 0xF, 0)) exp_block_libm(x, y, n);
 }
 
 /// The Gaussian nodes of uniform-coordinate centres (rbf_network.hpp) on four lanes: the
@@ -132,9 +138,7 @@ __attribute__((target("avx2"))) inline void gaussian_uniform_avx2(
     _mm256_storeu_pd(arg + i, a);
     _mm256_storeu_pd(y + i, exp4_avx2(c, a, in_range));
   }
-  if (_mm256_movemask_pd(in_range) != 0xF) {
-    for (int i = 0; i < n; ++i) y[i] = std::exp(arg[i]);
-  }
+  if (__builtin_expect(_mm256_movemask_pd(in_range) != 0xF, 0)) exp_block_libm(arg, y, n);
 }
 #endif
 
