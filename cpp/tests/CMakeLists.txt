@@ -47,6 +47,11 @@ armctl_add_test(test_n_joint NO_MALLOC)
 # bit for bit, every preset, N = 7 and 64, both SIMD paths.
 armctl_add_test(test_step_bits)
 
+# test_fixed_cost (doctest): the fast paths of the cheaper step's fixed cost (the packed
+# measurement check, the AVX2 sin/cos kernel's own range test, the exp kernels' out-of-line
+# std::exp, the nominal model's terms formed ahead) against the checks they stand in for.
+armctl_add_test(test_fixed_cost)
+
 # test_per_joint_gains (doctest): the per-joint (diagonal) gains of joint_gains.hpp: equal
 # entries are the scalar gain bit for bit, a joint's gain acts on that joint only, the field kind.
 add_executable(test_per_joint_gains test_per_joint_gains.cpp)
