@@ -141,7 +141,9 @@ inline Status controller_step(const typename Law::Params& p, typename Law::State
     return Status::invalid_dt;
   }
   Status bad = Status::ok;
-  if (measurement_fault(p.safety, t, q, qd, ref, bad)) {  // safety.hpp: before anything else
+  // safety.hpp, before anything else: the packed check inline, the named search only on failure
+  if (!detail::measurement_ok(p.safety, t, q, qd, ref) &&
+      measurement_fault(p.safety, t, q, qd, ref, bad)) {
     out.tau = fault_torque(p.safety, state.last_tau);
     return bad;
   }

@@ -103,7 +103,8 @@ class RbfNetwork {
   /// is a whole number of kLanes the exponentials are written into `s` directly, otherwise
   /// through the padded block and its first N entries copied.
   template <typename Derived>
-  void evaluate_into(const Eigen::MatrixBase<Derived>& x, Output& s) const noexcept {
+  ARMCTL_ALWAYS_INLINE void evaluate_into(const Eigen::MatrixBase<Derived>& x,
+                                          Output& s) const noexcept {
     Padded e;  // the padded exponentials; unused when N is a whole number of kLanes
     double* const y = NP == N ? s.data() : e.data();
     Padded d2;

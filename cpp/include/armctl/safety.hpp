@@ -19,6 +19,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "armctl/fast_math.hpp"  // ARMCTL_ALWAYS_INLINE
 #include "armctl/trajectory.hpp"
 
 namespace armctl {
@@ -98,7 +99,7 @@ namespace detail {
 /// test at the end. The common case (a good sample) costs about a third of the field-by-field
 /// checks; any fault is then located (and named) by the field-by-field code unchanged.
 template <int NJ>
-inline bool measurement_ok(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
+ARMCTL_ALWAYS_INLINE bool measurement_ok(const SafetyParamsT<NJ>& p, double t, const Vec<NJ>& q,
                            const Vec<NJ>& qd, const ReferenceSampleT<NJ>& ref) noexcept {
   bool ok = std::isfinite(t) & (t >= p.t_min) & (t <= p.t_max);
   int i = 0;
