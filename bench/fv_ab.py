@@ -6,9 +6,10 @@
 Compiles ``bench/fv_probe.cpp`` against each include directory (the armctl headers of two
 checkouts, e.g. ``git archive main cpp/include | tar -x -C OLD``) with the same flags, then runs
 the two binaries alternately, ``--rounds`` times each, every run timing ``--count`` steps
-(after a warm-up) on the fixed inputs of bench_inputs.hpp. Prints the median ns per step of each
-and the median of the per-round ratios B/A: on a loaded machine the ratio of interleaved runs is
-what holds, not the absolute times. Also checks that both builds print the same τ checksum.
+(after a warm-up) on the fixed inputs of bench_inputs.hpp. Prints the median and the lowest ns
+per step of each and the median of the per-round ratios B/A: on a loaded machine the ratio of
+interleaved runs is what holds, not the absolute times. Also checks that both builds print the
+same τ checksum.
 """
 
 from __future__ import annotations
@@ -61,8 +62,8 @@ def main(argv=None) -> int:
                 sums[i].add(checksum)
     ratios = [tb / ta for ta, tb in zip(*times)]
     for lab, t in zip(labels, times):
-        print(f"{lab}: median {statistics.median(t):.1f} ns/step ({a.preset}, N = {a.nodes}, "
-              f"{a.rounds} rounds of {a.count} steps)")
+        print(f"{lab}: median {statistics.median(t):.1f}, min {min(t):.1f} ns/step "
+              f"({a.preset}, N = {a.nodes}, {a.rounds} rounds of {a.count} steps)")
     print(f"{labels[1]}/{labels[0]}: median ratio {statistics.median(ratios):.3f} "
           f"(min {min(ratios):.3f}, max {max(ratios):.3f})")
     same = sums[0] == sums[1] and len(sums[0]) == 1
