@@ -63,6 +63,25 @@ inline constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.388888888887410
                         C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
 }  // namespace trig
 
+/// s[i] = sin x[i], c[i] = cos x[i] by libm, i = 0..K−1: the way out of the fast kernels (and
+/// every lane with ARMCTL_LIBM_TRIG).
+template <int K>
+inline void sincos_libm(const double* x, double* s, double* c) noexcept {
+  for (int i = 0; i < K; ++i) {
+    s[i] = std::sin(x[i]);
+    c[i] = std::cos(x[i]);
+  }
+}
+
+/// True when any of x[0..K) is outside the fast kernels' range |x| ≤ kFastTrigMax, NaN included
+/// (then every lane goes to libm, so that a block's lanes never mix the two).
+template <int K>
+inline bool trig_out_of_range(const double* x) noexcept {
+  bool slow = false;
+  for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
+  return slow;
+}
+
 /// The portable sin/cos kernel for lanes with |x| ≤ kFastTrigMax: s[i] = sin x[i],
 /// c[i] = cos x[i], i = 0..K−1.
 template <int K>
@@ -184,10 +203,7 @@ template <int K>
 inline void sincos_pad4(const double* x, double* s, double* c) noexcept {
   static_assert(K >= 2 && K <= 4, "sincos_pad4: K = 2..4");
 #ifdef ARMCTL_LIBM_TRIG
-  for (int i = 0; i < K; ++i) {
-    s[i] = std::sin(x[i]);
-    c[i] = std::cos(x[i]);
-  }
+  sincos_libm<K>(x, s, c);
   return;
 #endif
 #if ARMCTL_SIMD_DISPATCH
@@ -197,13 +213,8 @@ inline void sincos_pad4(const double* x, double* s, double* c) noexcept {
     return;
   }
 #endif
-  bool slow = false;
-  for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
-  if (slow) {
-    for (int i = 0; i < K; ++i) {
-      s[i] = std::sin(x[i]);
-      c[i] = std::cos(x[i]);
-    }
+  if (trig_out_of_range<K>(x)) {
+    sincos_libm<K>(x, s, c);
     return;
   }
   double xp[4] = {0.0, 0.0, 0.0, 0.0};
@@ -219,10 +230,7 @@ inline void sincos_pad4(const double* x, double* s, double* c) noexcept {
 template <int K>
 inline void sincos_n(const double* x, double* s, double* c) noexcept {
 #ifdef ARMCTL_LIBM_TRIG
-  for (int i = 0; i < K; ++i) {
-    s[i] = std::sin(x[i]);
-    c[i] = std::cos(x[i]);
-  }
+  sincos_libm<K>(x, s, c);
 #else
   if constexpr (K >= 2 && K <= 4) {
     double sp[4], cp[4];
@@ -232,13 +240,8 @@ inline void sincos_n(const double* x, double* s, double* c) noexcept {
       c[i] = cp[i];
     }
   } else {
-    bool slow = false;
-    for (int i = 0; i < K; ++i) slow |= !(std::fabs(x[i]) <= kFastTrigMax);  // also NaN
-    if (slow) {
-      for (int i = 0; i < K; ++i) {
-        s[i] = std::sin(x[i]);
-        c[i] = std::cos(x[i]);
-      }
+    if (trig_out_of_range<K>(x)) {
+      sincos_libm<K>(x, s, c);
       return;
     }
     sincos_lanes<K>(x, s, c);
