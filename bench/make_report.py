@@ -159,7 +159,8 @@ def adaptive_counts() -> list[tuple[int, int, int]]:
 def report(cpp: dict, py: dict, load_before, load_after, command: str,
            native: dict | None = None, rt: dict | None = None,
            out: Path = ROOT / "BENCHMARKS.md", fig_dir: Path = FIG_DIR,
-           notes: list[str] | None = None, extra: dict | None = None) -> str:
+           notes: list[str] | None = None, extra: dict | None = None,
+           when: _dt.datetime | None = None) -> str:
     figs = make_figures(cpp, py, fig_dir)
     bs, fv = step_table(cpp, "backstepping"), step_table(cpp, "fv")
     rbf = {(m["inputs"], m["nodes"], m.get("centres", "uniform")): m
@@ -189,7 +190,8 @@ def report(cpp: dict, py: dict, load_before, load_after, command: str,
       f"SIMD in use: {cpp.get('simd')}")
     w(f"- Python {py.get('python')}, NumPy {py.get('numpy')}, Numba {py.get('numba')}; "
       f"armctl_core from `{_short_path(py.get('armctl_core_file'))}`")
-    w(f"- Date (UTC): {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M')}")
+    when = when or _dt.datetime.now(_dt.timezone.utc)  # the run's time, not the report's
+    w(f"- Date (UTC): {when.strftime('%Y-%m-%d %H:%M')}")
     w(f"- Load average (1, 5, 15 min) before the run: {', '.join(f'{x:.2f}' for x in load_before)}"
       f"; after: {', '.join(f'{x:.2f}' for x in load_after)}. The machine is shared (other "
       "engineers compile on it): every figure is a median over repeats, which resists the "
@@ -576,10 +578,9 @@ def main(argv=None) -> int:
     cmd = "PYTHONPATH=build/<dir>:python python3 bench/make_report.py --build-dir build/<dir>"
     if args.native_build_dir or args.native_json:
         cmd += " --native-build-dir build/<dir>-native"
-    if args.rt or args.rt_json:
-        cmd += " --rt"
-    if args.rt_presets_only:
-        cmd += " --rt-presets-only"
+    if args.rt or args.rt_json:  # presets only also when read back from --rt-json
+        cmd += " --rt" + (" --rt-presets-only" if args.rt_presets_only or not (rt or {}).get(
+            "measurements") else "")
     for flag, key in (("--cachegrind", "cachegrind"), ("--rt-loop", "rt_loop"),
                       ("--codegen-probe", "codegen"), ("--exp-kernels", "exp_kernels"),
                       ("--closed-loop-callgrind", "closed_loop_callgrind"),
@@ -587,7 +588,9 @@ def main(argv=None) -> int:
         if extra.get(key):
             cmd += " " + flag
     text = report(cpp, py, load_before, load_after, cmd, native, rt, Path(args.out),
-                  Path(args.fig_dir).resolve(), args.note, extra)
+                  Path(args.fig_dir).resolve(), args.note, extra,
+                  _dt.datetime.fromtimestamp(Path(args.cpp_json).stat().st_mtime,
+                                             _dt.timezone.utc) if args.cpp_json else None)
     Path(args.out).write_text(text)
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
